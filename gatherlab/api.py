@@ -1,0 +1,107 @@
+"""``gatherlab.simulate``: the options of ``gatherlab run`` as keyword arguments."""
+from __future__ import annotations
+
+import warnings
+from typing import Sequence
+
+import numpy as np
+
+from .algorithms import get_algorithm
+from .engine.simulation import RunResult, Simulation
+from .errors import GatherlabError, suggest
+from .experiments.generators import generate
+from .geometry.frames import FRAME_POLICIES, FrameSource
+from .geometry.kernel import make_kernel, parse_number
+from .model.configuration import Configuration
+from .model.view import DETECTION, detection_at_least
+from .movement import Movement
+from .schedulers import make_scheduler
+
+
+class ModelWarning(UserWarning):
+    """The run is legal but outside what the paper guarantees (e.g. even n)."""
+
+
+def rngs(seed):
+    """The seed of a run and its independent streams: init, scheduler, frames, movement."""
+    if seed is None:
+        seed = int(np.random.SeedSequence().entropy % (2**63))
+    if not isinstance(seed, (int, np.integer)) or isinstance(seed, bool) or seed < 0:
+        raise GatherlabError(f"--seed must be a whole number >= 0, got {seed!r}")
+    children = np.random.SeedSequence(int(seed)).spawn(4)
+    return int(seed), [np.random.default_rng(c) for c in children]
+
+
+def to_configuration(points, kernel) -> Configuration:
+    out = []
+    for i, p in enumerate(points):
+        try:
+            x, y = p
+        except (TypeError, ValueError):
+            raise GatherlabError(f"robot {i} must be a pair (x, y), got {p!r}") from None
+        try:
+            out.append((kernel.num(parse_number(x, where=f"robot {i}")),
+                        kernel.num(parse_number(y, where=f"robot {i}"))))
+        except OverflowError:
+            raise GatherlabError(f"coordinate of robot {i} is too large for float arithmetic") from None
+    if not out:
+        raise GatherlabError("the configuration has no robot")
+    return Configuration(tuple(out))
+
+
+def simulate(config: Sequence | None = None, *, n: int | None = None, init: str = "disk",
+             multiplicities=None, seed: int | None = None, algorithm: str = "dieudonne-petit",
+             scheduler: str = "random", p: float = 0.5, fairness_bound: int | None = None,
+             replay=None, movement: str = "random", sigma=0.05, arithmetic: str = "float",
+             tolerance: float = 1e-9, frames: str = "random", multiplicity: str = "strong",
+             force: bool = False, max_instants: int = 100_000, record: bool = False) -> RunResult:
+    """Run one execution and return its :class:`~gatherlab.engine.RunResult`.
+
+    Either ``config`` (a sequence of ``(x, y)``; numbers or strings such as
+    ``"-3/4"``) or ``n`` with a generator ``init`` gives the start.
+
+    >>> r = simulate(n=7, init="clusters", seed=3, scheduler="fsync", movement="rigid")
+    >>> r.outcome, r.gathered
+    ('gathered', True)
+    """
+    seed, (r_init, r_sched, r_frames, r_move) = rngs(seed)
+    kernel = make_kernel(arithmetic, tolerance=tolerance)
+    alg = get_algorithm(algorithm)
+    if multiplicity not in DETECTION:
+        raise GatherlabError(f"unknown multiplicity detection {suggest(str(multiplicity), DETECTION)}")
+    if frames not in FRAME_POLICIES:
+        raise GatherlabError(f"unknown frame policy {suggest(str(frames), FRAME_POLICIES)}")
+    if not detection_at_least(multiplicity, alg.requires) and not force:
+        raise GatherlabError(
+            f"{alg.name} needs {alg.requires} multiplicity detection, got {multiplicity} "
+            f"(pass force=True / --force to run it anyway)")
+    if not isinstance(max_instants, int) or max_instants < 0:
+        raise GatherlabError(f"--max-instants must be a whole number >= 0, got {max_instants!r}")
+    if config is None:
+        if n is None:
+            raise GatherlabError("give a configuration or n with a generator")
+        points = generate(init, n, r_init, multiplicities=multiplicities)
+    else:
+        if n is not None and n != len(config):
+            raise GatherlabError(f"--n {n} does not match the {len(config)} robots of the configuration")
+        points = config
+    start = to_configuration(points, kernel)
+    n = start.n
+    if n % 2 == 0 and alg.name == "dieudonne-petit":
+        warnings.warn(f"n = {n} is even: the theorem gives no guarantee of gathering", ModelWarning,
+                      stacklevel=2)
+    sched = make_scheduler(scheduler, n, r_sched, p=p, fairness_bound=fairness_bound, replay=replay)
+    move = Movement(movement, sigma, n, kernel, r_move)
+    frame_source = FrameSource(frames, n, kernel, r_frames)
+    parameters = {
+        "algorithm": alg.name, "n": n, "init": init if config is None else "file",
+        **({"multiplicities": list(multiplicities)} if multiplicities else {}),
+        **sched.describe(), **move.describe(), "arithmetic": kernel.name,
+        **({"tolerance": tolerance} if not kernel.exact else {}),
+        "frames": frames, "multiplicity": multiplicity, "max_instants": max_instants,
+        "seed": seed, "initial": [[kernel.to_output(x), kernel.to_output(y)] for x, y in start.positions],
+    }
+    sim = Simulation(start, algorithm=alg, scheduler=sched, movement=move, frames=frame_source,
+                     kernel=kernel, detection=multiplicity, max_instants=max_instants,
+                     record=record, parameters=parameters, seed=seed)
+    return sim.run()

@@ -1,0 +1,197 @@
+"""The thin stateful shell around :func:`transition`: clocks, checks, outcome.
+
+Outcomes (issued in one place, :meth:`Simulation.run`):
+
+* ``gathered``: every robot on one point; closure is then checked for at least one
+  more whole epoch (a break is recorded in ``violations`` and the run goes on);
+* ``not gathered within budget``: ``max_instants`` ran out;
+* ``cycle detected``: a configuration repeated exactly, with the scheduler in the
+  same phase, under a deterministic scheduler and movement, with no
+  frame-dependent tie taken in between; or a whole epoch passed without any robot
+  moving and without a tie (a fixed point, under any scheduler);
+* ``bivalent: impossible``: the start is bivalent (two points, n/2 robots each),
+  from where no deterministic algorithm can gather.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+from ..model.configuration import Configuration
+from .transition import Step, transition
+
+OUTCOMES = ("gathered", "not gathered within budget", "cycle detected", "bivalent: impossible")
+
+
+class FairnessError(RuntimeError):
+    """A scheduler broke the fairness bound it stated (a bug in the scheduler)."""
+
+
+@dataclass
+class RunResult:
+    """What a run reports; ``to_dict`` is the JSON of ``gatherlab run --json``."""
+
+    outcome: str
+    gathered: bool
+    instants: int
+    epochs: int
+    point: list | None
+    n: int
+    seed: int | None
+    cases: list[str]
+    case_instants: dict[str, int]
+    distance: float
+    activations: int
+    violations: list[dict]
+    cycle: dict | None
+    fairness: dict
+    parameters: dict
+    final: list = field(default_factory=list)
+    trajectory: list | None = field(default=None, repr=False)
+
+    def to_dict(self) -> dict:
+        d = {k: v for k, v in self.__dict__.items() if k != "trajectory"}
+        return d
+
+
+class Simulation:
+    """Run one execution. All randomness comes from the objects passed in, which
+    :func:`gatherlab.simulate` builds from one seed."""
+
+    def __init__(self, initial: Configuration, *, algorithm, scheduler, movement, frames,
+                 kernel, detection: str = "strong", max_instants: int = 100_000,
+                 record: bool = False, parameters: dict | None = None, seed=None):
+        self.initial = initial
+        self.algorithm = algorithm
+        self.scheduler = scheduler
+        self.movement = movement
+        self.frames = frames
+        self.kernel = kernel
+        self.detection = detection
+        self.max_instants = int(max_instants)
+        self.record = record
+        self.parameters = parameters or {}
+        self.seed = seed
+
+    def step(self, config: Configuration, t: int) -> Step:
+        active = self.scheduler.activate(t)
+        frames = {r: self.frames.frame(r, config.positions[r]) for r in active}
+        return transition(config, active, frames=frames, algorithm=self.algorithm,
+                          kernel=self.kernel, detection=self.detection, stop=self.movement.stop)
+
+    def run(self) -> RunResult:
+        n = self.initial.n
+        config = self.initial
+        out = self.kernel.to_output
+        trajectory = [config] if self.record else None
+        cases: list[str] = []
+        case_instants: dict[str, int] = {}
+        violations: list[dict] = []
+        distance = 0.0
+        activations = 0
+        bound = self.scheduler.bound
+        idle = [0] * n
+        max_idle = 0
+        epoch_pending = set(range(n))
+        epochs_done = 0
+        gathered_at = None
+        closure_pending = None
+        cycle = None
+        outcome = None
+        can_cycle = (self.scheduler.deterministic and self.movement.deterministic
+                     and (self.frames.policy != "random" and self.frames.policy != "chirality"
+                          or getattr(self.algorithm, "frame_invariant", False)))
+        invariant = getattr(self.algorithm, "frame_invariant", False)
+        seen: dict = {}
+        last_tie = -1
+        epoch_tie = epoch_moved = False
+        gathered_epochs = 0
+
+        if config.is_bivalent:
+            outcome = "bivalent: impossible"
+        elif config.is_gathered:
+            gathered_at = 0
+            closure_pending = set(range(n))
+
+        t = 0
+        while outcome is None:
+            if gathered_at is not None and not closure_pending:
+                outcome = "gathered"
+                break
+            if t >= self.max_instants:
+                outcome = "gathered" if gathered_at is not None else "not gathered within budget"
+                break
+            if can_cycle and gathered_at is None:
+                key = (config.positions, t % self.scheduler.period)
+                if key in seen and seen[key] > last_tie:
+                    cycle = {"start": seen[key], "length": t - seen[key], "kind": "exact repeat"}
+                    outcome = "cycle detected"
+                    break
+                seen[key] = t
+
+            step = self.step(config, t)
+            active = {s.robot for s in step.steps}
+            activations += len(active)
+            for i in range(n):
+                idle[i] = 0 if i in active else idle[i] + 1
+            worst = max(idle)
+            max_idle = max(max_idle, worst)
+            if worst >= bound:
+                raise FairnessError(
+                    f"scheduler {self.scheduler.name} left a robot idle {worst} instants "
+                    f"(stated bound {bound})")
+            case = step.case
+            if gathered_at is None:  # the cases visited on the way to gathering
+                if not cases or cases[-1] != case:
+                    cases.append(case)
+                case_instants[case] = case_instants.get(case, 0) + 1
+            if any(s.tie for s in step.steps):
+                last_tie = t
+                epoch_tie = True
+            for s in step.steps:
+                if s.stop != config.positions[s.robot]:
+                    epoch_moved = True
+                    distance += math.sqrt(float(self.kernel.sq_dist(config.positions[s.robot], s.stop)))
+            config = step.after
+            t += 1
+            if trajectory is not None:
+                trajectory.append(config)
+
+            epoch_pending -= active
+            epoch_done_now = not epoch_pending
+            if epoch_done_now:
+                epochs_done += 1
+                epoch_pending = set(range(n))
+
+            if gathered_at is not None:
+                if not config.is_gathered:
+                    violations.append({"claim": "closure", "instant": t,
+                                       "detail": "a gathered configuration did not stay gathered"})
+                    gathered_at, closure_pending = None, None
+                else:
+                    closure_pending -= active
+            elif config.is_gathered:
+                gathered_at = t
+                closure_pending = set(range(n))
+                gathered_epochs = epochs_done + (0 if epoch_done_now else 1)
+
+            if epoch_done_now:
+                if gathered_at is None and invariant and not epoch_tie and not epoch_moved:
+                    cycle = {"start": t, "length": 0, "kind": "fixed point: no robot moved in a whole epoch"}
+                    outcome = "cycle detected"
+                    break
+                epoch_tie = epoch_moved = False
+
+        instants = gathered_at if outcome == "gathered" else t
+        epochs = gathered_epochs if outcome == "gathered" else epochs_done + (
+            0 if epoch_pending == set(range(n)) else 1)
+        point = None
+        if outcome == "gathered":
+            p = config.positions[0]
+            point = [out(p[0]), out(p[1])]
+        return RunResult(
+            outcome=outcome, gathered=outcome == "gathered", instants=instants, epochs=epochs,
+            point=point, n=n, seed=self.seed, cases=cases, case_instants=case_instants,
+            distance=distance, activations=activations, violations=violations, cycle=cycle,
+            fairness={"bound": bound, "max_idle": max_idle}, parameters=self.parameters,
+            final=[[out(x), out(y)] for x, y in config.positions], trajectory=trajectory)

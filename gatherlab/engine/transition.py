@@ -1,0 +1,120 @@
+"""One instant of the SSYNC model as a pure function.
+
+``transition`` takes a configuration, the set of active robots, each active
+robot's frame and a stop rule, and returns the next configuration with what every
+active robot decided. Everything stateful (random draws, clocks, traces) lives in
+:class:`~gatherlab.engine.simulation.Simulation`; the verifier drives the same
+function with its own choices.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Callable, Mapping
+
+from ..algorithms.base import Decision
+from ..model.configuration import Configuration
+from ..model.view import sense
+
+Point = tuple
+
+
+@dataclass(frozen=True)
+class RobotStep:
+    robot: int
+    case: str
+    action: str
+    tie: bool
+    destination: Point  # global
+    stop: Point         # global, where it ended
+    lam: object         # fraction of the way travelled
+
+
+@dataclass(frozen=True)
+class Step:
+    before: Configuration
+    after: Configuration
+    steps: tuple[RobotStep, ...]
+
+    @property
+    def case(self) -> str:
+        return self.steps[0].case
+
+
+def decide(config: Configuration, robot: int, frame, algorithm, kernel, detection: str):
+    """Look and Compute for one robot: its decision and global destination."""
+    view, sources = sense(config, robot, frame, detection)
+    decision: Decision = algorithm.compute(view, kernel)
+    target = decision.target
+    if isinstance(target, int):
+        destination = sources[target]  # one of the occupied points, exactly
+    else:
+        destination = frame.to_global(target)
+    return decision, destination
+
+
+class _Snap:
+    """Float mode: points within eps become the very same coordinates.
+
+    The model's multiplicities need robots that meet to share coordinates; float
+    round-off in different local frames would otherwise leave them 1e-16 apart.
+    A spatial hash with cells of side eps finds the neighbours.
+    """
+
+    def __init__(self, kernel, points):
+        self.k = kernel
+        self.eps = kernel.eps
+        self.cells: dict[tuple[int, int], list[Point]] = {}
+        for p in points:
+            self.add(p)
+
+    def _cell(self, p):
+        if self.eps <= 0:
+            return p
+        return (int(p[0] // self.eps), int(p[1] // self.eps))
+
+    def add(self, p):
+        self.cells.setdefault(self._cell(p), []).append(p)
+
+    def snap(self, p) -> Point:
+        if self.eps <= 0:
+            return p
+        cx, cy = self._cell(p)
+        for dx in (-1, 0, 1):
+            for dy in (-1, 0, 1):
+                for r in self.cells.get((cx + dx, cy + dy), ()):
+                    if self.k.same(p, r):
+                        return r
+        self.add(p)
+        return p
+
+
+def transition(config: Configuration, active, *, frames: Mapping[int, object], algorithm,
+               kernel, detection: str, stop: Callable[[int, Point, Point], object]) -> Step:
+    """All active robots look at ``config``, compute and move; the next configuration.
+
+    ``frames[r]`` is robot r's local frame for this activation; ``stop(r, q, d)``
+    returns the fraction λ of the segment ``[q, d]`` that r travels.
+    """
+    scaled = kernel.scaled(config.points)
+    snap = _Snap(scaled, config.points) if not kernel.exact else None
+    positions = list(config.positions)
+    out = []
+    decided = []
+    for r in sorted(active):
+        decision, d = decide(config, r, frames[r], algorithm, kernel, detection)
+        if snap is not None:
+            d = snap.snap(d)
+        decided.append((r, decision, d))
+    if snap is not None:
+        # Stops are snapped against the destinations and the robots that stay.
+        snap = _Snap(scaled, [d for _, _, d in decided] + [
+            config.positions[i] for i in range(config.n) if i not in active])
+    for r, decision, d in decided:
+        q = config.positions[r]
+        lam = kernel.num(1) if kernel.same(q, d) else stop(r, q, d)
+        p = d if lam == 1 else kernel.interpolate(q, d, lam)
+        if snap is not None and lam != 1:
+            p = snap.snap(p)
+        positions[r] = p
+        out.append(RobotStep(r, decision.case, decision.action, decision.tie, d, p, lam))
+    return Step(config, config.moved(positions), tuple(out))

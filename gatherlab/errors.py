@@ -1,0 +1,18 @@
+"""The one exception a user sees: bad input or a model mismatch.
+
+The command-line interface turns it into one line on stderr and exit status 2.
+"""
+
+
+class GatherlabError(ValueError):
+    """Invalid input, options or model combination, with a one-line message."""
+
+
+def suggest(name: str, valid) -> str:
+    """'unknown X' message tail: a "did you mean" plus the list of valid names."""
+    import difflib
+
+    valid = sorted(valid)
+    close = difflib.get_close_matches(name, valid, n=3, cutoff=0.5)
+    hint = f"; did you mean {' or '.join(repr(c) for c in close)}?" if close else ""
+    return f"{name!r}{hint} (valid: {', '.join(valid)})"

@@ -1,0 +1,253 @@
+"""Geometry kernels: the predicates and constructions every algorithm uses.
+
+As in CGAL, predicates (decisions that must be right) are separated from
+constructions (new points), and distances are compared squared. Two kernels share
+one interface:
+
+* :class:`ExactKernel` computes on :class:`fractions.Fraction`; every predicate is
+  exact. The SEC centre of rational points is rational (a midpoint or a
+  circumcentre), so the whole of Algorithm 1 stays rational.
+* :class:`FloatKernel` computes on Python floats. Its equality predicates (same
+  point, on a circle, on a segment, collinear, equal distances) accept an error of
+  ``eps = rel_tol * extent``, where ``extent`` is the side of the bounding box of
+  the configuration the kernel was :meth:`~FloatKernel.scaled` to. A kernel that was
+  never scaled has ``eps = 0`` and is exact on its (float) inputs.
+
+Points are plain ``(x, y)`` tuples of the kernel's number type.
+
+>>> k = ExactKernel()
+>>> k.circumcentre(k.point(0, 0), k.point(2, 0), k.point(0, 2))
+(Fraction(1, 1), Fraction(1, 1))
+>>> f = FloatKernel(rel_tol=1e-9).scaled([(0.0, 0.0), (1.0, 0.0)])
+>>> f.same((0.5, 0.0), (0.5 + 1e-12, 0.0))
+True
+"""
+from __future__ import annotations
+
+import math
+from fractions import Fraction
+from numbers import Rational
+from typing import Iterable, Sequence
+
+from ..errors import GatherlabError
+
+Point = tuple  # (x, y) of the kernel's number type
+
+
+def parse_number(value, *, where: str = "") -> Fraction:
+    """A finite coordinate as an exact rational.
+
+    Accepts ints, floats (converted exactly), and strings holding an integer, a
+    decimal or a fraction such as ``"-3/4"``.
+
+    >>> parse_number("-3/4")
+    Fraction(-3, 4)
+    >>> parse_number(0.5)
+    Fraction(1, 2)
+    """
+    at = f" at {where}" if where else ""
+    if isinstance(value, bool):
+        raise GatherlabError(f"coordinate{at} is a boolean, not a number: {value!r}")
+    if isinstance(value, Rational):
+        return Fraction(value)
+    if isinstance(value, float):
+        if not math.isfinite(value):
+            raise GatherlabError(f"coordinate{at} is not finite: {value!r}")
+        return Fraction(value)
+    if isinstance(value, str):
+        text = value.strip()
+        try:
+            result = Fraction(text)
+        except (ValueError, ZeroDivisionError):
+            raise GatherlabError(
+                f"coordinate{at} is not a number or fraction: {value!r}") from None
+        return result
+    raise GatherlabError(f"coordinate{at} is not a number: {value!r}")
+
+
+class _Common:
+    """Constructions and predicates written once for both number types."""
+
+    name: str
+    exact: bool
+
+    def num(self, x):  # pragma: no cover - overridden
+        raise NotImplementedError
+
+    def point(self, x, y) -> Point:
+        return (self.num(x), self.num(y))
+
+    # -- constructions -------------------------------------------------------
+    @staticmethod
+    def sq_dist(a: Point, b: Point):
+        dx = a[0] - b[0]
+        dy = a[1] - b[1]
+        return dx * dx + dy * dy
+
+    def midpoint(self, a: Point, b: Point) -> Point:
+        half = self.num(1) / 2
+        return ((a[0] + b[0]) * half, (a[1] + b[1]) * half)
+
+    def circumcentre(self, a: Point, b: Point, c: Point) -> Point | None:
+        """Centre of the circle through a, b, c; None when they are collinear."""
+        bx, by = b[0] - a[0], b[1] - a[1]
+        cx, cy = c[0] - a[0], c[1] - a[1]
+        d = 2 * (bx * cy - by * cx)
+        if self.orientation(a, b, c) == 0 or d == 0:
+            return None
+        b2 = bx * bx + by * by
+        c2 = cx * cx + cy * cy
+        ux = (cy * b2 - by * c2) / d
+        uy = (bx * c2 - cx * b2) / d
+        return (a[0] + ux, a[1] + uy)
+
+    @staticmethod
+    def interpolate(q: Point, d: Point, lam) -> Point:
+        """q + lam (d - q); lam = 1 returns d itself, so full moves land exactly."""
+        if lam == 1:
+            return d
+        return (q[0] + lam * (d[0] - q[0]), q[1] + lam * (d[1] - q[1]))
+
+    # -- predicates built on the primitive ones -----------------------------
+    def on_segment(self, p: Point, a: Point, b: Point) -> bool:
+        """p lies on the closed segment [a, b] (a == b: p is that point)."""
+        if self.same(a, b):
+            return self.same(p, a)
+        if self.orientation(a, b, p) != 0:
+            return False
+        # Collinear: p between a and b, both ends included.
+        dot = (p[0] - a[0]) * (b[0] - a[0]) + (p[1] - a[1]) * (b[1] - a[1])
+        ab2 = self.sq_dist(a, b)
+        return self._nonneg(dot, ab2) and self._nonneg(ab2 - dot, ab2)
+
+    def in_circle(self, p: Point, centre: Point, r2) -> int:
+        """-1 strictly inside, 0 on, +1 strictly outside the circle (centre, r2)."""
+        return self.compare_sq(self.sq_dist(p, centre), r2)
+
+    def lex_key(self, p: Point):
+        return (p[0], p[1])
+
+
+class ExactKernel(_Common):
+    """Predicates and constructions on rationals: every decision is exact."""
+
+    name = "exact"
+    exact = True
+    eps = 0
+
+    def num(self, x) -> Fraction:
+        return x if isinstance(x, Fraction) else parse_number(x)
+
+    def scaled(self, points: Iterable[Point]) -> "ExactKernel":
+        return self
+
+    def same(self, a: Point, b: Point) -> bool:
+        return a[0] == b[0] and a[1] == b[1]
+
+    @staticmethod
+    def orientation(a: Point, b: Point, c: Point) -> int:
+        """+1 if a, b, c turn counter-clockwise, -1 clockwise, 0 collinear."""
+        v = (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0])
+        return (v > 0) - (v < 0)
+
+    @staticmethod
+    def compare_sq(s, t) -> int:
+        """Compare two squared distances: -1, 0 or +1."""
+        return (s > t) - (s < t)
+
+    @staticmethod
+    def _nonneg(v, _ab2) -> bool:
+        return v >= 0
+
+    def to_output(self, x) -> str:
+        """A coordinate as the exact string users read and files carry."""
+        return str(x)
+
+
+class FloatKernel(_Common):
+    """Float predicates with the explicit tolerance ``eps = rel_tol * extent``.
+
+    Parameters
+    ----------
+    rel_tol:
+        Relative tolerance; the absolute one is ``rel_tol`` times the extent
+        (bounding-box side) of the points given to :meth:`scaled`.
+    """
+
+    name = "float"
+    exact = False
+
+    def __init__(self, rel_tol: float = 1e-9, eps: float = 0.0):
+        if not (rel_tol >= 0 and math.isfinite(rel_tol)):
+            raise GatherlabError(f"tolerance must be a finite number >= 0, got {rel_tol!r}")
+        self.rel_tol = float(rel_tol)
+        self.eps = float(eps)
+
+    def __repr__(self) -> str:
+        return f"FloatKernel(rel_tol={self.rel_tol!r}, eps={self.eps!r})"
+
+    def num(self, x) -> float:
+        if isinstance(x, float):
+            return x
+        if isinstance(x, (int, Fraction)) and not isinstance(x, bool):
+            return float(x)
+        return float(parse_number(x))
+
+    def scaled(self, points: Iterable[Point]) -> "FloatKernel":
+        """This kernel with its tolerance bound to the extent of ``points``."""
+        return FloatKernel(self.rel_tol, self.rel_tol * extent(points))
+
+    def same(self, a: Point, b: Point) -> bool:
+        return self.sq_dist(a, b) <= self.eps * self.eps
+
+    def orientation(self, a: Point, b: Point, c: Point) -> int:
+        """Sign of the turn a -> b -> c; 0 when c is within eps of line ab
+        (or a and b coincide within eps)."""
+        ab = math.hypot(b[0] - a[0], b[1] - a[1])
+        v = (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0])
+        if ab <= self.eps or abs(v) <= self.eps * ab:
+            return 0
+        return 1 if v > 0 else -1
+
+    def compare_sq(self, s, t) -> int:
+        """Compare squared distances through their roots, within eps."""
+        d = math.sqrt(max(s, 0.0)) - math.sqrt(max(t, 0.0))
+        if abs(d) <= self.eps:
+            return 0
+        return 1 if d > 0 else -1
+
+    def _nonneg(self, v, ab2) -> bool:
+        # v is a dot product with (b - a): compare its projection with eps.
+        return v >= -self.eps * math.sqrt(ab2)
+
+    def to_output(self, x) -> float:
+        return float(x)
+
+
+def extent(points: Iterable[Point]) -> float:
+    """Side of the bounding box of the points (0 for none or one point)."""
+    xs, ys = [], []
+    for p in points:
+        xs.append(p[0])
+        ys.append(p[1])
+    if not xs:
+        return 0.0
+    return float(max(max(xs) - min(xs), max(ys) - min(ys)))
+
+
+KERNELS = ("exact", "float")
+
+
+def make_kernel(arithmetic: str, *, tolerance: float = 1e-9):
+    """The kernel for ``--arithmetic exact|float``."""
+    if arithmetic == "exact":
+        return ExactKernel()
+    if arithmetic == "float":
+        return FloatKernel(tolerance)
+    from ..errors import suggest
+
+    raise GatherlabError(f"unknown arithmetic {suggest(arithmetic, KERNELS)}")
+
+
+def as_points(kernel, pairs: Sequence) -> list[Point]:
+    return [kernel.point(x, y) for x, y in pairs]

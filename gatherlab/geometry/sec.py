@@ -1,0 +1,119 @@
+"""The smallest enclosing circle (SEC) with its support points and a checker.
+
+:func:`smallest_enclosing_circle` is Welzl's randomized incremental algorithm
+(expected linear time) in its iterative form. The SEC is unique, so the random
+order only changes the running time; a fixed internal seed keeps runs
+reproducible. :func:`is_enclosing` and :func:`is_minimal` check any circle: a
+circle enclosing the points is the SEC exactly when its centre lies in the convex
+hull of the points on it (for two points on it: their midpoint).
+
+>>> from gatherlab.geometry.kernel import ExactKernel
+>>> k = ExactKernel()
+>>> c = smallest_enclosing_circle([k.point(0, 0), k.point(4, 0), k.point(1, 1)], k)
+>>> c.centre, c.r2
+((Fraction(2, 1), Fraction(0, 1)), Fraction(4, 1))
+"""
+from __future__ import annotations
+
+import random
+from dataclasses import dataclass
+from itertools import combinations
+from typing import Sequence
+
+from .hull import point_in_hull
+
+Point = tuple
+
+
+@dataclass(frozen=True)
+class Circle:
+    """A circle by its centre and squared radius, with the points defining it."""
+
+    centre: Point
+    r2: object
+    support: tuple[Point, ...]
+
+
+def _circle1(p: Point, k) -> Circle:
+    return Circle(p, k.num(0), (p,))
+
+
+def _circle2(p: Point, q: Point, k) -> Circle:
+    c = k.midpoint(p, q)
+    return Circle(c, k.sq_dist(c, p), (p, q))
+
+
+def _circle3(p: Point, q: Point, r: Point, k) -> Circle:
+    c = k.circumcentre(p, q, r)
+    if c is None:
+        # Collinear support can only come from float round-off: the SEC of
+        # three collinear points is the circle on their farthest pair.
+        a, b = max(combinations((p, q, r), 2), key=lambda ab: k.sq_dist(*ab))
+        return _circle2(a, b, k)
+    return Circle(c, k.sq_dist(c, p), (p, q, r))
+
+
+def smallest_enclosing_circle(points: Sequence[Point], kernel, *, seed: int = 0) -> Circle:
+    """The SEC of a non-empty set of points (duplicates are ignored)."""
+    pts = list(dict.fromkeys(points))
+    if not pts:
+        raise ValueError("the smallest enclosing circle of no point is undefined")
+    random.Random(seed).shuffle(pts)
+    k = kernel
+    c = _circle1(pts[0], k)
+    for i in range(1, len(pts)):
+        p = pts[i]
+        if k.in_circle(p, c.centre, c.r2) <= 0:
+            continue
+        c = _circle1(p, k)
+        for j in range(i):
+            q = pts[j]
+            if k.in_circle(q, c.centre, c.r2) <= 0:
+                continue
+            c = _circle2(p, q, k)
+            for m in range(j):
+                r = pts[m]
+                if k.in_circle(r, c.centre, c.r2) > 0:
+                    c = _circle3(p, q, r, k)
+    return c
+
+
+def boundary_points(circle: Circle, points: Sequence[Point], kernel) -> list[Point]:
+    """The points on the circle (the paper's ``SEC ∩ P``)."""
+    return [p for p in points if kernel.in_circle(p, circle.centre, circle.r2) == 0]
+
+
+def is_enclosing(circle: Circle, points: Sequence[Point], kernel) -> bool:
+    """Every point is inside or on the circle."""
+    return all(kernel.in_circle(p, circle.centre, circle.r2) <= 0 for p in points)
+
+
+def is_minimal(circle: Circle, points: Sequence[Point], kernel) -> bool:
+    """The circle encloses the points and no smaller circle does.
+
+    Certificate: the centre lies in the convex hull of the points on the circle.
+    """
+    if not is_enclosing(circle, points, kernel):
+        return False
+    on = list(dict.fromkeys(boundary_points(circle, points, kernel)))
+    if not on:
+        return False
+    if len(on) == 1:
+        return kernel.compare_sq(circle.r2, kernel.num(0)) == 0
+    return point_in_hull(circle.centre, on, kernel)
+
+
+def brute_force_sec(points: Sequence[Point], kernel) -> Circle:
+    """The SEC by trying every pair and triple: O(n^4), for tests only."""
+    pts = list(dict.fromkeys(points))
+    if len(pts) == 1:
+        return _circle1(pts[0], kernel)
+    best = None
+    candidates = [_circle2(p, q, kernel) for p, q in combinations(pts, 2)]
+    for p, q, r in combinations(pts, 3):
+        if kernel.circumcentre(p, q, r) is not None:
+            candidates.append(_circle3(p, q, r, kernel))
+    for c in candidates:
+        if is_enclosing(c, pts, kernel) and (best is None or kernel.compare_sq(c.r2, best.r2) < 0):
+            best = c
+    return best

@@ -1,0 +1,66 @@
+"""What a robot gets at Look: the configuration in its own frame, anonymised.
+
+The view holds the occupied points in local coordinates, sorted lexicographically
+in that frame (so their order reveals nothing of the global frame or of robot
+indices), the multiplicity each reads as under the detection mode, and which of
+them is the robot's own point (the local origin).
+
+Detection modes, applied for real:
+
+* ``strong``: the exact number of robots at each point;
+* ``weak``: 1 for a point with one robot, 2 for "more than one";
+* ``none``: 1 for every occupied point (a set of points).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+Point = tuple
+
+DETECTION = {
+    "strong": "the exact number of robots at every point",
+    "weak": "each point reads as one robot or more than one (shown as 2)",
+    "none": "a set of points: every occupied point reads as one robot",
+}
+_RANK = {"none": 0, "weak": 1, "strong": 2}
+
+
+def detection_at_least(have: str, need: str) -> bool:
+    return _RANK[have] >= _RANK[need]
+
+
+@dataclass(frozen=True)
+class View:
+    """One robot's snapshot: local points, their read multiplicities, its own index."""
+
+    points: tuple[Point, ...]
+    counts: tuple[int, ...]
+    me: int
+    detection: str
+
+    @property
+    def position(self) -> Point:
+        return self.points[self.me]
+
+
+def read_count(k: int, detection: str) -> int:
+    if detection == "strong":
+        return k
+    if detection == "weak":
+        return 1 if k == 1 else 2
+    return 1
+
+
+def sense(config, robot: int, frame, detection: str):
+    """The view of ``robot`` through ``frame``, and the global point behind each
+    view point (kept by the engine, never shown to the algorithm)."""
+    own = config.positions[robot]
+    local = []
+    for p, k in config.counts.items():
+        # The robot's own point is exactly the local origin, in both arithmetics.
+        lp = (frame.scale * 0, frame.scale * 0) if p == own else frame.to_local(p)
+        local.append((lp, read_count(k, detection), p))
+    local.sort(key=lambda t: (t[0][0], t[0][1]))
+    me = next(i for i, t in enumerate(local) if t[2] == own)
+    view = View(tuple(t[0] for t in local), tuple(t[1] for t in local), me, detection)
+    return view, [t[2] for t in local]

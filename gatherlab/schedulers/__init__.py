@@ -1,0 +1,187 @@
+"""Activation policies of the semi-synchronous (SSYNC) model.
+
+A scheduler picks a non-empty set of robots at every instant and states the
+fairness bound ``k`` it guarantees: no robot stays inactive for ``k`` instants in
+a row (``k = 1`` is fully synchronous). The engine checks that bound on every
+execution.
+"""
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+
+from ..errors import GatherlabError, suggest
+
+SCHEDULERS = {
+    "fsync": "every robot at every instant (fully synchronous)",
+    "round-robin": "one robot per instant, in index order (centralized)",
+    "random": "each robot independently with probability p, never empty, fair within a bound",
+    "replay": "an explicit list of activation sets from a file, repeated",
+}
+
+
+class Fsync:
+    name = "fsync"
+    deterministic = True
+
+    def __init__(self, n: int):
+        self.n = n
+        self.bound = 1
+        self.period = 1
+        self._all = frozenset(range(n))
+
+    def activate(self, t: int) -> frozenset[int]:
+        return self._all
+
+    def describe(self) -> dict:
+        return {"scheduler": self.name, "fairness_bound": self.bound}
+
+
+class RoundRobin(Fsync):
+    name = "round-robin"
+
+    def __init__(self, n: int):
+        super().__init__(n)
+        self.bound = n
+        self.period = n
+
+    def activate(self, t: int) -> frozenset[int]:
+        return frozenset((t % self.n,))
+
+
+class RandomFair:
+    """Each robot active with probability ``p``, independently.
+
+    An empty draw is replaced by one robot chosen uniformly. Fairness is enforced:
+    a robot inactive for ``bound - 1`` instants in a row is activated at the next.
+    The default bound is the smallest ``k`` with ``(1-p)^(k-1) <= 1e-6``, so the
+    enforcement almost never changes a draw.
+    """
+
+    name = "random"
+    deterministic = False
+
+    def __init__(self, n: int, p: float, rng, bound: int | None = None):
+        if not (isinstance(p, (int, float)) and 0 < p <= 1):
+            raise GatherlabError(f"--p must be in (0, 1], got {p!r}")
+        self.n, self.p, self.rng = n, float(p), rng
+        if bound is None:
+            bound = 1 if p == 1 else 1 + math.ceil(math.log(1e-6) / math.log1p(-p))
+        if int(bound) < 1:
+            raise GatherlabError(f"--fairness-bound must be >= 1, got {bound!r}")
+        self.bound = int(bound)
+        self.period = None
+        self._idle = [0] * n
+
+    def activate(self, t: int) -> frozenset[int]:
+        draw = self.rng.random(self.n) < self.p
+        active = {i for i in range(self.n) if draw[i] or self._idle[i] >= self.bound - 1}
+        if not active:
+            active = {int(self.rng.integers(self.n))}
+        for i in range(self.n):
+            self._idle[i] = 0 if i in active else self._idle[i] + 1
+        return frozenset(active)
+
+    def describe(self) -> dict:
+        return {"scheduler": self.name, "p": self.p, "fairness_bound": self.bound}
+
+
+class Replay:
+    """Activation sets read from a file, repeated from the start when exhausted.
+
+    The file is JSON (a list of lists of robot indices, or ``{"activations":
+    [...]}``) or text with one instant per line, indices separated by spaces or
+    commas. Every robot must appear; the fairness bound is the longest gap in the
+    repeated sequence.
+    """
+
+    name = "replay"
+    deterministic = True
+
+    def __init__(self, n: int, sets: list[frozenset[int]], source: str = ""):
+        self.n, self.sets, self.source = n, sets, source
+        if not sets:
+            raise GatherlabError(f"replay file {source} has no activation set")
+        for t, s in enumerate(sets):
+            if not s:
+                raise GatherlabError(f"replay file {source}: activation set {t} is empty")
+            bad = sorted(i for i in s if not 0 <= i < n)
+            if bad:
+                raise GatherlabError(
+                    f"replay file {source}: activation set {t} names robot {bad[0]}, but n = {n}")
+        missing = sorted(set(range(n)) - set().union(*sets))
+        if missing:
+            raise GatherlabError(
+                f"replay file {source} is not fair: robot {missing[0]} is never activated")
+        self.period = len(sets)
+        self.bound = max(_longest_gap(sets, i) for i in range(n))
+
+    @classmethod
+    def from_file(cls, n: int, path) -> "Replay":
+        path = Path(path)
+        try:
+            text = path.read_text()
+        except OSError as e:
+            raise GatherlabError(f"cannot read replay file {path}: {e.strerror}") from None
+        return cls(n, parse_activations(text, str(path)), str(path))
+
+    def activate(self, t: int) -> frozenset[int]:
+        return self.sets[t % self.period]
+
+    def describe(self) -> dict:
+        return {"scheduler": self.name, "source": self.source, "period": self.period,
+                "fairness_bound": self.bound}
+
+
+def _longest_gap(sets, i: int) -> int:
+    """Longest run of instants without robot i in the cyclic sequence, plus one."""
+    times = [t for t, s in enumerate(sets) if i in s]
+    m = len(sets)
+    gaps = [(times[(j + 1) % len(times)] - times[j]) % m or m for j in range(len(times))]
+    return max(gaps)
+
+
+def parse_activations(text: str, source: str = "") -> list[frozenset[int]]:
+    stripped = text.strip()
+    if stripped.startswith(("[", "{")):
+        try:
+            data = json.loads(stripped)
+        except json.JSONDecodeError as e:
+            raise GatherlabError(f"replay file {source}: invalid JSON at line {e.lineno}: {e.msg}") from None
+        if isinstance(data, dict):
+            data = data.get("activations")
+        if not isinstance(data, list):
+            raise GatherlabError(f"replay file {source}: expected a list of activation sets")
+        sets = []
+        for t, s in enumerate(data):
+            if not isinstance(s, list) or not all(isinstance(i, int) and not isinstance(i, bool) for i in s):
+                raise GatherlabError(f"replay file {source}: activation set {t} is not a list of robot indices")
+            sets.append(frozenset(s))
+        return sets
+    sets = []
+    for lineno, line in enumerate(text.splitlines(), 1):
+        line = line.split("#", 1)[0].replace(",", " ").strip()
+        if not line:
+            continue
+        try:
+            sets.append(frozenset(int(tok) for tok in line.split()))
+        except ValueError:
+            raise GatherlabError(f"replay file {source}, line {lineno}: not a list of robot indices: {line!r}") from None
+    return sets
+
+
+def make_scheduler(name: str, n: int, rng, *, p: float = 0.5, fairness_bound=None, replay=None):
+    if name == "fsync":
+        return Fsync(n)
+    if name == "round-robin":
+        return RoundRobin(n)
+    if name == "random":
+        return RandomFair(n, p, rng, fairness_bound)
+    if name == "replay":
+        if replay is None:
+            raise GatherlabError("the replay scheduler needs --replay FILE")
+        if isinstance(replay, (str, Path)):
+            return Replay.from_file(n, replay)
+        return Replay(n, [frozenset(s) for s in replay], "<list>")
+    raise GatherlabError(f"unknown scheduler {suggest(str(name), SCHEDULERS)}")
