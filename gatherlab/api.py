@@ -74,7 +74,7 @@ def simulate(config: Sequence | None = None, *, n: int | None = None, init: str 
     if not detection_at_least(multiplicity, alg.requires) and not force:
         raise GatherlabError(
             f"{alg.name} needs {alg.requires} multiplicity detection, got {multiplicity} "
-            f"(pass force=True / --force to run it anyway)")
+            f"(--force, or force=True, runs it anyway)")
     if not isinstance(max_instants, int) or max_instants < 0:
         raise GatherlabError(f"--max-instants must be a whole number >= 0, got {max_instants!r}")
     if config is None:
@@ -105,3 +105,37 @@ def simulate(config: Sequence | None = None, *, n: int | None = None, init: str 
                      kernel=kernel, detection=multiplicity, max_instants=max_instants,
                      record=record, parameters=parameters, seed=seed)
     return sim.run()
+
+
+def decide_all(config: Sequence, *, algorithm: str = "dieudonne-petit", arithmetic: str = "exact",
+               tolerance: float = 1e-9, seed: int | None = None, frames: str = "random",
+               multiplicity: str = "strong", force: bool = False) -> dict:
+    """One Compute step for every robot of ``config``, each through its own local
+    frame, with the destination mapped back to the global frame.
+
+    >>> out = decide_all([(0, 0), (0, 0), (2, 0), (2, 0), (1, 1)], seed=0)
+    >>> [(r["case"], r["action"], r["destination"]) for r in out["robots"]][4]
+    ('maxp2', 'move-carefully', ['0', '0'])
+    """
+    from .engine.transition import decide
+
+    seed, (_, _, r_frames, _) = rngs(seed)
+    kernel = make_kernel(arithmetic, tolerance=tolerance)
+    alg = get_algorithm(algorithm)
+    if multiplicity not in DETECTION:
+        raise GatherlabError(f"unknown multiplicity detection {suggest(str(multiplicity), DETECTION)}")
+    if not detection_at_least(multiplicity, alg.requires) and not force:
+        raise GatherlabError(
+            f"{alg.name} needs {alg.requires} multiplicity detection, got {multiplicity} "
+            f"(--force, or force=True, runs it anyway)")
+    start = to_configuration(config, kernel)
+    source = FrameSource(frames, start.n, kernel, r_frames)
+    out = kernel.to_output
+    robots = []
+    for i, q in enumerate(start.positions):
+        decision, d = decide(start, i, source.frame(i, q), alg, kernel, multiplicity)
+        robots.append({"index": i, "position": [out(q[0]), out(q[1])], "case": decision.case,
+                       "action": decision.action, "tie": decision.tie,
+                       "destination": [out(d[0]), out(d[1])]})
+    return {"algorithm": alg.name, "arithmetic": kernel.name, "seed": seed, "frames": frames,
+            "robots": robots}

@@ -44,8 +44,11 @@ def rational_on_circle(theta: float) -> tuple[Fraction, Fraction]:
 
 
 def random_partition(n: int, rng) -> list[int]:
-    """A random composition of n into 1..n parts."""
-    k = int(rng.integers(1, n + 1))
+    """A random composition of n into 2..ceil(n/2) parts (one part when n = 1),
+    so that co-located groups are the rule, not the exception."""
+    if n == 1:
+        return [1]
+    k = int(rng.integers(2, max(2, -(-n // 2)) + 1))
     cuts = sorted(int(c) for c in rng.choice(range(1, n), size=k - 1, replace=False)) if k > 1 else []
     bounds = [0, *cuts, n]
     return [b - a for a, b in zip(bounds, bounds[1:])]
