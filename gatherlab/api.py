@@ -54,7 +54,8 @@ def simulate(config: Sequence | None = None, *, n: int | None = None, init: str 
              scheduler: str = "random", p: float = 0.5, fairness_bound: int | None = None,
              replay=None, movement: str = "random", sigma=0.05, arithmetic: str = "float",
              tolerance: float = 1e-9, frames: str = "random", multiplicity: str = "strong",
-             force: bool = False, max_instants: int = 100_000, record: bool = False) -> RunResult:
+             force: bool = False, max_instants: int = 100_000, max_bits: int = 4096,
+             record: bool = False) -> RunResult:
     """Run one execution and return its :class:`~gatherlab.engine.RunResult`.
 
     Either ``config`` (a sequence of ``(x, y)``; numbers or strings such as
@@ -77,6 +78,8 @@ def simulate(config: Sequence | None = None, *, n: int | None = None, init: str 
             f"(--force, or force=True, runs it anyway)")
     if not isinstance(max_instants, int) or max_instants < 0:
         raise GatherlabError(f"--max-instants must be a whole number >= 0, got {max_instants!r}")
+    if not isinstance(max_bits, int) or max_bits < 1:
+        raise GatherlabError(f"--max-bits must be a whole number >= 1, got {max_bits!r}")
     if config is None:
         if n is None:
             raise GatherlabError("give a configuration or n with a generator")
@@ -99,10 +102,11 @@ def simulate(config: Sequence | None = None, *, n: int | None = None, init: str 
         **sched.describe(), **move.describe(), "arithmetic": kernel.name,
         **({"tolerance": tolerance} if not kernel.exact else {}),
         "frames": frames, "multiplicity": multiplicity, "max_instants": max_instants,
+        **({"max_bits": max_bits} if kernel.exact else {}),
         "seed": seed, "initial": [[kernel.to_output(x), kernel.to_output(y)] for x, y in start.positions],
     }
     sim = Simulation(start, algorithm=alg, scheduler=sched, movement=move, frames=frame_source,
-                     kernel=kernel, detection=multiplicity, max_instants=max_instants,
+                     kernel=kernel, detection=multiplicity, max_instants=max_instants, max_bits=max_bits,
                      record=record, parameters=parameters, seed=seed)
     return sim.run()
 

@@ -10,7 +10,11 @@ Outcomes (issued in one place, :meth:`Simulation.run`):
   frame-dependent tie taken in between; or a whole epoch passed without any robot
   moving and without a tie (a fixed point, under any scheduler);
 * ``bivalent: impossible``: the start is bivalent (two points, n/2 robots each),
-  from where no deterministic algorithm can gather.
+  from where no deterministic algorithm can gather;
+* ``exact numbers too large``: exact mode only, a coordinate's numerator or
+  denominator outgrew ``max_bits`` bits. Each new SEC centre computed from moved
+  robots can double the size of the numbers, so long exact runs with non-rigid
+  moves stop here rather than slow to a halt.
 """
 from __future__ import annotations
 
@@ -20,7 +24,13 @@ from dataclasses import dataclass, field
 from ..model.configuration import Configuration
 from .transition import Step, transition
 
-OUTCOMES = ("gathered", "not gathered within budget", "cycle detected", "bivalent: impossible")
+OUTCOMES = ("gathered", "not gathered within budget", "cycle detected", "bivalent: impossible",
+            "exact numbers too large")
+
+
+def bits(p) -> int:
+    """Size of an exact point: the longest numerator or denominator, in bits."""
+    return max(max(c.numerator.bit_length(), c.denominator.bit_length()) for c in p)
 
 
 class FairnessError(RuntimeError):
@@ -45,6 +55,7 @@ class RunResult:
     violations: list[dict]
     cycle: dict | None
     fairness: dict
+    max_bits: int | None
     parameters: dict
     final: list = field(default_factory=list)
     trajectory: list | None = field(default=None, repr=False)
@@ -60,6 +71,7 @@ class Simulation:
 
     def __init__(self, initial: Configuration, *, algorithm, scheduler, movement, frames,
                  kernel, detection: str = "strong", max_instants: int = 100_000,
+                 max_bits: int = 4096,
                  record: bool = False, parameters: dict | None = None, seed=None):
         self.initial = initial
         self.algorithm = algorithm
@@ -69,6 +81,7 @@ class Simulation:
         self.kernel = kernel
         self.detection = detection
         self.max_instants = int(max_instants)
+        self.max_bits = int(max_bits)
         self.record = record
         self.parameters = parameters or {}
         self.seed = seed
@@ -106,6 +119,8 @@ class Simulation:
         last_tie = -1
         epoch_tie = epoch_moved = False
         gathered_epochs = 0
+        exact = self.kernel.exact
+        size = max(bits(p) for p in config.points) if exact else None
 
         if config.is_bivalent:
             outcome = "bivalent: impossible"
@@ -152,10 +167,15 @@ class Simulation:
                 if s.stop != config.positions[s.robot]:
                     epoch_moved = True
                     distance += math.sqrt(float(self.kernel.sq_dist(config.positions[s.robot], s.stop)))
+                    if exact:
+                        size = max(size, bits(s.stop))
             config = step.after
             t += 1
             if trajectory is not None:
                 trajectory.append(config)
+            if exact and size > self.max_bits:
+                outcome = "exact numbers too large"
+                break
 
             epoch_pending -= active
             epoch_done_now = not epoch_pending
@@ -193,5 +213,5 @@ class Simulation:
             outcome=outcome, gathered=outcome == "gathered", instants=instants, epochs=epochs,
             point=point, n=n, seed=self.seed, cases=cases, case_instants=case_instants,
             distance=distance, activations=activations, violations=violations, cycle=cycle,
-            fairness={"bound": bound, "max_idle": max_idle}, parameters=self.parameters,
+            fairness={"bound": bound, "max_idle": max_idle}, max_bits=size, parameters=self.parameters,
             final=[[out(x), out(y)] for x, y in config.positions], trajectory=trajectory)

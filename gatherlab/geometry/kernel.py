@@ -25,6 +25,7 @@ True
 from __future__ import annotations
 
 import math
+import sys
 from fractions import Fraction
 from numbers import Rational
 from typing import Iterable, Sequence
@@ -161,7 +162,7 @@ class ExactKernel(_Common):
 
     def to_output(self, x) -> str:
         """A coordinate as the exact string users read and files carry."""
-        return str(x)
+        return exact_str(x)
 
 
 class FloatKernel(_Common):
@@ -222,6 +223,19 @@ class FloatKernel(_Common):
 
     def to_output(self, x) -> float:
         return float(x)
+
+
+def exact_str(x: Fraction) -> str:
+    """``str`` of a rational of any size (Python caps int-to-str at 4300 digits)."""
+    try:
+        return str(x)
+    except ValueError:
+        limit = sys.get_int_max_str_digits()
+        sys.set_int_max_str_digits(0)
+        try:
+            return str(x)
+        finally:
+            sys.set_int_max_str_digits(limit)
 
 
 def extent(points: Iterable[Point]) -> float:

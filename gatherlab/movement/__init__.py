@@ -5,9 +5,9 @@ A robot at ``q`` with destination ``d`` stops at ``q + λ (d - q)`` for a ``λ``
 ``σ_r > 0``: if ``|d - q| <= σ_r`` the robot reaches ``d`` (``λ = 1``); otherwise
 it travels at least ``σ_r`` (``λ² |d - q|² >= σ_r²``).
 
-In exact mode ``λ`` is rational. "Stop at exactly σ" is then the smallest
-multiple of ``2^-20`` with ``λ |d - q| >= σ``: at most ``2^-20`` of the segment
-beyond σ, never short of it. The random policy draws ``u`` on the grid
+In exact mode ``λ`` is rational. "Stop at exactly σ" is exact when
+``σ / |d - q|`` is rational; otherwise it is the smallest multiple of ``2^-20``
+with ``λ |d - q| >= σ``: at most ``2^-20`` of the segment beyond σ, never short. The random policy draws ``u`` on the grid
 ``k / 2^16`` and stops at ``λ = λ_σ + u (1 - λ_σ)``, the same ``u`` in both
 arithmetics.
 """
@@ -33,8 +33,12 @@ def sigma_lambda(d2, sigma, kernel):
         return kernel.num(1)
     if not kernel.exact:
         return sigma / math.sqrt(d2)
+    ratio = sigma * sigma / d2
+    a, b = math.isqrt(ratio.numerator), math.isqrt(ratio.denominator)
+    if a * a == ratio.numerator and b * b == ratio.denominator:
+        return Fraction(a, b)  # σ / |d - q| is rational: stop at exactly σ
     # smallest k / GRID with (k/GRID)^2 d2 >= sigma^2, i.e. k >= GRID sigma / |d|
-    target = sigma * sigma * _GRID * _GRID / d2
+    target = ratio * _GRID * _GRID
     k = math.isqrt(target.numerator // target.denominator)
     while Fraction(k * k) < target:
         k += 1
