@@ -17,7 +17,7 @@ $(STAMP): pyproject.toml | $(BIN)/python
 setup: $(STAMP)
 
 run: $(STAMP)
-	$(BIN)/gatherlab run --n 11 --init clusters --seed 1
+	$(BIN)/gatherlab run --seed 1
 
 test: $(STAMP)
 	$(BIN)/python -m pytest

@@ -117,7 +117,7 @@ def decide_all(config: Sequence, *, algorithm: str = "dieudonne-petit", arithmet
     """One Compute step for every robot of ``config``, each through its own local
     frame, with the destination mapped back to the global frame.
 
-    >>> out = decide_all([(0, 0), (0, 0), (2, 0), (2, 0), (1, 1)], seed=0)
+    >>> out = decide_all([(0, 0), (0, 0), (2, 0), (2, 0), (0, 1)], seed=0)
     >>> [(r["case"], r["action"], r["destination"]) for r in out["robots"]][4]
     ('maxp2', 'move-carefully', ['0', '0'])
     """

@@ -87,8 +87,13 @@ def run(n, init, multiplicities, config_file, scheduler, p, fairness_bound, repl
     from .api import simulate
     from .experiments.files import read_configuration
 
-    if plot_file is not None and not plot_file.lower().endswith(".png"):
-        raise GatherlabError(f"--plot writes a PNG: give a file name ending in .png, got {plot_file!r}")
+    if plot_file is not None:
+        if not plot_file.lower().endswith(".png"):
+            raise GatherlabError(f"--plot writes a PNG: give a file name ending in .png, got {plot_file!r}")
+        try:
+            import matplotlib  # noqa: F401  (checked before a long run, not after)
+        except ImportError:
+            raise GatherlabError("--plot needs matplotlib: pip install 'gatherlab[plot]'") from None
     if config_file is not None and (init != _RUN_DEFAULTS["init"] or multiplicities):
         raise GatherlabError("--config and --init/--multiplicities are exclusive: give one start")
     config = read_configuration(config_file) if config_file else None

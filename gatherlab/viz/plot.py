@@ -29,7 +29,8 @@ def plot_run(result, path, kernel) -> None:
             if k > 1:
                 ax.annotate(f"{k}", (float(p[0]), float(p[1])), textcoords="offset points",
                             xytext=(5, 5), fontsize=8)
-    for conf, ls, label in ((traj[0], "--", "SEC at start"), (traj[-1], "-", "final SEC")):
+    last = [] if traj[-1].is_gathered else [(traj[-1], "-", "final SEC")]
+    for conf, ls, label in [(traj[0], "--", "SEC at start"), *last]:
         sec = smallest_enclosing_circle(conf.points, kernel.scaled(conf.points))
         r = float(sec.r2) ** 0.5
         cx, cy = float(sec.centre[0]), float(sec.centre[1])
