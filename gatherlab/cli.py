@@ -90,6 +90,11 @@ def run(n, init, multiplicities, config_file, scheduler, p, fairness_bound, repl
     if plot_file is not None:
         if not plot_file.lower().endswith(".png"):
             raise GatherlabError(f"--plot writes a PNG: give a file name ending in .png, got {plot_file!r}")
+        import os
+
+        folder = os.path.dirname(os.path.abspath(plot_file))
+        if not os.path.isdir(folder) or not os.access(folder, os.W_OK):
+            raise GatherlabError(f"--plot: cannot write to folder {folder}")
         try:
             import matplotlib  # noqa: F401  (checked before a long run, not after)
         except ImportError:

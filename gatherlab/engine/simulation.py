@@ -5,8 +5,9 @@ Outcomes (issued in one place, :meth:`Simulation.run`):
 * ``gathered``: every robot on one point; closure is then checked for at least one
   more whole epoch (a break is recorded in ``violations`` and the run goes on);
 * ``not gathered within budget``: ``max_instants`` ran out;
-* ``cycle detected``: a configuration repeated exactly, with the scheduler in the
-  same phase, under a deterministic scheduler and movement, with no
+* ``cycle detected``: a configuration repeated exactly (``cycle.start`` is an
+  instant whose configuration recurs ``cycle.length`` instants later), with the
+  scheduler in the same phase, under a deterministic scheduler and movement, with no
   frame-dependent tie taken in between; or a whole epoch passed without any robot
   moving and without a tie (a fixed point, under any scheduler);
 * ``bivalent: impossible``: the start is bivalent (two points, n/2 robots each),
@@ -115,7 +116,9 @@ class Simulation:
                      and (self.frames.policy != "random" and self.frames.policy != "chirality"
                           or getattr(self.algorithm, "frame_invariant", False)))
         invariant = getattr(self.algorithm, "frame_invariant", False)
-        seen: dict = {}
+        # Brent's cycle detection on the state (positions, scheduler phase): one
+        # checkpoint, moved at powers of two, so memory stays O(n) on long runs.
+        ck_state, ck_t, ck_power = None, 0, 1
         last_tie = -1
         epoch_tie = epoch_moved = False
         gathered_epochs = 0
@@ -137,12 +140,15 @@ class Simulation:
                 outcome = "gathered" if gathered_at is not None else "not gathered within budget"
                 break
             if can_cycle and gathered_at is None:
-                key = (config.positions, t % self.scheduler.period)
-                if key in seen and seen[key] > last_tie:
-                    cycle = {"start": seen[key], "length": t - seen[key], "kind": "exact repeat"}
+                state = (config.positions, t % self.scheduler.period)
+                if ck_state is not None and last_tie < ck_t and state == ck_state:
+                    cycle = {"start": ck_t, "length": t - ck_t, "kind": "exact repeat"}
                     outcome = "cycle detected"
                     break
-                seen[key] = t
+                if ck_state is None or last_tie >= ck_t or t - ck_t >= ck_power:
+                    if ck_state is not None and t - ck_t >= ck_power:
+                        ck_power *= 2
+                    ck_state, ck_t = state, t
 
             step = self.step(config, t)
             active = {s.robot for s in step.steps}

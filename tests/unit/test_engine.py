@@ -117,11 +117,37 @@ class Swap:
 def test_exact_repeat_is_a_cycle():
     start = [(0, 0), (0, 0), (1, 0)]
     r = gatherlab.simulate(start, algorithm=Swap(), scheduler="fsync", movement="rigid", seed=0)
-    assert r.outcome == "cycle detected" and r.cycle == {"start": 0, "length": 2, "kind": "exact repeat"}
+    # the configuration of instant 1 comes back at instant 3
+    assert r.outcome == "cycle detected" and r.cycle == {"start": 1, "length": 2, "kind": "exact repeat"}
     # under a random scheduler a repeat proves nothing: the run goes on (here the
     # first lone activation lets them meet)
     r = gatherlab.simulate(start, algorithm=Swap(), scheduler="random", movement="rigid",
                            seed=0, max_instants=50)
+    assert r.outcome != "cycle detected"
+
+
+class Rotate:
+    """Each robot moves to the next occupied point counter-clockwise about the
+    centroid of the points (frame-dependent: run it with global frames)."""
+    name, requires, summary, cases, frame_invariant = "rotate", "none", "", ("rotate",), False
+
+    def compute(self, view, kernel):
+        pts = view.points
+        cx = sum(p[0] for p in pts) / len(pts)
+        cy = sum(p[1] for p in pts) / len(pts)
+        order = sorted(range(len(pts)), key=lambda i: math.atan2(float(pts[i][1] - cy), float(pts[i][0] - cx)))
+        return Decision(order[(order.index(view.me) + 1) % len(order)], "rotate", "rotate")
+
+
+@pytest.mark.parametrize("k", [3, 5, 7])
+def test_long_cycles_are_found_with_constant_memory(k):
+    start = [(math.cos(2 * math.pi * i / k), math.sin(2 * math.pi * i / k)) for i in range(k)]
+    r = gatherlab.simulate(start, algorithm=Rotate(), scheduler="fsync", movement="rigid",
+                           frames="global", seed=0, max_instants=1000)
+    assert r.outcome == "cycle detected" and r.cycle["length"] == k
+    # the same algorithm under random frames proves nothing: no cycle is claimed
+    r = gatherlab.simulate(start, algorithm=Rotate(), scheduler="fsync", movement="rigid",
+                           frames="random", seed=0, max_instants=200)
     assert r.outcome != "cycle detected"
 
 
