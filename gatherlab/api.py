@@ -55,7 +55,7 @@ def simulate(config: Sequence | None = None, *, n: int | None = None, init: str 
              replay=None, movement: str = "random", sigma=0.05, arithmetic: str = "float",
              tolerance: float = 1e-9, frames: str = "random", multiplicity: str = "strong",
              force: bool = False, max_instants: int = 100_000, max_bits: int = 4096,
-             record: bool = False) -> RunResult:
+             record: bool = False, check_claims: bool = False) -> RunResult:
     """Run one execution and return its :class:`~gatherlab.engine.RunResult`.
 
     Either ``config`` (a sequence of ``(x, y)``; numbers or strings such as
@@ -101,13 +101,13 @@ def simulate(config: Sequence | None = None, *, n: int | None = None, init: str 
         **({"multiplicities": list(multiplicities)} if multiplicities else {}),
         **sched.describe(), **move.describe(), "arithmetic": kernel.name,
         **({"tolerance": tolerance} if not kernel.exact else {}),
-        "frames": frames, "multiplicity": multiplicity, "max_instants": max_instants,
+        "frames": frames, "multiplicity": multiplicity, "max_instants": max_instants, "check_claims": check_claims,
         **({"max_bits": max_bits} if kernel.exact else {}),
         "seed": seed, "initial": [[kernel.to_output(x), kernel.to_output(y)] for x, y in start.positions],
     }
     sim = Simulation(start, algorithm=alg, scheduler=sched, movement=move, frames=frame_source,
                      kernel=kernel, detection=multiplicity, max_instants=max_instants, max_bits=max_bits,
-                     record=record, parameters=parameters, seed=seed)
+                     record=record, parameters=parameters, seed=seed, check_claims=check_claims)
     return sim.run()
 
 

@@ -78,11 +78,12 @@ def _parse_multiplicities(text):
               help="Budget of instants.")
 @click.option("--max-bits", type=int, default=4096, show_default=True,
               help="Exact mode: stop when a coordinate's numerator or denominator exceeds this many bits.")
+@click.option("--check-claims", is_flag=True, help="Monitor every checkable claim of the paper on every instant.")
 @click.option("--plot", "plot_file", type=click.Path(dir_okay=False), default=None,
               help="Write a PNG of the trajectories.")
 @_model_options
 def run(n, init, multiplicities, config_file, scheduler, p, fairness_bound, replay, movement, sigma,
-        max_instants, max_bits, plot_file, algorithm, arithmetic, tolerance, frames, multiplicity, force, seed, as_json):
+        max_instants, max_bits, check_claims, plot_file, algorithm, arithmetic, tolerance, frames, multiplicity, force, seed, as_json):
     """Run one execution and report its outcome."""
     from .api import simulate
     from .experiments.files import read_configuration
@@ -111,7 +112,7 @@ def run(n, init, multiplicities, config_file, scheduler, p, fairness_bound, repl
                       fairness_bound=fairness_bound, replay=replay, movement=movement, sigma=sigma,
                       arithmetic=arithmetic, tolerance=tolerance, frames=frames,
                       multiplicity=multiplicity, force=force, max_instants=max_instants, max_bits=max_bits,
-                      record=plot_file is not None)
+                      record=plot_file is not None, check_claims=check_claims)
     if config_file:
         result.parameters["config"] = config_file
     if plot_file:
@@ -152,6 +153,8 @@ def summary(r, plot_file=None) -> str:
                  + (f"; largest exact number: {r.max_bits} bits" if r.max_bits is not None else ""))
     for v in r.violations:
         lines.append(f"claim failed: {v['claim']} at instant {v['instant']}: {v['detail']}")
+    if p.get("check_claims") and not r.violations:
+        lines.append("claims: every monitored claim held on this execution")
     if plot_file:
         lines.append(f"plot: {plot_file}")
     return "\n".join(lines)
@@ -183,6 +186,58 @@ def decide(file, algorithm, arithmetic, tolerance, frames, multiplicity, force, 
 
 def _pt(p) -> str:
     return f"({_num(p[0])}, {_num(p[1])})"
+
+
+@cli.command()
+@click.option("--algorithm", default="dieudonne-petit", show_default=True, help="Algorithm name.")
+@click.option("--n", "ns", default="3-9", show_default=True, help="Robot counts: 5, 3-9 or 3,5,7.")
+@click.option("--movement", default="non-rigid", show_default=True,
+              help="non-rigid (the adversary picks every stop) or rigid.")
+@click.option("--sigma", default="1/64", show_default=True, help="σ of every robot.")
+@click.option("--frames", default="random", show_default=True,
+              help="Frames the adversary may hand out: random (rotations and mirrors), chirality, global.")
+@click.option("--multiplicity", default="strong", show_default=True, help="strong | weak | none.")
+@click.option("--force", is_flag=True, help="Run an algorithm with less multiplicity detection than it needs.")
+@click.option("--fairness-bound", type=int, default=None, help="No robot idles this many instants (default 2n).")
+@click.option("--seed", type=int, default=None, help="Seed of the search (default: drawn and reported).")
+@click.option("--budget", type=float, default=30.0, show_default=True, help="Seconds of search.")
+@click.option("--episodes", type=int, default=None, help="Stop after this many episodes (reproducible counts).")
+@click.option("--max-steps", type=int, default=40, show_default=True, help="Instants per episode.")
+@click.option("--out", "out_dir", type=click.Path(file_okay=False), default="hunt-out", show_default=True,
+              help="Folder for certificates and artefacts.")
+@click.option("--json", "as_json", is_flag=True, help="Print the final table as one JSON object.")
+def hunt(algorithm, ns, movement, sigma, frames, multiplicity, force, fairness_bound, seed, budget,
+         episodes, max_steps, out_dir, as_json):
+    """Search adversarially for executions that break a claim or never gather."""
+    from .search import Hunt, format_report
+
+    if fairness_bound is not None and fairness_bound < 1:
+        raise GatherlabError(f"--fairness-bound must be >= 1, got {fairness_bound}")
+    if max_steps < 1:
+        raise GatherlabError(f"--max-steps must be >= 1, got {max_steps}")
+    progress = None if as_json else (lambda line: click.echo(line, err=True))
+    h = Hunt(algorithm, ns, movement=movement, sigma=sigma, frames=frames, multiplicity=multiplicity,
+             force=force, fairness_bound=fairness_bound, seed=seed, budget=budget, episodes=episodes, out=out_dir,
+             max_steps=max_steps, progress=progress)
+    rep = h.run()
+    click.echo(json.dumps(rep) if as_json else format_report(rep))
+
+
+@cli.command()
+@click.argument("file", type=click.Path(dir_okay=False))
+@click.option("--plot", "plot_file", type=click.Path(dir_okay=False), default=None,
+              help="Write a PNG of the replayed execution.")
+def certify(file, plot_file):
+    """Re-check a certificate on its own: prints valid (exit 0) or why not (exit 1)."""
+    from .claims.certify import certify_file
+
+    ok, message = certify_file(file)
+    click.echo(message)
+    if ok and plot_file:
+        from .viz.plot import plot_certificate
+
+        plot_certificate(json.loads(open(file).read()), plot_file)
+    sys.exit(0 if ok else 1)
 
 
 @cli.command("algorithms")

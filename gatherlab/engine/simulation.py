@@ -73,7 +73,8 @@ class Simulation:
     def __init__(self, initial: Configuration, *, algorithm, scheduler, movement, frames,
                  kernel, detection: str = "strong", max_instants: int = 100_000,
                  max_bits: int = 4096,
-                 record: bool = False, parameters: dict | None = None, seed=None):
+                 record: bool = False, parameters: dict | None = None, seed=None,
+                 check_claims: bool = False):
         self.initial = initial
         self.algorithm = algorithm
         self.scheduler = scheduler
@@ -86,6 +87,7 @@ class Simulation:
         self.record = record
         self.parameters = parameters or {}
         self.seed = seed
+        self.check_claims = check_claims
 
     def step(self, config: Configuration, t: int) -> Step:
         active = self.scheduler.activate(t)
@@ -119,6 +121,14 @@ class Simulation:
         # Brent's cycle detection on the state (positions, scheduler phase): one
         # checkpoint, moved at powers of two, so memory stays O(n) on long runs.
         ck_state, ck_t, ck_power = None, 0, 1
+        monitors = None
+        if self.check_claims:
+            from ..claims.monitors import SAFETY, Analysis, check_configuration, check_transition
+
+            # closure has its own epoch-long check below
+            monitors = {c: SAFETY[c] for c in SAFETY if c != "closure"}
+            analysis = Analysis(config, self.kernel)
+            violations.extend(f.to_dict() for f in check_configuration(config, 0, self.kernel, analysis=analysis))
         last_tie = -1
         epoch_tie = epoch_moved = False
         gathered_epochs = 0
@@ -175,6 +185,11 @@ class Simulation:
                     distance += math.sqrt(float(self.kernel.sq_dist(config.positions[s.robot], s.stop)))
                     if exact:
                         size = max(size, bits(s.stop))
+            if monitors is not None:
+                after = Analysis(step.after, self.kernel)
+                violations.extend(f.to_dict() for f in check_transition(
+                    step, t, self.kernel, claims=monitors, before=analysis, after=after))
+                analysis = after
             config = step.after
             t += 1
             if trajectory is not None:
@@ -191,7 +206,8 @@ class Simulation:
 
             if gathered_at is not None:
                 if not config.is_gathered:
-                    violations.append({"claim": "closure", "instant": t,
+                    violations.append({"claim": "closure", "label": "Lemma clos: a gathered configuration "
+                                       "stays gathered", "instant": t,
                                        "detail": "a gathered configuration did not stay gathered"})
                     gathered_at, closure_pending = None, None
                 else:
@@ -208,6 +224,12 @@ class Simulation:
                     break
                 epoch_tie = epoch_moved = False
 
+        if monitors is not None and outcome == "cycle detected":
+            from ..claims.monitors import progress_failures
+
+            seen = list(case_instants) + [Analysis(config, self.kernel).case]
+            violations.extend(f.to_dict() for f in progress_failures(
+                n, seen, t, f"{cycle['kind']} (instant {cycle['start']}, length {cycle['length']})"))
         instants = gathered_at if outcome == "gathered" else t
         epochs = gathered_epochs if outcome == "gathered" else epochs_done + (
             0 if epoch_pending == set(range(n)) else 1)

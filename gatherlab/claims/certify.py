@@ -1,0 +1,315 @@
+"""``gatherlab certify``: re-check a certificate on its own.
+
+This replay shares nothing with the search beyond the algorithm itself: it builds
+each robot's view, applies its frame, checks every stop against σ, the fairness of
+the loop, the similarity and the permutation, and re-evaluates the failing claim,
+all with its own plain rational arithmetic and a brute-force smallest enclosing
+circle. It calls the algorithm (``compute`` on a :class:`~gatherlab.model.View`)
+and nothing else of the engine.
+"""
+from __future__ import annotations
+
+import json
+from fractions import Fraction
+from itertools import combinations
+from pathlib import Path
+
+from ..errors import GatherlabError
+
+
+class Invalid(Exception):
+    """The certificate does not prove what it says (the first reason found)."""
+
+
+def _q(v, what):
+    try:
+        if isinstance(v, bool) or v is None:
+            raise ValueError
+        return Fraction(v) if not isinstance(v, float) else Fraction(repr(v))
+    except (ValueError, ZeroDivisionError, TypeError):
+        raise Invalid(f"{what} is not an exact number: {v!r}") from None
+
+
+def _pt(v, what):
+    if not isinstance(v, list) or len(v) != 2:
+        raise Invalid(f"{what} is not a pair [x, y]")
+    return (_q(v[0], what), _q(v[1], what))
+
+
+# -- plain geometry ---------------------------------------------------------
+def _d2(a, b):
+    return (a[0] - b[0]) ** 2 + (a[1] - b[1]) ** 2
+
+
+def _cross(o, a, b):
+    return (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0])
+
+
+def _sec(points):
+    """Brute force: the smallest circle through a pair or triple enclosing all."""
+    pts = list(dict.fromkeys(points))
+    if len(pts) == 1:
+        return pts[0], Fraction(0)
+    best = None
+    cands = [(((a[0] + b[0]) / 2, (a[1] + b[1]) / 2)) for a, b in combinations(pts, 2)]
+    for a, b, c in combinations(pts, 3):
+        d = 2 * _cross(a, b, c)
+        if d:
+            b2 = (b[0] - a[0]) ** 2 + (b[1] - a[1]) ** 2
+            c2 = (c[0] - a[0]) ** 2 + (c[1] - a[1]) ** 2
+            ux = ((c[1] - a[1]) * b2 - (b[1] - a[1]) * c2) / d
+            uy = ((b[0] - a[0]) * c2 - (c[0] - a[0]) * b2) / d
+            cands.append((a[0] + ux, a[1] + uy))
+    for c in cands:
+        r2 = max(_d2(c, p) for p in pts)
+        if best is None or r2 < best[1]:
+            best = (c, r2)
+    return best
+
+
+def _counts(positions):
+    out = {}
+    for p in positions:
+        out[p] = out.get(p, 0) + 1
+    return out
+
+
+def _maxp(positions):
+    c = _counts(positions)
+    m = max(c.values())
+    return {p for p, k in c.items() if k == m}
+
+
+def _on_hull(p, pts):
+    others = [q for q in pts if q != p]
+    if len(others) < 2:
+        return True
+    for q in others:  # some line through p with every point on one closed side
+        side = [_cross(p, q, r) for r in others]
+        if all(s >= 0 for s in side) or all(s <= 0 for s in side):
+            return True
+    return False
+
+
+# -- the replay -------------------------------------------------------------
+def _view(positions, r, frame, detection):
+    from ..model.view import View
+
+    cos, sin, scale, mirror = frame
+    own = positions[r]
+    local = []
+    for p, k in _counts(positions).items():
+        dx, dy = p[0] - own[0], p[1] - own[1]
+        if mirror:
+            dy = -dy
+        lp = (scale * (cos * dx - sin * dy), scale * (sin * dx + cos * dy))
+        seen = k if detection == "strong" else (1 if detection == "none" or k == 1 else 2)
+        local.append((lp, seen, p))
+    local.sort(key=lambda t: t[0])
+    me = next(i for i, t in enumerate(local) if t[2] == own)
+    return View(tuple(t[0] for t in local), tuple(t[1] for t in local), me, detection), [t[2] for t in local]
+
+
+def _to_global(lp, own, frame):
+    cos, sin, scale, mirror = frame
+    x, y = lp[0] / scale, lp[1] / scale
+    dx, dy = cos * x + sin * y, -sin * x + cos * y
+    if mirror:
+        dy = -dy
+    return (own[0] + dx, own[1] + dy)
+
+
+def _frame(spec, what):
+    if spec is None:
+        return (Fraction(1), Fraction(0), Fraction(1), False)
+    if not isinstance(spec, dict):
+        raise Invalid(f"{what} is not a frame")
+    cos, sin = _q(spec.get("cos", 1), what), _q(spec.get("sin", 0), what)
+    scale = _q(spec.get("scale", 1), what)
+    if cos * cos + sin * sin != 1 or scale <= 0:
+        raise Invalid(f"{what} is not a similarity frame (cos² + sin² = {cos * cos + sin * sin}, scale {scale})")
+    return (cos, sin, scale, bool(spec.get("mirror", False)))
+
+
+def replay(cert: dict):
+    """Replays the steps; returns (configurations, destinations per step, stops per step)."""
+    from ..algorithms import get_algorithm
+    from ..geometry.kernel import ExactKernel
+
+    try:
+        alg = get_algorithm(cert["algorithm"])
+    except GatherlabError as e:
+        raise Invalid(str(e)) from None
+    model = cert.get("model", {})
+    detection = model.get("multiplicity", "strong")
+    positions = [_pt(p, f"initial[{i}]") for i, p in enumerate(cert["initial"])]
+    n = len(positions)
+    if n != cert.get("n", n) or n == 0:
+        raise Invalid("initial does not hold n robots")
+    sig = model.get("sigma", [])
+    sigma = [_q(s, "sigma") for s in (sig if isinstance(sig, list) else [sig] * n)]
+    if len(sigma) != n or any(s <= 0 for s in sigma):
+        raise Invalid("model.sigma must give one σ > 0 per robot")
+    rigid = model.get("movement") == "rigid"
+    kernel = ExactKernel()
+    configs, dests, stops = [tuple(positions)], [], []
+    for t, step in enumerate(cert["steps"]):
+        active = step.get("active")
+        if not isinstance(active, list) or not active or any(
+                not isinstance(r, int) or not 0 <= r < n for r in active) or len(set(active)) != len(active):
+            raise Invalid(f"step {t}: active must be a non-empty list of distinct robot indices")
+        new = list(positions)
+        d_t, s_t = {}, {}
+        for r in active:
+            frame = _frame(step.get("frames", {}).get(str(r)), f"step {t}, frame of robot {r}")
+            view, sources = _view(positions, r, frame, detection)
+            decision = alg.compute(view, kernel)
+            q = positions[r]
+            d = sources[decision.target] if isinstance(decision.target, int) else _to_global(decision.target, q, frame)
+            raw = step.get("stops", {}).get(str(r), "1" if d == q else None)
+            if raw is None:
+                raise Invalid(f"step {t}: robot {r} moves but its stop is missing")
+            lam = _q(raw, f"step {t}, stop of robot {r}")
+            dist2 = _d2(q, d)
+            if not 0 < lam <= 1:
+                raise Invalid(f"step {t}: robot {r} stops at λ = {lam}, outside (0, 1]")
+            if lam < 1 and d != q:
+                if rigid:
+                    raise Invalid(f"step {t}: robot {r} stops short (λ = {lam}) under rigid movement")
+                if dist2 <= sigma[r] ** 2:
+                    raise Invalid(f"step {t}: robot {r} is within σ of its destination and must reach it, "
+                                  f"but stops at λ = {lam}")
+                if lam * lam * dist2 < sigma[r] ** 2:
+                    raise Invalid(f"step {t}: robot {r} stops at λ = {lam}, short of σ = {sigma[r]}")
+            new[r] = d if lam == 1 else (q[0] + lam * (d[0] - q[0]), q[1] + lam * (d[1] - q[1]))
+            d_t[r], s_t[r] = d, lam
+        positions = new
+        configs.append(tuple(positions))
+        dests.append(d_t)
+        stops.append(s_t)
+    return configs, dests, stops, sigma
+
+
+def check(cert: dict) -> str:
+    """'valid: ...' or raise :class:`Invalid` with the first thing that fails."""
+    if not isinstance(cert, dict) or cert.get("kind") not in ("non-gathering", "safety"):
+        raise Invalid('kind must be "non-gathering" or "safety"')
+    for key in ("algorithm", "initial", "steps"):
+        if key not in cert:
+            raise Invalid(f"missing field {key!r}")
+    configs, dests, stops, sigma = replay(cert)
+    n = len(configs[0])
+    bound = cert.get("model", {}).get("fairness_bound")
+    if cert["kind"] == "safety":
+        return _check_safety(cert, configs, dests)
+    L = cert.get("loop_start")
+    steps = cert["steps"]
+    if not isinstance(L, int) or not 0 <= L < len(steps):
+        raise Invalid("loop_start must index a step")
+    loop = range(L, len(steps))
+    acted = set().union(*(set(steps[t]["active"]) for t in loop))
+    if acted != set(range(n)):
+        raise Invalid(f"robot {min(set(range(n)) - acted)} is never activated in the loop: repeating it is not fair")
+    if bound is not None:
+        idle = [0] * n
+        for t in range(len(steps)):
+            for i in range(n):
+                idle[i] = 0 if i in steps[t]["active"] else idle[i] + 1
+            if max(idle) >= bound:
+                raise Invalid(f"step {t}: a robot has been idle {max(idle)} instants, past the stated bound {bound}")
+    perm = cert.get("permutation")
+    if not isinstance(perm, list) or sorted(perm) != list(range(n)):
+        raise Invalid("permutation must be a permutation of the robot indices")
+    sim = cert.get("similarity") or {}
+    z = _pt(sim.get("z"), "similarity.z")
+    w = _pt(sim.get("w"), "similarity.w")
+    reflect = bool(sim.get("reflect", False))
+    if z == (0, 0):
+        raise Invalid("similarity.z is 0: not a similarity")
+    start, end = configs[L], configs[-1]
+    for i in range(n):
+        p = (start[i][0], -start[i][1]) if reflect else start[i]
+        img = (z[0] * p[0] - z[1] * p[1] + w[0], z[0] * p[1] + z[1] * p[0] + w[1])
+        if img != end[perm[i]]:
+            raise Invalid(f"the similarity maps robot {i} to ({img[0]}, {img[1]}), but robot {perm[i]} "
+                          f"ends the loop at ({end[perm[i]][0]}, {end[perm[i]][1]})")
+    s2 = z[0] ** 2 + z[1] ** 2
+    smax = max(sigma)
+    for t in loop:
+        for r, lam in stops[t].items():
+            if lam == 1 or configs[t][r] == configs[t + 1][r]:
+                continue
+            if s2 < 1:
+                raise Invalid(f"step {t}: robot {r} stops part-way (λ = {lam}); the loop shrinks "
+                              f"(scale² = {s2}), so a stop of length ≥ σ cannot be repeated")
+            if perm != list(range(n)) and lam * lam * _d2(configs[t][r], dests[t][r]) < smax ** 2:
+                raise Invalid(f"step {t}: robot {r}'s partial stop is shorter than the largest σ, "
+                              f"which the relabelled robots need")
+    for t, c in enumerate(configs):
+        if len(set(c)) == 1:
+            raise Invalid(f"configuration {t} is gathered")
+    return (f"valid: a fair loop of {len(loop)} instants from instant {L} that never gathers "
+            f"(scale² {s2}); {cert['algorithm']}, n = {n}")
+
+
+def _check_safety(cert, configs, dests) -> str:
+    claim, t = cert.get("claim"), cert.get("instant")
+    if not isinstance(t, int) or not 0 <= t < len(configs):
+        raise Invalid("instant must index a configuration of the trace")
+    after = configs[t]
+    if claim == "sechull":
+        pts = list(dict.fromkeys(after))
+        c, r2 = _sec(pts)
+        if any(_d2(c, p) == r2 and not _on_hull(p, pts) for p in pts):
+            return f"valid: at instant {t} a point on the SEC is not on the convex hull"
+        raise Invalid(f"claim sechull holds at instant {t}")
+    if t == 0:
+        raise Invalid("a transition claim needs an instant >= 1")
+    before = configs[t - 1]
+    d = dests[t - 1]
+    mb, ma = _maxp(before), _maxp(after)
+    broken = False
+    if claim == "closure":
+        broken = len(set(before)) == 1 and len(set(after)) > 1
+    elif claim == "cas1":
+        broken = len(mb) == 1 and ma != mb
+    elif claim == "cas2":
+        broken = len(mb) == 2 and (len(ma) >= 3 or not ma <= mb)
+    elif claim in ("tam", "truc", "triv"):
+        pts = list(dict.fromkeys(before))
+        c, r2 = _sec(pts)
+        inside = {p for p in pts if _d2(c, p) < r2}
+        c2, r22 = _sec(list(dict.fromkeys(after)))
+        if claim == "triv":
+            broken = all(_d2(c, p) < r2 for p in after) and not r22 < r2 and len(pts) > 1
+        elif len(mb) >= 3 and inside:
+            if claim == "tam":
+                moved = any(_d2(c, before[r]) == r2 and dests[t - 1][r] == c and after[r] != before[r] for r in d)
+                keeps = all(any(after[r] != c for r in range(len(before)) if before[r] == p)
+                            for p in pts if _d2(c, p) == r2)
+                broken = moved and keeps and not _d2(c2, c) < r22
+            else:
+                broken = len(ma) >= 3 and any(before[r] in inside and _d2(c2, after[r]) == r22
+                                              for r in range(len(before)))
+    else:
+        raise Invalid(f"unknown claim {claim!r}")
+    if not broken:
+        raise Invalid(f"claim {claim} holds at instant {t}: the trace does not break it")
+    return f"valid: claim {claim} fails at instant {t}; {cert['algorithm']}, n = {len(before)}"
+
+
+def certify_file(path) -> tuple[bool, str]:
+    try:
+        cert = json.loads(Path(path).read_text())
+    except FileNotFoundError:
+        raise GatherlabError(f"certificate not found: {path}") from None
+    except (OSError, UnicodeDecodeError) as e:
+        raise GatherlabError(f"cannot read certificate {path}: {e}") from None
+    except json.JSONDecodeError as e:
+        raise GatherlabError(f"{path}: invalid JSON at line {e.lineno}: {e.msg}") from None
+    try:
+        return True, check(cert)
+    except Invalid as e:
+        return False, f"invalid: {e}"
+    except (KeyError, TypeError, AttributeError, IndexError) as e:
+        return False, f"invalid: malformed certificate ({type(e).__name__}: {e})"

@@ -1,0 +1,173 @@
+"""The paper's claims as monitors that can fail.
+
+Safety claims are checked on every transition ``before -> after`` and fail at an
+instant. Progress claims (convergence) fail only with a certificate of an
+infinite execution that never gathers (see :func:`progress_failures`); a budget
+running out proves nothing.
+
+| id        | paper label           | what is checked on one transition                             |
+| --------- | --------------------- | ------------------------------------------------------------- |
+| closure   | Lemma clos            | gathered before => gathered after                             |
+| cas1      | Lemma cas1 (proof)    | ``MaxP = {p}`` before => ``MaxP = {p}`` after                  |
+| cas2      | Lemma cas2 (proof)    | ``|MaxP| = 2`` before => ``|MaxP| <= 2`` after; if still 2, the |
+|           |                       | same two points; if 1, one of them                            |
+| tam       | Lemma tam             | ``|MaxP| >= 3``, someone inside, some robots on the SEC moved  |
+|           |                       | towards ``c`` and every SEC point keeps a robot short of ``c``  |
+|           |                       | => ``c`` strictly inside ``SEC(after)``                        |
+| truc      | Lemma truc            | ``|MaxP| >= 3``, someone inside, a robot inside ``SEC(before)`` |
+|           |                       | on ``SEC(after)`` => ``|MaxP(after)| <= 2``                     |
+| triv      | Lemma triv            | every robot on ``SEC(before)`` pushed strictly inside it, no   |
+|           |                       | robot outside => ``Rad(SEC(after)) < Rad(SEC(before))``        |
+| sechull   | Property (Chrystal)   | ``SEC ∩ P ⊆ H ∩ P`` on every configuration                     |
+
+Progress claims: ``cas1-convergence``, ``cas2-convergence``, ``tyty``, ``der`` and
+``theorem`` (odd n: every fair execution gathers).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from functools import cached_property
+
+from ..algorithms.dieudonne_petit import analyse
+from ..geometry.hull import on_hull
+
+SAFETY = {
+    "closure": "Lemma clos: a gathered configuration stays gathered",
+    "cas1": "Lemma cas1: once |MaxP| = 1, the maximal point stays unique and fixed",
+    "cas2": "Lemma cas2: once |MaxP| = 2, it never becomes >= 3 (and the two points stay)",
+    "tam": "Lemma tam: under its two conditions, the SEC centre stays strictly inside the new SEC",
+    "truc": "Lemma truc: an inside robot on the new SEC implies |MaxP| <= 2",
+    "triv": "Lemma triv: pushing every SEC point inside shrinks the SEC",
+    "sechull": "Property sechull: the points on the SEC are on the convex hull",
+}
+PROGRESS = {
+    "cas1-convergence": "Lemma cas1: from |MaxP| = 1, all robots gather in finite time (odd n)",
+    "cas2-convergence": "Lemma cas2: from |MaxP| = 2, all robots gather in finite time (odd n)",
+    "tyty": "Lemma tyty: from |MaxP| >= 3 with a robot inside the SEC, gathering in finite time",
+    "der": "Lemma der: from |MaxP| >= 3 with no robot inside the SEC, gathering in finite time",
+    "theorem": "Theorem: odd n, strong multiplicity: every fair execution gathers",
+}
+CLAIMS = {**SAFETY, **PROGRESS}
+
+
+@dataclass(frozen=True)
+class Failure:
+    claim: str
+    instant: int
+    detail: str
+
+    def to_dict(self) -> dict:
+        return {"claim": self.claim, "label": CLAIMS[self.claim], "instant": self.instant,
+                "detail": self.detail}
+
+
+class Analysis:
+    """MaxP, the SEC, Boundary and Inside of one configuration, computed once."""
+
+    def __init__(self, config, kernel):
+        self.config = config
+        self.kernel = kernel.scaled(config.points)
+        self.points = config.points
+        counts = [config.counts[p] for p in self.points]
+        self.case, maxp, self.circle, b, i = analyse(self.points, counts, self.kernel)
+        self.max_points = [self.points[j] for j in maxp]
+        self.boundary = None if b is None else {self.points[j] for j in b}
+        self.inside = None if i is None else {self.points[j] for j in i}
+
+    @cached_property
+    def sec(self):
+        if self.circle is not None:
+            return self.circle
+        from ..geometry.sec import smallest_enclosing_circle
+
+        return smallest_enclosing_circle(self.points, self.kernel)
+
+    def on_sec(self, p) -> bool:
+        return self.kernel.in_circle(p, self.sec.centre, self.sec.r2) == 0
+
+
+def _pt(p, kernel) -> str:
+    return "(" + ", ".join(str(kernel.to_output(c)) for c in p) + ")"
+
+
+def check_transition(step, t: int, kernel, *, claims=SAFETY, before: Analysis | None = None,
+                     after: Analysis | None = None) -> list[Failure]:
+    """Every safety claim on the transition of instant ``t`` (``step.before`` ->
+    ``step.after``). Returns the failures (empty when all hold)."""
+    A = before or Analysis(step.before, kernel)
+    B = after or Analysis(step.after, kernel)
+    k = A.kernel
+    out: list[Failure] = []
+    cb, ca = step.before, step.after
+    if "closure" in claims and cb.is_gathered and not ca.is_gathered:
+        out.append(Failure("closure", t, "gathered at t, not at t+1"))
+    if "cas1" in claims and len(A.max_points) == 1:
+        if len(B.max_points) != 1 or B.max_points[0] != A.max_points[0]:
+            out.append(Failure("cas1", t + 1, f"MaxP was {{{_pt(A.max_points[0], kernel)}}}, became "
+                               f"{len(B.max_points)} point(s): {', '.join(_pt(p, kernel) for p in B.max_points[:4])}"))
+    if "cas2" in claims and len(A.max_points) == 2:
+        if len(B.max_points) >= 3:
+            out.append(Failure("cas2", t + 1, f"|MaxP| went from 2 to {len(B.max_points)}"))
+        elif not set(B.max_points) <= set(A.max_points):
+            out.append(Failure("cas2", t + 1, "MaxP moved off the two maximal points: "
+                               + ", ".join(_pt(p, kernel) for p in B.max_points)))
+    if A.case.startswith("sec-") and A.inside:
+        c = A.circle.centre
+        if "tam" in claims:
+            moved_from_sec = any(
+                s.stop != cb.positions[s.robot] and A.on_sec(cb.positions[s.robot])
+                and k.same(s.destination, c) for s in step.steps)
+            every_keeps_one = all(
+                any(not k.same(ca.positions[r], c) for r in range(cb.n) if cb.positions[r] == p)
+                for p in A.boundary)
+            if moved_from_sec and every_keeps_one:
+                side = B.kernel.in_circle(c, B.sec.centre, B.sec.r2)
+                if side >= 0:
+                    where = "on" if side == 0 else "outside"
+                    out.append(Failure("tam", t + 1, f"the centre {_pt(c, kernel)} of SEC(t) is {where} SEC(t+1)"))
+        if "truc" in claims and len(B.max_points) >= 3:
+            for r in range(cb.n):
+                if cb.positions[r] in A.inside and B.on_sec(ca.positions[r]):
+                    out.append(Failure("truc", t + 1, f"robot {r} was inside SEC(t), is on SEC(t+1), "
+                                       f"and |MaxP(t+1)| = {len(B.max_points)}"))
+                    break
+    if "triv" in claims and cb.n > 1 and not cb.is_gathered:
+        # the lemma's P2: every point strictly inside SEC(P1) (the SEC points
+        # pushed in, the others where they were or elsewhere inside)
+        sec = A.sec
+        if all(k.in_circle(p, sec.centre, sec.r2) < 0 for p in ca.positions) and \
+                k.compare_sq(B.sec.r2, sec.r2) >= 0:
+            out.append(Failure("triv", t + 1, "every SEC point was pushed inside, yet the SEC did not shrink"))
+    if "sechull" in claims:
+        out.extend(check_configuration(step.after, t + 1, kernel, analysis=B))
+    return out
+
+
+def check_configuration(config, t: int, kernel, *, analysis: Analysis | None = None) -> list[Failure]:
+    """Static claims on one configuration (Property sechull)."""
+    A = analysis or Analysis(config, kernel)
+    if len(A.points) < 3:
+        return []
+    for p in A.points:
+        if A.on_sec(p) and not on_hull(p, A.points, A.kernel):
+            return [Failure("sechull", t, f"{_pt(p, kernel)} is on the SEC but not on the convex hull")]
+    return []
+
+
+def progress_failures(n: int, cases_seen, instant: int, certificate: str) -> list[Failure]:
+    """The progress claims refuted by a certified infinite execution that never
+    gathers, given the cases of the configurations it visits (prefix and loop).
+
+    A lemma is refuted when its hypothesis holds at some configuration of the
+    execution; all of them and the theorem are stated for odd n only.
+    """
+    if n % 2 == 0:
+        return []
+    by_case = {"maxp1": "cas1-convergence", "maxp2": "cas2-convergence",
+               "sec-inside-at-centre": "tyty", "sec-inside-off-centre": "tyty", "sec-no-inside": "der"}
+    claims = []
+    for case in cases_seen:
+        c = by_case.get(case)
+        if c and c not in claims:
+            claims.append(c)
+    return [Failure(c, instant, f"never gathers: {certificate}") for c in claims + ["theorem"]]

@@ -1,0 +1,350 @@
+"""``gatherlab hunt``: an adversarial search for executions that break a claim of
+the paper or never gather.
+
+Exact arithmetic throughout. Each episode draws a start from
+:data:`~gatherlab.search.starts.SHAPES` and plays an adversary
+(:mod:`~gatherlab.search.adversary`) through the engine's own
+:func:`~gatherlab.engine.transition`, with every safety monitor on every instant.
+An execution that comes back to a configuration similar to an earlier one (same
+multiset up to translation, rotation, scale, reflection and a relabelling of the
+robots), along a loop that stays legal and fair when repeated forever, is written
+as a non-gathering certificate; a safety claim that fails is written as a finite
+trace. ``gatherlab certify`` re-checks both on its own.
+"""
+from __future__ import annotations
+
+import json
+import time
+from dataclasses import dataclass, field
+from fractions import Fraction
+from pathlib import Path
+
+import numpy as np
+
+from ..algorithms import get_algorithm
+from ..claims.monitors import CLAIMS, PROGRESS, SAFETY, Analysis, check_configuration, check_transition, progress_failures
+from ..engine.simulation import bits
+from ..engine.transition import transition
+from ..errors import GatherlabError
+from ..geometry.kernel import ExactKernel, FloatKernel
+from ..model.configuration import Configuration
+from ..model.view import DETECTION, detection_at_least
+from .adversary import choose_active, choose_stops, decide_all_active, make_frame, palette
+from .similarity import find_similarity, scale2, signature
+from .starts import SHAPES, hunt_start
+
+EXACT = ExactKernel()
+
+
+def _s(x) -> str:
+    from ..geometry.kernel import exact_str
+
+    return exact_str(Fraction(x))
+
+
+@dataclass
+class Episode:
+    n: int
+    shape: str
+    initial: list
+    steps: list = field(default_factory=list)  # dicts: active, stops, frames
+    configs: list = field(default_factory=list)
+    cases: list = field(default_factory=list)
+    end: str = ""
+
+
+@dataclass
+class Stats:
+    episodes: int = 0
+    instants: int = 0
+    gathered: int = 0
+    unfinished: int = 0
+    too_large: int = 0
+    cycles: int = 0
+    bivalent: int = 0
+
+
+def parse_ns(text) -> list[int]:
+    """'5', '3-9' or '3,5,7' as a list of robot counts."""
+    if isinstance(text, int):
+        return [text]
+    out = []
+    try:
+        for part in str(text).split(","):
+            if "-" in part.strip()[1:]:
+                a, b = part.split("-", 1)
+                out.extend(range(int(a), int(b) + 1))
+            else:
+                out.append(int(part))
+    except ValueError:
+        raise GatherlabError(f"--n must be a number, a range such as 3-9 or a list such as 3,5,7; got {text!r}") from None
+    if not out or min(out) < 2:
+        raise GatherlabError(f"--n: the hunt needs n >= 2, got {text!r}")
+    return out
+
+
+class Hunt:
+    def __init__(self, algorithm="dieudonne-petit", ns="3-9", *, movement="non-rigid", sigma="1/64",
+                 frames="random", multiplicity="strong", force=False, fairness_bound=None,
+                 seed=None, budget=30.0, episodes=None, out=None, max_steps=40, max_bits=512,
+                 shapes=None, progress=None):
+        from ..api import rngs
+
+        self.alg = get_algorithm(algorithm)
+        self.ns = parse_ns(ns)
+        if movement not in ("non-rigid", "rigid"):
+            raise GatherlabError(f"--movement for the hunt is non-rigid or rigid, got {movement!r}")
+        self.rigid = movement == "rigid"
+        from ..geometry.kernel import parse_number
+
+        self.sigma = parse_number(sigma, where="sigma")
+        if self.sigma <= 0:
+            raise GatherlabError(f"--sigma must be > 0, got {sigma}")
+        if frames not in ("random", "fixed", "chirality", "global"):
+            raise GatherlabError(f"--frames for the hunt is random, chirality or global, got {frames!r}")
+        self.frames, self.palette = frames, palette(frames)
+        if multiplicity not in DETECTION:
+            raise GatherlabError(f"unknown multiplicity detection {multiplicity!r}")
+        if not detection_at_least(multiplicity, self.alg.requires) and not force:
+            raise GatherlabError(f"{self.alg.name} needs {self.alg.requires} multiplicity detection, got "
+                                 f"{multiplicity} (--force runs it anyway)")
+        self.multiplicity = multiplicity
+        self.fairness_bound = fairness_bound
+        if budget is None or not budget > 0:
+            raise GatherlabError(f"--budget must be a number of seconds > 0, got {budget!r}")
+        self.budget = float(budget)
+        if episodes is not None and episodes < 1:
+            raise GatherlabError(f"--episodes must be >= 1, got {episodes}")
+        self.episodes = episodes
+        self.seed, (self.rng, *_) = rngs(seed)
+        self.out = Path(out) if out else None
+        self.max_steps, self.max_bits = int(max_steps), int(max_bits)
+        self.shapes = list(shapes or SHAPES)
+        self.progress = progress
+        self.stats = {n: Stats() for n in self.ns}
+        self.found: dict[tuple, dict] = {}   # (claim, n) -> certificate (shortest)
+        self.artefacts: list[dict] = []
+        self.impossibility: dict[int, dict] = {}
+
+    # -- certificates -----------------------------------------------------
+    def model(self, n) -> dict:
+        return {"scheduler": "ssync-adversary", "fairness_bound": self.bound(n),
+                "movement": "rigid" if self.rigid else "non-rigid",
+                "sigma": [_s(self.sigma)] * n, "multiplicity": self.multiplicity, "frames": self.frames}
+
+    def bound(self, n) -> int:
+        return int(self.fairness_bound or 2 * n)
+
+    def _base(self, ep: Episode, steps) -> dict:
+        return {"format": "gatherlab-certificate-1", "algorithm": self.alg.name, "n": ep.n,
+                "model": self.model(ep.n), "start_shape": ep.shape,
+                "initial": [[_s(x), _s(y)] for x, y in ep.initial], "steps": steps,
+                "seed": self.seed}
+
+    def _record(self, key, cert):
+        old = self.found.get(key)
+        if old is None or len(cert["steps"]) < len(old["steps"]):
+            self.found[key] = cert
+
+    # -- one episode ------------------------------------------------------
+    def episode(self, n: int, shape: str) -> Episode:
+        rng = self.rng
+        start = hunt_start(shape, n, rng)
+        ep = Episode(n, shape, start)
+        config = Configuration(tuple(start))
+        ep.configs.append(config)
+        stats = self.stats[n]
+        if config.is_bivalent:
+            stats.bivalent += 1
+        an = Analysis(config, EXACT)
+        for f in check_configuration(config, 0, EXACT, analysis=an):
+            self._record((f.claim, n), {**self._base(ep, []), "kind": "safety", **f.to_dict()})
+        idle = [0] * n
+        bound = self.bound(n)
+        sigma = [self.sigma] * n
+        gathered_for = 0
+        for t in range(self.max_steps):
+            if config.is_gathered:
+                gathered_for += 1
+                if gathered_for > 2:
+                    ep.end = "gathered"
+                    break
+            active = choose_active(rng, n, idle, bound, config)
+            specs = {r: self.palette[int(rng.integers(len(self.palette)))] for r in active}
+            frames = {r: make_frame(config.positions[r], specs[r]) for r in active}
+            moves = decide_all_active(config, active, frames, self.alg, EXACT, self.multiplicity)
+            lam = choose_stops(rng, config, moves, sigma, self.rigid)
+            step = transition(config, active, frames=frames, algorithm=self.alg, kernel=EXACT,
+                              detection=self.multiplicity, stop=lambda r, q, d: lam[r])
+            for i in range(n):
+                idle[i] = 0 if i in active else idle[i] + 1
+            ep.steps.append({
+                "active": sorted(active),
+                "stops": {str(r): _s(lam[r]) for r in sorted(active)},
+                "frames": {str(r): {"cos": str(specs[r][0]), "sin": str(specs[r][1]), "scale": "1",
+                                    "mirror": specs[r][2]} for r in sorted(active)}})
+            ep.cases.append(step.case)
+            stats.instants += 1
+            after = Analysis(step.after, EXACT)
+            fails = check_transition(step, t, EXACT, before=an, after=after)
+            config, an = step.after, after
+            ep.configs.append(config)
+            if fails:
+                for f in fails:
+                    self._record((f.claim, n), {**self._base(ep, list(ep.steps)), "kind": "safety",
+                                                **f.to_dict()})
+                ep.end = "claim failed"
+                break
+            if max(bits(p) for p in config.points) > self.max_bits:
+                ep.end = "exact numbers too large"
+                stats.too_large += 1
+                break
+            if not config.is_gathered and self._loop(ep):
+                stats.cycles += 1
+                ep.end = "non-gathering loop"
+                break
+        else:
+            ep.end = ep.end or ("gathered" if config.is_gathered else "unfinished")
+        if ep.end == "gathered":
+            stats.gathered += 1
+        elif ep.end == "unfinished":
+            stats.unfinished += 1
+        stats.episodes += 1
+        return ep
+
+    def _loop(self, ep: Episode) -> bool:
+        """Is the last configuration similar to an earlier one along a loop that is
+        legal and fair forever? If so, record the certificate."""
+        last = ep.configs[-1]
+        key = signature(last.positions)
+        n = ep.n
+        for i in range(len(ep.configs) - 2, -1, -1):
+            old = ep.configs[i]
+            if signature(old.positions) != key:
+                continue
+            found = find_similarity(old.positions, last.positions)
+            if not found:
+                continue
+            sim, perm = found
+            loop = ep.steps[i:]
+            if set().union(*(s["active"] for s in loop)) != set(range(n)):
+                continue  # not every robot acts in a pass: unfair if repeated
+            if scale2(sim) < 1 and self._has_partial(ep, i):
+                continue  # a partial stop of length >= σ cannot repeat at a smaller scale
+            z, reflect, w = sim
+            cases = list(dict.fromkeys(ep.cases))
+            claims = [f.claim for f in progress_failures(n, cases + [Analysis(last, EXACT).case], 0, "")]
+            cert = {**self._base(ep, list(ep.steps)), "kind": "non-gathering", "loop_start": i,
+                    "permutation": perm,
+                    "similarity": {"z": [_s(z[0]), _s(z[1])], "reflect": reflect, "w": [_s(w[0]), _s(w[1])]},
+                    "scale_squared": _s(scale2(sim)), "claims": claims,
+                    "detail": f"configuration {len(ep.configs) - 1} is similar to configuration {i}"}
+            self._record(("non-gathering", n), cert)
+            return True
+        return False
+
+    @staticmethod
+    def _has_partial(ep: Episode, i: int) -> bool:
+        for s, before, after in zip(ep.steps[i:], ep.configs[i:], ep.configs[i + 1:]):
+            for r, v in s["stops"].items():
+                if Fraction(v) != 1 and after.positions[int(r)] != before.positions[int(r)]:
+                    return True
+        return False
+
+    # -- even n: the impossibility from a bivalent start -----------------
+    def bivalent_adversary(self, n: int) -> dict:
+        """For any algorithm: from a bivalent start, a loop that never gathers."""
+        from .bivalent import bivalent_certificate
+
+        cert = bivalent_certificate(self.alg, n, self.multiplicity, self.sigma, self.seed, self.model(n))
+        self.impossibility[n] = cert
+        return cert
+
+    # -- float replay -------------------------------------------------------
+    def float_check(self, cert: dict):
+        from .replay import compare_float
+
+        diff = compare_float(cert, self.alg, self.multiplicity)
+        if diff:
+            self.artefacts.append({"certificate": cert, **diff})
+
+    def run(self) -> dict:
+        t0 = time.monotonic()
+        last = t0
+        for n in self.ns:
+            if n % 2 == 0:
+                self.bivalent_adversary(n)
+        k = 0
+        while time.monotonic() - t0 < self.budget and (self.episodes is None or k < self.episodes):
+            n = self.ns[k % len(self.ns)]
+            shape = self.shapes[(k // len(self.ns)) % len(self.shapes)]
+            ep = self.episode(n, shape)
+            if k % 10 == 0 and ep.steps:
+                self.float_check({**self._base(ep, list(ep.steps)), "kind": "sample"})
+            k += 1
+            if self.progress and time.monotonic() - last >= 2:
+                last = time.monotonic()
+                self.progress(self.progress_line(time.monotonic() - t0))
+        for cert in list(self.found.values()):
+            self.float_check(cert)
+        return self.report(time.monotonic() - t0)
+
+    def progress_line(self, elapsed) -> str:
+        eps = sum(s.episodes for s in self.stats.values())
+        inst = sum(s.instants for s in self.stats.values())
+        found = ", ".join(f"{c} (n={n})" for c, n in sorted(self.found)) or "nothing"
+        return f"[{elapsed:5.1f}s] {eps} episodes, {inst} instants; found: {found}"
+
+    def report(self, elapsed) -> dict:
+        files = {}
+        if self.out:
+            self.out.mkdir(parents=True, exist_ok=True)
+            for (claim, n), cert in sorted(self.found.items()):
+                path = self.out / f"{claim}-n{n}.json"
+                path.write_text(json.dumps(cert, indent=1) + "\n")
+                files[(claim, n)] = str(path)
+            for n, cert in self.impossibility.items():
+                path = self.out / f"bivalent-n{n}.json"
+                path.write_text(json.dumps(cert, indent=1) + "\n")
+                files[("bivalent", n)] = str(path)
+            for j, a in enumerate(self.artefacts):
+                (self.out / f"artefact-{j}.json").write_text(json.dumps(a, indent=1) + "\n")
+        claims = {}
+        for c in CLAIMS:
+            hits = sorted((n, cert) for (cl, n), cert in self.found.items()
+                          if cl == c or (cl == "non-gathering" and c in cert.get("claims", [])))
+            if hits:
+                n, cert = hits[0]
+                key = (c, n) if (c, n) in self.found else ("non-gathering", n)
+                claims[c] = {"status": "broken", "n": [h[0] for h in hits], "instants": len(cert["steps"]),
+                             "certificate": files.get(key), "detail": cert.get("detail", "")}
+            else:
+                claims[c] = {"status": "held" if c in SAFETY else "no counterexample found"}
+        return {"algorithm": self.alg.name, "seed": self.seed, "budget_seconds": self.budget,
+                "elapsed_seconds": round(elapsed, 2), "model": self.model(0) | {"sigma": _s(self.sigma)},
+                "by_n": {n: vars(s) for n, s in self.stats.items()}, "claims": claims,
+                "impossibility": {n: files.get(("bivalent", n), "found") for n in self.impossibility},
+                "artefacts": len(self.artefacts)}
+
+
+def format_report(rep: dict) -> str:
+    lines = [f"hunt: {rep['algorithm']}, {rep['elapsed_seconds']} s, seed {rep['seed']}",
+             "", f"{'n':>3} {'episodes':>9} {'instants':>9} {'gathered':>9} {'unfinished':>10} "
+                 f"{'too large':>9} {'loops':>6}"]
+    for n, s in rep["by_n"].items():
+        lines.append(f"{n:>3} {s['episodes']:>9} {s['instants']:>9} {s['gathered']:>9} {s['unfinished']:>10} "
+                     f"{s['too_large']:>9} {s['cycles']:>6}")
+    lines += ["", f"{'claim':18} status"]
+    for c, v in rep["claims"].items():
+        if v["status"] == "broken":
+            where = f" -> {v['certificate']}" if v.get("certificate") else ""
+            lines.append(f"{c:18} BROKEN for n in {v['n']} ({v['instants']} instants){where}")
+        else:
+            lines.append(f"{c:18} {v['status']}")
+    for n, f in rep["impossibility"].items():
+        lines.append(f"even n = {n}: a bivalent start never gathers (certificate {f})")
+    if rep["artefacts"]:
+        lines.append(f"float versus exact: {rep['artefacts']} disagreement(s) written as artefact-*.json")
+    else:
+        lines.append("float versus exact: the float replays followed the exact runs")
+    return "\n".join(lines)

@@ -1,0 +1,55 @@
+"""Replaying an exact trace in float arithmetic, to find arithmetic artefacts."""
+from __future__ import annotations
+
+from fractions import Fraction
+
+from ..claims.monitors import Analysis, check_transition
+from ..engine.transition import transition
+from ..geometry.frames import Frame
+from ..geometry.kernel import ExactKernel, FloatKernel
+from ..model.configuration import Configuration
+
+
+def _frames(step, config, kernel):
+    out = {}
+    for r in step["active"]:
+        f = step.get("frames", {}).get(str(r), {"cos": "1", "sin": "0", "scale": "1", "mirror": False})
+        out[r] = Frame(config.positions[r], kernel.num(Fraction(f["cos"])), kernel.num(Fraction(f["sin"])),
+                       kernel.num(Fraction(f["scale"])), bool(f["mirror"]))
+    return out
+
+
+def replay(cert: dict, alg, detection: str, kernel):
+    """The configurations, cases and claim failures of a certificate's steps under ``kernel``."""
+    config = Configuration(tuple((kernel.num(Fraction(x)), kernel.num(Fraction(y))) for x, y in cert["initial"]))
+    configs, cases, fails = [config], [], []
+    an = Analysis(config, kernel)
+    for t, step in enumerate(cert["steps"]):
+        lam = {int(r): kernel.num(Fraction(v)) for r, v in step["stops"].items()}
+        s = transition(config, set(step["active"]), frames=_frames(step, config, kernel), algorithm=alg,
+                       kernel=kernel, detection=detection, stop=lambda r, q, d: lam.get(r, kernel.num(1)))
+        after = Analysis(s.after, kernel)
+        fails.extend((f.claim, f.instant) for f in check_transition(s, t, kernel, before=an, after=after))
+        config, an = s.after, after
+        configs.append(config)
+        cases.append(s.case)
+    return configs, cases, fails
+
+
+def compare_float(cert: dict, alg, detection: str, tolerance: float = 1e-9) -> dict | None:
+    """None when the float replay follows the exact one; otherwise what differs."""
+    e_configs, e_cases, e_fails = replay(cert, alg, detection, ExactKernel())
+    f_configs, f_cases, f_fails = replay(cert, alg, detection, FloatKernel(tolerance))
+    diff = {}
+    if e_cases != f_cases:
+        t = next(i for i, (a, b) in enumerate(zip(e_cases, f_cases)) if a != b)
+        diff["cases"] = {"instant": t, "exact": e_cases[t], "float": f_cases[t]}
+    if sorted(set(e_fails)) != sorted(set(f_fails)):
+        diff["claims"] = {"exact": sorted(set(e_fails)), "float": sorted(set(f_fails))}
+    if e_configs[-1].is_gathered != f_configs[-1].is_gathered:
+        diff["gathered"] = {"exact": e_configs[-1].is_gathered, "float": f_configs[-1].is_gathered}
+    if not diff:
+        return None
+    diff["float_trace"] = [[[float(x), float(y)] for x, y in c.positions] for c in f_configs]
+    diff["exact_trace"] = [[[str(x), str(y)] for x, y in c.positions] for c in e_configs]
+    return diff
