@@ -236,7 +236,9 @@ def certify(file, plot_file):
     if ok and plot_file:
         from .viz.plot import plot_certificate
 
-        plot_certificate(json.loads(open(file).read()), plot_file)
+        from pathlib import Path
+
+        plot_certificate(json.loads(Path(file).read_text()), plot_file)
     sys.exit(0 if ok else 1)
 
 

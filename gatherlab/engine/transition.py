@@ -88,27 +88,33 @@ class _Snap:
         return p
 
 
-def transition(config: Configuration, active, *, frames: Mapping[int, object], algorithm,
-               kernel, detection: str, stop: Callable[[int, Point, Point], object]) -> Step:
-    """All active robots look at ``config``, compute and move; the next configuration.
+def decide_step(config: Configuration, active, *, frames: Mapping[int, object], algorithm, kernel,
+                detection: str) -> list[tuple[int, Decision, Point]]:
+    """Look and Compute for every active robot: ``(robot, decision, global destination)``.
 
-    ``frames[r]`` is robot r's local frame for this activation; ``stop(r, q, d)``
-    returns the fraction λ of the segment ``[q, d]`` that r travels.
+    In float mode destinations within eps of an occupied point or of each other
+    are given the very same coordinates.
     """
-    scaled = kernel.scaled(config.points)
-    snap = _Snap(scaled, config.points) if not kernel.exact else None
-    positions = list(config.positions)
-    out = []
+    snap = _Snap(kernel.scaled(config.points), config.points) if not kernel.exact else None
     decided = []
     for r in sorted(active):
         decision, d = decide(config, r, frames[r], algorithm, kernel, detection)
         if snap is not None:
             d = snap.snap(d)
         decided.append((r, decision, d))
-    if snap is not None:
+    return decided
+
+
+def apply_moves(config: Configuration, decided, *, kernel, stop: Callable[[int, Point, Point], object]) -> Step:
+    """Move: robot r of ``decided`` travels the fraction ``stop(r, q, d)`` of [q, d]."""
+    active = {r for r, _, _ in decided}
+    snap = None
+    if not kernel.exact:
         # Stops are snapped against the destinations and the robots that stay.
-        snap = _Snap(scaled, [d for _, _, d in decided] + [
+        snap = _Snap(kernel.scaled(config.points), [d for _, _, d in decided] + [
             config.positions[i] for i in range(config.n) if i not in active])
+    positions = list(config.positions)
+    out = []
     for r, decision, d in decided:
         q = config.positions[r]
         lam = kernel.num(1) if kernel.same(q, d) else stop(r, q, d)
@@ -118,3 +124,15 @@ def transition(config: Configuration, active, *, frames: Mapping[int, object], a
         positions[r] = p
         out.append(RobotStep(r, decision.case, decision.action, decision.tie, d, p, lam))
     return Step(config, config.moved(positions), tuple(out))
+
+
+def transition(config: Configuration, active, *, frames: Mapping[int, object], algorithm,
+               kernel, detection: str, stop: Callable[[int, Point, Point], object]) -> Step:
+    """All active robots look at ``config``, compute and move; the next configuration.
+
+    ``frames[r]`` is robot r's local frame for this activation; ``stop(r, q, d)``
+    returns the fraction λ of the segment ``[q, d]`` that r travels.
+    """
+    decided = decide_step(config, active, frames=frames, algorithm=algorithm, kernel=kernel,
+                          detection=detection)
+    return apply_moves(config, decided, kernel=kernel, stop=stop)

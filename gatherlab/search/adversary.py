@@ -11,7 +11,6 @@ from __future__ import annotations
 
 from fractions import Fraction
 
-from ..engine.transition import decide
 from ..geometry.frames import Frame
 from ..geometry.kernel import ExactKernel
 from ..movement import sigma_lambda
@@ -133,12 +132,3 @@ def _on(p, q, d):
 
 
 _Exact = ExactKernel()
-
-
-def decide_all_active(config, active, frames, algorithm, kernel, detection):
-    """(q, d) for every active robot, through its frame."""
-    out = {}
-    for r in active:
-        _, d = decide(config, r, frames[r], algorithm, kernel, detection)
-        out[r] = (config.positions[r], d)
-    return out

@@ -24,12 +24,12 @@ import numpy as np
 from ..algorithms import get_algorithm
 from ..claims.monitors import CLAIMS, PROGRESS, SAFETY, Analysis, check_configuration, check_transition, progress_failures
 from ..engine.simulation import bits
-from ..engine.transition import transition
+from ..engine.transition import apply_moves, decide_step
 from ..errors import GatherlabError
 from ..geometry.kernel import ExactKernel, FloatKernel
 from ..model.configuration import Configuration
 from ..model.view import DETECTION, detection_at_least
-from .adversary import choose_active, choose_stops, decide_all_active, make_frame, palette
+from .adversary import choose_active, choose_stops, make_frame, palette
 from .similarity import find_similarity, scale2, signature
 from .starts import SHAPES, hunt_start
 
@@ -87,7 +87,7 @@ class Hunt:
     def __init__(self, algorithm="dieudonne-petit", ns="3-9", *, movement="non-rigid", sigma="1/64",
                  frames="random", multiplicity="strong", force=False, fairness_bound=None,
                  seed=None, budget=30.0, episodes=None, out=None, max_steps=40, max_bits=512,
-                 shapes=None, progress=None):
+                 shapes=None, lookahead=4, progress=None):
         from ..api import rngs
 
         self.alg = get_algorithm(algorithm)
@@ -120,6 +120,7 @@ class Hunt:
         self.out = Path(out) if out else None
         self.max_steps, self.max_bits = int(max_steps), int(max_bits)
         self.shapes = list(shapes or SHAPES)
+        self.lookahead = max(1, int(lookahead))
         self.progress = progress
         self.stats = {n: Stats() for n in self.ns}
         self.found: dict[tuple, dict] = {}   # (claim, n) -> certificate (shortest)
@@ -169,13 +170,21 @@ class Hunt:
                 if gathered_for > 2:
                     ep.end = "gathered"
                     break
-            active = choose_active(rng, n, idle, bound, config)
-            specs = {r: self.palette[int(rng.integers(len(self.palette)))] for r in active}
-            frames = {r: make_frame(config.positions[r], specs[r]) for r in active}
-            moves = decide_all_active(config, active, frames, self.alg, EXACT, self.multiplicity)
-            lam = choose_stops(rng, config, moves, sigma, self.rigid)
-            step = transition(config, active, frames=frames, algorithm=self.alg, kernel=EXACT,
-                              detection=self.multiplicity, stop=lambda r, q, d: lam[r])
+            # look ahead: try a few moves of the adversary, keep one that breaks a
+            # claim if there is one, otherwise the first
+            # (random moves first, then every "one point's robots all go the whole way")
+            tries = []
+            forced = {i for i in range(n) if idle[i] >= bound - 1}
+            plans = [None] * self.lookahead + [
+                {i for i in range(n) if config.positions[i] == p} | forced for p in config.points]
+            for group in plans:
+                active, specs, lam, step = self._try(config, idle, bound, sigma, group)
+                after = Analysis(step.after, EXACT)
+                fails = check_transition(step, t, EXACT, before=an, after=after)
+                tries.append((active, specs, lam, step, after, fails))
+                if fails:
+                    break
+            active, specs, lam, step, after, fails = tries[-1] if tries[-1][5] else tries[0]
             for i in range(n):
                 idle[i] = 0 if i in active else idle[i] + 1
             ep.steps.append({
@@ -185,8 +194,6 @@ class Hunt:
                                     "mirror": specs[r][2]} for r in sorted(active)}})
             ep.cases.append(step.case)
             stats.instants += 1
-            after = Analysis(step.after, EXACT)
-            fails = check_transition(step, t, EXACT, before=an, after=after)
             config, an = step.after, after
             ep.configs.append(config)
             if fails:
@@ -211,6 +218,19 @@ class Hunt:
             stats.unfinished += 1
         stats.episodes += 1
         return ep
+
+    def _try(self, config, idle, bound, sigma, group=None):
+        """One candidate move of the adversary: random, or ``group`` active with full moves."""
+        rng, n = self.rng, config.n
+        active = group if group is not None else choose_active(rng, n, idle, bound, config)
+        specs = {r: self.palette[int(rng.integers(len(self.palette)))] for r in active}
+        frames = {r: make_frame(config.positions[r], specs[r]) for r in active}
+        decided = decide_step(config, active, frames=frames, algorithm=self.alg, kernel=EXACT,
+                              detection=self.multiplicity)
+        moves = {r: (config.positions[r], d) for r, _, d in decided}
+        lam = ({r: Fraction(1) for r in active} if group is not None
+               else choose_stops(rng, config, moves, sigma, self.rigid))
+        return active, specs, lam, apply_moves(config, decided, kernel=EXACT, stop=lambda r, q, d: lam[r])
 
     def _loop(self, ep: Episode) -> bool:
         """Is the last configuration similar to an earlier one along a loop that is

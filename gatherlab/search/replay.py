@@ -36,8 +36,49 @@ def replay(cert: dict, alg, detection: str, kernel):
     return configs, cases, fails
 
 
-def compare_float(cert: dict, alg, detection: str, tolerance: float = 1e-9) -> dict | None:
-    """None when the float replay follows the exact one; otherwise what differs."""
+def unrolled(cert: dict, passes: int) -> dict:
+    """A non-gathering certificate with its loop repeated ``passes`` more times.
+
+    In the next pass robot ``permutation[i]`` does what robot i did (same stop,
+    same frame; frames only matter to the tie of ``choose_closest_position``)."""
+    L, perm = cert["loop_start"], cert["permutation"]
+    loop = cert["steps"][L:]
+    steps = list(cert["steps"])
+    relabel = list(range(len(perm)))
+    for _ in range(passes):
+        relabel = [perm[relabel[i]] for i in range(len(perm))]
+        for s in loop:
+            steps.append({"active": sorted(relabel[r] for r in s["active"]),
+                          "stops": {str(relabel[int(r)]): v for r, v in s["stops"].items()},
+                          "frames": {str(relabel[int(r)]): v for r, v in s.get("frames", {}).items()}})
+    return {**cert, "steps": steps}
+
+
+def compare_float(cert: dict, alg, detection: str, tolerance: float = 1e-9, instants: int = 400) -> dict | None:
+    """None when the float replay follows the exact one; otherwise what differs.
+
+    A non-gathering loop is repeated until about ``instants`` instants: the float
+    run may gather where the exact one provably never does."""
+    if cert.get("kind") == "non-gathering":
+        L = cert["loop_start"]
+        loop = len(cert["steps"]) - L
+        _, e_cases, _ = replay(cert, alg, detection, ExactKernel())
+        long = unrolled(cert, max(0, (instants - len(cert["steps"])) // max(1, loop)))
+        f_configs, f_cases, _ = replay(long, alg, detection, FloatKernel(tolerance))
+        # the exact cases repeat with the loop (a case is invariant under similarity)
+        expected = [e_cases[t] if t < len(e_cases) else e_cases[L + (t - L) % loop] for t in range(len(f_cases))]
+        diff = {}
+        gathered = next((t for t, c in enumerate(f_configs) if c.is_gathered), None)
+        if gathered is not None:
+            diff["gathered"] = {"exact": "never (certified loop)", "float": f"at instant {gathered}"}
+        t = next((t for t, (a, b) in enumerate(zip(expected, f_cases)) if a != b), None)
+        if t is not None:
+            diff["cases"] = {"instant": t, "exact": expected[t], "float": f_cases[t]}
+        if not diff:
+            return None
+        end = (gathered if gathered is not None else t) + 1
+        diff["float_trace"] = [[[float(x), float(y)] for x, y in c.positions] for c in f_configs[:end + 1]]
+        return diff
     e_configs, e_cases, e_fails = replay(cert, alg, detection, ExactKernel())
     f_configs, f_cases, f_fails = replay(cert, alg, detection, FloatKernel(tolerance))
     diff = {}

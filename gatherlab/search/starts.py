@@ -22,6 +22,7 @@ SHAPES = {
     "isosceles": "an isosceles triangle, sometimes with its SEC centre",
     "right": "a right triangle (SEC centre on the hypotenuse)",
     "centre": "a co-circular shape with robots at its SEC centre",
+    "lopsided": "co-circular points crowded in a half-circle, one or two across, robots at the centre",
     "ties": "two maximal points and robots on their perpendicular bisector",
     "two-max": "two maximal points and robots on and around the segment between them",
     "clusters": "co-located groups at random grid points",
@@ -86,6 +87,23 @@ def hunt_start(shape: str, n: int, rng) -> list[tuple[Fr, Fr]]:
         ring_robots = max(len(ring), n - c)
         pts = [*ring, *(ring[int(rng.integers(len(ring)))] for _ in range(ring_robots - len(ring)))]
         pts = (pts + [(0, 0)] * c)[:n]
+    elif shape == "lopsided":
+        # the SEC rests on the lone points across: evacuating them moves the SEC
+        import math
+
+        ang = {p: math.atan2(p[1], p[0]) for p in _CIRCLE5}
+        base = float(rng.random()) * 2 * math.pi
+        crowd = [p for p in _CIRCLE5 if (ang[p] - base) % (2 * math.pi) < 2.5]
+        across = [p for p in _CIRCLE5 if 3.3 < (ang[p] - base) % (2 * math.pi) < 5.6]
+        ring = list(rng.permutation(len(crowd)))[:r(min(3, len(crowd)), min(4, len(crowd)))]
+        ring = [crowd[int(i)] for i in ring]
+        lone = [across[int(i)] for i in rng.choice(len(across), size=min(len(across), r(1, 2)), replace=False)]
+        c = r(1, max(1, n // 4))
+        ring_robots = n - c - len(lone)
+        if ring_robots < len(ring) or not _not_in_half(ring + lone):
+            return hunt_start("centre", n, rng)
+        # the crowded points share the maximal multiplicity as evenly as they can
+        pts = [ring[i % len(ring)] for i in range(ring_robots)] + lone + [(0, 0)] * c
     elif shape == "ties":
         a, m = r(1, 3), r(2, max(2, n // 3))
         m = min(m, max(1, (n - 1) // 2))

@@ -44,3 +44,42 @@ def plot_run(result, path, kernel) -> None:
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)
+
+
+def plot_certificate(cert: dict, path) -> None:
+    """A PNG of a certificate's execution, as ``gatherlab certify`` replays it:
+    every robot's path, multiplicities at the start and at the end, and for a
+    non-gathering loop the configuration where the loop begins."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from ..claims.certify import replay
+
+    configs = replay(cert)[0]
+    n = len(configs[0])
+    fig, ax = plt.subplots(figsize=(6.4, 6.4))
+    for r in range(n):
+        xs = [float(c[r][0]) for c in configs]
+        ys = [float(c[r][1]) for c in configs]
+        ax.plot(xs, ys, "-", lw=0.9, alpha=0.8)
+    marks = [(configs[0], dict(marker="o", mfc="none", mec="k", ms=9), "start"),
+             (configs[-1], dict(marker="*", color="tab:red", ms=12), "end")]
+    if cert.get("kind") == "non-gathering":
+        marks.insert(1, (configs[cert["loop_start"]], dict(marker="s", mfc="none", mec="tab:blue", ms=11),
+                         f"loop start (instant {cert['loop_start']})"))
+    for conf, style, label in marks:
+        counts = Counter(conf)
+        ax.plot([float(p[0]) for p in counts], [float(p[1]) for p in counts], ls="none", label=label, **style)
+        for p, k in counts.items():
+            if k > 1:
+                ax.annotate(str(k), (float(p[0]), float(p[1])), textcoords="offset points", xytext=(6, 4), fontsize=8)
+    ax.set_aspect("equal")
+    ax.legend(loc="best", fontsize=8)
+    what = (f"claim {cert['claim']} fails at instant {cert['instant']}" if cert.get("kind") == "safety"
+            else f"never gathers: loop from instant {cert['loop_start']}, scale² {cert.get('scale_squared')}")
+    ax.set_title(f"{cert['algorithm']}, n = {n}: {what}", fontsize=9)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)

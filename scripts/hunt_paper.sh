@@ -1,0 +1,22 @@
+#!/usr/bin/env bash
+# The long searches behind docs/findings.md. Results are recorded there; rerun
+# with the same seeds to reproduce the counts (the budget is in seconds, so the
+# number of episodes depends on the machine: --episodes fixes it).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+G=${GATHERLAB:-.venv/bin/gatherlab}
+OUT=${OUT:-hunt-results}
+EPISODES=${EPISODES:-6000}
+# The paper's algorithm, odd and even n, non-rigid moves, every frame (mirrors too).
+$G hunt --algorithm dieudonne-petit --n 3-9 --seed 2026 --episodes "$EPISODES" --budget 3000 \
+  --out "$OUT/dieudonne-petit" --json > "$OUT/dieudonne-petit.json"
+# Rigid moves, and a coarser σ (more moves forced to reach their destination).
+$G hunt --algorithm dieudonne-petit --n 3-9 --seed 2027 --episodes "$((EPISODES / 3))" --budget 3000 \
+  --movement rigid --out "$OUT/dieudonne-petit-rigid" --json > "$OUT/dieudonne-petit-rigid.json"
+$G hunt --algorithm dieudonne-petit --n 3-9 --seed 2028 --episodes "$((EPISODES / 3))" --budget 3000 \
+  --sigma 1/2 --out "$OUT/dieudonne-petit-sigma-half" --json > "$OUT/dieudonne-petit-sigma-half.json"
+# Every broken variant, to show what the same search finds when a rule is changed.
+for a in dp-careless-maxp1 dp-careless-maxp2 dp-ignore-closest dp-restless dp-all-boundary dp-halfway; do
+  $G hunt --algorithm "$a" --n 3-9 --seed 7 --episodes 3000 --budget 3000 --out "$OUT/$a" --json > "$OUT/$a.json"
+done
+echo "results in $OUT/"

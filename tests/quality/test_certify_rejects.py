@@ -1,0 +1,144 @@
+"""Quality: `gatherlab certify` rejects tampered certificates."""
+import copy
+import json
+from fractions import Fraction
+
+import pytest
+
+from gatherlab.claims.certify import Invalid, check
+from gatherlab.search import Hunt
+
+
+@pytest.fixture(scope="module")
+def loop_cert():
+    """dp-halfway, n = 3: a shrinking loop of full moves that never gathers."""
+    cert = {
+        "format": "gatherlab-certificate-1", "kind": "non-gathering", "algorithm": "dp-halfway", "n": 3,
+        "model": {"movement": "non-rigid", "sigma": ["1/64"] * 3, "multiplicity": "strong", "fairness_bound": 6},
+        "initial": [["0", "0"], ["0", "0"], ["8", "0"]],
+        "steps": [{"active": [0, 1, 2], "stops": {"0": "1", "1": "1", "2": "1"}, "frames": {}}],
+        "loop_start": 0, "permutation": [0, 1, 2],
+        "similarity": {"z": ["1/2", "0"], "reflect": False, "w": ["0", "0"]},
+    }
+    assert check(cert).startswith("valid")
+    return cert
+
+
+@pytest.fixture(scope="module")
+def iso_loop_cert():
+    """A loop at scale 1 with partial stops (legal when repeated) from the hunt."""
+    h = Hunt("dp-ignore-closest", "5", seed=1, episodes=400, budget=900)
+    h.run()
+    cert = h.found.get(("non-gathering", 5))
+    assert cert is not None
+    return cert
+
+
+def tampered(cert, f):
+    c = copy.deepcopy(cert)
+    f(c)
+    return c
+
+
+def test_rejects_a_changed_stop(loop_cert):
+    bad = tampered(loop_cert, lambda c: c["steps"][0]["stops"].update({"2": "1/2"}))
+    with pytest.raises(Invalid, match="similarity maps|part-way"):
+        check(bad)
+
+
+def test_rejects_a_stop_short_of_sigma(loop_cert):
+    bad = tampered(loop_cert, lambda c: c["steps"][0]["stops"].update({"2": "1/1000"}))
+    with pytest.raises(Invalid, match="short of σ"):
+        check(bad)
+
+
+def test_rejects_a_robot_dropped_from_the_loop(loop_cert):
+    def drop(c):
+        c["steps"][0]["active"] = [0, 2]
+        del c["steps"][0]["stops"]["1"]
+    with pytest.raises(Invalid, match="robot 1 is never activated in the loop"):
+        check(tampered(loop_cert, drop))
+
+
+def test_rejects_a_wrong_permutation(loop_cert):
+    with pytest.raises(Invalid, match="the similarity maps robot"):
+        check(tampered(loop_cert, lambda c: c.update(permutation=[2, 1, 0])))
+    with pytest.raises(Invalid, match="permutation must be"):
+        check(tampered(loop_cert, lambda c: c.update(permutation=[0, 0, 1])))
+
+
+def test_rejects_a_wrong_similarity(loop_cert):
+    with pytest.raises(Invalid, match="similarity maps"):
+        check(tampered(loop_cert, lambda c: c["similarity"].update(z=["1/3", "0"])))
+    with pytest.raises(Invalid, match="not a similarity"):
+        check(tampered(loop_cert, lambda c: c["similarity"].update(z=["0", "0"])))
+
+
+def test_rejects_partial_stops_in_a_shrinking_loop():
+    # dp-halfway again, but the lone robot stops part-way: 1/2 of the way to the
+    # midpoint, i.e. a quarter of the way; the configuration is similar (scale
+    # 3/4) but the stop cannot be repeated at smaller and smaller scales.
+    cert = {"kind": "non-gathering", "algorithm": "dp-halfway", "n": 3,
+            "model": {"sigma": ["1/64"] * 3},
+            "initial": [["0", "0"], ["0", "0"], ["8", "0"]],
+            "steps": [{"active": [0, 1, 2], "stops": {"2": "1/2"}}],
+            "loop_start": 0, "permutation": [0, 1, 2],
+            "similarity": {"z": ["3/4", "0"], "reflect": False, "w": ["0", "0"]}}
+    with pytest.raises(Invalid, match="cannot be repeated"):
+        check(cert)
+
+
+def test_isometric_loop_with_partial_stops_is_valid_and_tamper_proof(iso_loop_cert):
+    assert check(iso_loop_cert).startswith("valid")
+    frames_step = next(i for i, s in enumerate(iso_loop_cert["steps"]) if s["frames"])
+    r = next(iter(iso_loop_cert["steps"][frames_step]["frames"]))
+    bad = tampered(iso_loop_cert, lambda c: c["steps"][frames_step]["frames"][r].update(cos="1", sin="1"))
+    with pytest.raises(Invalid, match="not a similarity frame"):
+        check(bad)
+
+
+def test_rejects_a_gathered_loop():
+    cert = {"kind": "non-gathering", "algorithm": "dieudonne-petit", "n": 3, "model": {"sigma": ["1"] * 3},
+            "initial": [["1", "1"]] * 3, "steps": [{"active": [0, 1, 2]}], "loop_start": 0,
+            "permutation": [0, 1, 2], "similarity": {"z": ["1", "0"], "w": ["0", "0"]}}
+    with pytest.raises(Invalid, match="gathered"):
+        check(cert)
+
+
+def test_safety_certificate_is_rechecked():
+    # dp-careless-maxp2 at n = 7: MaxP = {(0,0), (6,0)} with 2 robots each; the
+    # robot at (3,1)... is not in the way; the one at (1,0) is closest to (0,0)?
+    # Build by hand: (4,0) goes to (6,0) through (5,0); stopping on (5,0) makes
+    # a third point with 2 robots.
+    cert = {"kind": "safety", "claim": "cas2", "instant": 1, "algorithm": "dp-careless-maxp2", "n": 7,
+            "model": {"sigma": ["1/64"] * 7},
+            "initial": [["0", "0"], ["0", "0"], ["6", "0"], ["6", "0"], ["4", "0"], ["5", "0"], ["0", "5"]],
+            "steps": [{"active": [4], "stops": {"4": "1/2"}}]}
+    assert check(cert) == "valid: claim cas2 fails at instant 1; dp-careless-maxp2, n = 7"
+    # the same trace under the paper's algorithm: robot 4 is blocked, the claim holds
+    with pytest.raises(Invalid, match="holds at instant 1"):
+        check(tampered(cert, lambda c: c.update(algorithm="dieudonne-petit")))
+    with pytest.raises(Invalid, match="holds at instant 1"):
+        check(tampered(cert, lambda c: c.update(claim="cas1")))
+    with pytest.raises(Invalid, match="unknown algorithm"):
+        check(tampered(cert, lambda c: c.update(algorithm="nope")))
+
+
+def test_certify_cli_exit_codes(tmp_path, loop_cert, capsys):
+    from gatherlab.cli import main
+    good = tmp_path / "good.json"
+    good.write_text(json.dumps(loop_cert))
+    bad = tmp_path / "bad.json"
+    bad.write_text(json.dumps(tampered(loop_cert, lambda c: c.update(permutation=[2, 1, 0]))))
+    broken = tmp_path / "broken.json"
+    broken.write_text("{nope")
+    for path, code, text in [(good, 0, "valid"), (bad, 1, "invalid: the similarity maps robot"),
+                             (broken, 2, "invalid JSON")]:
+        with pytest.raises(SystemExit) as e:
+            main(["certify", str(path)])
+        out, err = capsys.readouterr()
+        assert e.value.code == code and text in (out + err)
+    png = tmp_path / "loop.png"
+    with pytest.raises(SystemExit):
+        main(["certify", str(good), "--plot", str(png)])
+    assert png.read_bytes()[:4] == b"\x89PNG"
