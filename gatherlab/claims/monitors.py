@@ -100,7 +100,7 @@ def check_transition(step, t: int, kernel, *, claims=SAFETY, before: Analysis | 
     out: list[Failure] = []
     cb, ca = step.before, step.after
     if "closure" in claims and cb.is_gathered and not ca.is_gathered:
-        out.append(Failure("closure", t, "gathered at t, not at t+1"))
+        out.append(Failure("closure", t + 1, "gathered at t, not at t+1"))
     if "cas1" in claims and len(A.max_points) == 1:
         if len(B.max_points) != 1 or B.max_points[0] != A.max_points[0]:
             out.append(Failure("cas1", t + 1, f"MaxP was {{{_pt(A.max_points[0], kernel)}}}, became "

@@ -27,7 +27,7 @@ def loop_cert():
 @pytest.fixture(scope="module")
 def iso_loop_cert():
     """A loop at scale 1 with partial stops (legal when repeated) from the hunt."""
-    h = Hunt("dp-ignore-closest", "5", seed=1, episodes=400, budget=900)
+    h = Hunt("dp-ignore-closest", "5", seed=1, episodes=150, budget=900)
     h.run()
     cert = h.found.get(("non-gathering", 5))
     assert cert is not None

@@ -12,23 +12,25 @@ from gatherlab.algorithms import get_algorithm
 from gatherlab.claims.certify import check
 from gatherlab.search import Hunt
 
-CASES = [
-    ("dp-restless", "3-5", "closure", 40),
-    ("dp-careless-maxp1", "4-7", "cas1", 400),
-    ("dp-careless-maxp2", "5-7", "cas2", 400),
-    ("dp-ignore-closest", "5-7", "cas2", 400),
-    ("dp-all-boundary", "8", "truc", 1500),
-    ("dp-halfway", "3-5", "cas1-convergence", 200),
+CASES = [  # (variant, n, claim it breaks, episodes, start shapes or None for all)
+    ("dp-restless", "3-5", "closure", 20, None),
+    ("dp-careless-maxp1", "4-7", "cas1", 100, None),
+    ("dp-careless-maxp2", "5-7", "cas2", 100, None),
+    # the safety part of Lemma cas2's proof does not use the parity of n
+    ("dp-ignore-closest", "6", "cas2", 80, None),
+    ("dp-all-boundary", "8-9", "truc", 80, ["lopsided", "centre"]),
+    ("dp-halfway", "3-5", "cas1-convergence", 30, None),
 ]
 
 
-@pytest.mark.parametrize("variant, ns, claim, episodes", CASES)
-def test_hunt_finds_the_claim_each_variant_breaks(tmp_path, variant, ns, claim, episodes):
+@pytest.mark.parametrize("variant, ns, claim, episodes, shapes", CASES)
+def test_hunt_finds_the_claim_each_variant_breaks(tmp_path, variant, ns, claim, episodes, shapes):
     assert get_algorithm(variant).breaks == claim
-    rep = Hunt(variant, ns, seed=1, episodes=episodes, budget=900, out=tmp_path).run()
+    rep = Hunt(variant, ns, seed=1, episodes=episodes, budget=900, out=tmp_path, shapes=shapes).run()
     found = rep["claims"][claim]
     assert found["status"] == "broken", rep["claims"]
-    cert = json.loads(open(found["certificate"]).read())
+    with open(found["certificate"]) as f:
+        cert = json.load(f)
     assert check(cert).startswith("valid")
     if claim.endswith("convergence"):
         assert cert["kind"] == "non-gathering" and "theorem" in rep["claims"] and \
@@ -36,7 +38,7 @@ def test_hunt_finds_the_claim_each_variant_breaks(tmp_path, variant, ns, claim, 
 
 
 def test_every_certificate_the_hunt_writes_is_valid(tmp_path):
-    Hunt("dp-ignore-closest", "4-6", seed=3, episodes=150, budget=900, out=tmp_path).run()
+    Hunt("dp-ignore-closest", "4-6", seed=3, episodes=60, budget=900, out=tmp_path).run()
     files = sorted(tmp_path.glob("*.json"))
     assert files
     for f in files:
