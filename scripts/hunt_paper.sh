@@ -6,17 +6,20 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 G=${GATHERLAB:-.venv/bin/gatherlab}
 OUT=${OUT:-hunt-results}
-EPISODES=${EPISODES:-6000}
+EPISODES=${EPISODES:-4000}
 # The paper's algorithm, odd and even n, non-rigid moves, every frame (mirrors too).
 $G hunt --algorithm dieudonne-petit --n 3-9 --seed 2026 --episodes "$EPISODES" --budget 3000 \
   --out "$OUT/dieudonne-petit" --json > "$OUT/dieudonne-petit.json"
 # Rigid moves, and a coarser σ (more moves forced to reach their destination).
-$G hunt --algorithm dieudonne-petit --n 3-9 --seed 2027 --episodes "$((EPISODES / 3))" --budget 3000 \
+$G hunt --algorithm dieudonne-petit --n 3-9 --seed 2027 --episodes "$EPISODES" --budget 3000 \
   --movement rigid --out "$OUT/dieudonne-petit-rigid" --json > "$OUT/dieudonne-petit-rigid.json"
-$G hunt --algorithm dieudonne-petit --n 3-9 --seed 2028 --episodes "$((EPISODES / 3))" --budget 3000 \
+# Common chirality (no mirrored frames).
+$G hunt --algorithm dieudonne-petit --n 3-9 --seed 2029 --episodes "$((EPISODES / 2))" --budget 3000 \
+  --frames chirality --out "$OUT/dieudonne-petit-chirality" --json > "$OUT/dieudonne-petit-chirality.json"
+$G hunt --algorithm dieudonne-petit --n 3-9 --seed 2028 --episodes "$((EPISODES / 2))" --budget 3000 \
   --sigma 1/2 --out "$OUT/dieudonne-petit-sigma-half" --json > "$OUT/dieudonne-petit-sigma-half.json"
 # Every broken variant, to show what the same search finds when a rule is changed.
 for a in dp-careless-maxp1 dp-careless-maxp2 dp-ignore-closest dp-restless dp-all-boundary dp-halfway; do
-  $G hunt --algorithm "$a" --n 3-9 --seed 7 --episodes 3000 --budget 3000 --out "$OUT/$a" --json > "$OUT/$a.json"
+  $G hunt --algorithm "$a" --n 3-9 --seed 7 --episodes 1500 --budget 3000 --out "$OUT/$a" --json > "$OUT/$a.json"
 done
 echo "results in $OUT/"

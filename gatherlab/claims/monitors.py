@@ -154,14 +154,16 @@ def check_configuration(config, t: int, kernel, *, analysis: Analysis | None = N
     return []
 
 
-def progress_failures(n: int, cases_seen, instant: int, certificate: str) -> list[Failure]:
+def progress_failures(n: int, cases_seen, instant: int, certificate: str,
+                      detection: str = "strong") -> list[Failure]:
     """The progress claims refuted by a certified infinite execution that never
     gathers, given the cases of the configurations it visits (prefix and loop).
 
     A lemma is refuted when its hypothesis holds at some configuration of the
-    execution; all of them and the theorem are stated for odd n only.
+    execution; all of them and the theorem are stated for odd n and strong
+    multiplicity detection only.
     """
-    if n % 2 == 0:
+    if n % 2 == 0 or detection != "strong":
         return []
     by_case = {"maxp1": "cas1-convergence", "maxp2": "cas2-convergence",
                "sec-inside-at-centre": "tyty", "sec-inside-off-centre": "tyty", "sec-no-inside": "der"}

@@ -229,7 +229,8 @@ class Simulation:
 
             seen = list(case_instants) + [Analysis(config, self.kernel).case]
             violations.extend(f.to_dict() for f in progress_failures(
-                n, seen, t, f"{cycle['kind']} (instant {cycle['start']}, length {cycle['length']})"))
+                n, seen, t, f"{cycle['kind']} (instant {cycle['start']}, length {cycle['length']})",
+                self.detection))
         instants = gathered_at if outcome == "gathered" else t
         epochs = gathered_epochs if outcome == "gathered" else epochs_done + (
             0 if epoch_pending == set(range(n)) else 1)

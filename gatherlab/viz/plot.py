@@ -46,18 +46,25 @@ def plot_run(result, path, kernel) -> None:
     plt.close(fig)
 
 
-def plot_certificate(cert: dict, path) -> None:
+def plot_certificate(cert: dict, path, passes: int = 6) -> None:
     """A PNG of a certificate's execution, as ``gatherlab certify`` replays it:
     every robot's path, multiplicities at the start and at the end, and for a
-    non-gathering loop the configuration where the loop begins."""
+    non-gathering loop the configuration where the loop begins, with the loop
+    repeated ``passes`` times (when its relabelled repetition replays as is)."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from ..claims.certify import replay
+    from ..claims.certify import Invalid, replay
+    from ..search.replay import unrolled
 
     configs = replay(cert)[0]
+    if cert.get("kind") == "non-gathering" and passes > 1:
+        try:
+            configs = replay(unrolled(cert, passes - 1))[0]
+        except Invalid:
+            pass
     n = len(configs[0])
     fig, ax = plt.subplots(figsize=(6.4, 6.4))
     for r in range(n):
@@ -78,7 +85,8 @@ def plot_certificate(cert: dict, path) -> None:
     ax.set_aspect("equal")
     ax.legend(loc="best", fontsize=8)
     what = (f"claim {cert['claim']} fails at instant {cert['instant']}" if cert.get("kind") == "safety"
-            else f"never gathers: loop from instant {cert['loop_start']}, scale² {cert.get('scale_squared')}")
+            else f"never gathers: loop from instant {cert['loop_start']}, scale² {cert.get('scale_squared')}"
+            + (f", {passes} passes" if passes > 1 else ""))
     ax.set_title(f"{cert['algorithm']}, n = {n}: {what}", fontsize=9)
     fig.tight_layout()
     fig.savefig(path, dpi=110)

@@ -96,16 +96,32 @@ def test_paper_algorithm_runs_clean_with_claims_on(arithmetic):
         assert r.gathered and r.violations == [], r.violations
 
 
-@pytest.mark.filterwarnings("ignore:n = 6 is even")
-def test_run_check_claims_reports_progress_failures_with_a_certificate():
-    # dp-halfway under fsync with global frames and rigid moves: a fixed point? No:
-    # it keeps moving. A variant that stops dead (a fixed point) gives a cycle:
-    r = gatherlab.simulate([(0, 0), (4, 0), (4, 0), (4, 0), (9, 9)], algorithm="dieudonne-petit",
-                           scheduler="fsync", movement="rigid", check_claims=True, seed=0)
-    assert r.gathered and not r.violations
-    even = gatherlab.simulate([(0, 0), (0, 0), (4, 0), (4, 0), (1, 0), (3, 0)], scheduler="fsync",
-                              movement="rigid", check_claims=True, seed=0)
-    assert even.outcome == "cycle detected" and even.violations == []  # even n: nothing claimed
+class Freeze:
+    """Never moves: every configuration is a fixed point."""
+    name, requires, summary, cases, frame_invariant = "freeze", "none", "", ("dp",), True
+
+    def compute(self, view, kernel):
+        from gatherlab.algorithms.dieudonne_petit import analyse
+        case = analyse(view.points, view.counts, kernel.scaled(view.points))[0]
+        return gatherlab.algorithms.Decision(view.me, case, "stay")
+
+
+@pytest.mark.filterwarnings("ignore:n = 4 is even")
+def test_run_check_claims_reports_progress_failures_only_with_a_certificate():
+    start = [(0, 0), (4, 0), (0, 4), (1, 1), (1, 1)]
+    r = gatherlab.simulate(start, algorithm=Freeze(), scheduler="random", check_claims=True, seed=0)
+    assert r.outcome == "cycle detected"
+    assert [v["claim"] for v in r.violations] == ["cas1-convergence", "theorem"]
+    assert "fixed point" in r.violations[0]["detail"]
+    # a budget that runs out proves nothing
+    r = gatherlab.simulate(n=7, algorithm="dp-halfway", scheduler="fsync", movement="rigid",
+                           check_claims=True, seed=0, max_instants=30)
+    assert r.outcome == "not gathered within budget" and r.violations == []
+    # even n and weak detection: the paper claims nothing
+    assert gatherlab.simulate(start[:4], algorithm=Freeze(), check_claims=True, seed=0).violations == []
+    weak = gatherlab.simulate([(0, 0)] * 3 + [(4, 0)] * 2, multiplicity="weak", force=True,
+                              check_claims=True, seed=0)
+    assert weak.outcome == "cycle detected" and weak.violations == []
 
 
 def test_safety_claim_names():
