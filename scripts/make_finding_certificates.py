@@ -8,7 +8,7 @@ by replaying the round-robin schedule of the groups with full moves through the
 engine and closing the loop with the exact similarity search.
 """
 import json
-import shutil
+import re
 import sys
 from fractions import Fraction
 from pathlib import Path
@@ -61,18 +61,24 @@ def main(results: Path):
     for m in (1, 3, 5):
         cert = right_isosceles(m)
         written[f"dieudonne-petit-right-isosceles-n{3 * m}"] = cert
-    # what the hunts found, copied next to them (one per broken claim)
+    # what the hunts found: for every search and claim, the certificate with the
+    # smallest n (and, for the paper's algorithm, every bivalent one and artefact)
+    best: dict = {}
     for path in sorted(results.glob("*/*.json")) if results.exists() else []:
-        if path.name.startswith(("artefact", "bivalent")) and path.parent.name != "dieudonne-petit":
-            continue
-        if path.name.startswith("non-gathering") and path.parent.name.startswith("dieudonne-petit") \
-                and "n3" not in path.name and "n5" not in path.name and "n7" not in path.name \
-                and "n9" not in path.name and "bivalent" not in path.name:
-            # even n: the paper claims nothing; keep one example
-            if path.name != "non-gathering-n4.json":
-                continue
+        m = re.fullmatch(r"(.*)-n(\d+)", path.stem)
+        claim, n = (m.group(1), int(m.group(2))) if m else (path.stem, 0)
+        keep_all = path.parent.name.startswith("dieudonne-petit") and (claim == "bivalent" or not m)
+        key = (path.parent.name, claim, n if keep_all else None)
+        if key not in best or n < best[key][0]:
+            best[key] = (n, path)
+    for _, path in best.values():
+        if path.stem.startswith("bivalent") and path.parent.name != "dieudonne-petit":
+            continue  # the impossibility is shown once, for the paper's algorithm
         written[f"{path.parent.name}--{path.stem}"] = json.loads(path.read_text())
     for name, cert in written.items():
+        if "artefact" in name:  # not a certificate: both traces of a float/exact disagreement
+            (DOCS / f"{name}.json").write_text(json.dumps(cert, indent=1) + "\n")
+            continue
         verdict = check(cert)
         (DOCS / f"{name}.json").write_text(json.dumps(cert, indent=1) + "\n")
         plot_certificate(cert, DOCS / f"{name}.png")
