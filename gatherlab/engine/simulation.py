@@ -91,9 +91,11 @@ class Simulation:
 
     def step(self, config: Configuration, t: int) -> Step:
         active = self.scheduler.activate(t)
-        frames = {r: self.frames.frame(r, config.positions[r]) for r in active}
+        frames = {r: self.frames.frame(r, config.positions[r], t) for r in active}
+        stop = self.movement.stop
         return transition(config, active, frames=frames, algorithm=self.algorithm,
-                          kernel=self.kernel, detection=self.detection, stop=self.movement.stop)
+                          kernel=self.kernel, detection=self.detection,
+                          stop=lambda r, q, d: stop(r, q, d, t))
 
     def run(self) -> RunResult:
         n = self.initial.n

@@ -73,27 +73,35 @@ def identity_frame(origin: Point, kernel) -> Frame:
     return Frame(origin, kernel.num(1), kernel.num(0), kernel.num(1), False)
 
 
-def random_rational_frame(rng, origin: Point, *, mirror_allowed: bool = True) -> Frame:
-    """A random frame with a rational rotation and scale (exact inverse).
+def frame_parameters(key: int, t: int, robots, *, mirror_allowed: bool = True):
+    """The rational frames of ``robots`` at instant ``t``, vectorized:
+    arrays (cos numerator, sin numerator, common denominator, scale numerator / 16,
+    mirror). A Pythagorean triple of two integers ``1 <= v < u <= 24``, turned into
+    any quadrant; scale ``k/16`` for ``k`` in 1..64."""
+    import numpy as np
 
-    The rotation comes from the Pythagorean triple of two random integers
-    ``1 <= v < u <= 24``, turned into any quadrant; the scale is ``k/16`` for
-    ``k`` in 1..64 (units between 1/16 and 4 of the global one).
-    """
-    u = int(rng.integers(2, 25))
-    v = int(rng.integers(1, u))
+    from ..engine.streams import draws, uniform_int
+
+    robots = np.asarray(robots, dtype=np.int64)
+    u = uniform_int(key, t, robots, 0, 2, 24)
+    v = (draws(key, t, robots, 1) % (u - 1).astype(np.uint64)).astype(np.int64) + 1
+    bits = draws(key, t, robots, 2)
     a, b, c = u * u - v * v, 2 * u * v, u * u + v * v
-    if rng.random() < 0.5:
-        a, b = b, a
-    cos = Fraction(a, c) * (1 if rng.random() < 0.5 else -1)
-    sin = Fraction(b, c) * (1 if rng.random() < 0.5 else -1)
-    scale = Fraction(int(rng.integers(1, 65)), 16)
-    mirror = bool(mirror_allowed and rng.random() < 0.5)
-    return Frame(origin, cos, sin, scale, mirror)
+    swap = (bits & np.uint64(1)).astype(bool)
+    a, b = np.where(swap, b, a), np.where(swap, a, b)
+    a = np.where(bits & np.uint64(2), -a, a)
+    b = np.where(bits & np.uint64(4), -b, b)
+    mirror = ((bits & np.uint64(8)) != 0) & mirror_allowed
+    scale = uniform_int(key, t, robots, 3, 1, 64)
+    return a, b, c, scale, mirror
 
 
 class FrameSource:
-    """Hands each activated robot its frame under one of :data:`FRAME_POLICIES`."""
+    """Hands each activated robot its frame under one of :data:`FRAME_POLICIES`.
+
+    A random frame is a pure function of (run key, instant, robot): the same for
+    the faithful and the fast engine. ``fixed`` frames depend on the robot only.
+    """
 
     def __init__(self, policy: str, n: int, kernel, rng):
         if policy not in FRAME_POLICIES:
@@ -102,15 +110,16 @@ class FrameSource:
             raise GatherlabError(f"unknown frame policy {suggest(policy, FRAME_POLICIES)}")
         self.policy = policy
         self.kernel = kernel
-        self.rng = rng
-        self._fixed = None
-        if policy == "fixed":
-            self._fixed = [random_rational_frame(rng, (0, 0)).converted(kernel) for _ in range(n)]
+        self.key = int(rng.integers(0, 2**63)) if rng is not None else 0
 
-    def frame(self, robot: int, position: Point) -> Frame:
+    def parameters(self, t: int, robots):
+        """Vectorized :func:`frame_parameters` for this policy (fast engine)."""
+        return frame_parameters(self.key, -1 if self.policy == "fixed" else t, robots,
+                                mirror_allowed=self.policy in ("random", "fixed"))
+
+    def frame(self, robot: int, position: Point, t: int = 0) -> Frame:
         if self.policy == "global":
             return identity_frame(position, self.kernel)
-        if self.policy == "fixed":
-            return self._fixed[robot].at(position)
-        f = random_rational_frame(self.rng, position, mirror_allowed=self.policy == "random")
+        a, b, c, k, m = (x[0] for x in self.parameters(t, [robot]))
+        f = Frame(position, Fraction(int(a), int(c)), Fraction(int(b), int(c)), Fraction(int(k), 16), bool(m))
         return f.converted(self.kernel).at(position)

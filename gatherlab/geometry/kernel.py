@@ -9,8 +9,8 @@ one interface:
   circumcentre), so the whole of Algorithm 1 stays rational.
 * :class:`FloatKernel` computes on Python floats. Its equality predicates (same
   point, on a circle, on a segment, collinear, equal distances) accept an error of
-  ``eps = rel_tol * extent``, where ``extent`` is the side of the bounding box of
-  the configuration the kernel was :meth:`~FloatKernel.scaled` to. A kernel that was
+  ``eps = rel_tol * extent``, where ``extent`` is the largest distance from the
+  centroid of the points the kernel was :meth:`~FloatKernel.scaled` to. A kernel that was
   never scaled has ``eps = 0`` and is exact on its (float) inputs.
 
 Points are plain ``(x, y)`` tuples of the kernel's number type.
@@ -172,7 +172,7 @@ class FloatKernel(_Common):
     ----------
     rel_tol:
         Relative tolerance; the absolute one is ``rel_tol`` times the extent
-        (bounding-box side) of the points given to :meth:`scaled`.
+        (largest distance from the centroid) of the points given to :meth:`scaled`.
     """
 
     name = "float"
@@ -239,14 +239,18 @@ def exact_str(x: Fraction) -> str:
 
 
 def extent(points: Iterable[Point]) -> float:
-    """Side of the bounding box of the points (0 for none or one point)."""
-    xs, ys = [], []
-    for p in points:
-        xs.append(p[0])
-        ys.append(p[1])
-    if not xs:
+    """The size that float tolerances are relative to: the largest distance of a
+    point from the centroid of the points (0 for none or one point).
+
+    It is invariant under rotation and reflection and scales with the unit, so a
+    robot's view and the global configuration get the same relative tolerance.
+    """
+    pts = [(float(p[0]), float(p[1])) for p in points]
+    if len(pts) < 2:
         return 0.0
-    return float(max(max(xs) - min(xs), max(ys) - min(ys)))
+    cx = math.fsum(p[0] for p in pts) / len(pts)
+    cy = math.fsum(p[1] for p in pts) / len(pts)
+    return max(math.hypot(x - cx, y - cy) for x, y in pts)
 
 
 KERNELS = ("exact", "float")

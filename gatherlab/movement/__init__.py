@@ -51,19 +51,25 @@ class Movement:
             raise GatherlabError(f"unknown movement {suggest(str(name), MOVEMENTS)}")
         self.name = name
         self.kernel = kernel
-        self.rng = rng
+        self.key = int(rng.integers(0, 2**63)) if rng is not None else 0
         self.deterministic = name != "random"
         self.sigma = [kernel.num(s) for s in expand_sigma(sigma, n)]
 
-    def stop(self, robot: int, q, d):
-        """λ for robot ``robot`` moving from q towards d."""
+    def u(self, t: int, robots):
+        """The random policy's draw k / 2^16 of ``robots`` at instant t (as ints k)."""
+        from ..engine.streams import uniform_int
+
+        return uniform_int(self.key, t, robots, 7, 0, _U_GRID)
+
+    def stop(self, robot: int, q, d, t: int = 0):
+        """λ for robot ``robot`` moving from q towards d at instant t."""
         k = self.kernel
         if self.name == "rigid":
             return k.num(1)
         d2 = k.sq_dist(q, d)
         lam = sigma_lambda(d2, self.sigma[robot], k)
         if self.name == "random" and lam != 1:
-            u = Fraction(int(self.rng.integers(0, _U_GRID + 1)), _U_GRID)
+            u = Fraction(int(self.u(t, [robot])[0]), _U_GRID)
             lam = lam + k.num(u) * (1 - lam)
         return lam
 

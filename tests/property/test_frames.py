@@ -26,10 +26,19 @@ def test_similarity_preserves_ratios_and_flips_orientation_iff_mirrored(frame, a
 
 def test_random_frames_are_rational_rotations():
     import numpy as np
-    from gatherlab.geometry.frames import random_rational_frame
-    rng = np.random.default_rng(0)
-    frames = [random_rational_frame(rng, (0, 0)) for _ in range(200)]
+    from gatherlab.geometry.frames import FrameSource
+    src = FrameSource("random", 50, K, np.random.default_rng(0))
+    frames = [src.frame(r, (0, 0), t) for t in range(4) for r in range(50)]
     assert all(f.cos ** 2 + f.sin ** 2 == 1 and f.scale > 0 for f in frames)
     assert any(f.mirror for f in frames) and not all(f.mirror for f in frames)
     assert len({(f.cos, f.sin) for f in frames}) > 50  # many different angles
-    assert not any(random_rational_frame(rng, (0, 0), mirror_allowed=False).mirror for _ in range(50))
+    chiral = FrameSource("chirality", 50, K, np.random.default_rng(0))
+    assert not any(chiral.frame(r, (0, 0), 3).mirror for r in range(50))
+    fixed = FrameSource("fixed", 50, K, np.random.default_rng(0))
+    assert fixed.frame(7, (0, 0), 1) == fixed.frame(7, (0, 0), 9) != fixed.frame(8, (0, 0), 1)
+    # a pure function of (run, instant, robot): the vectorized draw agrees
+    a, b, c, k, m = src.parameters(2, np.arange(50))
+    f = src.frame(13, (0, 0), 2)
+    from fractions import Fraction
+    assert (f.cos, f.sin, f.scale, f.mirror) == (Fraction(int(a[13]), int(c[13])), Fraction(int(b[13]), int(c[13])),
+                                                 Fraction(int(k[13]), 16), bool(m[13]))

@@ -50,8 +50,8 @@ def test_circumcentre(kernel):
 
 
 def test_float_tolerance_is_relative_to_extent():
-    k = FloatKernel(1e-9).scaled([(0.0, 0.0), (1000.0, 0.0)])
-    assert k.eps == pytest.approx(1e-6)
+    k = FloatKernel(1e-9).scaled([(0.0, 0.0), (2000.0, 0.0)])
+    assert k.eps == pytest.approx(1e-6)  # 1e-9 times the distance 1000 from the centroid
     assert k.same((1.0, 1.0), (1.0 + 5e-7, 1.0))
     assert not k.same((1.0, 1.0), (1.0 + 5e-6, 1.0))
     assert k.orientation((0.0, 0.0), (1000.0, 0.0), (500.0, 5e-7)) == 0
