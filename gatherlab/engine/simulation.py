@@ -20,7 +20,10 @@ Outcomes (issued in one place, :meth:`Simulation.run`):
 from __future__ import annotations
 
 import math
+import time
 from dataclasses import dataclass, field
+
+import numpy as np
 
 from ..model.configuration import Configuration
 from .transition import Step, transition
@@ -58,7 +61,9 @@ class RunResult:
     fairness: dict
     max_bits: int | None
     parameters: dict
-    final: list = field(default_factory=list)
+    engine: str = "faithful"
+    wall_seconds: float = 0.0
+    final: list | None = field(default_factory=list)
     trajectory: list | None = field(default=None, repr=False)
 
     def to_dict(self) -> dict:
@@ -66,15 +71,107 @@ class RunResult:
         return d
 
 
+@dataclass
+class Summary:
+    """What the run loop needs to know of one instant, from any engine."""
+
+    active: np.ndarray
+    moved: bool
+    distance: float
+    case: str
+    tie: bool = False
+    size: int | None = None
+    failures: list = field(default_factory=list)
+
+
+class FaithfulBackend:
+    """Every active robot looks through its own frame and computes on its own view."""
+
+    name = "faithful"
+
+    def __init__(self, sim: "Simulation"):
+        self.sim = sim
+        self.monitors = None
+        if sim.check_claims:
+            from ..claims.monitors import SAFETY
+
+            # closure has its own epoch-long check in the run loop
+            self.monitors = {c: SAFETY[c] for c in SAFETY if c != "closure"}
+
+    def start(self, config):
+        self.analysis = None
+        failures = []
+        if self.monitors is not None:
+            from ..claims.monitors import Analysis, check_configuration
+
+            self.analysis = Analysis(config, self.sim.kernel)
+            failures = [f.to_dict() for f in check_configuration(config, 0, self.sim.kernel, analysis=self.analysis)]
+        return config, failures
+
+    def step(self, config, t: int, active: np.ndarray):
+        sim = self.sim
+        k = sim.kernel
+        frames = {int(r): sim.frames.frame(int(r), config.positions[r], t) for r in active}
+        stop = sim.movement.stop
+        step = transition(config, frames.keys(), frames=frames, algorithm=sim.algorithm, kernel=k,
+                          detection=sim.detection, stop=lambda r, q, d: stop(r, q, d, t))
+        moved, distance, size = False, 0.0, None
+        for s in step.steps:
+            q = config.positions[s.robot]
+            if s.stop != q:
+                moved = True
+                distance += math.sqrt(float(k.sq_dist(q, s.stop)))
+                if k.exact:
+                    size = max(size or 0, bits(s.stop))
+        failures = []
+        if self.monitors is not None:
+            from ..claims.monitors import Analysis, check_transition
+
+            after = Analysis(step.after, k)
+            failures = [f.to_dict() for f in check_transition(step, t, k, claims=self.monitors,
+                                                              before=self.analysis, after=after)]
+            self.analysis = after
+        return step.after, Summary(active, moved, distance, step.case, any(s.tie for s in step.steps),
+                                   size, failures)
+
+    @staticmethod
+    def gathered(config) -> bool:
+        return config.is_gathered
+
+    @staticmethod
+    def bivalent(config) -> bool:
+        return config.is_bivalent
+
+    @staticmethod
+    def key(config):
+        return config.positions
+
+    @staticmethod
+    def size(config) -> int:
+        return max(bits(p) for p in config.points)
+
+    @staticmethod
+    def positions(config) -> list:
+        return list(config.positions)
+
+    def case(self, config) -> str:
+        from ..claims.monitors import Analysis
+
+        return Analysis(config, self.sim.kernel).case
+
+    def configuration(self, config):
+        return config
+
+
 class Simulation:
     """Run one execution. All randomness comes from the objects passed in, which
-    :func:`gatherlab.simulate` builds from one seed."""
+    :func:`gatherlab.simulate` builds from one seed. ``engine`` is ``"faithful"``
+    or ``"fast"`` (:mod:`gatherlab.engine.fast`, for algorithms that have one)."""
 
     def __init__(self, initial: Configuration, *, algorithm, scheduler, movement, frames,
                  kernel, detection: str = "strong", max_instants: int = 100_000,
-                 max_bits: int = 4096,
-                 record: bool = False, parameters: dict | None = None, seed=None,
-                 check_claims: bool = False):
+                 max_bits: int = 4096, record: bool = False, parameters: dict | None = None, seed=None,
+                 check_claims: bool = False, engine: str = "faithful"):
         self.initial = initial
         self.algorithm = algorithm
         self.scheduler = scheduler
@@ -88,135 +185,123 @@ class Simulation:
         self.parameters = parameters or {}
         self.seed = seed
         self.check_claims = check_claims
+        if engine == "fast":
+            from .fast import FastBackend
 
-    def step(self, config: Configuration, t: int) -> Step:
-        active = self.scheduler.activate(t)
-        frames = {r: self.frames.frame(r, config.positions[r], t) for r in active}
-        stop = self.movement.stop
-        return transition(config, active, frames=frames, algorithm=self.algorithm,
-                          kernel=self.kernel, detection=self.detection,
-                          stop=lambda r, q, d: stop(r, q, d, t))
+            self.backend = FastBackend(self)
+        else:
+            self.backend = FaithfulBackend(self)
 
     def run(self) -> RunResult:
+        wall = time.perf_counter()
+        be = self.backend
         n = self.initial.n
-        config = self.initial
         out = self.kernel.to_output
-        trajectory = [config] if self.record else None
+        state, violations = be.start(self.initial)
+        trajectory = [be.configuration(state)] if self.record else None
         cases: list[str] = []
         case_instants: dict[str, int] = {}
-        violations: list[dict] = []
         distance = 0.0
         activations = 0
         bound = self.scheduler.bound
-        idle = [0] * n
+        idle = np.zeros(n, dtype=np.int64)
         max_idle = 0
-        epoch_pending = set(range(n))
+        epoch_pending = np.ones(n, dtype=bool)
+        epoch_left = n
         epochs_done = 0
         gathered_at = None
-        closure_pending = None
+        closure_pending = closure_left = None
         cycle = None
         outcome = None
         can_cycle = (self.scheduler.deterministic and self.movement.deterministic
-                     and (self.frames.policy != "random" and self.frames.policy != "chirality"
+                     and (self.frames.policy not in ("random", "chirality")
                           or getattr(self.algorithm, "frame_invariant", False)))
         invariant = getattr(self.algorithm, "frame_invariant", False)
         # Brent's cycle detection on the state (positions, scheduler phase): one
         # checkpoint, moved at powers of two, so memory stays O(n) on long runs.
         ck_state, ck_t, ck_power = None, 0, 1
-        monitors = None
-        if self.check_claims:
-            from ..claims.monitors import SAFETY, Analysis, check_configuration, check_transition
-
-            # closure has its own epoch-long check below
-            monitors = {c: SAFETY[c] for c in SAFETY if c != "closure"}
-            analysis = Analysis(config, self.kernel)
-            violations.extend(f.to_dict() for f in check_configuration(config, 0, self.kernel, analysis=analysis))
         last_tie = -1
         epoch_tie = epoch_moved = False
         gathered_epochs = 0
         exact = self.kernel.exact
-        size = max(bits(p) for p in config.points) if exact else None
+        size = be.size(state) if exact else None
 
-        if config.is_bivalent:
+        if be.bivalent(state):
             outcome = "bivalent: impossible"
-        elif config.is_gathered:
+        elif be.gathered(state):
             gathered_at = 0
-            closure_pending = set(range(n))
+            closure_pending, closure_left = np.ones(n, dtype=bool), n
 
         t = 0
         while outcome is None:
-            if gathered_at is not None and not closure_pending:
+            if gathered_at is not None and not closure_left:
                 outcome = "gathered"
                 break
             if t >= self.max_instants:
                 outcome = "gathered" if gathered_at is not None else "not gathered within budget"
                 break
             if can_cycle and gathered_at is None:
-                state = (config.positions, t % self.scheduler.period)
-                if ck_state is not None and last_tie < ck_t and state == ck_state:
+                key = (be.key(state), t % self.scheduler.period)
+                if ck_state is not None and last_tie < ck_t and key == ck_state:
                     cycle = {"start": ck_t, "length": t - ck_t, "kind": "exact repeat"}
                     outcome = "cycle detected"
                     break
                 if ck_state is None or last_tie >= ck_t or t - ck_t >= ck_power:
                     if ck_state is not None and t - ck_t >= ck_power:
                         ck_power *= 2
-                    ck_state, ck_t = state, t
+                    ck_state, ck_t = key, t
 
-            step = self.step(config, t)
-            active = {s.robot for s in step.steps}
+            active = self.scheduler.active(t)
+            state, sm = be.step(state, t, active)
             activations += len(active)
-            for i in range(n):
-                idle[i] = 0 if i in active else idle[i] + 1
-            worst = max(idle)
+            idle += 1
+            idle[active] = 0
+            worst = int(idle.max())
             max_idle = max(max_idle, worst)
             if worst >= bound:
                 raise FairnessError(
                     f"scheduler {self.scheduler.name} left a robot idle {worst} instants "
                     f"(stated bound {bound})")
-            case = step.case
             if gathered_at is None:  # the cases visited on the way to gathering
-                if not cases or cases[-1] != case:
-                    cases.append(case)
-                case_instants[case] = case_instants.get(case, 0) + 1
-            if any(s.tie for s in step.steps):
+                if not cases or cases[-1] != sm.case:
+                    cases.append(sm.case)
+                case_instants[sm.case] = case_instants.get(sm.case, 0) + 1
+            if sm.tie:
                 last_tie = t
                 epoch_tie = True
-            for s in step.steps:
-                if s.stop != config.positions[s.robot]:
-                    epoch_moved = True
-                    distance += math.sqrt(float(self.kernel.sq_dist(config.positions[s.robot], s.stop)))
-                    if exact:
-                        size = max(size, bits(s.stop))
-            if monitors is not None:
-                after = Analysis(step.after, self.kernel)
-                violations.extend(f.to_dict() for f in check_transition(
-                    step, t, self.kernel, claims=monitors, before=analysis, after=after))
-                analysis = after
-            config = step.after
+            if sm.moved:
+                epoch_moved = True
+                distance += sm.distance
+            if exact and sm.size is not None:
+                size = max(size, sm.size)
+            violations.extend(sm.failures)
             t += 1
             if trajectory is not None:
-                trajectory.append(config)
+                trajectory.append(be.configuration(state))
             if exact and size > self.max_bits:
                 outcome = "exact numbers too large"
                 break
 
-            epoch_pending -= active
-            epoch_done_now = not epoch_pending
+            epoch_left -= int(epoch_pending[active].sum())
+            epoch_pending[active] = False
+            epoch_done_now = epoch_left == 0
             if epoch_done_now:
                 epochs_done += 1
-                epoch_pending = set(range(n))
+                epoch_pending[:] = True
+                epoch_left = n
 
             if gathered_at is not None:
-                if not config.is_gathered:
+                if not be.gathered(state):
                     violations.append({"claim": "closure", "label": "Lemma clos: a gathered configuration "
                                        "stays gathered", "instant": t,
                                        "detail": "a gathered configuration did not stay gathered"})
-                    gathered_at, closure_pending = None, None
+                    gathered_at = closure_pending = closure_left = None
                 else:
-                    closure_pending -= active
-            elif config.is_gathered:
+                    closure_left -= int(closure_pending[active].sum())
+                    closure_pending[active] = False
+            elif be.gathered(state):
                 gathered_at = t
-                closure_pending = set(range(n))
+                closure_pending, closure_left = np.ones(n, dtype=bool), n
                 gathered_epochs = epochs_done + (0 if epoch_done_now else 1)
 
             if epoch_done_now:
@@ -226,23 +311,27 @@ class Simulation:
                     break
                 epoch_tie = epoch_moved = False
 
-        if monitors is not None and outcome == "cycle detected":
+        if self.check_claims and outcome == "cycle detected":
             from ..claims.monitors import progress_failures
 
-            seen = list(case_instants) + [Analysis(config, self.kernel).case]
+            seen = list(case_instants) + [be.case(state)]
             violations.extend(f.to_dict() for f in progress_failures(
                 n, seen, t, f"{cycle['kind']} (instant {cycle['start']}, length {cycle['length']})",
                 self.detection))
         instants = gathered_at if outcome == "gathered" else t
-        epochs = gathered_epochs if outcome == "gathered" else epochs_done + (
-            0 if epoch_pending == set(range(n)) else 1)
+        epochs = gathered_epochs if outcome == "gathered" else epochs_done + (0 if epoch_left == n else 1)
+        final = be.positions(state)
         point = None
         if outcome == "gathered":
-            p = config.positions[0]
+            p = final[0]
             point = [out(p[0]), out(p[1])]
         return RunResult(
             outcome=outcome, gathered=outcome == "gathered", instants=instants, epochs=epochs,
             point=point, n=n, seed=self.seed, cases=cases, case_instants=case_instants,
             distance=distance, activations=activations, violations=violations, cycle=cycle,
             fairness={"bound": bound, "max_idle": max_idle}, max_bits=size, parameters=self.parameters,
-            final=[[out(x), out(y)] for x, y in config.positions], trajectory=trajectory)
+            engine=be.name, wall_seconds=round(time.perf_counter() - wall, 6),
+            # a million positions would swamp the JSON: beyond 100,000 robots only
+            # the outcome and the gathering point are reported
+            final=[[out(x), out(y)] for x, y in final] if n <= 100_000 else None,
+            trajectory=trajectory)

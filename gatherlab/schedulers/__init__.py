@@ -11,6 +11,8 @@ import json
 import math
 from pathlib import Path
 
+import numpy as np
+
 from ..errors import GatherlabError, suggest
 
 SCHEDULERS = {
@@ -29,10 +31,19 @@ class Fsync:
         self.n = n
         self.bound = 1
         self.period = 1
-        self._all = frozenset(range(n))
 
     def activate(self, t: int) -> frozenset[int]:
-        return self._all
+        return frozenset(self.active(t).tolist())
+
+    def active(self, t: int) -> np.ndarray:
+        """The active robots at instant t, as a sorted index array."""
+        return self._idx
+
+    @property
+    def _idx(self):
+        if not hasattr(self, "_all_idx"):
+            self._all_idx = np.arange(self.n)
+        return self._all_idx
 
     def describe(self) -> dict:
         return {"scheduler": self.name, "fairness_bound": self.bound}
@@ -46,8 +57,8 @@ class RoundRobin(Fsync):
         self.bound = n
         self.period = n
 
-    def activate(self, t: int) -> frozenset[int]:
-        return frozenset((t % self.n,))
+    def active(self, t: int) -> np.ndarray:
+        return np.array([t % self.n])
 
 
 class RandomFair:
@@ -72,16 +83,18 @@ class RandomFair:
             raise GatherlabError(f"--fairness-bound must be >= 1, got {bound!r}")
         self.bound = int(bound)
         self.period = None
-        self._idle = [0] * n
+        self._idle = np.zeros(n, dtype=np.int64)
 
     def activate(self, t: int) -> frozenset[int]:
-        draw = self.rng.random(self.n) < self.p
-        active = {i for i in range(self.n) if draw[i] or self._idle[i] >= self.bound - 1}
-        if not active:
-            active = {int(self.rng.integers(self.n))}
-        for i in range(self.n):
-            self._idle[i] = 0 if i in active else self._idle[i] + 1
-        return frozenset(active)
+        return frozenset(self.active(t).tolist())
+
+    def active(self, t: int) -> np.ndarray:
+        mask = (self.rng.random(self.n) < self.p) | (self._idle >= self.bound - 1)
+        if not mask.any():
+            mask[int(self.rng.integers(self.n))] = True
+        self._idle += 1
+        self._idle[mask] = 0
+        return np.flatnonzero(mask)
 
     def describe(self) -> dict:
         return {"scheduler": self.name, "p": self.p, "fairness_bound": self.bound}
@@ -128,6 +141,9 @@ class Replay:
 
     def activate(self, t: int) -> frozenset[int]:
         return self.sets[t % self.period]
+
+    def active(self, t: int) -> np.ndarray:
+        return np.array(sorted(self.sets[t % self.period]))
 
     def describe(self) -> dict:
         return {"scheduler": self.name, "source": self.source, "period": self.period,

@@ -36,6 +36,7 @@ def test_run_json_replays_exactly(capsys):
     args = ("run", "--n", "9", "--seed", "5", "--json", "--movement", "random", "--init", "grid")
     a = json.loads(run(capsys, *args)[1])
     b = json.loads(run(capsys, *args)[1])
+    assert a.pop("wall_seconds") >= 0 and b.pop("wall_seconds") >= 0
     assert a == b
 
 

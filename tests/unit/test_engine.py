@@ -158,6 +158,9 @@ class Starve:
     def activate(self, t):
         return frozenset({1, 2})
 
+    def active(self, t):
+        return np.array([1, 2])
+
     def describe(self):
         return {}
 
@@ -174,7 +177,8 @@ def test_fairness_bound_is_verified():
 def test_epochs_and_replay_exactness():
     a = gatherlab.simulate(n=9, init="clusters", seed=11, movement="random", arithmetic="exact")
     b = gatherlab.simulate(n=9, init="clusters", seed=11, movement="random", arithmetic="exact")
-    assert a.to_dict() == b.to_dict()  # the seed replays the run exactly
+    strip = lambda d: {k: v for k, v in d.items() if k != "wall_seconds"}  # noqa: E731
+    assert strip(a.to_dict()) == strip(b.to_dict())  # the seed replays the run exactly
     assert a.parameters["seed"] == 11 and a.parameters["initial"]
     c = gatherlab.simulate(n=9, init="clusters", seed=None)
     assert isinstance(c.seed, int)  # a drawn seed is reported
