@@ -55,7 +55,7 @@ def simulate(config: Sequence | None = None, *, n: int | None = None, init: str 
              replay=None, movement: str = "random", sigma=0.05, arithmetic: str = "float",
              tolerance: float = 1e-9, frames: str = "random", multiplicity: str = "strong",
              force: bool = False, max_instants: int = 100_000, max_bits: int = 4096,
-             record: bool = False, check_claims: bool = False) -> RunResult:
+             record: bool = False, check_claims: bool = False, engine: str = "auto") -> RunResult:
     """Run one execution and return its :class:`~gatherlab.engine.RunResult`.
 
     Either ``config`` (a sequence of ``(x, y)``; numbers or strings such as
@@ -105,10 +105,36 @@ def simulate(config: Sequence | None = None, *, n: int | None = None, init: str 
         **({"max_bits": max_bits} if kernel.exact else {}),
         "seed": seed, "initial": [[kernel.to_output(x), kernel.to_output(y)] for x, y in start.positions],
     }
+    engine = choose_engine(engine, alg, kernel, multiplicity, check_claims)
+    parameters["engine"] = engine
     sim = Simulation(start, algorithm=alg, scheduler=sched, movement=move, frames=frame_source,
                      kernel=kernel, detection=multiplicity, max_instants=max_instants, max_bits=max_bits,
-                     record=record, parameters=parameters, seed=seed, check_claims=check_claims)
+                     record=record, parameters=parameters, seed=seed, check_claims=check_claims,
+                     engine=engine)
     return sim.run()
+
+
+ENGINES = ("auto", "fast", "faithful")
+
+
+def choose_engine(engine: str, alg, kernel, multiplicity: str, check_claims: bool) -> str:
+    """``auto``: the fast engine where it applies (dieudonne-petit, strong
+    multiplicity, no claim monitors; vectorized in float, analysed once per
+    instant in exact arithmetic), the faithful one elsewhere."""
+    if engine not in ENGINES:
+        raise GatherlabError(f"unknown engine {suggest(str(engine), ENGINES)}")
+    why = None
+    if alg.name != "dieudonne-petit":
+        why = f"{alg.name} has no fast engine"
+    elif multiplicity != "strong":
+        why = "the fast engine reads strong multiplicity"
+    elif check_claims:
+        why = "the claim monitors run on the faithful engine"
+    if engine == "fast" and why:
+        raise GatherlabError(f"--engine fast is not available here: {why} (use --engine faithful)")
+    if engine == "auto":
+        return "faithful" if why else "fast"
+    return engine
 
 
 def decide_all(config: Sequence, *, algorithm: str = "dieudonne-petit", arithmetic: str = "exact",

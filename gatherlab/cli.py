@@ -79,11 +79,13 @@ def _parse_multiplicities(text):
 @click.option("--max-bits", type=int, default=4096, show_default=True,
               help="Exact mode: stop when a coordinate's numerator or denominator exceeds this many bits.")
 @click.option("--check-claims", is_flag=True, help="Monitor every checkable claim of the paper on every instant.")
+@click.option("--engine", default="auto", show_default=True,
+              help="fast (vectorized, float) | faithful (every robot in its own frame) | auto.")
 @click.option("--plot", "plot_file", type=click.Path(dir_okay=False), default=None,
               help="Write a PNG of the trajectories.")
 @_model_options
 def run(n, init, multiplicities, config_file, scheduler, p, fairness_bound, replay, movement, sigma,
-        max_instants, max_bits, check_claims, plot_file, algorithm, arithmetic, tolerance, frames, multiplicity, force, seed, as_json):
+        max_instants, max_bits, check_claims, engine, plot_file, algorithm, arithmetic, tolerance, frames, multiplicity, force, seed, as_json):
     """Run one execution and report its outcome."""
     from .api import simulate
     from .experiments.files import read_configuration
@@ -112,7 +114,7 @@ def run(n, init, multiplicities, config_file, scheduler, p, fairness_bound, repl
                       fairness_bound=fairness_bound, replay=replay, movement=movement, sigma=sigma,
                       arithmetic=arithmetic, tolerance=tolerance, frames=frames,
                       multiplicity=multiplicity, force=force, max_instants=max_instants, max_bits=max_bits,
-                      record=plot_file is not None, check_claims=check_claims)
+                      record=plot_file is not None, check_claims=check_claims, engine=engine)
     if config_file:
         result.parameters["config"] = config_file
     if plot_file:
@@ -149,7 +151,8 @@ def summary(r, plot_file=None) -> str:
         lines.append(f"outcome: {r.outcome} ({r.instants} instants, {r.epochs} epochs)")
     if r.cases:
         lines.append("cases: " + " -> ".join(r.cases))
-    lines.append(f"distance travelled: {r.distance:.6g}; activations: {r.activations}"
+    lines.append(f"distance travelled: {r.distance:.6g}; activations: {r.activations}; "
+                 f"{r.engine} engine, {r.wall_seconds:.3g} s"
                  + (f"; largest exact number: {r.max_bits} bits" if r.max_bits is not None else ""))
     for v in r.violations:
         lines.append(f"claim failed: {v['claim']} at instant {v['instant']}: {v['detail']}")

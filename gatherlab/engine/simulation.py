@@ -26,7 +26,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..model.configuration import Configuration
-from .transition import Step, transition
+from .transition import apply_moves, decide_step
 
 OUTCOMES = ("gathered", "not gathered within budget", "cycle detected", "bivalent: impossible",
             "exact numbers too large")
@@ -108,13 +108,18 @@ class FaithfulBackend:
             failures = [f.to_dict() for f in check_configuration(config, 0, self.sim.kernel, analysis=self.analysis)]
         return config, failures
 
+    def decide(self, config, t: int, active: np.ndarray):
+        """(robot, decision, global destination) for every active robot."""
+        sim = self.sim
+        frames = {int(r): sim.frames.frame(int(r), config.positions[r], t) for r in active}
+        return decide_step(config, frames.keys(), frames=frames, algorithm=sim.algorithm, kernel=sim.kernel,
+                           detection=sim.detection)
+
     def step(self, config, t: int, active: np.ndarray):
         sim = self.sim
         k = sim.kernel
-        frames = {int(r): sim.frames.frame(int(r), config.positions[r], t) for r in active}
         stop = sim.movement.stop
-        step = transition(config, frames.keys(), frames=frames, algorithm=sim.algorithm, kernel=k,
-                          detection=sim.detection, stop=lambda r, q, d: stop(r, q, d, t))
+        step = apply_moves(config, self.decide(config, t, active), kernel=k, stop=lambda r, q, d: stop(r, q, d, t))
         moved, distance, size = False, 0.0, None
         for s in step.steps:
             q = config.positions[s.robot]
@@ -186,9 +191,9 @@ class Simulation:
         self.seed = seed
         self.check_claims = check_claims
         if engine == "fast":
-            from .fast import FastBackend
+            from .fast import ExactGlobalBackend, FastBackend
 
-            self.backend = FastBackend(self)
+            self.backend = ExactGlobalBackend(self) if kernel.exact else FastBackend(self)
         else:
             self.backend = FaithfulBackend(self)
 

@@ -1,0 +1,71 @@
+"""The fast and faithful engines give the same executions.
+
+Same seed: the same activations, the same frames and the same stop draws (all
+counter-based), so the same case sequence, outcome, instants and epochs, and
+positions equal within the float tolerance (exactly equal in exact arithmetic).
+Degenerate starts are included: the hunt's shapes (co-located, collinear,
+co-circular, lopsided, ties between the two maximal points, robots at the centre).
+"""
+import numpy as np
+import pytest
+
+import gatherlab
+from gatherlab.experiments.generators import GENERATORS
+from gatherlab.search.starts import SHAPES, hunt_start
+
+
+def same(a, b, tol):
+    assert (a.outcome, a.cases, a.case_instants, a.instants, a.epochs, a.activations) == (
+        b.outcome, b.cases, b.case_instants, b.instants, b.epochs, b.activations)
+    if tol == 0:
+        assert a.final == b.final
+        return
+    for (x, y), (u, v) in zip(a.final, b.final):
+        assert abs(x - u) <= tol and abs(y - v) <= tol
+
+
+@pytest.mark.parametrize("init", sorted(GENERATORS))
+@pytest.mark.parametrize("movement", ["rigid", "sigma", "random"])
+def test_float_engines_agree_on_generated_starts(init, movement):
+    for scheduler in ("fsync", "random", "round-robin"):
+        for n, seed in [(5, 0), (9, 1), (12, 2), (21, 3)]:
+            kw = dict(n=n, init=init, seed=seed, scheduler=scheduler, movement=movement, sigma="0.05")
+            same(gatherlab.simulate(engine="faithful", **kw), gatherlab.simulate(engine="fast", **kw), 1e-9)
+
+
+@pytest.mark.parametrize("shape", sorted(SHAPES))
+@pytest.mark.parametrize("arithmetic", ["float", "exact"])
+def test_engines_agree_on_degenerate_starts(shape, arithmetic):
+    rng = np.random.default_rng(7)
+    for i in range(6):
+        start = hunt_start(shape, [5, 7, 8, 9, 11, 6][i], rng)
+        for frames in ("random", "fixed", "chirality", "global"):
+            kw = dict(seed=i, scheduler=["random", "fsync", "round-robin"][i % 3], movement=["sigma", "random", "rigid"][i % 3],
+                      sigma="1/8", arithmetic=arithmetic, frames=frames, max_bits=1024, max_instants=3000)
+            a = gatherlab.simulate(start, engine="faithful", **kw)
+            b = gatherlab.simulate(start, engine="fast", **kw)
+            same(a, b, 0 if arithmetic == "exact" else 1e-9)
+
+
+def test_ties_are_decided_in_each_robots_own_frame():
+    """Robots equidistant from the two maximal points: the fast engine must follow
+    each robot's own frame, as the faithful one does."""
+    start = [(0, 0), (0, 0), (4, 0), (4, 0)] + [(2, y) for y in (1, 2, 3, -1, -2)]
+    outs = set()
+    for seed in range(12):
+        kw = dict(seed=seed, scheduler="fsync", movement="rigid", frames="random")
+        a, b = gatherlab.simulate(start, engine="faithful", **kw), gatherlab.simulate(start, engine="fast", **kw)
+        same(a, b, 1e-12)
+        outs.add(tuple(a.point))
+    assert len(outs) > 1  # different frames, different tie choices, different gathering points
+
+
+def test_engine_selection_and_errors():
+    r = gatherlab.simulate(n=7, seed=0)
+    assert r.engine == "fast" and r.parameters["engine"] == "fast"
+    assert gatherlab.simulate(n=7, seed=0, check_claims=True).engine == "faithful"
+    assert gatherlab.simulate(n=7, seed=0, algorithm="sec-centre").engine == "faithful"
+    with pytest.raises(gatherlab.GatherlabError, match="no fast engine"):
+        gatherlab.simulate(n=7, seed=0, algorithm="centroid", engine="fast")
+    with pytest.raises(gatherlab.GatherlabError, match="did you mean 'fast'"):
+        gatherlab.simulate(n=7, seed=0, engine="fats")
