@@ -80,16 +80,24 @@ def simulate(config: Sequence | None = None, *, n: int | None = None, init: str 
         raise GatherlabError(f"--max-instants must be a whole number >= 0, got {max_instants!r}")
     if not isinstance(max_bits, int) or max_bits < 1:
         raise GatherlabError(f"--max-bits must be a whole number >= 1, got {max_bits!r}")
+    engine = choose_engine(engine, alg, kernel, multiplicity, check_claims)
+    start = None
     if config is None:
         if n is None:
             raise GatherlabError("give a configuration or n with a generator")
-        points = generate(init, n, r_init, multiplicities=multiplicities)
+        if engine == "fast" and not kernel.exact and multiplicities is None and not record:
+            # large float runs: no n rationals and tuples, straight to an array
+            from .experiments.generators import generate_array
+
+            start = generate_array(init, n, r_init)
+        if start is None:
+            start = to_configuration(generate(init, n, r_init, multiplicities=multiplicities), kernel)
     else:
         if n is not None and n != len(config):
             raise GatherlabError(f"--n {n} does not match the {len(config)} robots of the configuration")
-        points = config
-    start = to_configuration(points, kernel)
-    n = start.n
+        start = to_configuration(config, kernel)
+    positions = start.positions if isinstance(start, Configuration) else start
+    n = len(positions)
     if n % 2 == 0 and alg.name == "dieudonne-petit":
         warnings.warn(f"n = {n} is even: the theorem gives no guarantee of gathering", ModelWarning,
                       stacklevel=2)
@@ -103,9 +111,10 @@ def simulate(config: Sequence | None = None, *, n: int | None = None, init: str 
         **({"tolerance": tolerance} if not kernel.exact else {}),
         "frames": frames, "multiplicity": multiplicity, "max_instants": max_instants, "check_claims": check_claims,
         **({"max_bits": max_bits} if kernel.exact else {}),
-        "seed": seed, "initial": [[kernel.to_output(x), kernel.to_output(y)] for x, y in start.positions],
+        "seed": seed,
+        # the seed and the generator replay a large start; listing it would swamp the output
+        "initial": [[kernel.to_output(x), kernel.to_output(y)] for x, y in positions] if n <= 100_000 else None,
     }
-    engine = choose_engine(engine, alg, kernel, multiplicity, check_claims)
     parameters["engine"] = engine
     sim = Simulation(start, algorithm=alg, scheduler=sched, movement=move, frames=frame_source,
                      kernel=kernel, detection=multiplicity, max_instants=max_instants, max_bits=max_bits,

@@ -36,10 +36,23 @@ _U_GRID = 1 << 16
 
 
 def occupied(P: np.ndarray):
-    """(points (m, 2), inverse index (n,), counts (m,)) of positions P (n, 2)."""
-    z = P[:, 0] + 1j * P[:, 1]
-    u, inv, cnt = np.unique(z, return_inverse=True, return_counts=True)
-    return np.column_stack([u.real, u.imag]), inv.ravel(), cnt
+    """(points (m, 2), inverse index (n,), counts (m,)) of positions P (n, 2).
+
+    One lexicographic sort of the rows, then the runs of equal rows: the same
+    work as ``np.unique(P, axis=0, return_inverse=True, return_counts=True)``."""
+    x, y = P[:, 0], P[:, 1]
+    order = np.lexsort((y, x))
+    xs, ys = x[order], y[order]
+    new = np.empty(len(P), dtype=bool)
+    new[0] = True
+    np.not_equal(xs[1:], xs[:-1], out=new[1:])
+    new[1:] |= ys[1:] != ys[:-1]
+    gid = np.cumsum(new) - 1
+    inv = np.empty(len(P), dtype=np.int64)
+    inv[order] = gid
+    starts = np.flatnonzero(new)
+    cnt = np.diff(np.append(starts, len(P)))
+    return np.column_stack([xs[starts], ys[starts]]), inv, cnt
 
 
 def extent(pts: np.ndarray) -> float:
@@ -49,29 +62,45 @@ def extent(pts: np.ndarray) -> float:
     return float(np.sqrt(((pts - c) ** 2).sum(axis=1)).max())
 
 
-def hull_candidates(pts: np.ndarray, eps: float) -> np.ndarray:
-    """Indices of the points not strictly inside the polygon of the extreme points
-    in ``_DIRS`` directions: a superset of the convex hull's vertices."""
-    m = len(pts)
-    if m <= 4 * _DIRS:
-        return np.arange(m)
-    ang = np.linspace(0, 2 * np.pi, _DIRS, endpoint=False)
-    proj = pts @ np.stack([np.cos(ang), np.sin(ang)])
-    ext = np.unique(np.argmax(proj, axis=0))
-    poly = pts[ext]
+def _outside_polygon(pts: np.ndarray, idx: np.ndarray, directions: int, eps: float) -> np.ndarray:
+    """The indices ``idx`` of points not strictly inside the polygon of the
+    extreme points of ``pts[idx]`` in ``directions`` directions."""
+    x, y = pts[idx, 0], pts[idx, 1]
+    ext = []
+    for a in np.linspace(0, 2 * np.pi, directions, endpoint=False):
+        ext.append(int(np.argmax(x * math.cos(a) + y * math.sin(a))))
+    poly = pts[idx[np.unique(ext)]]
+    if len(poly) < 3:
+        return idx
     c = poly.mean(axis=0)
     poly = poly[np.argsort(np.arctan2(poly[:, 1] - c[1], poly[:, 0] - c[0]))]
-    if len(poly) < 3:
-        return np.arange(m)
-    inside = np.ones(m, dtype=bool)
+    inside = np.ones(len(idx), dtype=bool)
+    cross = np.empty(len(idx))
+    tmp = np.empty(len(idx))
     for a, b in zip(poly, np.roll(poly, -1, axis=0)):
-        e = b - a
-        length = math.hypot(e[0], e[1])
+        e0, e1 = b[0] - a[0], b[1] - a[1]
+        length = math.hypot(e0, e1)
         if length == 0:
             continue
-        cross = e[0] * (pts[:, 1] - a[1]) - e[1] * (pts[:, 0] - a[0])
+        np.subtract(y, a[1], out=cross)
+        cross *= e0
+        np.subtract(x, a[0], out=tmp)
+        tmp *= e1
+        cross -= tmp
         inside &= cross > eps * length
-    return np.flatnonzero(~inside)
+    return idx[~inside]
+
+
+def hull_candidates(pts: np.ndarray, eps: float) -> np.ndarray:
+    """Indices of the points not strictly inside the polygon of extreme points:
+    a superset of the convex hull's vertices (16 directions over every point,
+    then 64 over the survivors)."""
+    idx = np.arange(len(pts))
+    for directions in (16, _DIRS):
+        if len(idx) <= 4 * directions:
+            break
+        idx = _outside_polygon(pts, idx, directions, eps)
+    return idx
 
 
 def free_toward(pts: np.ndarray, target: int, eps: float) -> np.ndarray:
@@ -146,6 +175,8 @@ class FastBackend:
 
     # -- the run loop's interface ------------------------------------------
     def start(self, config):
+        if isinstance(config, np.ndarray):
+            return config.astype(np.float64, copy=True), []
         return np.array(config.positions, dtype=np.float64).reshape(-1, 2), []
 
     def step(self, P: np.ndarray, t: int, active: np.ndarray):

@@ -200,7 +200,7 @@ class Simulation:
     def run(self) -> RunResult:
         wall = time.perf_counter()
         be = self.backend
-        n = self.initial.n
+        n = len(self.initial) if isinstance(self.initial, np.ndarray) else self.initial.n
         out = self.kernel.to_output
         state, violations = be.start(self.initial)
         trajectory = [be.configuration(state)] if self.record else None

@@ -10,6 +10,8 @@ from __future__ import annotations
 import math
 from fractions import Fraction
 
+import numpy as np
+
 from ..errors import GatherlabError, suggest
 
 _STEP = 1024
@@ -23,6 +25,26 @@ GENERATORS = {
     "gathered": "every robot on one point",
     "grid": "random integer points of a small grid (co-locations likely), exact",
 }
+
+
+def disk_grid(rng, n: int) -> np.ndarray:
+    """n integer points (numerators over 1024) uniform in the disk of radius 1024:
+    vectorized rejection sampling."""
+    out = np.empty((0, 2), dtype=np.int64)
+    while len(out) < n:
+        k = int((n - len(out)) * 1.3) + 16
+        c = rng.integers(-_STEP, _STEP + 1, size=(k, 2))
+        out = np.vstack([out, c[(c * c).sum(axis=1) <= _STEP * _STEP]])
+    return out[:n]
+
+
+def generate_array(name: str, n: int, rng) -> np.ndarray | None:
+    """The start as a float array (n, 2) without building n rationals, for the
+    generators that have a vectorized form (else None); the same points as
+    :func:`generate` with the same rng state."""
+    if name == "disk" and isinstance(n, int) and n >= 1:
+        return disk_grid(rng, n) / _STEP
+    return None
 
 
 def _disk_point(rng) -> tuple[Fraction, Fraction]:
@@ -61,7 +83,7 @@ def generate(name: str, n: int, rng, *, multiplicities=None) -> list[tuple[Fract
     if multiplicities is not None and name != "clusters":
         raise GatherlabError("--multiplicities goes with --init clusters")
     if name == "disk":
-        return [_disk_point(rng) for _ in range(n)]
+        return [(Fraction(int(x), _STEP), Fraction(int(y), _STEP)) for x, y in disk_grid(rng, n)]
     if name == "clusters":
         if multiplicities is None:
             sizes = random_partition(n, rng)
