@@ -180,6 +180,8 @@ class FastBackend:
         return np.array(config.positions, dtype=np.float64).reshape(-1, 2), []
 
     def step(self, P: np.ndarray, t: int, active: np.ndarray):
+        if self.gathered(P):  # |MaxP| = 1 and every robot on p_max: everyone stays
+            return P, Summary(active, False, 0.0, "maxp1")
         a = analyse(P, self.rel_tol)
         dest, tie = self.destinations(P, t, active, a)
         new, distance, moved = self.move(P, t, active, dest, a)
