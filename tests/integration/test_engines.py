@@ -26,6 +26,7 @@ def same(a, b, tol):
 
 @pytest.mark.parametrize("init", sorted(GENERATORS))
 @pytest.mark.parametrize("movement", ["rigid", "sigma", "random"])
+@pytest.mark.filterwarnings("ignore:n = .* is even")
 def test_float_engines_agree_on_generated_starts(init, movement):
     for scheduler in ("fsync", "random", "round-robin"):
         for n, seed in [(5, 0), (9, 1), (12, 2), (21, 3)]:
@@ -35,6 +36,7 @@ def test_float_engines_agree_on_generated_starts(init, movement):
 
 @pytest.mark.parametrize("shape", sorted(SHAPES))
 @pytest.mark.parametrize("arithmetic", ["float", "exact"])
+@pytest.mark.filterwarnings("ignore:n = .* is even")
 def test_engines_agree_on_degenerate_starts(shape, arithmetic):
     rng = np.random.default_rng(7)
     for i in range(6):
