@@ -32,6 +32,26 @@ def rngs(seed):
     return int(seed), [np.random.default_rng(c) for c in children]
 
 
+def check_detection(alg, multiplicity: str, force: bool) -> None:
+    """Refuse to run an algorithm with less multiplicity detection than it needs."""
+    if multiplicity not in DETECTION:
+        raise GatherlabError(f"unknown multiplicity detection {suggest(str(multiplicity), DETECTION)}")
+    if not detection_at_least(multiplicity, alg.requires) and not force:
+        raise GatherlabError(
+            f"{alg.name} needs {alg.requires} multiplicity detection, got {multiplicity} "
+            f"(--force, or force=True, runs it anyway)")
+
+
+def model(algorithm, arithmetic: str, tolerance: float, multiplicity: str, frames: str, force: bool):
+    """The kernel and the algorithm of a run, every model option checked."""
+    kernel = make_kernel(arithmetic, tolerance=tolerance)
+    alg = get_algorithm(algorithm)
+    check_detection(alg, multiplicity, force)
+    if frames not in FRAME_POLICIES:
+        raise GatherlabError(f"unknown frame policy {suggest(str(frames), FRAME_POLICIES)}")
+    return kernel, alg
+
+
 def to_configuration(points, kernel) -> Configuration:
     out = []
     for i, p in enumerate(points):
@@ -66,16 +86,7 @@ def simulate(config: Sequence | None = None, *, n: int | None = None, init: str 
     ('gathered', True)
     """
     seed, (r_init, r_sched, r_frames, r_move) = rngs(seed)
-    kernel = make_kernel(arithmetic, tolerance=tolerance)
-    alg = get_algorithm(algorithm)
-    if multiplicity not in DETECTION:
-        raise GatherlabError(f"unknown multiplicity detection {suggest(str(multiplicity), DETECTION)}")
-    if frames not in FRAME_POLICIES:
-        raise GatherlabError(f"unknown frame policy {suggest(str(frames), FRAME_POLICIES)}")
-    if not detection_at_least(multiplicity, alg.requires) and not force:
-        raise GatherlabError(
-            f"{alg.name} needs {alg.requires} multiplicity detection, got {multiplicity} "
-            f"(--force, or force=True, runs it anyway)")
+    kernel, alg = model(algorithm, arithmetic, tolerance, multiplicity, frames, force)
     if not isinstance(max_instants, int) or max_instants < 0:
         raise GatherlabError(f"--max-instants must be a whole number >= 0, got {max_instants!r}")
     if not isinstance(max_bits, int) or max_bits < 1:
@@ -159,14 +170,7 @@ def decide_all(config: Sequence, *, algorithm: str = "dieudonne-petit", arithmet
     from .engine.transition import decide
 
     seed, (_, _, r_frames, _) = rngs(seed)
-    kernel = make_kernel(arithmetic, tolerance=tolerance)
-    alg = get_algorithm(algorithm)
-    if multiplicity not in DETECTION:
-        raise GatherlabError(f"unknown multiplicity detection {suggest(str(multiplicity), DETECTION)}")
-    if not detection_at_least(multiplicity, alg.requires) and not force:
-        raise GatherlabError(
-            f"{alg.name} needs {alg.requires} multiplicity detection, got {multiplicity} "
-            f"(--force, or force=True, runs it anyway)")
+    kernel, alg = model(algorithm, arithmetic, tolerance, multiplicity, frames, force)
     start = to_configuration(config, kernel)
     source = FrameSource(frames, start.n, kernel, r_frames)
     out = kernel.to_output

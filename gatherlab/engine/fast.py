@@ -29,7 +29,7 @@ import numpy as np
 
 from ..geometry.kernel import FloatKernel
 from ..geometry.sec import smallest_enclosing_circle
-from .simulation import Summary
+from .simulation import FaithfulBackend, Summary
 
 _DIRS = 64
 _U_GRID = 1 << 16
@@ -302,7 +302,7 @@ class FastBackend:
         return new, float(travelled.sum()), bool(moving.any())
 
 
-class ExactGlobalBackend:
+class ExactGlobalBackend(FaithfulBackend):
     """Exact arithmetic, the configuration analysed once per instant.
 
     MaxP, the SEC, Boundary and Inside are computed once, in the global frame,
@@ -315,16 +315,6 @@ class ExactGlobalBackend:
 
     name = "fast"
 
-    def __new__(cls, sim):
-        from .simulation import FaithfulBackend
-
-        class _Backend(FaithfulBackend):
-            name = "fast"
-            decide = cls.decide
-
-        return _Backend(sim)
-
-    @staticmethod
     def decide(self, config, t: int, active):
         from ..algorithms.base import Decision
         from ..algorithms.dieudonne_petit import analyse as dp_analyse

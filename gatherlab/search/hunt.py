@@ -28,7 +28,6 @@ from ..engine.transition import apply_moves, decide_step
 from ..errors import GatherlabError
 from ..geometry.kernel import ExactKernel, FloatKernel
 from ..model.configuration import Configuration
-from ..model.view import DETECTION, detection_at_least
 from .adversary import choose_active, choose_stops, make_frame, palette
 from .similarity import find_similarity, scale2, signature
 from .starts import SHAPES, hunt_start
@@ -103,11 +102,9 @@ class Hunt:
         if frames not in ("random", "fixed", "chirality", "global"):
             raise GatherlabError(f"--frames for the hunt is random, chirality or global, got {frames!r}")
         self.frames, self.palette = frames, palette(frames)
-        if multiplicity not in DETECTION:
-            raise GatherlabError(f"unknown multiplicity detection {multiplicity!r}")
-        if not detection_at_least(multiplicity, self.alg.requires) and not force:
-            raise GatherlabError(f"{self.alg.name} needs {self.alg.requires} multiplicity detection, got "
-                                 f"{multiplicity} (--force runs it anyway)")
+        from ..api import check_detection
+
+        check_detection(self.alg, multiplicity, force)
         self.multiplicity = multiplicity
         self.fairness_bound = fairness_bound
         if budget is None or not budget > 0:
