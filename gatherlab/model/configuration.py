@@ -13,7 +13,7 @@ land on the very same coordinates, so the multiset is well defined in both modes
 from __future__ import annotations
 
 from collections import Counter
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from functools import cached_property
 
 Point = tuple

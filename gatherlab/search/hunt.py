@@ -19,14 +19,13 @@ from dataclasses import dataclass, field
 from fractions import Fraction
 from pathlib import Path
 
-import numpy as np
 
 from ..algorithms import get_algorithm
-from ..claims.monitors import CLAIMS, PROGRESS, SAFETY, Analysis, check_configuration, check_transition, progress_failures
+from ..claims.monitors import CLAIMS, SAFETY, Analysis, check_configuration, check_transition, progress_failures
 from ..engine.simulation import bits
 from ..engine.transition import apply_moves, decide_step
 from ..errors import GatherlabError
-from ..geometry.kernel import ExactKernel, FloatKernel
+from ..geometry.kernel import ExactKernel
 from ..model.configuration import Configuration
 from .adversary import choose_active, choose_stops, make_frame, palette
 from .similarity import find_similarity, scale2, signature

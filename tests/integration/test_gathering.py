@@ -5,7 +5,6 @@ movement policy, both arithmetics. Exact runs use n >= 5: with n = 3 every robot
 stays on the SEC and each partial move makes a new centre whose numbers double
 (see test_exact_growth_is_reported below).
 """
-import warnings
 
 import pytest
 

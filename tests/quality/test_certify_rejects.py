@@ -1,7 +1,6 @@
 """Quality: `gatherlab certify` rejects tampered certificates."""
 import copy
 import json
-from fractions import Fraction
 
 import pytest
 

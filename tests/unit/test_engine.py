@@ -13,7 +13,6 @@ from gatherlab.geometry.frames import FrameSource
 from gatherlab.geometry.kernel import ExactKernel, FloatKernel
 from gatherlab.model.configuration import Configuration
 from gatherlab.movement import Movement
-from gatherlab.schedulers import Fsync
 
 EXACT = ExactKernel()
 

@@ -10,7 +10,7 @@ from hypothesis import strategies as st
 from gatherlab.errors import GatherlabError
 from gatherlab.geometry.kernel import ExactKernel, FloatKernel
 from gatherlab.movement import Movement, expand_sigma
-from gatherlab.schedulers import Replay, make_scheduler, parse_activations
+from gatherlab.schedulers import make_scheduler
 
 EXACT = ExactKernel()
 coords = st.fractions(min_value=-20, max_value=20, max_denominator=50)
