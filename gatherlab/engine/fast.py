@@ -208,6 +208,10 @@ class FastBackend:
     def positions(P) -> list:
         return [tuple(p) for p in P.tolist()]
 
+    @staticmethod
+    def points(P):
+        return P
+
     def case(self, P) -> str:
         return analyse(P, self.rel_tol)["case"]
 

@@ -15,7 +15,13 @@ Outcomes (issued in one place, :meth:`Simulation.run`):
 * ``exact numbers too large``: exact mode only, a coordinate's numerator or
   denominator outgrew ``max_bits`` bits. Each new SEC centre computed from moved
   robots can double the size of the numbers, so long exact runs with non-rigid
-  moves stop here rather than slow to a halt.
+  moves stop here rather than slow to a halt;
+* ``float precision exhausted``: float mode only, the configuration has become so
+  small against its distance from the origin that the tolerance no longer
+  covers the rounding of the coordinates (bounding-box side
+  ``< 8 * 2^-52 * max|coordinate| / rel_tol``): from there on float
+  predicates decide by round-off, and the run stops rather than report an
+  artefact as an outcome.
 """
 from __future__ import annotations
 
@@ -29,12 +35,24 @@ from ..model.configuration import Configuration
 from .transition import apply_moves, decide_step
 
 OUTCOMES = ("gathered", "not gathered within budget", "cycle detected", "bivalent: impossible",
-            "exact numbers too large")
+            "exact numbers too large", "float precision exhausted")
+_ROUNDING = 8 * 2.0 ** -52
 
 
 def bits(p) -> int:
     """Size of an exact point: the longest numerator or denominator, in bits."""
     return max(max(c.numerator.bit_length(), c.denominator.bit_length()) for c in p)
+
+
+def resolution_lost(points, rel_tol: float) -> bool:
+    """The float tolerance no longer covers the rounding of these coordinates:
+    ``rel_tol * size < 8 * 2^-52 * max|coordinate|``, with size the larger side of
+    the bounding box (cheap, and the same for any multiplicities)."""
+    pts = np.asarray(points, dtype=np.float64).reshape(-1, 2)
+    if len(pts) < 2 or rel_tol <= 0:
+        return False
+    size = float((pts.max(axis=0) - pts.min(axis=0)).max())
+    return 0 < size and size * rel_tol < _ROUNDING * float(np.abs(pts).max())
 
 
 class FairnessError(RuntimeError):
@@ -158,6 +176,10 @@ class FaithfulBackend:
     @staticmethod
     def positions(config) -> list:
         return list(config.positions)
+
+    @staticmethod
+    def points(config) -> list:
+        return config.points
 
     def case(self, config) -> str:
         from ..claims.monitors import Analysis
@@ -285,6 +307,9 @@ class Simulation:
                 trajectory.append(be.configuration(state))
             if exact and size > self.max_bits:
                 outcome = "exact numbers too large"
+                break
+            if not exact and gathered_at is None and resolution_lost(be.points(state), self.kernel.rel_tol):
+                outcome = "float precision exhausted"
                 break
 
             epoch_left -= int(epoch_pending[active].sum())

@@ -36,3 +36,23 @@ def test_the_loop_is_exactly_the_round_robin_scheduler():
     r = gatherlab.simulate(cert["initial"], scheduler="round-robin", movement="rigid", arithmetic="exact",
                            seed=0, max_bits=256, check_claims=True)
     assert r.outcome == "exact numbers too large" and r.cases == ["sec-no-inside"] and not r.violations
+
+
+@pytest.mark.parametrize("engine", ["fast", "faithful"])
+def test_float_run_stops_before_round_off_decides(engine):
+    """Without the precision stop, the float run of this loop 'gathers' at a point
+    0.13 away from the exact limit; with it, it stops honestly, in both engines."""
+    import gatherlab
+    r = gatherlab.simulate([(1, 1), (0, 1), (0, 2)], scheduler="round-robin", movement="rigid", seed=0,
+                           engine=engine)
+    assert r.outcome == "float precision exhausted" and not r.gathered
+    assert r.cases == ["sec-no-inside"] and r.instants == 38
+
+
+def test_resolution_lost():
+    from gatherlab.engine.simulation import resolution_lost
+    assert not resolution_lost([(0.0, 0.0), (1.0, 1.0)], 1e-9)
+    assert not resolution_lost([(1.0, 1.0), (1.0, 1.0)], 1e-9)  # gathered: nothing to resolve
+    assert resolution_lost([(1.0, 1.0), (1.0 + 1e-9, 1.0)], 1e-9)
+    assert not resolution_lost([(1.0, 1.0), (1.0 + 1e-5, 1.0)], 1e-9)
+    assert not resolution_lost([(1e-12, 0.0), (0.0, 0.0)], 1e-9)  # small but near the origin

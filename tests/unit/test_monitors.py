@@ -115,7 +115,7 @@ def test_run_check_claims_reports_progress_failures_only_with_a_certificate():
     assert "fixed point" in r.violations[0]["detail"]
     # a budget that runs out proves nothing
     r = gatherlab.simulate(n=7, algorithm="dp-halfway", scheduler="fsync", movement="rigid",
-                           check_claims=True, seed=0, max_instants=30)
+                           check_claims=True, seed=0, max_instants=10)
     assert r.outcome == "not gathered within budget" and r.violations == []
     # even n and weak detection: the paper claims nothing
     assert gatherlab.simulate(start[:4], algorithm=Freeze(), check_claims=True, seed=0).violations == []
