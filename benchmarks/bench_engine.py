@@ -26,11 +26,11 @@ import gatherlab
 from gatherlab.algorithms import get_algorithm
 from gatherlab.engine.simulation import Simulation
 from gatherlab.experiments.generators import disk_grid
-from gatherlab.geometry.frames import FrameSource
+from gatherlab.model.frames import FrameSource
 from gatherlab.geometry.kernel import FloatKernel
 from gatherlab.model.configuration import Configuration
-from gatherlab.movement import Movement
-from gatherlab.schedulers import Fsync
+from gatherlab.policies.movement import make_stop_policy as Movement
+from gatherlab.policies.schedulers import Fsync
 
 warnings.simplefilter("ignore")
 
@@ -52,7 +52,7 @@ def one_instant(n, engine, repeats, seed=0):
     k = FloatKernel(1e-9)
     start = P if engine == "fast" else Configuration(tuple(map(tuple, P.tolist())))
     sim = Simulation(start, algorithm=get_algorithm("dieudonne-petit"), scheduler=Fsync(n),
-                     movement=Movement("rigid", 1, n, k, None), frames=FrameSource("random", n, k, rng),
+                     movement=Movement("rigid", None, n, k, 0), frames=FrameSource("random", k, 12345),
                      kernel=k, engine=engine)
     state, _ = sim.backend.start(start)
     active = np.arange(n)

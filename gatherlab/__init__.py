@@ -4,12 +4,16 @@
 >>> gatherlab.simulate(n=5, init="disk", seed=1, scheduler="fsync", movement="rigid").outcome
 'gathered'
 """
-from .errors import GatherlabError
+from .errors import GatherlabError, ModelWarning
 from .model.configuration import Configuration
-from .api import simulate
-from .engine import Simulation, RunResult, transition
 from .algorithms import get_algorithm, algorithm_names
+from .algorithms.check import check_algorithm
+from .engine import Outcome, RunResult, Simulation, transition
+from .experiments import RunSpec
+from .claims.certificate import Certificate
+from .api import simulate, decide_all
 
 __version__ = "0.1.0"
-__all__ = ["simulate", "Configuration", "Simulation", "RunResult", "transition",
-           "get_algorithm", "algorithm_names", "GatherlabError", "__version__"]
+__all__ = ["simulate", "decide_all", "RunSpec", "Outcome", "Configuration", "Simulation", "RunResult",
+           "transition", "get_algorithm", "algorithm_names", "check_algorithm", "Certificate",
+           "GatherlabError", "ModelWarning", "__version__"]

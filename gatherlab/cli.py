@@ -5,33 +5,43 @@ line on stderr and exit status 2; a warning (e.g. even n) is one line too.
 """
 from __future__ import annotations
 
+import dataclasses
 import json
+import os
 import sys
 import warnings
 
 import click
 
+from .algorithms.base import _ALIASES, _REGISTRY, _entry_points, get_algorithm
+from .algorithms.check import check_algorithm
+from .api import decide_all
+from .claims.artefact import check_artefact
+from .claims.certificate import Certificate
+from .claims.certify import certify_file
+from .engine.loop import Progress
 from .errors import GatherlabError
-
-_RUN_DEFAULTS = dict(init="disk", algorithm="dieudonne-petit", scheduler="random", p=0.5,
-                     movement="random", sigma="0.05", arithmetic="float", frames="random",
-                     multiplicity="strong", max_instants=100_000)
+from .experiments.files import read_configuration
+from .experiments.run import run as run_spec
+from .experiments.runspec import DEFAULTS, RunSpec
+from .policies.movement import STOP_POLICIES
+from .policies.schedulers import SCHEDULERS
+from .search import Hunt, format_report
+from .viz.plot import plot_certificate, plot_run
 
 
 def _model_options(f):
-    """The model options shared by run and decide."""
+    """The model options shared by run and decide (None: the default, see RunSpec)."""
     opts = [
-        click.option("--algorithm", default=_RUN_DEFAULTS["algorithm"], show_default=True,
-                     help="Algorithm name (see `gatherlab algorithms`)."),
-        click.option("--arithmetic", default=_RUN_DEFAULTS["arithmetic"], show_default=True,
-                     help="exact (rationals) or float (explicit tolerance)."),
-        click.option("--tolerance", type=float, default=1e-9, show_default=True,
-                     help="Float mode: relative tolerance of equality predicates."),
-        click.option("--frames", default=_RUN_DEFAULTS["frames"], show_default=True,
-                     help="random | fixed | chirality | global."),
-        click.option("--multiplicity", default=_RUN_DEFAULTS["multiplicity"], show_default=True,
-                     help="Multiplicity detection: strong | weak | none."),
-        click.option("--force", is_flag=True, help="Run an algorithm with less multiplicity detection than it needs."),
+        click.option("--algorithm", default=None,
+                     help=f"Algorithm id, module:attr or file.py:attr (default {DEFAULTS['algorithm']}).",),
+        click.option("--arithmetic", default=None, help="exact (rationals) or float (default; explicit tolerance)."),
+        click.option("--tolerance", type=float, default=None,
+                     help=f"Float mode: relative tolerance of equality predicates (default {DEFAULTS['tolerance']})."),
+        click.option("--frames", default=None, help="random (default) | fixed | chirality | global."),
+        click.option("--multiplicity", default=None, help="Multiplicity detection: strong (default) | weak | none."),
+        click.option("--force", is_flag=True, default=None,
+                     help="Run an algorithm with less multiplicity detection than it needs."),
         click.option("--seed", type=int, default=None, help="Seed of every random choice (default: drawn and reported)."),
         click.option("--json", "as_json", is_flag=True, help="Print one JSON object on stdout."),
     ]
@@ -53,79 +63,98 @@ def _parse_multiplicities(text):
     if text is None:
         return None
     try:
-        return [int(t) for t in text.split(",") if t.strip()]
+        return tuple(int(t) for t in text.split(",") if t.strip())
     except ValueError:
         raise GatherlabError(f"--multiplicities must be whole numbers separated by commas, got {text!r}") from None
 
 
-@cli.command()
-@click.option("--n", type=int, default=None, help="Number of robots (default 11 without --config).")
-@click.option("--init", default=_RUN_DEFAULTS["init"], show_default=True,
-              help="Initial configuration generator (see the README).")
-@click.option("--multiplicities", default=None, help="With --init clusters: group sizes, e.g. 3,2,2.")
-@click.option("--config", "config_file", type=click.Path(dir_okay=False), default=None,
-              help="Start from a JSON or CSV configuration file.")
-@click.option("--scheduler", default=_RUN_DEFAULTS["scheduler"], show_default=True,
-              help="fsync | round-robin | random | replay.")
-@click.option("--p", type=float, default=_RUN_DEFAULTS["p"], show_default=True,
-              help="random scheduler: activation probability, in (0, 1].")
-@click.option("--fairness-bound", type=int, default=None, help="random scheduler: no robot idles this many instants.")
-@click.option("--replay", type=click.Path(dir_okay=False), default=None, help="replay scheduler: activation sets file.")
-@click.option("--movement", default=_RUN_DEFAULTS["movement"], show_default=True, help="rigid | sigma | random.")
-@click.option("--sigma", default=_RUN_DEFAULTS["sigma"], show_default=True,
-              help="σ: one number, or one per robot separated by commas.")
-@click.option("--max-instants", type=int, default=_RUN_DEFAULTS["max_instants"], show_default=True,
-              help="Budget of instants.")
-@click.option("--max-bits", type=int, default=4096, show_default=True,
-              help="Exact mode: stop when a coordinate's numerator or denominator exceeds this many bits.")
-@click.option("--check-claims", is_flag=True, help="Monitor every checkable claim of the paper on every instant.")
-@click.option("--engine", default="auto", show_default=True,
-              help="fast (vectorized, float) | faithful (every robot in its own frame) | auto.")
-@click.option("--plot", "plot_file", type=click.Path(dir_okay=False), default=None,
-              help="Write a PNG of the trajectories.")
-@_model_options
-def run(n, init, multiplicities, config_file, scheduler, p, fairness_bound, replay, movement, sigma,
-        max_instants, max_bits, check_claims, engine, plot_file, algorithm, arithmetic, tolerance, frames, multiplicity, force, seed, as_json):
-    """Run one execution and report its outcome."""
-    from .api import simulate
-    from .experiments.files import read_configuration
-
-    if plot_file is not None:
-        if not plot_file.lower().endswith(".png"):
-            raise GatherlabError(f"--plot writes a PNG: give a file name ending in .png, got {plot_file!r}")
-        import os
-
-        folder = os.path.dirname(os.path.abspath(plot_file))
-        if not os.path.isdir(folder) or not os.access(folder, os.W_OK):
-            raise GatherlabError(f"--plot: cannot write to folder {folder}")
+def _check_output(path, suffixes, option: str, needs_matplotlib: bool) -> None:
+    """An output file is checked before the work, not after it."""
+    if path is None:
+        return
+    if not path.lower().endswith(suffixes):
+        raise GatherlabError(f"{option} writes {' or '.join(suffixes)}: give such a file name, got {path!r}")
+    folder = os.path.dirname(os.path.abspath(path))
+    if not os.path.isdir(folder) or not os.access(folder, os.W_OK):
+        raise GatherlabError(f"{option}: cannot write to folder {folder}")
+    if needs_matplotlib:
         try:
             import matplotlib  # noqa: F401  (checked before a long run, not after)
         except ImportError:
-            raise GatherlabError("--plot needs matplotlib: pip install 'gatherlab[plot]'") from None
-    if config_file is not None and (init != _RUN_DEFAULTS["init"] or multiplicities):
-        raise GatherlabError("--config and --init/--multiplicities are exclusive: give one start")
-    config = read_configuration(config_file) if config_file else None
-    if config is None and n is None:
-        n = 11
-    if replay is not None and scheduler != "replay":
-        raise GatherlabError("--replay goes with --scheduler replay")
-    result = simulate(config, n=n, init=init, multiplicities=_parse_multiplicities(multiplicities),
-                      seed=seed, algorithm=algorithm, scheduler=scheduler, p=p,
-                      fairness_bound=fairness_bound, replay=replay, movement=movement, sigma=sigma,
-                      arithmetic=arithmetic, tolerance=tolerance, frames=frames,
-                      multiplicity=multiplicity, force=force, max_instants=max_instants, max_bits=max_bits,
-                      record=plot_file is not None, check_claims=check_claims, engine=engine)
-    if config_file:
-        result.parameters["config"] = config_file
-    if plot_file:
-        from .geometry.kernel import make_kernel
-        from .viz.plot import plot_run
+            raise GatherlabError(f"{option} needs matplotlib: pip install 'gatherlab[plot]'") from None
 
-        plot_run(result, plot_file, make_kernel(arithmetic, tolerance=tolerance))
+
+@cli.command()
+@click.option("--spec", "spec_file", type=click.Path(dir_okay=False), default=None,
+              help="Re-run a stored spec (a spec JSON, or the output of run --json); no other model option.")
+@click.option("--n", type=int, default=None, help=f"Number of robots (default {DEFAULTS['n']} without --config).")
+@click.option("--init", default=None, help=f"Initial configuration generator (default {DEFAULTS['init']}).")
+@click.option("--multiplicities", default=None, help="With --init clusters: group sizes, e.g. 3,2,2.")
+@click.option("--config", "config_file", type=click.Path(dir_okay=False), default=None,
+              help="Start from a JSON or CSV configuration file.")
+@click.option("--scheduler", default=None, help=f"{' | '.join(SCHEDULERS)} (default {DEFAULTS['scheduler']}).")
+@click.option("--p", type=float, default=None,
+              help=f"random scheduler: activation probability, in (0, 1] (default {DEFAULTS['p']}).")
+@click.option("--fairness-bound", type=int, default=None, help="random scheduler: no robot idles this many instants.")
+@click.option("--replay", type=click.Path(dir_okay=False), default=None,
+              help="replay scheduler: activation sets file (docs/formats.md).")
+@click.option("--movement", default=None, help=f"{' | '.join(STOP_POLICIES)} (default {DEFAULTS['movement']}).")
+@click.option("--sigma", default=None,
+              help=f"Non-rigid moves: σ, one number or one per robot separated by commas (default {DEFAULTS['sigma']}).")
+@click.option("--max-instants", type=int, default=None, help=f"Budget of instants (default {DEFAULTS['max_instants']}).")
+@click.option("--max-bits", type=int, default=None,
+              help=f"Exact mode: stop when a numerator or denominator exceeds this many bits (default {DEFAULTS['max_bits']}).")
+@click.option("--check-claims", is_flag=True, default=None, help="Monitor every checkable claim of the paper on every instant.")
+@click.option("--engine", default=None,
+              help="fast (the algorithm's vectorized path) | faithful (every robot in its own frame) | auto (default).")
+@click.option("--plot", "plot_file", type=click.Path(dir_okay=False), default=None,
+              help="Write a PNG of the trajectories.")
+@click.option("--progress/--no-progress", default=None,
+              help="A progress line on stderr every 5 s (default: when stderr is a terminal).")
+@_model_options
+def run(spec_file, n, init, multiplicities, config_file, scheduler, p, fairness_bound, replay, movement, sigma,
+        max_instants, max_bits, check_claims, engine, plot_file, progress, algorithm, arithmetic, tolerance, frames,
+        multiplicity, force, seed, as_json):
+    """Run one execution and report its outcome."""
+    _check_output(plot_file, (".png",), "--plot", True)
+    given = dict(n=n, init=init, multiplicities=_parse_multiplicities(multiplicities), scheduler=scheduler, p=p,
+                 fairness_bound=fairness_bound, replay=replay, movement=movement, sigma=sigma,
+                 max_instants=max_instants, max_bits=max_bits, check_claims=check_claims, engine=engine,
+                 algorithm=algorithm, arithmetic=arithmetic, tolerance=tolerance, frames=frames,
+                 multiplicity=multiplicity, force=force, seed=seed)
+    given = {k: v for k, v in given.items() if v is not None}
+    if spec_file is not None:
+        if given or config_file:
+            names = sorted(given) + (["config"] if config_file else [])
+            raise GatherlabError(f"--spec gives the whole run; drop --{names[0].replace('_', '-')}")
+        spec = RunSpec.load(spec_file)
+    else:
+        config = read_configuration(config_file) if config_file else None
+        try:
+            spec = RunSpec(config=None if config is None else tuple(config), **given)
+        except GatherlabError as e:
+            raise GatherlabError(_as_flag(str(e))) from None
+    show = sys.stderr.isatty() if progress is None else progress
+    observers = [Progress(lambda line: click.echo(line, err=True))] if show else []
+    result = run_spec(spec, record=plot_file is not None, observers=observers)
+    if plot_file:
+        plot_run(result, plot_file)
     if as_json:
-        click.echo(json.dumps(result.to_dict()))
+        d = result.to_dict()
+        if config_file:
+            d["parameters"] = {**d["parameters"], "config": config_file}
+        click.echo(json.dumps(d))
         return
     click.echo(summary(result, plot_file))
+
+
+_FIELDS = {f.name for f in dataclasses.fields(RunSpec)}
+
+
+def _as_flag(message: str) -> str:
+    """A RunSpec message that starts with a field name, with the option's flag instead."""
+    head, sep, rest = message.partition(" ")
+    return f"--{head.replace('_', '-')}{sep}{rest}" if head in _FIELDS else message
 
 
 def _num(x) -> str:
@@ -133,12 +162,15 @@ def _num(x) -> str:
 
 
 def summary(r, plot_file=None) -> str:
+    """The human-readable report of ``gatherlab run``."""
     p = r.parameters
     sched = p["scheduler"] + (f" (p = {p['p']})" if "p" in p else "")
-    sigma = p["sigma"] if not isinstance(p["sigma"], list) else "per robot"
+    move = f"{p['movement']} movement"
+    if "sigma" in p:
+        sigma = p["sigma"]
+        move += f" (σ = {'per robot' if isinstance(sigma, list) else _num(sigma)})"
     lines = [
-        f"{p['algorithm']}: n = {r.n} ({p['init']}), {sched}, {p['movement']} movement "
-        f"(σ = {_num(sigma) if not isinstance(sigma, str) else sigma}), {p['arithmetic']} arithmetic, "
+        f"{p['algorithm']}: n = {r.n} ({p['init']}), {sched}, {move}, {p['arithmetic']} arithmetic, "
         f"{p['frames']} frames, {p['multiplicity']} multiplicity, seed {r.seed}",
     ]
     if r.gathered:
@@ -168,12 +200,10 @@ def summary(r, plot_file=None) -> str:
 @_model_options
 def decide(file, algorithm, arithmetic, tolerance, frames, multiplicity, force, seed, as_json):
     """One Compute step for every robot of FILE, each in its own random frame."""
-    from .api import decide_all
-    from .experiments.files import read_configuration
-
-    out = decide_all(read_configuration(file), algorithm=algorithm, arithmetic=arithmetic,
-                     tolerance=tolerance, seed=seed, frames=frames, multiplicity=multiplicity,
-                     force=force)
+    out = decide_all(read_configuration(file), algorithm=algorithm or DEFAULTS["algorithm"],
+                     arithmetic=arithmetic or "exact", tolerance=tolerance, seed=seed,
+                     frames=frames or DEFAULTS["frames"], multiplicity=multiplicity or DEFAULTS["multiplicity"],
+                     force=bool(force))
     if as_json:
         click.echo(json.dumps(out))
         return
@@ -192,7 +222,8 @@ def _pt(p) -> str:
 
 
 @cli.command()
-@click.option("--algorithm", default="dieudonne-petit", show_default=True, help="Algorithm name.")
+@click.option("--algorithm", default="dieudonne-petit", show_default=True,
+              help="Algorithm id, module:attr or file.py:attr.")
 @click.option("--n", "ns", default="3-9", show_default=True, help="Robot counts: 5, 3-9 or 3,5,7.")
 @click.option("--movement", default="non-rigid", show_default=True,
               help="non-rigid (the adversary picks every stop) or rigid.")
@@ -212,8 +243,6 @@ def _pt(p) -> str:
 def hunt(algorithm, ns, movement, sigma, frames, multiplicity, force, fairness_bound, seed, budget,
          episodes, max_steps, out_dir, as_json):
     """Search adversarially for executions that break a claim or never gather."""
-    from .search import Hunt, format_report
-
     if fairness_bound is not None and fairness_bound < 1:
         raise GatherlabError(f"--fairness-bound must be >= 1, got {fairness_bound}")
     if max_steps < 1:
@@ -231,37 +260,62 @@ def hunt(algorithm, ns, movement, sigma, frames, multiplicity, force, fairness_b
 @click.option("--plot", "plot_file", type=click.Path(dir_okay=False), default=None,
               help="Write a PNG of the replayed execution.")
 def certify(file, plot_file):
-    """Re-check a certificate on its own: prints valid (exit 0) or why not (exit 1)."""
-    from .claims.certify import certify_file
+    """Re-check a certificate on its own: prints valid (exit 0) or why not (exit 1).
 
+    A malformed file (not a certificate by its schema) is exit 2."""
+    _check_output(plot_file, (".png",), "--plot", True)
     ok, message = certify_file(file)
     click.echo(message)
     if ok and plot_file:
-        from .viz.plot import plot_certificate
-
-        from pathlib import Path
-
-        plot_certificate(json.loads(Path(file).read_text()), plot_file)
+        plot_certificate(Certificate.load(file).to_dict(), plot_file)
     sys.exit(0 if ok else 1)
+
+
+@cli.command()
+@click.argument("file", type=click.Path(dir_okay=False))
+def artefact(file):
+    """Re-check a float-versus-exact artefact of the hunt: the exact trace is
+    certified on its own, then replayed in float arithmetic; prints reproduced
+    (exit 0) or not (exit 1)."""
+    ok, message = check_artefact(file)
+    click.echo(message)
+    sys.exit(0 if ok else 1)
+
+
+@cli.command("check-algorithm")
+@click.argument("name")
+@click.option("--seed", type=int, default=0, show_default=True, help="Seed of the views and frames tried.")
+def check_algorithm_cmd(name, seed):
+    """Check that an algorithm keeps what it declares (deterministic, pure,
+    frame-equivariant, its cases and its multiplicity needs): exit 0 when every
+    check passes, 1 with the first counter-example view otherwise."""
+    report = check_algorithm(get_algorithm(name), seed=seed)
+    for line in report.lines():
+        click.echo(line)
+    sys.exit(0 if report.ok else 1)
 
 
 @cli.command("algorithms")
 def algorithms_cmd():
-    """List the registered algorithms."""
-    from .algorithms.base import _REGISTRY
-
-    for name in sorted(_REGISTRY):
-        cls = _REGISTRY[name]
-        click.echo(f"{name:18} needs {cls.requires:6} multiplicity  {cls.summary}")
+    """List the registered algorithms (ids, their aliases, installed plugins)."""
+    alias_of = {v: k for k, v in _ALIASES.items()}
+    for ident in sorted(_REGISTRY):
+        cls = _REGISTRY[ident]
+        alias = f"(= {alias_of[ident]})" if ident in alias_of else ""
+        click.echo(f"{ident:22} {alias:22} needs {cls.requires:6} multiplicity  {cls.summary}")
+    for name, ep in sorted(_entry_points().items()):
+        click.echo(f"{name:22} {'(plugin)':22} {ep.value}")
 
 
 @cli.command("schedulers")
 def schedulers_cmd():
-    """List the schedulers (and movement policies, frames, detection modes)."""
-    from .schedulers import SCHEDULERS
-
-    for name, text in SCHEDULERS.items():
-        click.echo(f"{name:12} {text}")
+    """List the schedulers and the stop policies."""
+    for name, cls in SCHEDULERS.items():
+        opts = f" [options: {', '.join(cls.options)}]" if cls.options else ""
+        click.echo(f"{name:12} {cls.summary}{opts}")
+    click.echo("")
+    for name, cls in STOP_POLICIES.items():
+        click.echo(f"{name:12} {cls.summary}")
 
 
 def main(argv=None) -> int:
@@ -280,7 +334,7 @@ def main(argv=None) -> int:
             click.echo(f"gatherlab: error: {e.format_message().splitlines()[0]}", err=True)
             sys.exit(2)
         except GatherlabError as e:
-            click.echo(f"gatherlab: error: {e}", err=True)
+            click.echo(f"gatherlab: error: {str(e).splitlines()[0] if str(e) else type(e).__name__}", err=True)
             sys.exit(2)
     sys.exit(code or 0)
 

@@ -14,6 +14,7 @@ from fractions import Fraction
 from pathlib import Path
 
 from gatherlab.algorithms import get_algorithm
+from gatherlab.claims.certificate import Certificate
 from gatherlab.claims.certify import check
 from gatherlab.engine.transition import transition
 from gatherlab.geometry.frames import identity_frame
@@ -26,41 +27,45 @@ K = ExactKernel()
 DOCS = Path("docs/certificates")
 
 
-def right_isosceles(m: int) -> dict:
-    """Three groups of m robots on a right isosceles triangle; each group in turn
-    moves (all the way) to the centre of the smallest enclosing circle."""
+def right_isosceles(m: int) -> Certificate:
+    """Three groups of m robots on a right isosceles triangle under the plain
+    round-robin scheduler of the groups (group 0, 1, 2, 0, 1, 2, ...), each
+    move all the way to the centre of the smallest enclosing circle.
+
+    After group 0's first move the configuration is similar, robot for robot
+    (identity relabelling), to the one three moves later: a loop of one whole
+    round from instant 1, so the execution is round-robin forever (fairness
+    bound 3, checked by ``certify`` on the loop repeated with its relabelling)."""
     alg = get_algorithm("dieudonne-petit")
     corners = [(Fraction(1), Fraction(1)), (Fraction(0), Fraction(1)), (Fraction(0), Fraction(2))]
     start = Configuration(tuple(c for c in corners for _ in range(m)))
-    config, steps = start, []
-    for g in range(3):
+    configs, steps = [start], []
+    for g in (0, 1, 2, 0):
+        config = configs[-1]
         active = set(range(g * m, (g + 1) * m))
         s = transition(config, active, frames={r: identity_frame(config.positions[r], K) for r in active},
                        algorithm=alg, kernel=K, detection="strong", stop=lambda r, q, d: Fraction(1))
         assert s.case == "sec-no-inside"
         steps.append({"active": sorted(active), "stops": {str(r): "1" for r in sorted(active)}, "frames": {}})
-        config = s.after
-    (z, reflect, w), perm = find_similarity(start.positions, config.positions)
+        configs.append(s.after)
+    (z, reflect, w), perm = find_similarity(configs[1].positions, configs[4].positions)
+    assert perm == list(range(3 * m)), perm  # robot for robot: the round-robin order repeats as it is
     n = 3 * m
-    f = lambda x: str(Fraction(x))  # noqa: E731
-    return {"format": "gatherlab-certificate-1", "kind": "non-gathering", "algorithm": "dieudonne-petit",
-            "n": n, "model": {"scheduler": "round-robin over the three groups", "fairness_bound": 3,
-                              "movement": "rigid", "sigma": ["1"] * n, "multiplicity": "strong",
-                              "frames": "any"},
-            "start_shape": "right isosceles triangle", "initial": [[f(x), f(y)] for x, y in start.positions],
-            "steps": steps, "loop_start": 0, "permutation": perm,
-            "similarity": {"z": [f(z[0]), f(z[1])], "reflect": reflect, "w": [f(w[0]), f(w[1])]},
-            "scale_squared": f(z[0] ** 2 + z[1] ** 2), "claims": ["der", "theorem"],
-            "detail": "every robot stays on the SEC; each group in turn reaches the SEC centre, which makes "
-                      "a right isosceles triangle again, smaller by 1/sqrt(2)"}
+    return Certificate.non_gathering(
+        algorithm=alg.name, n=n,
+        model={"scheduler": "round-robin over the three groups", "fairness_bound": 3, "movement": "rigid",
+               "sigma": ["1"] * n, "multiplicity": "strong", "frames": "any"},
+        start_shape="right isosceles triangle", initial=start.positions, steps=steps, loop_start=1,
+        permutation=perm, similarity=(z, reflect, w), claims=["der", "theorem"],
+        detail="every robot stays on the SEC; each group in turn reaches the SEC centre, which makes a right "
+               "isosceles triangle again, smaller by 1/sqrt(2) at every move")
 
 
 def main(results: Path):
     DOCS.mkdir(parents=True, exist_ok=True)
     written = {}
     for m in (1, 3, 5):
-        cert = right_isosceles(m)
-        written[f"dieudonne-petit-right-isosceles-n{3 * m}"] = cert
+        written[f"dieudonne-petit-right-isosceles-n{3 * m}"] = right_isosceles(m).to_dict()
     # what the hunts found: for every search and claim, the certificate with the
     # smallest n (and, for the paper's algorithm, every bivalent one and artefact)
     best: dict = {}
@@ -74,7 +79,10 @@ def main(results: Path):
     for _, path in best.values():
         if path.stem.startswith("bivalent") and path.parent.name != "dieudonne-petit":
             continue  # the impossibility is shown once, for the paper's algorithm
-        written[f"{path.parent.name}--{path.stem}"] = json.loads(path.read_text())
+        if "artefact" in path.stem:
+            written[f"{path.parent.name}--{path.stem}"] = json.loads(path.read_text())
+        else:
+            written[f"{path.parent.name}--{path.stem}"] = Certificate.load(path).to_dict()
     for name, cert in written.items():
         if "artefact" in name:  # not a certificate: both traces of a float/exact disagreement
             (DOCS / f"{name}.json").write_text(json.dumps(cert, indent=1) + "\n")

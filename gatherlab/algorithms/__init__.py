@@ -1,6 +1,8 @@
 """Algorithms: the protocol, the registry, the paper's algorithm and baselines."""
-from .base import Algorithm, Decision, register, get_algorithm, algorithm_names
+from .base import (Algorithm, Decision, Plugin, VectorizedPath, algorithm_names, check_detection,
+                   get_algorithm, register, resolve_id)
 from . import dieudonne_petit, baselines, variants  # noqa: F401  (registers them)
 from .dieudonne_petit import DieudonnePetit
 
-__all__ = ["Algorithm", "Decision", "register", "get_algorithm", "algorithm_names", "DieudonnePetit"]
+__all__ = ["Algorithm", "Decision", "Plugin", "VectorizedPath", "register", "get_algorithm",
+           "algorithm_names", "resolve_id", "check_detection", "DieudonnePetit"]

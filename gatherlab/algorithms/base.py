@@ -1,19 +1,53 @@
-"""The Algorithm protocol and the registry of algorithms by name.
+"""The Algorithm protocol, the registry of versioned ids, and plugins.
 
 An algorithm is a pure function of a :class:`~gatherlab.model.View` (and the
 kernel that computes on it). It returns a :class:`Decision`: a destination, either
 the index of one of the view's points (so the engine maps it back to that very
 occupied point) or a point in the robot's own frame, and the case of its rules
 that it took.
+
+Ids are versioned as Gymnasium versions its environments: ``dieudonne-petit-v1``
+is the id, ``dieudonne-petit`` an alias of its latest version. A certificate
+names the id it was made with, and a changed rule is a new version, never an
+edit of an old one.
+
+Anything a user names as an algorithm goes through :func:`get_algorithm`:
+
+* a registered id or alias (``dieudonne-petit``, ``dieudonne-petit-v1``);
+* ``module:attr`` (a module importable from the current folder or installed);
+* ``path/to/file.py:attr``;
+* a name in the entry-point group ``gatherlab.algorithms`` (installed packages);
+* an object with ``compute(view, kernel)``, or a plain function
+  ``f(view, kernel) -> point`` (a point in the robot's own frame).
+
+Plugins are wrapped in :class:`Plugin`, which turns an exception, a malformed
+result or a non-finite point into a :class:`~gatherlab.errors.GatherlabError`
+naming the plugin and the view.
+
+>>> get_algorithm("dieudonne-petit").name
+'dieudonne-petit-v1'
 """
 from __future__ import annotations
 
+import importlib
+import importlib.metadata
+import importlib.util
+import math
+import os
+import re
+import sys
 from dataclasses import dataclass
-from typing import Callable, Protocol
+from fractions import Fraction
+from pathlib import Path
+from typing import Any, Callable, Protocol, runtime_checkable
 
 from ..errors import GatherlabError, suggest
+from ..model.view import DETECTION, View, detection_at_least
 
 Point = tuple
+
+ENTRY_POINT_GROUP = "gatherlab.algorithms"
+_VERSIONED = re.compile(r"^(?P<base>[a-z0-9][a-z0-9-]*?)-v(?P<version>[0-9]+)$")
 
 
 @dataclass(frozen=True)
@@ -34,40 +68,281 @@ class Decision:
     tie: bool = False
 
 
+@runtime_checkable
 class Algorithm(Protocol):
+    """What the engine needs of an algorithm.
+
+    ``vectorized`` (optional, default None) is a second implementation that
+    decides for all active robots at once (see :class:`VectorizedPath`); the
+    engine takes it because the algorithm provides it, never because of a name,
+    and a subclass never inherits it (:func:`register` clears it).
+    """
+
     name: str
     requires: str  # minimal multiplicity detection: "strong", "weak" or "none"
     summary: str
     cases: tuple[str, ...]
     frame_invariant: bool  # decisions commute with similarities (ties excepted)
 
-    def compute(self, view, kernel) -> Decision: ...
+    def compute(self, view: View, kernel: Any) -> Decision: ...
 
 
-_REGISTRY: dict[str, Callable[[], Algorithm]] = {}
+class VectorizedPath(Protocol):
+    """An algorithm's optional all-robots-at-once implementation.
+
+    ``unsupported(detection)`` says why it cannot run (None: it can);
+    ``float_decide`` decides on a float array of positions, ``exact_decide`` on
+    an exact :class:`~gatherlab.model.Configuration` (reading it once per instant);
+    both decide the frame-dependent ties in each robot's own frame from the
+    :class:`~gatherlab.model.FrameSource`.
+    """
+
+    def unsupported(self, detection: str) -> str | None: ...
+
+    def float_decide(self, P: Any, t: int, active: Any, frames: Any, rel_tol: float) -> Any: ...
+
+    def float_case(self, P: Any, rel_tol: float) -> str: ...
+
+    def exact_decide(self, config: Any, t: int, active: Any, frames: Any, kernel: Any) -> list: ...
 
 
-def register(name: str):
-    """Class decorator: make an algorithm available by ``name``."""
+_REGISTRY: dict[str, type] = {}   # versioned id -> class
+_ALIASES: dict[str, str] = {}     # unversioned name -> id of its latest version
+
+
+def register(name: str, version: int = 1):
+    """Class decorator: make an algorithm available as ``name-v<version>`` (and
+    ``name``, an alias of its latest version)."""
 
     def deco(cls):
-        if name in _REGISTRY:
-            raise ValueError(f"algorithm {name!r} registered twice")
-        cls.name = name
-        _REGISTRY[name] = cls
+        ident = f"{name}-v{version}"
+        if ident in _REGISTRY:
+            raise ValueError(f"algorithm {ident!r} registered twice")
+        cls.name = ident
+        if "vectorized" not in cls.__dict__:
+            cls.vectorized = None  # a second implementation is never inherited
+        _REGISTRY[ident] = cls
+        latest = _ALIASES.get(name)
+        if latest is None or _version(latest) < version:
+            _ALIASES[name] = ident
         return cls
 
     return deco
 
 
-def get_algorithm(name: str) -> Algorithm:
-    """A fresh instance of the algorithm registered as ``name``."""
-    if isinstance(name, str) and name in _REGISTRY:
-        return _REGISTRY[name]()
-    if not isinstance(name, str) and hasattr(name, "compute"):
+def _version(ident: str) -> int:
+    m = _VERSIONED.match(ident)
+    return int(m.group("version")) if m else 0
+
+
+def algorithm_names(*, aliases: bool = False) -> list[str]:
+    """The registered ids (and, with ``aliases``, their unversioned names)."""
+    return sorted(_REGISTRY) + (sorted(_ALIASES) if aliases else [])
+
+
+def resolve_id(name: str) -> str:
+    """The versioned id of a registered id or alias.
+
+    >>> resolve_id("dieudonne-petit")
+    'dieudonne-petit-v1'
+    """
+    if name in _REGISTRY:
         return name
-    raise GatherlabError(f"unknown algorithm {suggest(str(name), _REGISTRY)}")
+    if name in _ALIASES:
+        return _ALIASES[name]
+    m = _VERSIONED.match(name)
+    if m and m.group("base") in _ALIASES:
+        have = sorted((i for i in _REGISTRY if i.startswith(m.group("base") + "-v")), key=_version)
+        raise GatherlabError(f"{m.group('base')} has no version v{m.group('version')} in this gatherlab "
+                             f"(it has {', '.join(have)})")
+    raise GatherlabError(f"unknown algorithm {suggest(name, [*_REGISTRY, *_ALIASES, *_entry_points()])}")
 
 
-def algorithm_names() -> list[str]:
-    return sorted(_REGISTRY)
+def get_algorithm(ref) -> Algorithm:
+    """The algorithm ``ref`` names (see the module docstring), ready to run."""
+    if isinstance(ref, str):
+        if ref in _REGISTRY or ref in _ALIASES:
+            return _REGISTRY[resolve_id(ref)]()
+        if ":" in ref:
+            return Plugin(_load_reference(ref), ref)
+        eps = _entry_points()
+        if ref in eps:
+            try:
+                obj = eps[ref].load()
+            except Exception as e:  # noqa: BLE001 - a broken plugin is the user's error
+                raise GatherlabError(f"algorithm plugin {ref!r} (entry point {eps[ref].value}) failed to load: "
+                                     f"{type(e).__name__}: {e}") from None
+            return Plugin(obj, ref)
+        resolve_id(ref)  # raises the right message
+    if isinstance(ref, Plugin):
+        return ref
+    if hasattr(ref, "compute"):
+        return ref
+    if callable(ref):
+        return Plugin(ref, getattr(ref, "__qualname__", repr(ref)))
+    raise GatherlabError(f"an algorithm is a name, module:attr, file.py:attr or an object with compute(); "
+                         f"got {ref!r}")
+
+
+def _entry_points() -> dict:
+    try:
+        return {ep.name: ep for ep in importlib.metadata.entry_points(group=ENTRY_POINT_GROUP)}
+    except Exception:  # noqa: BLE001 - broken metadata of another package
+        return {}
+
+
+def _load_reference(ref: str):
+    """The object named by ``module:attr`` or ``path/to/file.py:attr``."""
+    where, _, attr = ref.rpartition(":")
+    if not where or not attr:
+        raise GatherlabError(f"algorithm reference {ref!r}: expected module:attr or path/to/file.py:attr")
+    if where.endswith(".py") or os.sep in where or "/" in where:
+        path = Path(where)
+        if not path.is_file():
+            raise GatherlabError(f"algorithm plugin {ref!r}: file not found: {where}")
+        mod_name = "gatherlab_plugin_" + re.sub(r"\W", "_", str(path.resolve()))
+        spec = importlib.util.spec_from_file_location(mod_name, path)
+        if spec is None or spec.loader is None:
+            raise GatherlabError(f"algorithm plugin {ref!r}: cannot load {where} as Python")
+        module = importlib.util.module_from_spec(spec)
+        try:
+            spec.loader.exec_module(module)
+        except Exception as e:  # noqa: BLE001
+            raise GatherlabError(f"algorithm plugin {ref!r}: {where} failed to load: "
+                                 f"{type(e).__name__}: {e}") from None
+    else:
+        try:
+            module = _import(where)
+        except ImportError as e:
+            raise GatherlabError(f"algorithm plugin {ref!r}: cannot import {where}: {e}") from None
+        except Exception as e:  # noqa: BLE001
+            raise GatherlabError(f"algorithm plugin {ref!r}: importing {where} failed: "
+                                 f"{type(e).__name__}: {e}") from None
+    obj: Any = module
+    for part in attr.split("."):
+        if not hasattr(obj, part):
+            raise GatherlabError(f"algorithm plugin {ref!r}: {where} has no attribute {attr!r}")
+        obj = getattr(obj, part)
+    if isinstance(obj, type):
+        try:
+            obj = obj()
+        except Exception as e:  # noqa: BLE001
+            raise GatherlabError(f"algorithm plugin {ref!r}: {attr}() failed: {type(e).__name__}: {e}") from None
+    return obj
+
+
+def _import(name: str):
+    """Import ``name``; a module in the current folder is found as ``python -m`` would."""
+    try:
+        return importlib.import_module(name)
+    except ModuleNotFoundError:
+        cwd = os.getcwd()
+        if cwd in sys.path or "" in sys.path:
+            raise
+        sys.path.insert(0, cwd)
+        try:
+            return importlib.import_module(name)
+        finally:
+            sys.path.remove(cwd)
+
+
+def describe_view(view: View, limit: int = 12) -> str:
+    """A view on one line, for error messages."""
+    pts = ", ".join(f"({_short(p[0])}, {_short(p[1])})" for p in view.points[:limit])
+    more = f", ... {len(view.points) - limit} more" if len(view.points) > limit else ""
+    counts = ", ".join(str(c) for c in view.counts[:limit]) + (", ..." if len(view.counts) > limit else "")
+    return f"points=({pts}{more}), counts=({counts}), me={view.me}"
+
+
+def _short(x) -> str:
+    s = str(x) if isinstance(x, Fraction) else f"{x:.6g}" if isinstance(x, float) else repr(x)
+    return s if len(s) <= 24 else s[:21] + "..."
+
+
+class Plugin:
+    """A user's algorithm: an object with ``compute`` or a function returning a point.
+
+    Declarations are read from the object (``requires``, ``summary``, ``cases``,
+    ``frame_invariant``); what is not declared is assumed in the safe direction:
+    it may read every count (``requires = "strong"``) and its decisions may
+    depend on the frame (``frame_invariant = False``, so a repeated
+    configuration under random frames is not taken for a cycle). Every result is
+    checked: an exception, a malformed target or a non-finite point is a
+    :class:`~gatherlab.errors.GatherlabError` naming the plugin and the view.
+    """
+
+    vectorized = None
+
+    def __init__(self, obj, ref: str):
+        self.obj = obj
+        self.name = ref
+        self._compute: Callable = obj.compute if hasattr(obj, "compute") else obj
+        if not callable(self._compute):
+            raise GatherlabError(f"algorithm plugin {ref!r} is neither a function nor an object with compute()")
+        self.requires = getattr(obj, "requires", "strong")
+        if self.requires not in DETECTION:
+            raise GatherlabError(f"algorithm plugin {ref!r} declares requires={self.requires!r} "
+                                 f"(valid: {', '.join(DETECTION)})")
+        doc = (getattr(obj, "__doc__", None) or "").strip().splitlines()
+        self.summary = getattr(obj, "summary", doc[0] if doc else "plugin")
+        self.function = not hasattr(obj, "compute")
+        self.cases = tuple(getattr(obj, "cases", ("compute",) if self.function else ()))
+        self.frame_invariant = bool(getattr(obj, "frame_invariant", False))
+
+    def __repr__(self) -> str:
+        return f"Plugin({self.name!r})"
+
+    def compute(self, view: View, kernel) -> Decision:
+        try:
+            out = self._compute(view, kernel)
+        except GatherlabError:
+            raise
+        except Exception as e:  # noqa: BLE001 - the user's code; report, never a traceback
+            raise GatherlabError(f"algorithm {self.name} raised {type(e).__name__}: {e} "
+                                 f"on the view {describe_view(view)}") from None
+        if isinstance(out, Decision):
+            target = out.target
+        else:
+            target = out
+        target = self._check_target(target, view, kernel, out)
+        if isinstance(out, Decision):
+            return Decision(target, str(out.case), str(out.action), bool(out.tie))
+        return Decision(target, self.cases[0] if self.cases else "compute", "move")
+
+    def _check_target(self, target, view, kernel, out):
+        def bad(why):
+            return GatherlabError(f"algorithm {self.name} returned {_short(out)} ({why}) on the view "
+                                  f"{describe_view(view)}")
+
+        if isinstance(target, bool):
+            raise bad("a boolean, not a point")
+        if isinstance(target, int):
+            if not 0 <= target < len(view.points):
+                raise bad(f"index {target} outside the view's {len(view.points)} points")
+            return target
+        if not isinstance(target, (tuple, list)) or len(target) != 2:
+            raise bad("not a point (x, y) in the robot's frame")
+        coords = []
+        for c in target:
+            if isinstance(c, bool) or not isinstance(c, (int, float, Fraction)):
+                raise bad("a coordinate is not a number")
+            if kernel.exact:
+                if isinstance(c, float):
+                    raise bad("a float coordinate in exact arithmetic; return Fractions")
+                coords.append(Fraction(c))
+            else:
+                f = float(c)
+                if not math.isfinite(f):
+                    raise bad("a coordinate is not finite")
+                coords.append(f)
+        return (coords[0], coords[1])
+
+
+def check_detection(alg: Algorithm, multiplicity: str, force: bool) -> None:
+    """Refuse to run an algorithm with less multiplicity detection than it needs."""
+    if multiplicity not in DETECTION:
+        raise GatherlabError(f"unknown multiplicity detection {suggest(str(multiplicity), DETECTION)}")
+    if not detection_at_least(multiplicity, alg.requires) and not force:
+        raise GatherlabError(
+            f"{alg.name} needs {alg.requires} multiplicity detection, got {multiplicity} "
+            f"(--force, or force=True, runs it anyway)")

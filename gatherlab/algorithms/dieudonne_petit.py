@@ -32,6 +32,7 @@ from __future__ import annotations
 
 from ..geometry.sec import smallest_enclosing_circle
 from .base import Decision, register
+from .dieudonne_petit_fast import DieudonnePetitPath
 
 CASES = ("maxp1", "maxp2", "sec-inside-at-centre", "sec-inside-off-centre", "sec-no-inside")
 
@@ -82,12 +83,19 @@ def analyse(points, counts, kernel):
 
 @register("dieudonne-petit")
 class DieudonnePetit:
-    """Algorithm 1 of the paper, to the letter (see the module docstring)."""
+    """Algorithm 1 of the paper, to the letter (see the module docstring).
+
+    ``dieudonne-petit-v1``: the rules as the module docstring states them, with
+    the decisions of SPEC §5 where the paper is open.
+    """
 
     requires = "strong"
     summary = "Dieudonné & Petit's self-stabilizing gathering (odd n, strong multiplicity)"
     cases = CASES
     frame_invariant = True
+    odd_n_only = True  # the theorem is claimed for odd n (a warning for even n)
+    # the second implementation, all robots at once (checked against this one)
+    vectorized = DieudonnePetitPath(analyse)
 
     def compute(self, view, kernel) -> Decision:
         kernel = kernel.scaled(view.points)

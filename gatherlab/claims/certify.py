@@ -6,6 +6,13 @@ the loop, the similarity and the permutation, and re-evaluates the failing claim
 all with its own plain rational arithmetic and a brute-force smallest enclosing
 circle. It calls the algorithm (``compute`` on a :class:`~gatherlab.model.View`)
 and nothing else of the engine.
+
+Before any replay the file is checked against the certificate schema
+(:class:`~gatherlab.claims.certificate.Certificate`): a malformed file is a
+one-line :class:`~gatherlab.errors.GatherlabError` (exit 2), a well-formed
+certificate that does not hold is ``invalid`` (exit 1). The algorithm is the
+versioned id the certificate names; a version this gatherlab does not have is
+refused (format-1 files name unversioned algorithms: they were made with v1).
 """
 from __future__ import annotations
 
@@ -14,7 +21,11 @@ from fractions import Fraction
 from itertools import combinations
 from pathlib import Path
 
+from ..algorithms.base import get_algorithm, resolve_id
+from .certificate import FORMAT_1, Certificate
 from ..errors import GatherlabError
+from ..geometry.kernel import ExactKernel
+from ..model.view import View
 
 
 class Invalid(Exception):
@@ -93,8 +104,6 @@ def _on_hull(p, pts):
 
 # -- the replay -------------------------------------------------------------
 def _view(positions, r, frame, detection):
-    from ..model.view import View
-
     cos, sin, scale, mirror = frame
     own = positions[r]
     local = []
@@ -133,13 +142,7 @@ def _frame(spec, what):
 
 def replay(cert: dict):
     """Replays the steps; returns (configurations, destinations per step, stops per step)."""
-    from ..algorithms import get_algorithm
-    from ..geometry.kernel import ExactKernel
-
-    try:
-        alg = get_algorithm(cert["algorithm"])
-    except GatherlabError as e:
-        raise Invalid(str(e)) from None
+    alg = get_algorithm(resolve_algorithm(cert["algorithm"], cert.get("format")))
     model = cert.get("model", {})
     detection = model.get("multiplicity", "strong")
     positions = [_pt(p, f"initial[{i}]") for i, p in enumerate(cert["initial"])]
@@ -190,10 +193,48 @@ def replay(cert: dict):
     return configs, dests, stops, sigma
 
 
+def resolve_algorithm(name: str, fmt: str | None = None) -> str:
+    """The id a certificate's algorithm field means (plugins as they are)."""
+    if ":" in name:
+        return name
+    if fmt == FORMAT_1 and name in ("dieudonne-petit", "sec-centre", "centroid") or (
+            fmt == FORMAT_1 and name.startswith("dp-") and "-v" not in name[3:]):
+        return f"{name}-v1"
+    return resolve_id(name)
+
+
+def fair_unrolled(steps: list, loop_start: int, perm: list, n: int, bound: int) -> None:
+    """Fairness of the execution repeated forever: the loop is unrolled with its
+    relabelling (in pass k robot perm^k(r) does what r did) until the relabelling
+    is the identity again, and the idle gaps are checked over two such periods,
+    so the gap that wraps from one period to the next is seen too."""
+    prefix = [set(s["active"]) for s in steps[:loop_start]]
+    loop = [set(s["active"]) for s in steps[loop_start:]]
+    relabel, period = list(range(n)), []
+    for _ in range(n ** 3 + 1):  # the order of a permutation of n robots is far below n^3 for n <= 40
+        period += [{relabel[r] for r in a} for a in loop]
+        relabel = [perm[relabel[i]] for i in range(n)]
+        if relabel == list(range(n)):
+            break
+    else:
+        raise Invalid("the relabelling does not return to the identity within n³ passes")
+    idle = [0] * n
+    for t, active in enumerate(prefix + period + period):
+        for i in range(n):
+            idle[i] = 0 if i in active else idle[i] + 1
+        worst = max(idle)
+        if worst >= bound:
+            who = idle.index(worst)
+            where = f"step {t}" if t < len(steps) else (
+                f"instant {t} of the loop repeated with its relabelling {perm}")
+            raise Invalid(f"{where}: robot {who} has been idle {worst} instants in a row; the stated fairness "
+                          f"bound {bound} allows at most {bound - 1}")
+
+
 def check(cert: dict) -> str:
     """'valid: ...' or raise :class:`Invalid` with the first thing that fails."""
-    if not isinstance(cert, dict) or cert.get("kind") not in ("non-gathering", "safety"):
-        raise Invalid('kind must be "non-gathering" or "safety"')
+    if not isinstance(cert, dict) or cert.get("kind") not in ("non-gathering", "safety", "trace"):
+        raise Invalid('kind must be "non-gathering", "safety" or "trace"')
     for key in ("algorithm", "initial", "steps"):
         if key not in cert:
             raise Invalid(f"missing field {key!r}")
@@ -202,6 +243,8 @@ def check(cert: dict) -> str:
     bound = cert.get("model", {}).get("fairness_bound")
     if cert["kind"] == "safety":
         return _check_safety(cert, configs, dests)
+    if cert["kind"] == "trace":
+        return f"valid: a trace of {len(cert['steps'])} instants replays; {cert['algorithm']}, n = {n}"
     L = cert.get("loop_start")
     steps = cert["steps"]
     if not isinstance(L, int) or not 0 <= L < len(steps):
@@ -210,16 +253,11 @@ def check(cert: dict) -> str:
     acted = set().union(*(set(steps[t]["active"]) for t in loop))
     if acted != set(range(n)):
         raise Invalid(f"robot {min(set(range(n)) - acted)} is never activated in the loop: repeating it is not fair")
-    if bound is not None:
-        idle = [0] * n
-        for t in range(len(steps)):
-            for i in range(n):
-                idle[i] = 0 if i in steps[t]["active"] else idle[i] + 1
-            if max(idle) >= bound:
-                raise Invalid(f"step {t}: a robot has been idle {max(idle)} instants, past the stated bound {bound}")
     perm = cert.get("permutation")
     if not isinstance(perm, list) or sorted(perm) != list(range(n)):
         raise Invalid("permutation must be a permutation of the robot indices")
+    if bound is not None:
+        fair_unrolled(steps, L, perm, n, bound)
     sim = cert.get("similarity") or {}
     z = _pt(sim.get("z"), "similarity.z")
     w = _pt(sim.get("w"), "similarity.w")
@@ -299,17 +337,18 @@ def _check_safety(cert, configs, dests) -> str:
 
 
 def certify_file(path) -> tuple[bool, str]:
+    """``(True, "valid: ...")`` or ``(False, "invalid: ...")``; a file that is not a
+    well-formed certificate raises a one-line GatherlabError."""
     try:
-        cert = json.loads(Path(path).read_text())
-    except FileNotFoundError:
-        raise GatherlabError(f"certificate not found: {path}") from None
-    except (OSError, UnicodeDecodeError) as e:
-        raise GatherlabError(f"cannot read certificate {path}: {e}") from None
-    except json.JSONDecodeError as e:
-        raise GatherlabError(f"{path}: invalid JSON at line {e.lineno}: {e.msg}") from None
+        raw = json.loads(Path(path).read_text())
+    except (OSError, UnicodeDecodeError, ValueError):
+        raw = None
+    if isinstance(raw, dict) and raw.get("kind") == "artefact" or (
+            isinstance(raw, dict) and "certificate" in raw and "float_trace" in raw):
+        raise GatherlabError(f"{path} is a float-versus-exact artefact, not a certificate: "
+                             f"check it with `gatherlab artefact {path}`")
+    cert = Certificate.load(path)  # the schema first: a malformed file is exit 2
     try:
-        return True, check(cert)
+        return True, check(cert.to_dict() | {"format": cert.format})
     except Invalid as e:
         return False, f"invalid: {e}"
-    except (KeyError, TypeError, AttributeError, IndexError) as e:
-        return False, f"invalid: malformed certificate ({type(e).__name__}: {e})"

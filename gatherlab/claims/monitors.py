@@ -29,7 +29,9 @@ from dataclasses import dataclass
 from functools import cached_property
 
 from ..algorithms.dieudonne_petit import analyse
+from ..engine.outcome import Outcome
 from ..geometry.hull import on_hull
+from ..geometry.sec import smallest_enclosing_circle
 
 SAFETY = {
     "closure": "Lemma clos: a gathered configuration stays gathered",
@@ -78,8 +80,6 @@ class Analysis:
     def sec(self):
         if self.circle is not None:
             return self.circle
-        from ..geometry.sec import smallest_enclosing_circle
-
         return smallest_enclosing_circle(self.points, self.kernel)
 
     def on_sec(self, p) -> bool:
@@ -173,3 +173,34 @@ def progress_failures(n: int, cases_seen, instant: int, certificate: str,
         if c and c not in claims:
             claims.append(c)
     return [Failure(c, instant, f"never gathers: {certificate}") for c in claims + ["theorem"]]
+
+
+class ClaimMonitor:
+    """The safety claims on every instant and the progress claims at a certified
+    cycle, as an observer of the run loop (``run --check-claims``).
+
+    Closure is left to the loop's own closure window, which the outcome rests on.
+    """
+
+    needs_steps = True
+
+    def __init__(self, kernel, detection: str, n: int):
+        self.kernel, self.detection, self.n = kernel, detection, n
+        self.claims = {c: SAFETY[c] for c in SAFETY if c != "closure"}
+        self.analysis: Analysis | None = None
+
+    def start(self, state, backend) -> list[dict]:
+        self.analysis = Analysis(state, self.kernel)
+        return [f.to_dict() for f in check_configuration(state, 0, self.kernel, analysis=self.analysis)]
+
+    def step(self, t: int, before, after, report) -> list[dict]:
+        new = Analysis(report.step.after, self.kernel)
+        failures = check_transition(report.step, t, self.kernel, claims=self.claims, before=self.analysis, after=new)
+        self.analysis = new
+        return [f.to_dict() for f in failures]
+
+    def finish(self, outcome, t: int, cycle, cases_seen) -> list[dict]:
+        if outcome != Outcome.CYCLE:
+            return []
+        what = f"{cycle['kind']} (instant {cycle['start']}, length {cycle['length']})"
+        return [f.to_dict() for f in progress_failures(self.n, cases_seen, t, what, self.detection)]

@@ -1,4 +1,5 @@
-"""Similarity frames: how a disoriented robot sees the plane.
+"""Similarity frames: how a disoriented robot sees the plane (the geometry of it;
+which frame a robot gets is :mod:`gatherlab.model.frames`).
 
 A robot's local frame has its origin at the robot, axes turned by an angle, its
 own unit of length, and possibly a mirrored y axis (no common chirality):
@@ -20,16 +21,8 @@ True
 from __future__ import annotations
 
 from dataclasses import dataclass
-from fractions import Fraction
 
 Point = tuple
-
-FRAME_POLICIES = {
-    "random": "a fresh random frame (rotation, scale, mirror) at every activation",
-    "fixed": "one random frame per robot for the whole run (origin follows the robot)",
-    "chirality": "a fresh random frame at every activation, never mirrored",
-    "global": "the global axes and unit (origin at the robot); for debugging",
-}
 
 
 @dataclass(frozen=True)
@@ -71,55 +64,3 @@ class Frame:
 
 def identity_frame(origin: Point, kernel) -> Frame:
     return Frame(origin, kernel.num(1), kernel.num(0), kernel.num(1), False)
-
-
-def frame_parameters(key: int, t: int, robots, *, mirror_allowed: bool = True):
-    """The rational frames of ``robots`` at instant ``t``, vectorized:
-    arrays (cos numerator, sin numerator, common denominator, scale numerator / 16,
-    mirror). A Pythagorean triple of two integers ``1 <= v < u <= 24``, turned into
-    any quadrant; scale ``k/16`` for ``k`` in 1..64."""
-    import numpy as np
-
-    from ..engine.streams import draws, uniform_int
-
-    robots = np.asarray(robots, dtype=np.int64)
-    u = uniform_int(key, t, robots, 0, 2, 24)
-    v = (draws(key, t, robots, 1) % (u - 1).astype(np.uint64)).astype(np.int64) + 1
-    bits = draws(key, t, robots, 2)
-    a, b, c = u * u - v * v, 2 * u * v, u * u + v * v
-    swap = (bits & np.uint64(1)).astype(bool)
-    a, b = np.where(swap, b, a), np.where(swap, a, b)
-    a = np.where(bits & np.uint64(2), -a, a)
-    b = np.where(bits & np.uint64(4), -b, b)
-    mirror = ((bits & np.uint64(8)) != 0) & mirror_allowed
-    scale = uniform_int(key, t, robots, 3, 1, 64)
-    return a, b, c, scale, mirror
-
-
-class FrameSource:
-    """Hands each activated robot its frame under one of :data:`FRAME_POLICIES`.
-
-    A random frame is a pure function of (run key, instant, robot): the same for
-    the faithful and the fast engine. ``fixed`` frames depend on the robot only.
-    """
-
-    def __init__(self, policy: str, n: int, kernel, rng):
-        if policy not in FRAME_POLICIES:
-            from ..errors import GatherlabError, suggest
-
-            raise GatherlabError(f"unknown frame policy {suggest(policy, FRAME_POLICIES)}")
-        self.policy = policy
-        self.kernel = kernel
-        self.key = int(rng.integers(0, 2**63)) if rng is not None else 0
-
-    def parameters(self, t: int, robots):
-        """Vectorized :func:`frame_parameters` for this policy (fast engine)."""
-        return frame_parameters(self.key, -1 if self.policy == "fixed" else t, robots,
-                                mirror_allowed=self.policy in ("random", "fixed"))
-
-    def frame(self, robot: int, position: Point, t: int = 0) -> Frame:
-        if self.policy == "global":
-            return identity_frame(position, self.kernel)
-        a, b, c, k, m = (x[0] for x in self.parameters(t, [robot]))
-        f = Frame(position, Fraction(int(a), int(c)), Fraction(int(b), int(c)), Fraction(int(k), 16), bool(m))
-        return f.converted(self.kernel).at(position)

@@ -30,7 +30,7 @@ from fractions import Fraction
 from numbers import Rational
 from typing import Iterable, Sequence
 
-from ..errors import GatherlabError
+from ..errors import GatherlabError, suggest
 
 Point = tuple  # (x, y) of the kernel's number type
 
@@ -262,8 +262,6 @@ def make_kernel(arithmetic: str, *, tolerance: float = 1e-9):
         return ExactKernel()
     if arithmetic == "float":
         return FloatKernel(tolerance)
-    from ..errors import suggest
-
     raise GatherlabError(f"unknown arithmetic {suggest(arithmetic, KERNELS)}")
 
 

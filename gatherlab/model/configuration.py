@@ -16,6 +16,8 @@ from collections import Counter
 from dataclasses import dataclass
 from functools import cached_property
 
+from ..errors import GatherlabError
+
 Point = tuple
 
 
@@ -27,8 +29,6 @@ class Configuration:
 
     def __post_init__(self):
         if not self.positions:
-            from ..errors import GatherlabError
-
             raise GatherlabError("a configuration needs at least one robot")
 
     @property

@@ -13,7 +13,7 @@ from fractions import Fraction
 
 from ..geometry.frames import Frame
 from ..geometry.kernel import ExactKernel
-from ..movement import sigma_lambda
+from ..policies.movement import sigma_lambda
 
 _ROT = [(1, 0), (0, 1), (-1, 0), (0, -1)]
 
@@ -22,7 +22,7 @@ def palette(policy: str) -> list[tuple]:
     """(cos, sin, mirror) of the frames the adversary may hand a robot."""
     if policy == "global":
         return [(1, 0, False)]
-    mirrors = (False, True) if policy in ("random", "fixed") else (False,)
+    mirrors = (False, True) if policy == "random" else (False,)
     return [(c, s, m) for m in mirrors for c, s in _ROT]
 
 

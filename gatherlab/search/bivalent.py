@@ -17,6 +17,7 @@ from __future__ import annotations
 
 from fractions import Fraction
 
+from ..claims.certificate import Certificate
 from ..engine.transition import decide, transition
 from ..geometry.frames import Frame
 from ..geometry.kernel import ExactKernel
@@ -63,12 +64,8 @@ def bivalent_certificate(alg, n: int, detection: str, sigma, seed, model) -> dic
     found = find_similarity(configs[0].positions, configs[-1].positions)
     if not found:
         raise RuntimeError("the bivalent adversary did not close its loop")  # a bug, not a finding
-    (z, reflect, w), perm = found
-    s = lambda x: str(Fraction(x))  # noqa: E731
-    return {"format": "gatherlab-certificate-1", "kind": "non-gathering", "algorithm": alg.name, "n": n,
-            "model": model, "start_shape": "bivalent",
-            "initial": [[s(x), s(y)] for x, y in start.positions], "steps": steps, "loop_start": 0,
-            "permutation": perm, "similarity": {"z": [s(z[0]), s(z[1])], "reflect": reflect,
-                                               "w": [s(w[0]), s(w[1])]},
-            "scale_squared": s(z[0] ** 2 + z[1] ** 2), "claims": [],
-            "detail": f"even n = {n}, bivalent start: {plan}", "seed": seed}
+    sim, perm = found
+    return Certificate.non_gathering(
+        algorithm=alg.name, n=n, model=model, start_shape="bivalent", initial=start.positions, steps=steps,
+        loop_start=0, permutation=perm, similarity=sim, claims=[],
+        detail=f"even n = {n}, bivalent start: {plan}", seed=seed).to_dict()

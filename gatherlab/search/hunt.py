@@ -20,23 +20,27 @@ from fractions import Fraction
 from pathlib import Path
 
 
-from ..algorithms import get_algorithm
+from .._random import draw_seed, streams
+from ..algorithms.base import check_detection, get_algorithm
+from ..claims.artefact import artefact
+from ..claims.certificate import Certificate
 from ..claims.monitors import CLAIMS, SAFETY, Analysis, check_configuration, check_transition, progress_failures
-from ..engine.simulation import bits
+from ..engine.backends import bits
 from ..engine.transition import apply_moves, decide_step
 from ..errors import GatherlabError
-from ..geometry.kernel import ExactKernel
+from ..geometry.kernel import ExactKernel, exact_str, parse_number
 from ..model.configuration import Configuration
 from .adversary import choose_active, choose_stops, make_frame, palette
+from .bivalent import bivalent_certificate
+from ..claims.replay import compare_float
 from .similarity import find_similarity, scale2, signature
 from .starts import SHAPES, hunt_start
 
 EXACT = ExactKernel()
+TOLERANCE = 1e-9  # of the float replays
 
 
 def _s(x) -> str:
-    from ..geometry.kernel import exact_str
-
     return exact_str(Fraction(x))
 
 
@@ -86,23 +90,22 @@ class Hunt:
                  frames="random", multiplicity="strong", force=False, fairness_bound=None,
                  seed=None, budget=30.0, episodes=None, out=None, max_steps=40, max_bits=512,
                  shapes=None, lookahead=4, progress=None):
-        from ..api import rngs
-
         self.alg = get_algorithm(algorithm)
         self.ns = parse_ns(ns)
         if movement not in ("non-rigid", "rigid"):
             raise GatherlabError(f"--movement for the hunt is non-rigid or rigid, got {movement!r}")
         self.rigid = movement == "rigid"
-        from ..geometry.kernel import parse_number
-
         self.sigma = parse_number(sigma, where="sigma")
         if self.sigma <= 0:
             raise GatherlabError(f"--sigma must be > 0, got {sigma}")
-        if frames not in ("random", "fixed", "chirality", "global"):
+        if frames == "fixed":
+            # the adversary hands out a frame per activation; a loop with a
+            # relabelling would give robots other frames on the next pass
+            raise GatherlabError("--frames fixed is not supported by the hunt (its loops relabel robots, "
+                                 "which would change their fixed frames); use random, chirality or global")
+        if frames not in ("random", "chirality", "global"):
             raise GatherlabError(f"--frames for the hunt is random, chirality or global, got {frames!r}")
         self.frames, self.palette = frames, palette(frames)
-        from ..api import check_detection
-
         check_detection(self.alg, multiplicity, force)
         self.multiplicity = multiplicity
         self.fairness_bound = fairness_bound
@@ -112,7 +115,8 @@ class Hunt:
         if episodes is not None and episodes < 1:
             raise GatherlabError(f"--episodes must be >= 1, got {episodes}")
         self.episodes = episodes
-        self.seed, (self.rng, *_) = rngs(seed)
+        self.seed = draw_seed() if seed is None else seed
+        self.rng = streams(self.seed).init
         self.out = Path(out) if out else None
         self.max_steps, self.max_bits = int(max_steps), int(max_bits)
         self.shapes = list(shapes or SHAPES)
@@ -133,15 +137,20 @@ class Hunt:
         return int(self.fairness_bound or 2 * n)
 
     def _base(self, ep: Episode, steps) -> dict:
-        return {"format": "gatherlab-certificate-1", "algorithm": self.alg.name, "n": ep.n,
-                "model": self.model(ep.n), "start_shape": ep.shape,
-                "initial": [[_s(x), _s(y)] for x, y in ep.initial], "steps": steps,
-                "seed": self.seed}
+        """The arguments every certificate of an episode shares."""
+        return {"algorithm": self.alg.name, "n": ep.n, "model": self.model(ep.n), "start_shape": ep.shape,
+                "initial": ep.initial, "steps": steps, "seed": self.seed}
 
-    def _record(self, key, cert):
+    def _safety(self, ep: Episode, steps, failure) -> dict:
+        return Certificate.safety(**self._base(ep, steps), claim=failure.claim, instant=failure.instant,
+                                  label=CLAIMS[failure.claim], detail=failure.detail).to_dict()
+
+    def _record(self, key, steps: int, build):
+        """Keep the shortest certificate of each (claim, n); ``build`` makes it
+        (through :class:`~gatherlab.claims.certificate.Certificate`) only when kept."""
         old = self.found.get(key)
-        if old is None or len(cert["steps"]) < len(old["steps"]):
-            self.found[key] = cert
+        if old is None or steps < len(old["steps"]):
+            self.found[key] = build()
 
     # -- one episode ------------------------------------------------------
     def episode(self, n: int, shape: str) -> Episode:
@@ -155,7 +164,7 @@ class Hunt:
             stats.bivalent += 1
         an = Analysis(config, EXACT)
         for f in check_configuration(config, 0, EXACT, analysis=an):
-            self._record((f.claim, n), {**self._base(ep, []), "kind": "safety", **f.to_dict()})
+            self._record((f.claim, n), 0, lambda f=f: self._safety(ep, [], f))
         idle = [0] * n
         bound = self.bound(n)
         sigma = [self.sigma] * n
@@ -194,8 +203,7 @@ class Hunt:
             ep.configs.append(config)
             if fails:
                 for f in fails:
-                    self._record((f.claim, n), {**self._base(ep, list(ep.steps)), "kind": "safety",
-                                                **f.to_dict()})
+                    self._record((f.claim, n), len(ep.steps), lambda f=f: self._safety(ep, list(ep.steps), f))
                 ep.end = "claim failed"
                 break
             if max(bits(p) for p in config.points) > self.max_bits:
@@ -247,15 +255,11 @@ class Hunt:
                 continue  # not every robot acts in a pass: unfair if repeated
             if scale2(sim) < 1 and self._has_partial(ep, i):
                 continue  # a partial stop of length >= σ cannot repeat at a smaller scale
-            z, reflect, w = sim
             cases = list(dict.fromkeys(ep.cases))
             claims = [f.claim for f in progress_failures(n, cases + [Analysis(last, EXACT).case], 0, "")]
-            cert = {**self._base(ep, list(ep.steps)), "kind": "non-gathering", "loop_start": i,
-                    "permutation": perm,
-                    "similarity": {"z": [_s(z[0]), _s(z[1])], "reflect": reflect, "w": [_s(w[0]), _s(w[1])]},
-                    "scale_squared": _s(scale2(sim)), "claims": claims,
-                    "detail": f"configuration {len(ep.configs) - 1} is similar to configuration {i}"}
-            self._record(("non-gathering", n), cert)
+            self._record(("non-gathering", n), len(ep.steps), lambda i=i, perm=perm, sim=sim, claims=claims: Certificate.non_gathering(
+                **self._base(ep, list(ep.steps)), loop_start=i, permutation=perm, similarity=sim, claims=claims,
+                detail=f"configuration {len(ep.configs) - 1} is similar to configuration {i}").to_dict())
             return True
         return False
 
@@ -270,19 +274,15 @@ class Hunt:
     # -- even n: the impossibility from a bivalent start -----------------
     def bivalent_adversary(self, n: int) -> dict:
         """For any algorithm: from a bivalent start, a loop that never gathers."""
-        from .bivalent import bivalent_certificate
-
         cert = bivalent_certificate(self.alg, n, self.multiplicity, self.sigma, self.seed, self.model(n))
         self.impossibility[n] = cert
         return cert
 
     # -- float replay -------------------------------------------------------
     def float_check(self, cert: dict):
-        from .replay import compare_float
-
-        diff = compare_float(cert, self.alg, self.multiplicity)
+        diff = compare_float(cert, self.alg, self.multiplicity, TOLERANCE)
         if diff:
-            self.artefacts.append({"certificate": cert, **diff})
+            self.artefacts.append(artefact(cert, diff, TOLERANCE))
 
     def run(self) -> dict:
         t0 = time.monotonic()
@@ -296,7 +296,8 @@ class Hunt:
             shape = self.shapes[(k // len(self.ns)) % len(self.shapes)]
             ep = self.episode(n, shape)
             if k % 10 == 0 and ep.steps:
-                self.float_check({**self._base(ep, list(ep.steps)), "kind": "sample"})
+                self.float_check(Certificate.trace(**self._base(ep, list(ep.steps)),
+                                                   detail="a sample of the search").to_dict())
             k += 1
             if self.progress and time.monotonic() - last >= 2:
                 last = time.monotonic()
@@ -337,7 +338,9 @@ class Hunt:
             else:
                 claims[c] = {"status": "held" if c in SAFETY else "no counterexample found"}
         return {"algorithm": self.alg.name, "seed": self.seed, "budget_seconds": self.budget,
-                "elapsed_seconds": round(elapsed, 2), "model": self.model(0) | {"sigma": _s(self.sigma)},
+                "elapsed_seconds": round(elapsed, 2),
+                "model": self.model(0) | {"sigma": _s(self.sigma),
+                                          "fairness_bound": self.fairness_bound or "2n"},
                 "by_n": {n: vars(s) for n, s in self.stats.items()}, "claims": claims,
                 "impossibility": {n: files.get(("bivalent", n), "found") for n in self.impossibility},
                 "artefacts": len(self.artefacts)}

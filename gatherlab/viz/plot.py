@@ -3,15 +3,20 @@ from __future__ import annotations
 
 from collections import Counter
 
+from ..claims.certify import Invalid, replay
+from ..geometry.kernel import make_kernel
+from ..geometry.sec import smallest_enclosing_circle
+from ..claims.replay import unrolled
 
-def plot_run(result, path, kernel) -> None:
+
+def plot_run(result, path) -> None:
     """Write a PNG of ``result`` (a run recorded with ``record=True``) to ``path``."""
+    p = result.parameters
+    kernel = make_kernel(p["arithmetic"], tolerance=p.get("tolerance", 1e-9))
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
-
-    from ..geometry.sec import smallest_enclosing_circle
 
     traj = result.trajectory
     n = traj[0].n
@@ -55,9 +60,6 @@ def plot_certificate(cert: dict, path, passes: int = 6) -> None:
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
-
-    from ..claims.certify import Invalid, replay
-    from ..search.replay import unrolled
 
     configs = replay(cert)[0]
     if cert.get("kind") == "non-gathering" and passes > 1:

@@ -87,7 +87,7 @@ def test_listings(capsys):
     code, out, _ = run(capsys, "algorithms")
     assert code == 0 and out.splitlines()[1].startswith("dieudonne-petit")
     code, out, _ = run(capsys, "schedulers")
-    assert [l.split()[0] for l in out.splitlines()] == ["fsync", "round-robin", "random", "replay"]
+    assert [line.split()[0] for line in out.splitlines() if line][:4] == ["fsync", "round-robin", "random", "replay"]
 
 
 def _write(tmp_path, name, text):
@@ -113,14 +113,14 @@ BAD = [
     (["run", "--n", "x"], "'x' is not a valid integer"),
     (["run", "--seed", "-1"], "--seed must be"),
     (["run", "--max-instants", "-5"], "--max-instants must be"),
-    (["run", "--plot", "out.pdf"], "ending in .png"),
+    (["run", "--plot", "out.pdf"], "--plot writes .png"),
     (["run", "--plot", "/nonexistent/dir/out.png"], "cannot write to folder"),
     (["run", "--tolerance", "-1"], "tolerance must be"),
     (["run", "--max-bits", "0", "--arithmetic", "exact"], "--max-bits must be"),
     (["run", "--scheduler", "random", "--fairness-bound", "0"], "--fairness-bound must be"),
     (["run", "--n", "4", "--config", "/nonexistent.csv"], "not found"),
     (["nosuchcommand"], "No such command"),
-    (["run", "--scheduler", "replay"], "needs --replay FILE"),
+    (["run", "--scheduler", "replay"], "needs replay (--replay FILE)"),
     (["run", "--init", "clusters", "--n", "5", "--multiplicities", "2,2"], "add up to 4"),
     (["run", "--config", "/nonexistent/c.json"], "not found"),
     (["run", "--bogus"], "No such option"),

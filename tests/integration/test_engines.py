@@ -30,7 +30,8 @@ def same(a, b, tol):
 def test_float_engines_agree_on_generated_starts(init, movement):
     for scheduler in ("fsync", "random", "round-robin"):
         for n, seed in [(5, 0), (9, 1), (12, 2), (21, 3)]:
-            kw = dict(n=n, init=init, seed=seed, scheduler=scheduler, movement=movement, sigma="0.05")
+            kw = dict(n=n, init=init, seed=seed, scheduler=scheduler, movement=movement,
+                      **({"sigma": "0.05"} if movement != "rigid" else {}))
             same(gatherlab.simulate(engine="faithful", **kw), gatherlab.simulate(engine="fast", **kw), 1e-9)
 
 
@@ -42,8 +43,11 @@ def test_engines_agree_on_degenerate_starts(shape, arithmetic):
     for i in range(6):
         start = hunt_start(shape, [5, 7, 8, 9, 11, 6][i], rng)
         for frames in ("random", "fixed", "chirality", "global"):
-            kw = dict(seed=i, scheduler=["random", "fsync", "round-robin"][i % 3], movement=["sigma", "random", "rigid"][i % 3],
-                      sigma="1/8", arithmetic=arithmetic, frames=frames, max_bits=1024, max_instants=3000)
+            movement = ["sigma", "random", "rigid"][i % 3]
+            kw = dict(seed=i, scheduler=["random", "fsync", "round-robin"][i % 3], movement=movement,
+                      arithmetic=arithmetic, frames=frames, max_instants=3000,
+                      **({"sigma": "1/8"} if movement != "rigid" else {}),
+                      **({"max_bits": 1024} if arithmetic == "exact" else {}))
             a = gatherlab.simulate(start, engine="faithful", **kw)
             b = gatherlab.simulate(start, engine="fast", **kw)
             same(a, b, 0 if arithmetic == "exact" else 1e-9)

@@ -19,10 +19,12 @@ from gatherlab.experiments.generators import GENERATORS
 def test_odd_n_gathers(init, scheduler, movement, arithmetic):
     for n, seed in [(5, 0), (9, 1), (11, 2)]:
         r = gatherlab.simulate(n=n, init=init, seed=seed, scheduler=scheduler, movement=movement,
-                               arithmetic=arithmetic, sigma="0.05", max_instants=20_000)
+                               arithmetic=arithmetic, max_instants=20_000,
+                               **({"sigma": "0.05"} if movement != "rigid" else {}))
         assert r.outcome == "gathered", (n, seed, r.outcome, r.cases)
         assert not r.violations
-        assert r.fairness["max_idle"] < r.fairness["bound"]
+        # every instant before gathering was in one case of the algorithm
+        assert sum(r.case_instants.values()) == r.instants
         # every robot ends on the gathering point
         assert all(p == r.point for p in r.final)
 
@@ -33,7 +35,8 @@ def test_float_follows_exact(init):
     follows the exact one (same cases, outcome and instants, close positions)."""
     for scheduler, movement in [("fsync", "rigid"), ("random", "rigid"), ("random", "random"),
                                 ("round-robin", "sigma")]:
-        kw = dict(n=9, init=init, seed=4, scheduler=scheduler, movement=movement, sigma="0.1")
+        kw = dict(n=9, init=init, seed=4, scheduler=scheduler, movement=movement,
+                  **({"sigma": "0.1"} if movement != "rigid" else {}))
         e = gatherlab.simulate(arithmetic="exact", **kw)
         f = gatherlab.simulate(arithmetic="float", **kw)
         assert (f.outcome, f.cases, f.case_instants, f.instants, f.epochs) == (

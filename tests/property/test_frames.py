@@ -26,15 +26,15 @@ def test_similarity_preserves_ratios_and_flips_orientation_iff_mirrored(frame, a
 
 def test_random_frames_are_rational_rotations():
     import numpy as np
-    from gatherlab.geometry.frames import FrameSource
-    src = FrameSource("random", 50, K, np.random.default_rng(0))
+    from gatherlab.model.frames import FrameSource
+    src = FrameSource("random", K, 12345)
     frames = [src.frame(r, (0, 0), t) for t in range(4) for r in range(50)]
     assert all(f.cos ** 2 + f.sin ** 2 == 1 and f.scale > 0 for f in frames)
     assert any(f.mirror for f in frames) and not all(f.mirror for f in frames)
     assert len({(f.cos, f.sin) for f in frames}) > 50  # many different angles
-    chiral = FrameSource("chirality", 50, K, np.random.default_rng(0))
+    chiral = FrameSource("chirality", K, 12345)
     assert not any(chiral.frame(r, (0, 0), 3).mirror for r in range(50))
-    fixed = FrameSource("fixed", 50, K, np.random.default_rng(0))
+    fixed = FrameSource("fixed", K, 12345)
     assert fixed.frame(7, (0, 0), 1) == fixed.frame(7, (0, 0), 9) != fixed.frame(8, (0, 0), 1)
     # a pure function of (run, instant, robot): the vectorized draw agrees
     a, b, c, k, m = src.parameters(2, np.arange(50))

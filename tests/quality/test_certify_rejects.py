@@ -5,6 +5,7 @@ import json
 import pytest
 
 from gatherlab.claims.certify import Invalid, check
+from gatherlab.errors import GatherlabError
 from gatherlab.search import Hunt
 
 
@@ -12,12 +13,14 @@ from gatherlab.search import Hunt
 def loop_cert():
     """dp-halfway, n = 3: a shrinking loop of full moves that never gathers."""
     cert = {
-        "format": "gatherlab-certificate-1", "kind": "non-gathering", "algorithm": "dp-halfway", "n": 3,
-        "model": {"movement": "non-rigid", "sigma": ["1/64"] * 3, "multiplicity": "strong", "fairness_bound": 6},
-        "initial": [["0", "0"], ["0", "0"], ["8", "0"]],
+        "format": "gatherlab-certificate-2", "kind": "non-gathering", "algorithm": "dp-halfway-v1", "n": 3,
+        "model": {"scheduler": "fsync", "fairness_bound": 6, "movement": "non-rigid", "sigma": ["1/64"] * 3,
+                  "multiplicity": "strong", "frames": "global"},
+        "start_shape": "two points", "initial": [["0", "0"], ["0", "0"], ["8", "0"]],
         "steps": [{"active": [0, 1, 2], "stops": {"0": "1", "1": "1", "2": "1"}, "frames": {}}],
         "loop_start": 0, "permutation": [0, 1, 2],
-        "similarity": {"z": ["1/2", "0"], "reflect": False, "w": ["0", "0"]},
+        "similarity": {"z": ["1/2", "0"], "reflect": False, "w": ["0", "0"]}, "scale_squared": "1/4",
+        "claims": [],
     }
     assert check(cert).startswith("valid")
     return cert
@@ -119,8 +122,11 @@ def test_safety_certificate_is_rechecked():
         check(tampered(cert, lambda c: c.update(algorithm="dieudonne-petit")))
     with pytest.raises(Invalid, match="holds at instant 1"):
         check(tampered(cert, lambda c: c.update(claim="cas1")))
-    with pytest.raises(Invalid, match="unknown algorithm"):
+    # an algorithm this gatherlab does not have cannot be checked: a one-line error (exit 2)
+    with pytest.raises(GatherlabError, match="unknown algorithm"):
         check(tampered(cert, lambda c: c.update(algorithm="nope")))
+    with pytest.raises(GatherlabError, match="has no version v7"):
+        check(tampered(cert, lambda c: c.update(algorithm="dp-careless-maxp2-v7")))
 
 
 def test_certify_cli_exit_codes(tmp_path, loop_cert, capsys):
@@ -131,8 +137,13 @@ def test_certify_cli_exit_codes(tmp_path, loop_cert, capsys):
     bad.write_text(json.dumps(tampered(loop_cert, lambda c: c.update(permutation=[2, 1, 0]))))
     broken = tmp_path / "broken.json"
     broken.write_text("{nope")
+    malformed = tmp_path / "malformed.json"
+    malformed.write_text(json.dumps(tampered(loop_cert, lambda c: c["steps"][0].update(active=[]))))
+    future = tmp_path / "future.json"
+    future.write_text(json.dumps(tampered(loop_cert, lambda c: c.update(algorithm="dp-halfway-v9"))))
     for path, code, text in [(good, 0, "valid"), (bad, 1, "invalid: the similarity maps robot"),
-                             (broken, 2, "invalid JSON")]:
+                             (broken, 2, "JSON"), (malformed, 2, "steps/0/active"),
+                             (future, 2, "dp-halfway has no version v9")]:
         with pytest.raises(SystemExit) as e:
             main(["certify", str(path)])
         out, err = capsys.readouterr()

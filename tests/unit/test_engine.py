@@ -7,12 +7,12 @@ import pytest
 
 import gatherlab
 from gatherlab.algorithms.base import Decision
-from gatherlab.engine.simulation import FairnessError, Simulation
+from gatherlab.engine import FairnessError, Simulation
 from gatherlab.engine.transition import transition
-from gatherlab.geometry.frames import FrameSource
+from gatherlab.model.frames import FrameSource
 from gatherlab.geometry.kernel import ExactKernel, FloatKernel
 from gatherlab.model.configuration import Configuration
-from gatherlab.movement import Movement
+from gatherlab.policies.movement import make_stop_policy as Movement
 
 EXACT = ExactKernel()
 
@@ -46,7 +46,7 @@ def test_closure_violation_is_reported():
 
 def test_transition_is_pure_and_moves_only_active_robots():
     c = conf(EXACT, [(0, 0), (4, 0), (0, 4)])
-    src = FrameSource("random", 3, EXACT, np.random.default_rng(0))
+    src = FrameSource("random", EXACT, 12345)
     frames = {0: src.frame(0, c.positions[0])}
     alg = gatherlab.get_algorithm("dieudonne-petit")
     s1 = transition(c, {0}, frames=frames, algorithm=alg, kernel=EXACT, detection="strong",
@@ -167,8 +167,8 @@ class Starve:
 def test_fairness_bound_is_verified():
     c = conf(EXACT, [(0, 0), (4, 0), (0, 4)])
     sim = Simulation(c, algorithm=gatherlab.get_algorithm("dieudonne-petit"), scheduler=Starve(),
-                     movement=Movement("sigma", "1/10", 3, EXACT, None),
-                     frames=FrameSource("global", 3, EXACT, None), kernel=EXACT)
+                     movement=Movement("sigma", "1/10", 3, EXACT, 0),
+                     frames=FrameSource("global", EXACT, 0), kernel=EXACT)
     with pytest.raises(FairnessError, match="idle 2 instants"):
         sim.run()
 

@@ -9,8 +9,8 @@ from hypothesis import strategies as st
 
 from gatherlab.errors import GatherlabError
 from gatherlab.geometry.kernel import ExactKernel, FloatKernel
-from gatherlab.movement import Movement, expand_sigma
-from gatherlab.schedulers import make_scheduler
+from gatherlab.policies.movement import expand_sigma, make_stop_policy as Movement
+from gatherlab.policies.schedulers import make_scheduler
 
 EXACT = ExactKernel()
 coords = st.fractions(min_value=-20, max_value=20, max_denominator=50)
@@ -21,7 +21,7 @@ coords = st.fractions(min_value=-20, max_value=20, max_denominator=50)
        st.fractions(min_value=Fraction(1, 100), max_value=5, max_denominator=100),
        st.sampled_from(["sigma", "random"]), st.integers(0, 1000))
 def test_non_rigid_stop_respects_sigma_floor(q, d, sigma, policy, seed):
-    m = Movement(policy, sigma, 1, EXACT, np.random.default_rng(seed))
+    m = Movement(policy, sigma, 1, EXACT, seed)
     lam = m.stop(0, q, d)
     d2 = EXACT.sq_dist(q, d)
     assert isinstance(lam, Fraction) and 0 < lam <= 1
@@ -34,20 +34,20 @@ def test_non_rigid_stop_respects_sigma_floor(q, d, sigma, policy, seed):
 
 
 def test_float_sigma_stops_at_exactly_sigma():
-    m = Movement("sigma", 0.5, 1, FloatKernel(), None)
+    m = Movement("sigma", 0.5, 1, FloatKernel(), 0)
     assert m.stop(0, (0.0, 0.0), (3.0, 4.0)) == pytest.approx(0.1)
     assert m.stop(0, (0.0, 0.0), (0.3, 0.4)) == 1
 
 
 def test_rigid_always_reaches():
-    m = Movement("rigid", 0.01, 1, EXACT, None)
+    m = Movement("rigid", None, 1, EXACT, 0)
     assert m.stop(0, (Fraction(0), Fraction(0)), (Fraction(100), Fraction(0))) == 1
 
 
 def test_sigma_per_robot():
     assert expand_sigma("0.1,0.2,1/3", 3) == [Fraction(1, 10), Fraction(1, 5), Fraction(1, 3)]
     assert expand_sigma(0.25, 2) == [Fraction(1, 4)] * 2
-    m = Movement("sigma", [1, 2], 2, EXACT, None)
+    m = Movement("sigma", [1, 2], 2, EXACT, 0)
     q, d = (Fraction(0), Fraction(0)), (Fraction(10), Fraction(0))
     assert m.stop(0, q, d) == Fraction(1, 10) and m.stop(1, q, d) == Fraction(1, 5)
 

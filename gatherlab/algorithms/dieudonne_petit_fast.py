@@ -1,12 +1,13 @@
-"""The fast engine: one instant of Algorithm 1 for all active robots at once.
+"""Dieudonné and Petit's Algorithm 1 for all active robots at once.
 
-A second implementation of ``dieudonne-petit``, in the global frame and the float
-kernel, vectorized with numpy; the per-robot engine stays the reference, and the
-tests check that both give the same executions. Per instant, with m occupied
-points:
+A second implementation of :class:`~gatherlab.algorithms.dieudonne_petit.DieudonnePetit`
+(which provides it as its ``vectorized`` path), in the global frame; the per-robot
+rules stay the reference, and the tests check that both give the same
+executions. It reads the configuration once per instant.
 
-* multiplicities: ``np.unique`` on the positions as complex numbers (a sort,
-  O(n log n));
+Float arrays (``float_decide``), per instant with m occupied points:
+
+* multiplicities: one lexicographic sort of the positions (O(n log n));
 * the SEC: Welzl's algorithm on the occupied points that are not strictly inside
   the polygon of the extreme points in 64 directions (all hull vertices survive,
   few others do), then Boundary/Inside for every point at once;
@@ -15,51 +16,31 @@ points:
   nearest of a run is free to move;
 * the frame-dependent tie of ``choose_closest_position`` is decided, for the
   robots at a tie point only, in each robot's own frame (the same frame the
-  faithful engine draws, see :mod:`gatherlab.engine.streams`);
-* the moves, the σ floor and the random stops, vectorized.
+  per-robot engine draws, see :mod:`gatherlab.model.frames`).
 
 Tolerances are those of :class:`~gatherlab.geometry.kernel.FloatKernel`:
 ``eps = rel_tol * extent``, extent the largest distance from the centroid.
+
+Exact configurations (``exact_decide``): MaxP, the SEC, Boundary and Inside are
+computed once, in the global frame, and the careful-move blocking once per target
+(points on one ray from the target share the primitive integer direction of their
+offset); each active robot then reads its decision off those tables. Only the tie
+of ``choose_closest_position`` is decided in the robot's own frame.
 """
 from __future__ import annotations
 
 import math
+from math import gcd, lcm
+from typing import Callable
 
 import numpy as np
 
+from ..geometry.arrays import extent, occupied
 from ..geometry.kernel import FloatKernel
 from ..geometry.sec import smallest_enclosing_circle
-from .simulation import FaithfulBackend, Summary
+from .base import Decision
 
 _DIRS = 64
-_U_GRID = 1 << 16
-
-
-def occupied(P: np.ndarray):
-    """(points (m, 2), inverse index (n,), counts (m,)) of positions P (n, 2).
-
-    One lexicographic sort of the rows, then the runs of equal rows: the same
-    work as ``np.unique(P, axis=0, return_inverse=True, return_counts=True)``."""
-    x, y = P[:, 0], P[:, 1]
-    order = np.lexsort((y, x))
-    xs, ys = x[order], y[order]
-    new = np.empty(len(P), dtype=bool)
-    new[0] = True
-    np.not_equal(xs[1:], xs[:-1], out=new[1:])
-    new[1:] |= ys[1:] != ys[:-1]
-    gid = np.cumsum(new) - 1
-    inv = np.empty(len(P), dtype=np.int64)
-    inv[order] = gid
-    starts = np.flatnonzero(new)
-    cnt = np.diff(np.append(starts, len(P)))
-    return np.column_stack([xs[starts], ys[starts]]), inv, cnt
-
-
-def extent(pts: np.ndarray) -> float:
-    if len(pts) < 2:
-        return 0.0
-    c = pts.mean(axis=0)
-    return float(np.sqrt(((pts - c) ** 2).sum(axis=1)).max())
 
 
 def _outside_polygon(pts: np.ndarray, idx: np.ndarray, directions: int, eps: float) -> np.ndarray:
@@ -129,7 +110,8 @@ def free_toward(pts: np.ndarray, target: int, eps: float) -> np.ndarray:
     return free
 
 
-def analyse(P: np.ndarray, rel_tol: float):
+def analyse_float(P: np.ndarray, rel_tol: float) -> dict:
+    """Algorithm 1's case analysis of a float array of positions, in the global frame."""
     pts, inv, cnt = occupied(P)
     eps = rel_tol * extent(pts)
     m = cnt.max()
@@ -163,66 +145,37 @@ def analyse(P: np.ndarray, rel_tol: float):
     return a
 
 
-class FastBackend:
-    """The vectorized ``dieudonne-petit`` for the float kernel."""
 
-    name = "fast"
+class DieudonnePetitPath:
+    """The ``vectorized`` path of Algorithm 1 (see the module docstring).
 
-    def __init__(self, sim):
-        self.sim = sim
-        self.rel_tol = sim.kernel.rel_tol
-        self.sigma = np.array([float(s) for s in sim.movement.sigma])
+    ``analyse`` is the per-robot rules' own case analysis, used on the exact
+    configuration so that both implementations classify with the same code.
+    """
 
-    # -- the run loop's interface ------------------------------------------
-    def start(self, config):
-        if isinstance(config, np.ndarray):
-            return config.astype(np.float64, copy=True), []
-        return np.array(config.positions, dtype=np.float64).reshape(-1, 2), []
-
-    def step(self, P: np.ndarray, t: int, active: np.ndarray):
-        if self.gathered(P):  # |MaxP| = 1 and every robot on p_max: everyone stays
-            return P, Summary(active, False, 0.0, "maxp1")
-        a = analyse(P, self.rel_tol)
-        dest, tie = self.destinations(P, t, active, a)
-        new, distance, moved = self.move(P, t, active, dest, a)
-        return new, Summary(active, moved, distance, a["case"], tie)
+    def __init__(self, analyse: Callable):
+        self.analyse = analyse
 
     @staticmethod
-    def gathered(P) -> bool:
-        return bool((P == P[0]).all())
+    def unsupported(detection: str) -> str | None:
+        return None if detection == "strong" else "the vectorized path reads strong multiplicity"
 
     @staticmethod
-    def bivalent(P) -> bool:
-        _, _, cnt = occupied(P)
-        return len(cnt) == 2 and cnt[0] == cnt[1]
+    def float_case(P, rel_tol: float) -> str:
+        if (P == P[0]).all():
+            return "maxp1"
+        return analyse_float(P, rel_tol)["case"]
 
-    @staticmethod
-    def key(P):
-        return P.tobytes()
+    def float_decide(self, P, t, active, frames, rel_tol):
+        """Destinations (global, one row per active robot), the case, whether a
+        frame-dependent tie was taken, and the tolerance eps of the instant."""
+        if (P == P[0]).all():  # gathered: |MaxP| = 1 and every robot on p_max stays
+            return P[active].copy(), "maxp1", False, 0.0
+        a = analyse_float(P, rel_tol)
+        dest, tie = self._destinations(P, t, active, a, frames)
+        return dest, a["case"], tie, a["eps"]
 
-    @staticmethod
-    def size(P):
-        return None
-
-    @staticmethod
-    def positions(P) -> list:
-        return [tuple(p) for p in P.tolist()]
-
-    @staticmethod
-    def points(P):
-        return P
-
-    def case(self, P) -> str:
-        return analyse(P, self.rel_tol)["case"]
-
-    @staticmethod
-    def configuration(P):
-        from ..model.configuration import Configuration
-
-        return Configuration(tuple(map(tuple, P.tolist())))
-
-    # -- Compute -------------------------------------------------------------
-    def destinations(self, P, t, active, a):
+    def _destinations(self, P, t, active, a, frames):
         pts, inv, eps, maxp = a["pts"], a["inv"], a["eps"], a["maxp"]
         own = inv[active]
         dest = P[active].copy()
@@ -241,7 +194,7 @@ class FastBackend:
             even = (np.abs(d1 - d2) <= eps) & ~at_max
             if even.any():
                 tie = True
-                target[even] = self.first_in_own_frame(P, t, active[even], pts[i1], pts[i2], i1, i2)
+                target[even] = _first_in_own_frame(frames, P, t, active[even], pts[i1], pts[i2], i1, i2)
             free1, free2 = free_toward(pts, i1, eps), free_toward(pts, i2, eps)
             go = ~at_max & np.where(target == i1, free1[own], free2[own])
             dest[go] = pts[target[go]]
@@ -258,75 +211,11 @@ class FastBackend:
             dest[a["inside"][own]] = c
         return dest, tie
 
-    def first_in_own_frame(self, P, t, robots, p1, p2, i1, i2):
-        """choose_closest_position's tie: the first of the two maximal points in
-        each robot's own frame (lexicographic order of local coordinates)."""
-        frames = self.sim.frames
-        if frames.policy == "global":
-            first1 = (p1[0], p1[1]) < (p2[0], p2[1])
-            return np.full(len(robots), i1 if first1 else i2)
-        num_c, num_s, den, k16, mirror = frames.parameters(t, robots)
-        cos, sin, scale = num_c / den, num_s / den, k16 / 16
-        q = P[robots]
-
-        def local(p):
-            dx, dy = p[0] - q[:, 0], p[1] - q[:, 1]
-            dy = np.where(mirror, -dy, dy)
-            return scale * (cos * dx - sin * dy), scale * (sin * dx + cos * dy)
-
-        x1, y1 = local(p1)
-        x2, y2 = local(p2)
-        first1 = (x1 < x2) | ((x1 == x2) & (y1 <= y2))
-        return np.where(first1, i1, i2)
-
-    # -- Move ----------------------------------------------------------------
-    def move(self, P, t, active, dest, a):
-        q = P[active]
-        delta = dest - q
-        dist = np.hypot(delta[:, 0], delta[:, 1])
-        moving = dist > 0
-        lam = np.ones(len(active))
-        mv = self.sim.movement
-        if mv.name != "rigid":
-            sig = self.sigma[active]
-            partial = moving & (dist > sig)
-            with np.errstate(divide="ignore", invalid="ignore"):
-                lam = np.where(partial, sig / np.where(dist > 0, dist, 1), 1.0)
-            if mv.name == "random" and partial.any():
-                u = mv.u(t, active[partial]) / _U_GRID
-                lam[partial] = lam[partial] + u * (1 - lam[partial])
-        stop = np.where((lam == 1)[:, None], dest, q + lam[:, None] * delta)
-        # a stop within eps of its destination is the destination
-        eps = a["eps"]
-        close = (lam != 1) & (np.hypot(*(stop - dest).T) <= eps)
-        stop[close] = dest[close]
-        new = P.copy()
-        new[active] = stop
-        travelled = np.hypot(*(stop - q).T)
-        return new, float(travelled.sum()), bool(moving.any())
-
-
-class ExactGlobalBackend(FaithfulBackend):
-    """Exact arithmetic, the configuration analysed once per instant.
-
-    MaxP, the SEC, Boundary and Inside are computed once, in the global frame,
-    and the careful-move blocking once per target (points on one ray from the
-    target share the primitive integer direction of their offset); each active
-    robot then reads its decision off those tables. Only the tie of
-    ``choose_closest_position`` is decided in the robot's own frame. The moves
-    are the faithful engine's (same σ floor, same stops).
-    """
-
-    name = "fast"
-
-    def decide(self, config, t: int, active):
-        from ..algorithms.base import Decision
-        from ..algorithms.dieudonne_petit import analyse as dp_analyse
-
-        k = self.sim.kernel
+    def exact_decide(self, config, t: int, active, frames, kernel):
+        k = kernel
         pts = config.points
         counts = [config.counts[p] for p in pts]
-        case, maxp, circle, boundary, inside = dp_analyse(pts, counts, k)
+        case, maxp, circle, boundary, inside = self.analyse(pts, counts, k)
         index = {p: i for i, p in enumerate(pts)}
         decided = []
         if case in ("maxp1", "maxp2"):
@@ -344,7 +233,7 @@ class ExactGlobalBackend(FaithfulBackend):
                     cmp = k.compare_sq(k.sq_dist(q, pts[a]), k.sq_dist(q, pts[b]))
                     if cmp == 0:
                         tie = True
-                        f = self.sim.frames.frame(int(r), q, t)
+                        f = frames.frame(int(r), q, t)
                         target = a if f.to_local(pts[a]) <= f.to_local(pts[b]) else b
                     else:
                         target = a if cmp < 0 else b
@@ -366,11 +255,32 @@ class ExactGlobalBackend(FaithfulBackend):
         return decided
 
 
+
+def _first_in_own_frame(frames, P, t, robots, p1, p2, i1, i2):
+    """choose_closest_position's tie: the first of the two maximal points in
+    each robot's own frame (lexicographic order of local coordinates)."""
+    if frames.policy == "global":
+        first1 = (p1[0], p1[1]) < (p2[0], p2[1])
+        return np.full(len(robots), i1 if first1 else i2)
+    num_c, num_s, den, k16, mirror = frames.parameters(t, robots)
+    cos, sin, scale = num_c / den, num_s / den, k16 / 16
+    q = P[robots]
+
+    def local(p):
+        dx, dy = p[0] - q[:, 0], p[1] - q[:, 1]
+        dy = np.where(mirror, -dy, dy)
+        return scale * (cos * dx - sin * dy), scale * (sin * dx + cos * dy)
+
+    x1, y1 = local(p1)
+    x2, y2 = local(p2)
+    first1 = (x1 < x2) | ((x1 == x2) & (y1 <= y2))
+    return np.where(first1, i1, i2)
+
+
+
 def _free_exact(pts, target: int) -> list[bool]:
     """Exact ``move_to_carefully(target)`` for every occupied point: on each ray
     from the target only the nearest point is free."""
-    from math import gcd, lcm
-
     t = pts[target]
     rays: dict = {}
     for i, p in enumerate(pts):

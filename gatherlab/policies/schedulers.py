@@ -4,6 +4,12 @@ A scheduler picks a non-empty set of robots at every instant and states the
 fairness bound ``k`` it guarantees: no robot stays inactive for ``k`` instants in
 a row (``k = 1`` is fully synchronous). The engine checks that bound on every
 execution.
+
+A scheduler is one class registered with :func:`scheduler`: its ``summary``, the
+:class:`~gatherlab.experiments.RunSpec` fields it reads (``options``) and a
+``create(n, rng, **options)`` constructor. The registry is what the CLI lists,
+what a RunSpec validates against, and what builds it: nothing dispatches on a
+name.
 """
 from __future__ import annotations
 
@@ -15,17 +21,31 @@ import numpy as np
 
 from ..errors import GatherlabError, suggest
 
-SCHEDULERS = {
-    "fsync": "every robot at every instant (fully synchronous)",
-    "round-robin": "one robot per instant, in index order (centralized)",
-    "random": "each robot independently with probability p, never empty, fair within a bound",
-    "replay": "an explicit list of activation sets from a file, repeated",
-}
+SCHEDULERS: dict[str, type] = {}
 
 
+def scheduler(name: str):
+    """Class decorator: register a scheduler under ``name``."""
+
+    def deco(cls):
+        if name in SCHEDULERS:
+            raise ValueError(f"scheduler {name!r} registered twice")
+        cls.name = name
+        SCHEDULERS[name] = cls
+        return cls
+
+    return deco
+
+
+@scheduler("fsync")
 class Fsync:
-    name = "fsync"
+    summary = "every robot at every instant (fully synchronous)"
+    options: tuple[str, ...] = ()
     deterministic = True
+
+    @classmethod
+    def create(cls, n: int, rng, **options):
+        return cls(n)
 
     def __init__(self, n: int):
         self.n = n
@@ -49,8 +69,9 @@ class Fsync:
         return {"scheduler": self.name, "fairness_bound": self.bound}
 
 
+@scheduler("round-robin")
 class RoundRobin(Fsync):
-    name = "round-robin"
+    summary = "one robot per instant, in index order (centralized)"
 
     def __init__(self, n: int):
         super().__init__(n)
@@ -61,6 +82,7 @@ class RoundRobin(Fsync):
         return np.array([t % self.n])
 
 
+@scheduler("random")
 class RandomFair:
     """Each robot active with probability ``p``, independently.
 
@@ -70,8 +92,13 @@ class RandomFair:
     enforcement almost never changes a draw.
     """
 
-    name = "random"
+    summary = "each robot independently with probability p, never empty, fair within a bound"
+    options = ("p", "fairness_bound")
     deterministic = False
+
+    @classmethod
+    def create(cls, n: int, rng, *, p, fairness_bound=None, **options):
+        return cls(n, p, rng, fairness_bound)
 
     def __init__(self, n: int, p: float, rng, bound: int | None = None):
         if not (isinstance(p, (int, float)) and 0 < p <= 1):
@@ -100,17 +127,27 @@ class RandomFair:
         return {"scheduler": self.name, "p": self.p, "fairness_bound": self.bound}
 
 
+@scheduler("replay")
 class Replay:
     """Activation sets read from a file, repeated from the start when exhausted.
 
     The file is JSON (a list of lists of robot indices, or ``{"activations":
     [...]}``) or text with one instant per line, indices separated by spaces or
-    commas. Every robot must appear; the fairness bound is the longest gap in the
-    repeated sequence.
+    commas (``#`` starts a comment). Every robot must appear; the fairness bound
+    is the longest gap in the repeated sequence. See ``docs/formats.md``.
     """
 
-    name = "replay"
+    summary = "an explicit list of activation sets (a file), repeated"
+    options = ("replay",)
     deterministic = True
+
+    @classmethod
+    def create(cls, n: int, rng, *, replay=None, **options):
+        if replay is None:
+            raise GatherlabError("the replay scheduler needs replay (--replay FILE)")
+        if isinstance(replay, (str, Path)):
+            return cls.from_file(n, replay)
+        return cls(n, [frozenset(s) for s in replay], "<list>")
 
     def __init__(self, n: int, sets: list[frozenset[int]], source: str = ""):
         self.n, self.sets, self.source = n, sets, source
@@ -187,17 +224,8 @@ def parse_activations(text: str, source: str = "") -> list[frozenset[int]]:
     return sets
 
 
-def make_scheduler(name: str, n: int, rng, *, p: float = 0.5, fairness_bound=None, replay=None):
-    if name == "fsync":
-        return Fsync(n)
-    if name == "round-robin":
-        return RoundRobin(n)
-    if name == "random":
-        return RandomFair(n, p, rng, fairness_bound)
-    if name == "replay":
-        if replay is None:
-            raise GatherlabError("the replay scheduler needs --replay FILE")
-        if isinstance(replay, (str, Path)):
-            return Replay.from_file(n, replay)
-        return Replay(n, [frozenset(s) for s in replay], "<list>")
-    raise GatherlabError(f"unknown scheduler {suggest(str(name), SCHEDULERS)}")
+def make_scheduler(name: str, n: int, rng, **options):
+    """The scheduler registered as ``name``, built with its options."""
+    if name not in SCHEDULERS:
+        raise GatherlabError(f"unknown scheduler {suggest(str(name), SCHEDULERS)}")
+    return SCHEDULERS[name].create(n, rng, **options)

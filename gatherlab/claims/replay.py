@@ -3,7 +3,7 @@ from __future__ import annotations
 
 from fractions import Fraction
 
-from ..claims.monitors import Analysis, check_transition
+from .monitors import Analysis, check_transition
 from ..engine.transition import transition
 from ..geometry.frames import Frame
 from ..geometry.kernel import ExactKernel, FloatKernel
@@ -27,7 +27,7 @@ def replay(cert: dict, alg, detection: str, kernel):
     for t, step in enumerate(cert["steps"]):
         lam = {int(r): kernel.num(Fraction(v)) for r, v in step["stops"].items()}
         s = transition(config, set(step["active"]), frames=_frames(step, config, kernel), algorithm=alg,
-                       kernel=kernel, detection=detection, stop=lambda r, q, d: lam.get(r, kernel.num(1)))
+                       kernel=kernel, detection=detection, stop=lambda r, q, d, lam=lam: lam.get(r, kernel.num(1)))
         after = Analysis(s.after, kernel)
         fails.extend((f.claim, f.instant) for f in check_transition(s, t, kernel, before=an, after=after))
         config, an = s.after, after

@@ -1,0 +1,254 @@
+"""Backends: how one instant is computed, behind one Protocol.
+
+* :class:`FaithfulBackend`, the reference: every active robot looks through its
+  own frame and computes on its own view (:func:`~gatherlab.engine.transition.decide_step`).
+* :class:`ExactBatchBackend`: exact arithmetic, the decisions of all active robots
+  from the algorithm's ``vectorized.exact_decide`` (the configuration read once
+  per instant); the moves are the faithful backend's.
+* :class:`VectorBackend`: float arrays, the decisions from the algorithm's
+  ``vectorized.float_decide`` and the stops from the stop policy's ``lambdas``.
+
+A backend is built from the parts of the model it needs (algorithm, kernel,
+detection, frames, stop policy), never from a run loop; :func:`make_backend`
+picks one because the algorithm provides a vectorized path, never by a name.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any, Protocol
+
+import numpy as np
+
+from ..errors import GatherlabError, suggest
+from ..geometry.arrays import occupied
+from ..model.configuration import Configuration
+from .transition import Step, apply_moves, decide_step
+
+ENGINES = ("auto", "fast", "faithful")
+
+
+def bits(p) -> int:
+    """Size of an exact point: the longest numerator or denominator, in bits."""
+    return max(max(c.numerator.bit_length(), c.denominator.bit_length()) for c in p)
+
+
+@dataclass(frozen=True)
+class InstantReport:
+    """What the run loop needs to know of one instant, from any backend."""
+
+    active: np.ndarray
+    moved: bool
+    distance: float
+    case: str
+    tie: bool = False
+    size: int | None = None   # exact mode: the largest size (bits) of a new stop
+    step: Step | None = None  # the per-robot record (faithful backends only)
+
+
+class Backend(Protocol):
+    """One instant of the model on a backend's own state type."""
+
+    name: str
+    records_steps: bool  # hands the per-robot Step to observers
+
+    def start(self, initial: Any) -> Any: ...
+
+    def step(self, state: Any, t: int, active: np.ndarray) -> tuple[Any, InstantReport]: ...
+
+    def gathered(self, state: Any) -> bool: ...
+
+    def bivalent(self, state: Any) -> bool: ...
+
+    def key(self, state: Any) -> Any: ...
+
+    def size(self, state: Any) -> int | None: ...
+
+    def positions(self, state: Any) -> list: ...
+
+    def points(self, state: Any) -> Any: ...
+
+    def case(self, state: Any) -> str: ...
+
+    def configuration(self, state: Any) -> Configuration: ...
+
+
+class FaithfulBackend:
+    """Every active robot looks through its own frame and computes on its own view."""
+
+    name = "faithful"
+    records_steps = True
+
+    def __init__(self, *, algorithm, kernel, detection: str, frames, movement):
+        self.algorithm, self.kernel, self.detection = algorithm, kernel, detection
+        self.frames, self.movement = frames, movement
+
+    def start(self, initial):
+        return initial
+
+    def decide(self, config, t: int, active: np.ndarray):
+        """(robot, decision, global destination) for every active robot."""
+        frames = {int(r): self.frames.frame(int(r), config.positions[r], t) for r in active}
+        return decide_step(config, frames.keys(), frames=frames, algorithm=self.algorithm, kernel=self.kernel,
+                           detection=self.detection)
+
+    def step(self, config, t: int, active: np.ndarray):
+        k = self.kernel
+        stop = self.movement.stop
+        step = apply_moves(config, self.decide(config, t, active), kernel=k, stop=lambda r, q, d: stop(r, q, d, t))
+        moved, distance, size = False, 0.0, None
+        for s in step.steps:
+            q = config.positions[s.robot]
+            if s.stop != q:
+                moved = True
+                distance += math.sqrt(float(k.sq_dist(q, s.stop)))
+                if k.exact:
+                    size = max(size or 0, bits(s.stop))
+        return step.after, InstantReport(active, moved, distance, step.case, any(s.tie for s in step.steps),
+                                         size, step)
+
+    @staticmethod
+    def gathered(config) -> bool:
+        return config.is_gathered
+
+    @staticmethod
+    def bivalent(config) -> bool:
+        return config.is_bivalent
+
+    @staticmethod
+    def key(config):
+        return config.positions
+
+    @staticmethod
+    def size(config) -> int:
+        return max(bits(p) for p in config.points)
+
+    @staticmethod
+    def positions(config) -> list:
+        return list(config.positions)
+
+    @staticmethod
+    def points(config) -> list:
+        return config.points
+
+    def case(self, config) -> str:
+        """The case of the algorithm's rules at ``config`` (robot 0's decision)."""
+        frame = self.frames.frame(0, config.positions[0], 0)
+        return decide_step(config, [0], frames={0: frame}, algorithm=self.algorithm, kernel=self.kernel,
+                           detection=self.detection)[0][1].case
+
+    @staticmethod
+    def configuration(config):
+        return config
+
+
+class ExactBatchBackend(FaithfulBackend):
+    """Exact arithmetic, the configuration read once per instant by the
+    algorithm's vectorized path; moves as in the faithful backend."""
+
+    name = "fast"
+    records_steps = False
+
+    def decide(self, config, t: int, active):
+        return self.algorithm.vectorized.exact_decide(config, t, active, self.frames, self.kernel)
+
+
+class VectorBackend:
+    """Float arrays: the algorithm's vectorized decisions, the stop policy's
+    vectorized stops."""
+
+    name = "fast"
+    records_steps = False
+
+    def __init__(self, *, algorithm, kernel, detection: str, frames, movement):
+        self.path = algorithm.vectorized
+        self.rel_tol = kernel.rel_tol
+        self.frames, self.movement = frames, movement
+
+    def start(self, config):
+        if isinstance(config, np.ndarray):
+            return config.astype(np.float64, copy=True)
+        return np.array(config.positions, dtype=np.float64).reshape(-1, 2)
+
+    def step(self, P: np.ndarray, t: int, active: np.ndarray):
+        dest, case, tie, eps = self.path.float_decide(P, t, active, self.frames, self.rel_tol)
+        new, distance, moved = self.move(P, t, active, dest, eps)
+        return new, InstantReport(active, moved, distance, case, tie)
+
+    def move(self, P, t, active, dest, eps):
+        q = P[active]
+        delta = dest - q
+        dist = np.hypot(delta[:, 0], delta[:, 1])
+        lam = self.movement.lambdas(t, active, dist)
+        stop = np.where((lam == 1)[:, None], dest, q + lam[:, None] * delta)
+        # a stop within eps of its destination is the destination
+        close = (lam != 1) & (np.hypot(*(stop - dest).T) <= eps)
+        stop[close] = dest[close]
+        new = P.copy()
+        new[active] = stop
+        travelled = np.hypot(*(stop - q).T)
+        return new, float(travelled.sum()), bool((dist > 0).any())
+
+    @staticmethod
+    def gathered(P) -> bool:
+        return bool((P == P[0]).all())
+
+    @staticmethod
+    def bivalent(P) -> bool:
+        _, _, cnt = occupied(P)
+        return len(cnt) == 2 and cnt[0] == cnt[1]
+
+    @staticmethod
+    def key(P):
+        return P.tobytes()
+
+    @staticmethod
+    def size(P):
+        return None
+
+    @staticmethod
+    def positions(P) -> list:
+        return [tuple(p) for p in P.tolist()]
+
+    @staticmethod
+    def points(P):
+        return P
+
+    def case(self, P) -> str:
+        return self.path.float_case(P, self.rel_tol)
+
+    @staticmethod
+    def configuration(P):
+        return Configuration(tuple(map(tuple, P.tolist())))
+
+
+def fast_unavailable(algorithm, detection: str) -> str | None:
+    """Why the algorithm has no vectorized path here (None: it has one)."""
+    path = getattr(algorithm, "vectorized", None)
+    if path is None:
+        return f"{algorithm.name} has no fast engine (no vectorized path)"
+    return path.unsupported(detection)
+
+
+def choose_engine(engine: str, algorithm, detection: str, *, needs_steps: bool = False) -> str:
+    """``auto``: the fast engine where the algorithm provides a vectorized path
+    that supports the model and no observer needs the per-robot steps; the
+    faithful one elsewhere."""
+    if engine not in ENGINES:
+        raise GatherlabError(f"unknown engine {suggest(str(engine), ENGINES)}")
+    why = fast_unavailable(algorithm, detection)
+    if why is None and needs_steps:
+        why = "the claim monitors run on the faithful engine"
+    if engine == "fast" and why:
+        raise GatherlabError(f"--engine fast is not available here: {why} (use --engine faithful)")
+    if engine == "auto":
+        return "faithful" if why else "fast"
+    return engine
+
+
+def make_backend(engine: str, *, algorithm, kernel, detection: str, frames, movement):
+    """The backend for ``engine`` ("fast" or "faithful", after :func:`choose_engine`)."""
+    parts = dict(algorithm=algorithm, kernel=kernel, detection=detection, frames=frames, movement=movement)
+    if engine == "fast":
+        return ExactBatchBackend(**parts) if kernel.exact else VectorBackend(**parts)
+    return FaithfulBackend(**parts)

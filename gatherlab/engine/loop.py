@@ -1,0 +1,349 @@
+"""The run loop, in small named parts, and the :class:`Simulation` shell.
+
+Each part has one job and is a few lines: the :class:`EpochClock`, the
+:class:`FairnessCheck`, the :class:`CycleDetector` (Brent's algorithm, constant
+memory, plus the fixed point "a whole epoch in which nobody moved"), the
+:class:`ClosureWindow` (a gathered configuration must stay gathered for one more
+whole epoch before the run says ``gathered``) and the :class:`PrecisionGuard`
+(exact numbers too large; float precision exhausted). Observers — the claim
+monitors, a progress line — are handed to the loop; the closure window is one of
+them, always present, because closure is the claim the outcome rests on.
+
+Outcomes are issued in :meth:`Simulation.run` only (see :class:`~gatherlab.engine.outcome.Outcome`).
+"""
+from __future__ import annotations
+
+import time
+from typing import Any, Callable, Protocol, Sequence
+
+import numpy as np
+
+from .backends import InstantReport, make_backend
+from .outcome import FairnessError, Outcome, RunResult
+
+_ROUNDING = 8 * 2.0 ** -52
+
+
+class Observer(Protocol):
+    """Watches a run; what it returns from ``start``/``step``/``finish`` are
+    violations (dicts with ``claim``, ``instant``, ``detail``)."""
+
+    needs_steps: bool  # wants ``report.step`` (the per-robot record): faithful backend
+
+    def start(self, state: Any, backend: Any) -> list[dict]: ...
+
+    def step(self, t: int, before: Any, after: Any, report: InstantReport) -> list[dict]: ...
+
+    def finish(self, outcome: Outcome, t: int, cycle: dict | None, cases_seen: list[str]) -> list[dict]: ...
+
+
+class EpochClock:
+    """Epochs: an epoch ends at the first instant by which every robot has been
+    activated at least once since it began."""
+
+    def __init__(self, n: int):
+        self.n = n
+        self.pending = np.ones(n, dtype=bool)
+        self.left = n
+        self.done = 0
+
+    def tick(self, active: np.ndarray) -> bool:
+        """Count the activations of one instant; True when an epoch ends now."""
+        self.left -= int(self.pending[active].sum())
+        self.pending[active] = False
+        if self.left:
+            return False
+        self.done += 1
+        self.pending[:] = True
+        self.left = self.n
+        return True
+
+    @property
+    def started(self) -> int:
+        """Epochs begun so far (the current one counted once it has an activation)."""
+        return self.done + (0 if self.left == self.n else 1)
+
+
+class FairnessCheck:
+    """The scheduler's stated bound: no robot idles ``bound`` instants in a row."""
+
+    def __init__(self, n: int, bound: int, scheduler_name: str):
+        self.bound, self.name = bound, scheduler_name
+        self.idle = np.zeros(n, dtype=np.int64)
+        self.max_idle = 0
+
+    def tick(self, active: np.ndarray) -> None:
+        self.idle += 1
+        self.idle[active] = 0
+        worst = int(self.idle.max())
+        self.max_idle = max(self.max_idle, worst)
+        if worst >= self.bound:
+            raise FairnessError(f"scheduler {self.name} left a robot idle {worst} instants "
+                                f"(stated bound {self.bound})")
+
+
+class CycleDetector:
+    """Two ways an execution provably never gathers.
+
+    * An exact repeat of (positions, scheduler phase) under a deterministic
+      scheduler, stop policy and frames (or frame-invariant decisions), with no
+      frame-dependent tie taken in between: Brent's algorithm, one checkpoint
+      moved at powers of two, so memory stays O(n) on long runs.
+    * A fixed point: a whole epoch in which no robot moved and no tie was taken
+      (frame-invariant algorithms: the same views give the same decisions).
+    """
+
+    def __init__(self, *, repeats: bool, fixed_points: bool, period):
+        self.repeats, self.fixed_points, self.period = repeats, fixed_points, period
+        self.ck_key, self.ck_t, self.power = None, 0, 1
+        self.last_tie = -1
+        self.epoch_tie = self.epoch_moved = False
+
+    def before(self, t: int, key) -> dict | None:
+        """Checked before instant t: has the state of instant t been seen?"""
+        if not self.repeats:
+            return None
+        key = (key, t % self.period)
+        if self.ck_key is not None and self.last_tie < self.ck_t and key == self.ck_key:
+            return {"start": self.ck_t, "length": t - self.ck_t, "kind": "exact repeat"}
+        if self.ck_key is None or self.last_tie >= self.ck_t or t - self.ck_t >= self.power:
+            if self.ck_key is not None and t - self.ck_t >= self.power:
+                self.power *= 2
+            self.ck_key, self.ck_t = key, t
+        return None
+
+    def note(self, t: int, report: InstantReport) -> None:
+        if report.tie:
+            self.last_tie = t
+            self.epoch_tie = True
+        if report.moved:
+            self.epoch_moved = True
+
+    def epoch_end(self, t: int, gathered: bool) -> dict | None:
+        found = None
+        if self.fixed_points and not gathered and not self.epoch_tie and not self.epoch_moved:
+            found = {"start": t, "length": 0, "kind": "fixed point: no robot moved in a whole epoch"}
+        self.epoch_tie = self.epoch_moved = False
+        return found
+
+
+class ClosureWindow:
+    """Lemma clos, watched: once gathered, every robot must be activated once more
+    (a whole epoch) with the configuration still gathered."""
+
+    needs_steps = False
+    label = "Lemma clos: a gathered configuration stays gathered"
+
+    def __init__(self, n: int):
+        self.n = n
+        self.at: int | None = None       # the instant it gathered
+        self.epochs = 0                  # epochs begun when it gathered
+        self.pending: np.ndarray | None = None
+        self.left = 0
+
+    def open(self, t: int, epochs: int) -> None:
+        self.at, self.epochs = t, epochs
+        self.pending, self.left = np.ones(self.n, dtype=bool), self.n
+
+    @property
+    def complete(self) -> bool:
+        return self.at is not None and self.left == 0
+
+    def tick(self, t: int, active: np.ndarray, gathered: bool) -> dict | None:
+        """After instant t-1 -> t; a violation when a gathered configuration broke up."""
+        if self.at is None:
+            return None
+        if not gathered:
+            self.at, self.pending, self.left = None, None, 0
+            return {"claim": "closure", "label": self.label, "instant": t,
+                    "detail": "a gathered configuration did not stay gathered"}
+        self.left -= int(self.pending[active].sum())
+        self.pending[active] = False
+        return None
+
+
+class PrecisionGuard:
+    """Stops a run whose arithmetic can no longer be trusted to decide.
+
+    Exact: a coordinate's numerator or denominator outgrew ``max_bits``. Float:
+    the configuration is so small against its distance from the origin that the
+    tolerance no longer covers the rounding of the coordinates (bounding-box side
+    ``< 8 * 2^-52 * max|coordinate| / rel_tol``).
+    """
+
+    def __init__(self, kernel, max_bits: int):
+        self.exact = kernel.exact
+        self.rel_tol = getattr(kernel, "rel_tol", 0.0)
+        self.max_bits = max_bits
+        self.size: int | None = None
+
+    def start(self, backend, state) -> None:
+        if self.exact:
+            self.size = backend.size(state)
+
+    def check(self, backend, state, report: InstantReport, gathered: bool) -> Outcome | None:
+        if self.exact:
+            if report.size is not None:
+                self.size = max(self.size or 0, report.size)
+            if self.size is not None and self.size > self.max_bits:
+                return Outcome.TOO_LARGE
+            return None
+        if not gathered and resolution_lost(backend.points(state), self.rel_tol):
+            return Outcome.PRECISION
+        return None
+
+
+def resolution_lost(points, rel_tol: float) -> bool:
+    """The float tolerance no longer covers the rounding of these coordinates:
+    ``rel_tol * size < 8 * 2^-52 * max|coordinate|``, with size the larger side of
+    the bounding box (cheap, and the same for any multiplicities)."""
+    pts = np.asarray(points, dtype=np.float64).reshape(-1, 2)
+    if len(pts) < 2 or rel_tol <= 0:
+        return False
+    size = float((pts.max(axis=0) - pts.min(axis=0)).max())
+    return 0 < size and size * rel_tol < _ROUNDING * float(np.abs(pts).max())
+
+
+class Progress:
+    """An observer that reports the run's progress every ``every`` seconds of wall time."""
+
+    needs_steps = False
+
+    def __init__(self, emit: Callable[[str], None], every: float = 5.0):
+        self.emit, self.every = emit, every
+        self.t0 = self.last = time.monotonic()
+
+    def start(self, state, backend) -> list[dict]:
+        return []
+
+    def step(self, t, before, after, report) -> list[dict]:
+        now = time.monotonic()
+        if now - self.last >= self.every:
+            self.last = now
+            self.emit(f"[{now - self.t0:6.1f} s] instant {t}, case {report.case}")
+        return []
+
+    def finish(self, outcome, t, cycle, cases_seen) -> list[dict]:
+        return []
+
+
+class Simulation:
+    """Run one execution. All randomness comes from the objects passed in, which
+    :func:`gatherlab.simulate` builds from one seed (:mod:`gatherlab._random`).
+
+    ``engine`` is ``"faithful"`` or ``"fast"`` (the algorithm's vectorized path,
+    for algorithms that provide one); ``observers`` watch every instant.
+    """
+
+    def __init__(self, initial, *, algorithm, scheduler, movement, frames, kernel, detection: str = "strong",
+                 max_instants: int = 100_000, max_bits: int = 4096, record: bool = False,
+                 parameters: dict | None = None, spec: dict | None = None, seed=None,
+                 observers: Sequence[Observer] = (), engine: str = "faithful"):
+        self.initial = initial
+        self.algorithm, self.scheduler, self.movement, self.frames = algorithm, scheduler, movement, frames
+        self.kernel, self.detection = kernel, detection
+        self.max_instants, self.max_bits = int(max_instants), int(max_bits)
+        self.record = record
+        self.parameters = parameters or {}
+        self.spec = spec
+        self.seed = seed
+        self.observers = list(observers)
+        self.backend = make_backend(engine, algorithm=algorithm, kernel=kernel, detection=detection,
+                                    frames=frames, movement=movement)
+        if not self.backend.records_steps and any(o.needs_steps for o in self.observers):
+            raise ValueError("an observer needs the per-robot steps: use the faithful engine")
+
+    def run(self) -> RunResult:
+        wall = time.perf_counter()
+        be = self.backend
+        n = len(self.initial) if isinstance(self.initial, np.ndarray) else self.initial.n
+        state = be.start(self.initial)
+        violations: list[dict] = []
+        for o in self.observers:
+            violations.extend(o.start(state, be))
+        trajectory = [be.configuration(state)] if self.record else None
+        cases: list[str] = []
+        case_instants: dict[str, int] = {}
+        distance, activations = 0.0, 0
+        invariant = bool(getattr(self.algorithm, "frame_invariant", False))
+        clock = EpochClock(n)
+        fairness = FairnessCheck(n, self.scheduler.bound, self.scheduler.name)
+        cycles = CycleDetector(
+            repeats=(self.scheduler.deterministic and self.movement.deterministic
+                     and (self.frames.deterministic or invariant)),
+            fixed_points=invariant, period=self.scheduler.period)
+        closure = ClosureWindow(n)
+        guard = PrecisionGuard(self.kernel, self.max_bits)
+        guard.start(be, state)
+        cycle = None
+        outcome: Outcome | None = None
+        if be.bivalent(state):
+            outcome = Outcome.BIVALENT
+        elif be.gathered(state):
+            closure.open(0, 0)
+
+        t = 0
+        while outcome is None:
+            if closure.complete:
+                outcome = Outcome.GATHERED
+                break
+            if t >= self.max_instants:
+                outcome = Outcome.GATHERED if closure.at is not None else Outcome.BUDGET
+                break
+            if closure.at is None:
+                cycle = cycles.before(t, be.key(state))
+                if cycle:
+                    outcome = Outcome.CYCLE
+                    break
+            active = self.scheduler.active(t)
+            before = state
+            state, report = be.step(state, t, active)
+            activations += len(active)
+            fairness.tick(active)
+            if closure.at is None:  # the cases visited on the way to gathering
+                if not cases or cases[-1] != report.case:
+                    cases.append(report.case)
+                case_instants[report.case] = case_instants.get(report.case, 0) + 1
+            cycles.note(t, report)
+            if report.moved:
+                distance += report.distance
+            for o in self.observers:
+                violations.extend(o.step(t, before, state, report))
+            t += 1
+            if trajectory is not None:
+                trajectory.append(be.configuration(state))
+            outcome = guard.check(be, state, report, closure.at is not None)
+            if outcome:
+                break
+            epoch_ended = clock.tick(active)
+            gathered = be.gathered(state)
+            if closure.at is not None:
+                broken = closure.tick(t, active, gathered)
+                if broken:
+                    violations.append(broken)
+            elif gathered:
+                closure.open(t, clock.done + (0 if epoch_ended else 1))
+            if epoch_ended:
+                cycle = cycles.epoch_end(t, closure.at is not None)
+                if cycle:
+                    outcome = Outcome.CYCLE
+                    break
+
+        seen = list(case_instants) + ([be.case(state)] if outcome == Outcome.CYCLE else [])
+        for o in self.observers:
+            violations.extend(o.finish(outcome, t, cycle, seen))
+        gathered_run = outcome == Outcome.GATHERED
+        final = be.positions(state)
+        out = self.kernel.to_output
+        point = [out(final[0][0]), out(final[0][1])] if gathered_run else None
+        return RunResult(
+            outcome=outcome, gathered=gathered_run, instants=closure.at if gathered_run else t,
+            epochs=closure.epochs if gathered_run else clock.started,
+            point=point, n=n, seed=self.seed, cases=cases, case_instants=case_instants,
+            distance=distance, activations=activations, violations=violations, cycle=cycle,
+            fairness={"bound": fairness.bound, "max_idle": fairness.max_idle}, max_bits=guard.size,
+            parameters=self.parameters, engine=be.name, wall_seconds=round(time.perf_counter() - wall, 6),
+            # a million positions would swamp the JSON: beyond 100,000 robots only
+            # the outcome and the gathering point are reported
+            final=[[out(x), out(y)] for x, y in final] if n <= 100_000 else None,
+            spec=self.spec, trajectory=trajectory)

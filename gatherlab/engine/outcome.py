@@ -1,0 +1,73 @@
+"""What a run ends with: the :class:`Outcome` and the frozen :class:`RunResult`."""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from enum import StrEnum
+from typing import Any
+
+
+class Outcome(StrEnum):
+    """The answers a run can give; each is issued in one place of the run loop.
+
+    A member compares equal to its text (``Outcome.GATHERED == "gathered"``), which
+    is also what ``run --json`` prints.
+    """
+
+    GATHERED = "gathered"
+    """Every robot on one point; closure then checked for one more whole epoch."""
+    BUDGET = "not gathered within budget"
+    """``max_instants`` ran out: nothing is claimed from that."""
+    CYCLE = "cycle detected"
+    """An exact repeat under a deterministic model, or a whole epoch in which no robot moved."""
+    BIVALENT = "bivalent: impossible"
+    """A bivalent start: n/2 robots on each of two points; no deterministic algorithm gathers."""
+    TOO_LARGE = "exact numbers too large"
+    """Exact mode: a numerator or denominator outgrew ``max_bits`` bits."""
+    PRECISION = "float precision exhausted"
+    """Float mode: the tolerance no longer covers the rounding of the coordinates."""
+
+    def __repr__(self) -> str:
+        return repr(self.value)
+
+
+OUTCOMES = tuple(o.value for o in Outcome)
+
+
+class FairnessError(RuntimeError):
+    """A scheduler broke the fairness bound it stated (a bug in the scheduler)."""
+
+
+@dataclass(frozen=True)
+class RunResult:
+    """What a run reports; ``to_dict`` is the JSON of ``gatherlab run --json``.
+
+    ``spec`` is the :class:`~gatherlab.experiments.RunSpec` (as a dict, seed
+    included) that reproduces the run: ``gatherlab run --spec`` re-runs it.
+    """
+
+    outcome: Outcome
+    gathered: bool
+    instants: int
+    epochs: int
+    point: list | None
+    n: int
+    seed: int | None
+    cases: list[str]
+    case_instants: dict[str, int]
+    distance: float
+    activations: int
+    violations: list[dict]
+    cycle: dict | None
+    fairness: dict
+    max_bits: int | None
+    parameters: dict
+    engine: str = "faithful"
+    wall_seconds: float = 0.0
+    final: list | None = field(default_factory=list)
+    spec: dict | None = None
+    trajectory: list | None = field(default=None, repr=False, compare=False)
+
+    def to_dict(self) -> dict[str, Any]:
+        d = {k: v for k, v in self.__dict__.items() if k != "trajectory"}
+        d["outcome"] = str(self.outcome)
+        return d

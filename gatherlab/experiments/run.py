@@ -1,0 +1,87 @@
+"""From a :class:`~gatherlab.experiments.runspec.RunSpec` to a running :class:`~gatherlab.engine.Simulation`."""
+from __future__ import annotations
+
+import warnings
+from fractions import Fraction
+from typing import Sequence
+
+from .._random import streams
+from ..claims.monitors import ClaimMonitor
+from ..engine.backends import choose_engine
+from ..engine.loop import Observer, Simulation
+from ..engine.outcome import RunResult
+from ..errors import GatherlabError, ModelWarning
+from ..geometry.kernel import make_kernel
+from ..model.configuration import Configuration
+from ..model.frames import FrameSource
+from ..policies.movement import make_stop_policy
+from ..policies.schedulers import make_scheduler
+from .generators import generate, generate_array
+from .runspec import RunSpec
+
+#: Beyond this many robots the per-robot lists are left out of the results.
+LIST_LIMIT = 100_000
+
+
+def to_configuration(points, kernel) -> Configuration:
+    """Exact coordinates (strings or numbers) as a configuration of the kernel's numbers."""
+    out = []
+    for i, (x, y) in enumerate(points):
+        try:
+            out.append((kernel.num(Fraction(x)), kernel.num(Fraction(y))))
+        except OverflowError:
+            raise GatherlabError(f"coordinate of robot {i} is too large for float arithmetic") from None
+    return Configuration(tuple(out))
+
+
+def build(spec: RunSpec, *, record: bool = False, observers: Sequence[Observer] = ()) -> Simulation:
+    """The simulation of ``spec`` (its seed drawn if it has none)."""
+    spec = spec.resolved()
+    st = streams(spec.seed)
+    alg = spec.algorithm_object
+    kernel = make_kernel(spec.arithmetic, tolerance=spec.value("tolerance") if not spec.arithmetic == "exact"
+                         else 0.0)
+    observers = list(observers)
+    n = spec.robots
+    if spec.check_claims:
+        observers.append(ClaimMonitor(kernel, spec.multiplicity, n))
+    engine = choose_engine(spec.engine, alg, spec.multiplicity, needs_steps=any(o.needs_steps for o in observers))
+    start = None
+    if spec.config is not None:
+        start = to_configuration(spec.config, kernel)
+    else:
+        init = spec.value("init")
+        if engine == "fast" and not kernel.exact and spec.multiplicities is None and not record:
+            start = generate_array(init, n, st.init)  # large float runs: straight to an array
+        if start is None:
+            start = to_configuration(generate(init, n, st.init, multiplicities=spec.multiplicities), kernel)
+    if n % 2 == 0 and getattr(alg, "odd_n_only", False):
+        warnings.warn(f"n = {n} is even: the theorem gives no guarantee of gathering", ModelWarning, stacklevel=3)
+    sched = make_scheduler(spec.scheduler, n, st.scheduler, p=spec.value("p"),
+                           fairness_bound=spec.fairness_bound, replay=spec.replay)
+    move = make_stop_policy(spec.movement, spec.value("sigma"), n, kernel, st.stops_key)
+    frames = FrameSource(spec.frames, kernel, st.frames_key)
+    positions = start.positions if isinstance(start, Configuration) else start
+    out = kernel.to_output
+    parameters = {
+        "algorithm": alg.name, "n": n, "init": spec.value("init") if spec.config is None else "file",
+        **({"multiplicities": list(spec.multiplicities)} if spec.multiplicities else {}),
+        **sched.describe(), **move.describe(), "arithmetic": kernel.name,
+        **({"tolerance": spec.value("tolerance")} if not kernel.exact else {}),
+        "frames": spec.frames, "multiplicity": spec.multiplicity, "max_instants": spec.max_instants,
+        "check_claims": spec.check_claims, **({"max_bits": spec.value("max_bits")} if kernel.exact else {}),
+        "seed": spec.seed,
+        # the seed and the generator replay a large start; listing it would swamp the output
+        "initial": [[out(x), out(y)] for x, y in positions] if n <= LIST_LIMIT else None,
+        "engine": engine,
+    }
+    spec_dict = spec.to_dict() if n <= LIST_LIMIT or spec.config is None else None
+    return Simulation(start, algorithm=alg, scheduler=sched, movement=move, frames=frames, kernel=kernel,
+                      detection=spec.multiplicity, max_instants=spec.max_instants,
+                      max_bits=spec.value("max_bits") or 0, record=record, parameters=parameters,
+                      spec=spec_dict, seed=spec.seed, observers=observers, engine=engine)
+
+
+def run(spec: RunSpec, *, record: bool = False, observers: Sequence[Observer] = ()) -> RunResult:
+    """Run ``spec`` and return its result."""
+    return build(spec, record=record, observers=observers).run()

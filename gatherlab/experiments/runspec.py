@@ -1,0 +1,311 @@
+"""``RunSpec``: one frozen, validated value for a run, and what builds the run from it.
+
+The CLI (``gatherlab run``), :func:`gatherlab.simulate` and sweeps all build a
+RunSpec; the defaults live in :data:`DEFAULTS` and nowhere else. An option that
+does not apply to the model it is given with (``p`` under ``fsync``, ``sigma``
+under rigid moves, ``tolerance`` in exact arithmetic, ``init`` beside a
+``config`` ...) is an error naming it, never silently ignored.
+
+``to_dict``/``from_dict`` round-trip through JSON; ``run --json`` prints the spec
+it ran (its seed drawn if none was given), and ``gatherlab run --spec FILE``
+re-runs it exactly.
+
+>>> s = RunSpec(n=5, scheduler="fsync", movement="rigid", seed=1)
+>>> s.value("p") is None, s.value("tolerance")
+(True, 1e-09)
+>>> RunSpec.from_dict(s.to_dict()) == s.resolved()
+True
+>>> RunSpec(n=5, scheduler="fsync", p=0.3)
+Traceback (most recent call last):
+...
+gatherlab.errors.GatherlabError: p does not apply to the fsync scheduler (it is an option of: random)
+"""
+from __future__ import annotations
+
+import dataclasses
+import json
+import math
+from dataclasses import dataclass, field, fields
+from pathlib import Path
+from typing import Any
+
+from .._random import check_seed, draw_seed
+from ..algorithms.base import Algorithm, check_detection, get_algorithm
+from ..engine.backends import ENGINES, choose_engine
+from ..errors import GatherlabError, suggest
+from ..geometry.kernel import KERNELS, exact_str, parse_number
+from ..model.frames import FRAME_POLICIES
+from ..policies.movement import STOP_POLICIES, expand_sigma
+from ..policies.schedulers import SCHEDULERS, parse_activations
+from .generators import GENERATORS
+
+#: Every default of a run, in one place (the CLI shows these in its help).
+DEFAULTS: dict[str, Any] = {
+    "algorithm": "dieudonne-petit", "n": 11, "init": "disk", "scheduler": "random", "p": 0.5,
+    "movement": "random", "sigma": "0.05", "frames": "random", "multiplicity": "strong",
+    "arithmetic": "float", "tolerance": 1e-9, "max_bits": 4096, "max_instants": 100_000,
+    "engine": "auto",
+}
+
+_FLOAT_ONLY, _EXACT_ONLY = ("tolerance",), ("max_bits",)
+
+
+@dataclass(frozen=True, eq=False)
+class RunSpec:
+    """One run: the algorithm, the start, the model, the budget and the seed.
+
+    ``None`` means "the default" for the options that belong to a choice (``p``
+    to the random scheduler, ``sigma`` to non-rigid movement, ``tolerance`` to
+    float and ``max_bits`` to exact arithmetic, ``init``/``n`` to a generated
+    start); :meth:`value` gives the effective value.
+    """
+
+    algorithm: Any = DEFAULTS["algorithm"]
+    n: int | None = None
+    init: str | None = None
+    multiplicities: tuple[int, ...] | None = None
+    config: tuple[tuple[str, str], ...] | None = None
+    scheduler: str = DEFAULTS["scheduler"]
+    p: float | None = None
+    fairness_bound: int | None = None
+    replay: tuple[tuple[int, ...], ...] | None = None
+    movement: str = DEFAULTS["movement"]
+    sigma: str | tuple[str, ...] | None = None
+    frames: str = DEFAULTS["frames"]
+    multiplicity: str = DEFAULTS["multiplicity"]
+    force: bool = False
+    arithmetic: str = DEFAULTS["arithmetic"]
+    tolerance: float | None = None
+    max_bits: int | None = None
+    max_instants: int = DEFAULTS["max_instants"]
+    seed: int | None = None
+    check_claims: bool = False
+    engine: str = DEFAULTS["engine"]
+    _alg: Any = field(default=None, repr=False, compare=False)
+
+    # -- validation ---------------------------------------------------------
+    def __post_init__(self):
+        set_ = lambda k, v: object.__setattr__(self, k, v)  # noqa: E731 - frozen
+        alg = get_algorithm(self.algorithm)
+        set_("_alg", alg)
+        if isinstance(self.algorithm, str):
+            set_("algorithm", alg.name)  # a registered alias becomes its versioned id
+        self._check_start(set_)
+        self._check_choice("scheduler", SCHEDULERS, ("p", "fairness_bound", "replay"),
+                           {k: set(getattr(c, "options", ())) for k, c in SCHEDULERS.items()})
+        self._check_choice("movement", STOP_POLICIES, ("sigma",),
+                           {k: set(getattr(c, "options", ())) for k, c in STOP_POLICIES.items()})
+        self._check_choice("arithmetic", KERNELS, _FLOAT_ONLY + _EXACT_ONLY,
+                           {"float": set(_FLOAT_ONLY), "exact": set(_EXACT_ONLY)})
+        if self.frames not in FRAME_POLICIES:
+            raise GatherlabError(f"unknown frame policy {suggest(str(self.frames), FRAME_POLICIES)}")
+        check_detection(alg, self.multiplicity, bool(self.force))
+        if self.p is not None and not (_is_number(self.p) and 0 < self.p <= 1):
+            raise GatherlabError(f"p must be in (0, 1], got {self.p!r}")
+        _whole("fairness_bound", self.fairness_bound, 1)
+        _whole("max_bits", self.max_bits, 1)
+        _whole("max_instants", self.max_instants, 0)
+        if self.tolerance is not None and not (_is_number(self.tolerance) and math.isfinite(self.tolerance)
+                                               and self.tolerance >= 0):
+            raise GatherlabError(f"tolerance must be a finite number >= 0, got {self.tolerance!r}")
+        if self.seed is not None:
+            set_("seed", check_seed(self.seed))
+        if self.replay is not None:
+            set_("replay", _activation_sets(self.replay))
+        if self.sigma is not None:
+            set_("sigma", _sigma(self.sigma, self.robots))
+        for flag in ("force", "check_claims"):
+            if not isinstance(getattr(self, flag), bool):
+                raise GatherlabError(f"{flag} is true or false, got {getattr(self, flag)!r}")
+        if self.engine not in ENGINES:
+            raise GatherlabError(f"unknown engine {suggest(str(self.engine), ENGINES)}")
+        choose_engine(self.engine, alg, self.multiplicity, needs_steps=self.check_claims)
+
+    def _check_start(self, set_) -> None:
+        if self.config is not None:
+            for name in ("init", "multiplicities"):
+                if getattr(self, name) is not None:
+                    raise GatherlabError(f"{name} does not apply with a config: give one start")
+            config = _configuration(self.config)
+            if self.n is not None and self.n != len(config):
+                raise GatherlabError(f"n = {self.n} does not match the {len(config)} robots of the config")
+            set_("config", config)
+            return
+        _whole("n", self.n, 1)
+        init = self.value("init")
+        if init not in GENERATORS:
+            raise GatherlabError(f"unknown initial configuration {suggest(str(init), GENERATORS)}")
+        if self.multiplicities is not None:
+            if init != "clusters":
+                raise GatherlabError("multiplicities does not apply to init " + repr(init)
+                                     + " (it is an option of: clusters)")
+            try:
+                set_("multiplicities", tuple(int(m) for m in self.multiplicities))
+            except (TypeError, ValueError):
+                raise GatherlabError(f"multiplicities must be whole numbers, got {self.multiplicities!r}") from None
+
+    def _check_choice(self, name: str, table, options, belongs: dict) -> None:
+        choice = getattr(self, name)
+        if choice not in table:
+            raise GatherlabError(f"unknown {name} {suggest(str(choice), table)}")
+        for opt in options:
+            if getattr(self, opt) is not None and opt not in belongs.get(choice, ()):
+                owners = [k for k, v in belongs.items() if opt in v]
+                raise GatherlabError(f"{opt} does not apply to the {choice} {name} "
+                                     f"(it is an option of: {', '.join(owners)})")
+
+    # -- reading --------------------------------------------------------------
+    @property
+    def robots(self) -> int:
+        """The number of robots."""
+        return len(self.config) if self.config is not None else int(self.value("n"))
+
+    @property
+    def algorithm_object(self) -> Algorithm:
+        return self._alg
+
+    def applies(self, name: str) -> bool:
+        """Whether the option ``name`` belongs to this spec's model."""
+        if name in ("n", "init"):
+            return self.config is None
+        if name == "multiplicities":
+            return self.config is None and self.value("init") == "clusters"
+        if name in ("p", "fairness_bound", "replay"):
+            return name in SCHEDULERS[self.scheduler].options
+        if name == "sigma":
+            return name in STOP_POLICIES[self.movement].options
+        if name in _FLOAT_ONLY:
+            return self.arithmetic == "float"
+        if name in _EXACT_ONLY:
+            return self.arithmetic == "exact"
+        return True
+
+    def value(self, name: str):
+        """The effective value of an option: given, else its default where it
+        applies, else None."""
+        v = getattr(self, name)
+        if v is not None or not self.applies(name):
+            return v
+        return DEFAULTS.get(name)
+
+    def resolved(self) -> "RunSpec":
+        """The same spec with a seed (drawn if none was given)."""
+        return self if self.seed is not None else dataclasses.replace(self, seed=draw_seed())
+
+    def evolve(self, **changes) -> "RunSpec":
+        """A changed copy, validated again (``attrs.evolve``)."""
+        return dataclasses.replace(self, **changes)
+
+    def __eq__(self, other) -> bool:
+        """Two specs are equal when they run the same (defaults made explicit)."""
+        return isinstance(other, RunSpec) and self.to_dict() == other.to_dict()
+
+    def __hash__(self) -> int:
+        return hash(json.dumps(self.to_dict(), sort_keys=True))
+
+    # -- JSON -------------------------------------------------------------------
+    def to_dict(self) -> dict:
+        """Every option that applies, with its effective value (JSON-ready)."""
+        out: dict[str, Any] = {}
+        for f in fields(self):
+            if f.name.startswith("_") or not self.applies(f.name):
+                continue
+            v = self.value(f.name)
+            if f.name == "algorithm" and not isinstance(v, str):
+                v = getattr(v, "name", repr(v))
+            if v is None and f.name in ("multiplicities", "config", "replay", "fairness_bound", "seed"):
+                continue
+            if isinstance(v, tuple):
+                v = [list(x) if isinstance(x, tuple) else x for x in v]
+            out[f.name] = v
+        return out
+
+    @classmethod
+    def from_dict(cls, d: dict, source: str = "the spec") -> "RunSpec":
+        if not isinstance(d, dict):
+            raise GatherlabError(f"{source}: a run spec is a JSON object of options")
+        names = [f.name for f in fields(cls) if not f.name.startswith("_")]
+        for k in d:
+            if k not in names:
+                raise GatherlabError(f"{source}: unknown option {suggest(str(k), names)}")
+        kw = dict(d)
+        for k in ("config", "replay", "multiplicities"):
+            if isinstance(kw.get(k), list):
+                kw[k] = tuple(tuple(x) if isinstance(x, list) else x for x in kw[k])
+        if isinstance(kw.get("sigma"), list):
+            kw["sigma"] = tuple(kw["sigma"])
+        try:
+            return cls(**kw)
+        except TypeError as e:
+            raise GatherlabError(f"{source}: {e}") from None
+
+    @classmethod
+    def load(cls, path) -> "RunSpec":
+        """A spec from a JSON file: the spec itself, or a ``run --json`` output
+        (its ``spec`` field)."""
+        path = Path(path)
+        try:
+            data = json.loads(path.read_text())
+        except FileNotFoundError:
+            raise GatherlabError(f"spec file not found: {path}") from None
+        except (OSError, UnicodeDecodeError) as e:
+            raise GatherlabError(f"cannot read spec file {path}: {e}") from None
+        except json.JSONDecodeError as e:
+            raise GatherlabError(f"{path}: invalid JSON at line {e.lineno}: {e.msg}") from None
+        except ValueError as e:  # e.g. Python's limit on the digits of an int
+            raise GatherlabError(f"{path}: {e}") from None
+        if isinstance(data, dict) and isinstance(data.get("spec"), dict) and "outcome" in data:
+            data = data["spec"]
+        return cls.from_dict(data, str(path))
+
+
+def _is_number(x) -> bool:
+    return isinstance(x, (int, float)) and not isinstance(x, bool)
+
+
+def _whole(name: str, v, low: int) -> None:
+    if v is not None and (not isinstance(v, int) or isinstance(v, bool) or v < low):
+        raise GatherlabError(f"{name} must be a whole number >= {low}, got {v!r}")
+
+
+def _configuration(points) -> tuple[tuple[str, str], ...]:
+    out = []
+    for i, p in enumerate(points):
+        try:
+            x, y = p
+        except (TypeError, ValueError):
+            raise GatherlabError(f"robot {i} must be a pair (x, y), got {p!r}") from None
+        out.append((exact_str(parse_number(x, where=f"robot {i}")), exact_str(parse_number(y, where=f"robot {i}"))))
+    if not out:
+        raise GatherlabError("the configuration has no robot")
+    return tuple(out)
+
+
+def _activation_sets(replay) -> tuple[tuple[int, ...], ...]:
+    if isinstance(replay, (str, Path)):
+        path = Path(replay)
+        try:
+            text = path.read_text()
+        except OSError as e:
+            raise GatherlabError(f"cannot read replay file {path}: {e.strerror or e}") from None
+        except UnicodeDecodeError:
+            raise GatherlabError(f"replay file {path} is not text") from None
+        return tuple(tuple(sorted(s)) for s in parse_activations(text, str(path)))
+    try:
+        sets = tuple(tuple(sorted(int(i) for i in s)) for s in replay)
+    except (TypeError, ValueError):
+        raise GatherlabError("replay must be a list of activation sets (lists of robot indices)") from None
+    return sets
+
+
+def _sigma(sigma, n: int):
+    """σ as given (one number, or one per robot), checked against n robots."""
+    if isinstance(sigma, str):
+        parts = [t for t in sigma.replace(" ", "").split(",") if t]
+        sigma = parts[0] if len(parts) == 1 else tuple(parts)
+    if isinstance(sigma, list):
+        sigma = tuple(sigma)
+    if isinstance(sigma, tuple):
+        sigma = tuple(t if isinstance(t, str) else exact_str(parse_number(t, where="sigma")) for t in sigma)
+    expand_sigma(list(sigma) if isinstance(sigma, tuple) else sigma, n)  # raises on a bad value
+    return sigma

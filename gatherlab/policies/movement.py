@@ -1,0 +1,180 @@
+"""Where a moving robot stops (SPEC §4): rigid, or non-rigid with a σ floor.
+
+A robot at ``q`` with destination ``d`` stops at ``q + λ (d - q)`` for a ``λ`` in
+``(0, 1]`` chosen by the policy. Non-rigid policies respect each robot's floor
+``σ_r > 0``: if ``|d - q| <= σ_r`` the robot reaches ``d`` (``λ = 1``); otherwise
+it travels at least ``σ_r`` (``λ² |d - q|² >= σ_r²``).
+
+In exact mode ``λ`` is rational. "Stop at exactly σ" is exact when
+``σ / |d - q|`` is rational; otherwise it is the smallest multiple of ``2^-20``
+with ``λ |d - q| >= σ``: at most ``2^-20`` of the segment beyond σ, never short. The random policy draws ``u`` on the grid
+``k / 2^16`` and stops at ``λ = λ_σ + u (1 - λ_σ)``, the same ``u`` in both
+arithmetics.
+
+A stop policy is one class registered with :func:`stop_policy`, with a scalar
+``stop`` (the per-robot engine, either kernel) and a vectorized ``lambdas``
+(float arrays, for the vectorized paths) that must agree.
+"""
+from __future__ import annotations
+
+import math
+from fractions import Fraction
+
+import numpy as np
+
+from .._random import Slot, uniform_int
+from ..errors import GatherlabError, suggest
+from ..geometry.kernel import parse_number
+
+STOP_POLICIES: dict[str, type] = {}
+_GRID = 1 << 20
+_U_GRID = 1 << 16
+
+
+def sigma_lambda(d2, sigma, kernel):
+    """The smallest allowed λ for squared distance ``d2`` and floor ``sigma``."""
+    if kernel.compare_sq(d2, sigma * sigma) <= 0:
+        return kernel.num(1)
+    if not kernel.exact:
+        return sigma / math.sqrt(d2)
+    ratio = sigma * sigma / d2
+    a, b = math.isqrt(ratio.numerator), math.isqrt(ratio.denominator)
+    if a * a == ratio.numerator and b * b == ratio.denominator:
+        return Fraction(a, b)  # σ / |d - q| is rational: stop at exactly σ
+    # smallest k / GRID with (k/GRID)^2 d2 >= sigma^2, i.e. k >= GRID sigma / |d|
+    target = ratio * _GRID * _GRID
+    k = math.isqrt(target.numerator // target.denominator)
+    while Fraction(k * k) < target:
+        k += 1
+    return min(Fraction(k, _GRID), Fraction(1))
+
+
+def stop_policy(name: str):
+    """Class decorator: register a stop policy under ``name``."""
+
+    def deco(cls):
+        if name in STOP_POLICIES:
+            raise ValueError(f"stop policy {name!r} registered twice")
+        cls.name = name
+        STOP_POLICIES[name] = cls
+        return cls
+
+    return deco
+
+
+class StopPolicy:
+    """Where a robot stops on its way: λ in (0, 1] of the segment ``[q, d]``."""
+
+    name = ""
+    summary = ""
+    options: tuple[str, ...] = ("sigma",)
+    deterministic = True
+
+    def __init__(self, sigma, n: int, kernel, key: int = 0):
+        self.kernel = kernel
+        self.key = int(key)
+        self.sigma = [kernel.num(s) for s in expand_sigma(sigma, n)] if "sigma" in self.options else []
+        self._sigma_array = np.array([float(s) for s in self.sigma]) if self.sigma else None
+
+    def stop(self, robot: int, q, d, t: int = 0):
+        """λ for robot ``robot`` moving from q towards d at instant t (kernel numbers)."""
+        raise NotImplementedError
+
+    def lambdas(self, t: int, active: np.ndarray, dist: np.ndarray) -> np.ndarray:
+        """λ for every active robot at once (floats), ``dist`` = |d - q| > 0 or 0."""
+        raise NotImplementedError
+
+    def _floor(self, active, dist):
+        """The σ floor, vectorized: (λ_σ, partial mask)."""
+        sig = self._sigma_array[active]
+        partial = (dist > 0) & (dist > sig)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            lam = np.where(partial, sig / np.where(dist > 0, dist, 1), 1.0)
+        return lam, partial
+
+    def describe(self) -> dict:
+        if not self.sigma:
+            return {"movement": self.name}
+        s = self.sigma
+        out = s[0] if all(x == s[0] for x in s) else s
+        conv = self.kernel.to_output
+        return {"movement": self.name,
+                "sigma": conv(out) if not isinstance(out, list) else [conv(x) for x in out]}
+
+
+@stop_policy("rigid")
+class Rigid(StopPolicy):
+    summary = "every robot reaches its destination"
+    options = ()
+
+    def stop(self, robot, q, d, t=0):
+        return self.kernel.num(1)
+
+    def lambdas(self, t, active, dist):
+        return np.ones(len(active))
+
+
+@stop_policy("sigma")
+class SigmaFloor(StopPolicy):
+    summary = "non-rigid: a robot farther than σ from its destination stops after exactly σ"
+
+    def stop(self, robot, q, d, t=0):
+        return sigma_lambda(self.kernel.sq_dist(q, d), self.sigma[robot], self.kernel)
+
+    def lambdas(self, t, active, dist):
+        return self._floor(active, dist)[0]
+
+
+@stop_policy("random")
+class RandomStop(StopPolicy):
+    summary = "non-rigid: stops uniformly between σ and the destination"
+    deterministic = False
+
+    def u(self, t: int, robots):
+        """The draw k / 2^16 of ``robots`` at instant t (as ints k)."""
+        return uniform_int(self.key, t, robots, Slot.STOP_FRACTION, 0, _U_GRID)
+
+    def stop(self, robot, q, d, t=0):
+        k = self.kernel
+        lam = sigma_lambda(k.sq_dist(q, d), self.sigma[robot], k)
+        if lam != 1:
+            u = Fraction(int(self.u(t, [robot])[0]), _U_GRID)
+            lam = lam + k.num(u) * (1 - lam)
+        return lam
+
+    def lambdas(self, t, active, dist):
+        lam, partial = self._floor(active, dist)
+        if partial.any():
+            u = self.u(t, active[partial]) / _U_GRID
+            lam[partial] = lam[partial] + u * (1 - lam[partial])
+        return lam
+
+
+def make_stop_policy(name: str, sigma, n: int, kernel, key: int = 0) -> StopPolicy:
+    """The stop policy registered as ``name``."""
+    if name not in STOP_POLICIES:
+        raise GatherlabError(f"unknown movement {suggest(str(name), STOP_POLICIES)}")
+    return STOP_POLICIES[name](sigma, n, kernel, key)
+
+
+def expand_sigma(sigma, n: int) -> list[Fraction]:
+    """σ as one number for all robots, or one per robot (a list or "a,b,c")."""
+    if isinstance(sigma, str):
+        parts = [s for s in sigma.replace(" ", "").split(",") if s]
+        values = parts if len(parts) > 1 else (parts[0] if parts else sigma)
+    else:
+        values = sigma
+    if isinstance(values, (list, tuple)):
+        if len(values) != n:
+            raise GatherlabError(f"--sigma lists {len(values)} values but there are {n} robots")
+        out = [parse_number(v, where=f"sigma[{i}]") for i, v in enumerate(values)]
+    else:
+        try:
+            out = [parse_number(values, where="sigma")] * n
+        except GatherlabError:
+            raise GatherlabError(f"--sigma must be a number or one number per robot, got {sigma!r}") from None
+    for i, s in enumerate(out):
+        if s <= 0:
+            where = "" if len(set(out)) == 1 else f" (robot {i})"
+            raise GatherlabError(f"--sigma must be > 0{where}, got {float(s):g}")
+    return out
