@@ -7,6 +7,8 @@ cd "$(dirname "$0")/.."
 G=${GATHERLAB:-.venv/bin/gatherlab}
 OUT=${OUT:-hunt-results}
 EPISODES=${EPISODES:-4000}
+VARIANT_EPISODES=${VARIANT_EPISODES:-1500}
+mkdir -p "$OUT"
 # The paper's algorithm, odd and even n, non-rigid moves, every frame (mirrors too).
 $G hunt --algorithm dieudonne-petit --n 3-9 --seed 2026 --episodes "$EPISODES" --budget 3000 \
   --out "$OUT/dieudonne-petit" --json > "$OUT/dieudonne-petit.json"
@@ -20,6 +22,6 @@ $G hunt --algorithm dieudonne-petit --n 3-9 --seed 2028 --episodes "$((EPISODES 
   --sigma 1/2 --out "$OUT/dieudonne-petit-sigma-half" --json > "$OUT/dieudonne-petit-sigma-half.json"
 # Every broken variant, to show what the same search finds when a rule is changed.
 for a in dp-careless-maxp1 dp-careless-maxp2 dp-ignore-closest dp-restless dp-all-boundary dp-halfway; do
-  $G hunt --algorithm "$a" --n 3-9 --seed 7 --episodes 1500 --budget 3000 --out "$OUT/$a" --json > "$OUT/$a.json"
+  $G hunt --algorithm "$a" --n 3-9 --seed 7 --episodes "$VARIANT_EPISODES" --budget 3000 --out "$OUT/$a" --json > "$OUT/$a.json"
 done
 echo "results in $OUT/"

@@ -36,7 +36,7 @@ from ..errors import GatherlabError, suggest
 from ..geometry.kernel import KERNELS, exact_str, parse_number
 from ..model.frames import FRAME_POLICIES
 from ..policies.movement import STOP_POLICIES, expand_sigma
-from ..policies.schedulers import SCHEDULERS, parse_activations
+from ..policies.schedulers import SCHEDULERS, Replay, parse_activations
 from .generators import GENERATORS
 
 #: Every default of a run, in one place (the CLI shows these in its help).
@@ -111,7 +111,9 @@ class RunSpec:
         if self.seed is not None:
             set_("seed", check_seed(self.seed))
         if self.replay is not None:
+            source = str(self.replay) if isinstance(self.replay, (str, Path)) else "<list>"
             set_("replay", _activation_sets(self.replay))
+            Replay(self.robots, [frozenset(s) for s in self.replay], source)  # every robot, every index < n
         if self.sigma is not None:
             set_("sigma", _sigma(self.sigma, self.robots))
         for flag in ("force", "check_claims"):

@@ -46,3 +46,19 @@ def test_hunt_json(capsys, tmp_path):
 def test_hunt_bad_input(capsys, argv, msg):
     code, out, err = run(capsys, *argv)
     assert code == 2 and len(err.strip().splitlines()) == 1 and msg in err
+
+
+def test_hunt_paper_script_runs_on_a_fresh_clone(tmp_path):
+    """The script makes its own output folder (tiny episode counts here)."""
+    import os
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    root = Path(__file__).resolve().parents[2]
+    env = {**os.environ, "GATHERLAB": str(Path(sys.executable).parent / "gatherlab"),
+           "OUT": str(tmp_path / "fresh" / "results"), "EPISODES": "2", "VARIANT_EPISODES": "2"}
+    proc = subprocess.run(["bash", str(root / "scripts" / "hunt_paper.sh")], env=env, capture_output=True,
+                          text=True, timeout=600)
+    assert proc.returncode == 0, proc.stderr
+    assert (tmp_path / "fresh" / "results" / "dieudonne-petit.json").is_file()

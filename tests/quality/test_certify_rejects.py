@@ -90,6 +90,7 @@ def test_rejects_partial_stops_in_a_shrinking_loop():
         check(cert)
 
 
+@pytest.mark.slow
 def test_isometric_loop_with_partial_stops_is_valid_and_tamper_proof(iso_loop_cert):
     assert check(iso_loop_cert).startswith("valid")
     frames_step = next(i for i, s in enumerate(iso_loop_cert["steps"]) if s["frames"])

@@ -10,6 +10,8 @@ import pytest
 
 from gatherlab.algorithms import get_algorithm
 from gatherlab.claims.certify import check
+
+pytestmark = pytest.mark.slow  # whole searches; make test runs them, pytest -m "not slow" skips them
 from gatherlab.search import Hunt
 
 CASES = [  # (variant, n, claim it breaks, episodes, start shapes or None for all)

@@ -1,0 +1,166 @@
+"""Plugin algorithms: module:attr, file.py:attr, entry points, plain functions; errors
+that name the plugin and the view; everywhere an algorithm is named."""
+import json
+import subprocess
+import sys
+import textwrap
+from fractions import Fraction
+from pathlib import Path
+
+import pytest
+
+import gatherlab
+from gatherlab import GatherlabError
+from gatherlab.algorithms import Plugin, get_algorithm
+from gatherlab.cli import main
+
+COG = textwrap.dedent('''
+    def cog(view, kernel):
+        """Centre of gravity, with multiplicity."""
+        total = sum(view.counts)
+        return (sum(k * p[0] for p, k in zip(view.points, view.counts)) / total,
+                sum(k * p[1] for p, k in zip(view.points, view.counts)) / total)
+    cog.frame_invariant = True
+
+    class Stay:
+        requires = "none"
+        cases = ("stay",)
+        frame_invariant = True
+        def compute(self, view, kernel):
+            from gatherlab.algorithms import Decision
+            return Decision(view.me, "stay", "stay")
+
+    def raises(view, kernel):
+        raise ZeroDivisionError("boom")
+
+    def garbage(view, kernel):
+        return "north"
+
+    def infinite(view, kernel):
+        return (float("inf"), 0.0)
+
+    def floats(view, kernel):
+        return (0.5, 0.0)
+
+    def index(view, kernel):
+        return 99
+''')
+
+
+@pytest.fixture
+def plugdir(tmp_path, monkeypatch):
+    (tmp_path / "myplug.py").write_text(COG)
+    monkeypatch.chdir(tmp_path)
+    monkeypatch.syspath_prepend(str(tmp_path))
+    yield tmp_path
+    sys.modules.pop("myplug", None)
+
+
+def test_module_file_and_function_plugins_run(plugdir):
+    for ref in ("myplug:cog", "myplug.py:cog", f"{plugdir}/myplug.py:cog"):
+        r = gatherlab.simulate(n=7, seed=1, scheduler="fsync", movement="rigid", algorithm=ref)
+        assert r.outcome == "gathered" and r.instants == 1 and r.parameters["algorithm"] == ref
+    import myplug
+
+    r = gatherlab.simulate(n=7, seed=1, scheduler="fsync", movement="rigid", algorithm=myplug.cog)
+    assert r.outcome == "gathered" and r.cases == ["compute"]
+    # a class is instantiated; its declarations are read
+    alg = get_algorithm("myplug:Stay")
+    assert isinstance(alg, Plugin) and alg.requires == "none" and alg.frame_invariant
+    r = gatherlab.simulate(n=5, seed=0, multiplicity="none", scheduler="fsync", movement="rigid",
+                           algorithm="myplug:Stay", max_instants=10)
+    assert r.outcome == "cycle detected"  # nobody moves: a fixed point
+
+
+def test_undeclared_means_the_safe_assumptions(plugdir):
+    alg = get_algorithm("myplug:cog")
+    assert alg.requires == "strong" and alg.frame_invariant is True and alg.cases == ("compute",)
+    with pytest.raises(GatherlabError, match="needs strong multiplicity detection"):
+        gatherlab.simulate(n=5, seed=0, multiplicity="weak", algorithm="myplug:cog")
+
+
+@pytest.mark.parametrize("attr, message", [
+    ("raises", r"algorithm myplug:raises raised ZeroDivisionError: boom on the view points=\("),
+    ("garbage", r"algorithm myplug:garbage returned 'north' \(not a point \(x, y\) in the robot's frame\) on the view"),
+    ("infinite", r"returned \(inf, 0.0\) \(a coordinate is not finite\)"),
+    ("index", r"index 99 outside the view's"),
+])
+def test_a_misbehaving_plugin_is_one_line_naming_it_and_the_view(plugdir, capsys, attr, message):
+    with pytest.raises(SystemExit) as e:
+        main(["run", "--algorithm", f"myplug:{attr}", "--n", "5", "--seed", "0", "--engine", "faithful"])
+    err = capsys.readouterr().err.strip().splitlines()
+    assert e.value.code == 2 and len(err) == 1
+    import re
+    assert re.search(message, err[0]), err[0]
+
+
+def test_a_float_in_exact_arithmetic_is_refused(plugdir):
+    with pytest.raises(GatherlabError, match="a float coordinate in exact arithmetic"):
+        gatherlab.simulate(n=5, seed=0, arithmetic="exact", algorithm="myplug:floats")
+
+
+@pytest.mark.parametrize("ref, message", [
+    ("nosuchmodule:cog", "cannot import nosuchmodule"),
+    ("myplug:nothing", "has no attribute 'nothing'"),
+    ("missing.py:cog", "file not found: missing.py"),
+    ("myplug:", "expected module:attr"),
+])
+def test_bad_references_are_one_line(plugdir, ref, message):
+    with pytest.raises(GatherlabError, match=message):
+        get_algorithm(ref)
+
+
+def test_plugins_everywhere_an_algorithm_is_named(plugdir, capsys):
+    (plugdir / "c.json").write_text(json.dumps({"robots": [[0, 0], [0, 0], [4, 0]]}))
+    with pytest.raises(SystemExit) as e:
+        main(["decide", "c.json", "--algorithm", "myplug:cog", "--arithmetic", "exact", "--seed", "0", "--json"])
+    out = json.loads(capsys.readouterr().out)
+    assert e.value.code == 0 and out["algorithm"] == "myplug:cog"
+    assert {tuple(r["destination"]) for r in out["robots"]} == {("4/3", "0")}
+    with pytest.raises(SystemExit) as e:
+        main(["check-algorithm", "myplug:cog"])
+    assert e.value.code == 0 and "pass  frame-equivariant" in capsys.readouterr().out
+    with pytest.raises(SystemExit) as e:
+        main(["hunt", "--algorithm", "myplug:cog", "--n", "3", "--episodes", "5", "--seed", "0", "--out", "h",
+              "--json"])
+    assert e.value.code == 0 and json.loads(capsys.readouterr().out)["algorithm"] == "myplug:cog"
+
+
+def test_entry_point_plugins(tmp_path):
+    """An installed package's entry point in the group gatherlab.algorithms."""
+    (tmp_path / "epplug.py").write_text(COG)
+    dist = tmp_path / "epplug-0.1.dist-info"
+    dist.mkdir()
+    (dist / "METADATA").write_text("Metadata-Version: 2.1\nName: epplug\nVersion: 0.1\n")
+    (dist / "entry_points.txt").write_text("[gatherlab.algorithms]\ncentre-of-gravity = epplug:cog\n")
+    code = ("import gatherlab\n"
+            "r = gatherlab.simulate(n=7, seed=1, scheduler='fsync', movement='rigid', algorithm='centre-of-gravity')\n"
+            "print(r.outcome, r.parameters['algorithm'])\n")
+    env = {"PYTHONPATH": str(tmp_path), "PATH": str(Path(sys.executable).parent)}
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env, timeout=120)
+    assert out.stdout.strip() == "gathered centre-of-gravity", out.stderr
+    listing = subprocess.run([str(Path(sys.executable).parent / "gatherlab"), "algorithms"], capture_output=True,
+                             text=True, env=env, timeout=120)
+    assert any(line.startswith("centre-of-gravity") and "(plugin)" in line and "epplug:cog" in line
+               for line in listing.stdout.splitlines()), listing.stdout
+
+
+def test_a_plugin_certificate_names_its_reference(plugdir, capsys):
+    with pytest.raises(SystemExit):
+        main(["hunt", "--algorithm", "myplug:Stay", "--n", "4", "--episodes", "3", "--seed", "0", "--out", "h",
+              "--multiplicity", "none", "--json"])
+    capsys.readouterr()
+    cert = json.loads((plugdir / "h" / "bivalent-n4.json").read_text())
+    assert cert["algorithm"] == "myplug:Stay" and cert["format"] == "gatherlab-certificate-2"
+    with pytest.raises(SystemExit) as e:
+        main(["certify", "h/bivalent-n4.json"])
+    assert e.value.code == 0 and capsys.readouterr().out.startswith("valid")
+
+
+def test_exact_fractions_from_a_function_plugin(plugdir):
+    alg = get_algorithm("myplug:cog")
+    from gatherlab.geometry.kernel import ExactKernel
+    from gatherlab.model.view import View
+
+    v = View(((Fraction(0), Fraction(0)), (Fraction(3), Fraction(0))), (2, 1), 0, "strong")
+    assert alg.compute(v, ExactKernel()).target == (Fraction(1), Fraction(0))

@@ -1,0 +1,106 @@
+"""RunSpec: one validated value for a run; nothing silently ignored; JSON round trip."""
+import json
+
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+import gatherlab
+from gatherlab import GatherlabError, RunSpec
+from gatherlab.cli import main
+from gatherlab.experiments.runspec import DEFAULTS
+
+NOT_APPLICABLE = [
+    (dict(scheduler="fsync", p=0.3), "p does not apply to the fsync scheduler"),
+    (dict(scheduler="round-robin", fairness_bound=4), "fairness_bound does not apply to the round-robin scheduler"),
+    (dict(scheduler="fsync", replay=[[0]]), "replay does not apply to the fsync scheduler"),
+    (dict(movement="rigid", sigma="0.1"), "sigma does not apply to the rigid movement"),
+    (dict(arithmetic="exact", tolerance=1e-6), "tolerance does not apply to the exact arithmetic"),
+    (dict(arithmetic="float", max_bits=100), "max_bits does not apply to the float arithmetic"),
+    (dict(config=[(0, 0), (1, 0), (0, 1)], init="disk"), "init does not apply with a config"),
+    (dict(config=[(0, 0), (1, 0), (0, 1)], multiplicities=(1, 2)), "multiplicities does not apply with a config"),
+    (dict(n=5, init="disk", multiplicities=(2, 3)), "multiplicities does not apply to init 'disk'"),
+    (dict(config=[(0, 0), (1, 0)], n=3), "n = 3 does not match the 2 robots"),
+]
+
+
+@pytest.mark.parametrize("options, message", NOT_APPLICABLE)
+def test_an_option_that_does_not_apply_is_an_error_naming_it(options, message):
+    with pytest.raises(GatherlabError, match=message):
+        RunSpec(**options)
+    with pytest.raises(GatherlabError, match=message):  # simulate() builds the same spec
+        gatherlab.simulate(**options)
+
+
+def test_the_cli_names_the_flag():
+    for argv, flag in [(["--scheduler", "fsync", "--p", "0.3"], "--p does not apply"),
+                       (["--movement", "rigid", "--sigma", "0.1"], "--sigma does not apply"),
+                       (["--arithmetic", "exact", "--tolerance", "1e-3"], "--tolerance does not apply"),
+                       (["--scheduler", "random", "--fairness-bound", "0"], "--fairness-bound must be")]:
+        with pytest.raises(SystemExit) as e:
+            main(["run", *argv])
+        assert e.value.code == 2, (argv, flag)
+
+
+def test_defaults_live_in_one_place_and_exact_sigma_is_one_twentieth():
+    s = RunSpec(arithmetic="exact", seed=0)
+    assert s.value("sigma") == DEFAULTS["sigma"] == "0.05"
+    r = gatherlab.simulate(n=5, arithmetic="exact", seed=0, max_instants=3)
+    assert r.parameters["sigma"] == "1/20"  # not the binary float 0.05 as a fraction
+    assert RunSpec().value("n") == 11 and RunSpec().value("init") == "disk"
+    assert RunSpec(config=[(0, 0), (1, 1)]).value("init") is None
+
+
+def test_alias_becomes_the_versioned_id():
+    assert RunSpec(algorithm="dieudonne-petit").algorithm == "dieudonne-petit-v1"
+    assert RunSpec(algorithm="dieudonne-petit") == RunSpec(algorithm="dieudonne-petit-v1")
+
+
+specs = st.builds(
+    lambda sched, move, arith, n, seed, frames: RunSpec(
+        n=n, seed=seed, scheduler=sched, movement=move, arithmetic=arith, frames=frames,
+        **({"p": 0.25} if sched == "random" else {}),
+        **({"sigma": "1/7"} if move != "rigid" else {}),
+        **({"tolerance": 1e-7} if arith == "float" else {"max_bits": 999})),
+    st.sampled_from(["fsync", "round-robin", "random"]), st.sampled_from(["rigid", "sigma", "random"]),
+    st.sampled_from(["float", "exact"]), st.integers(1, 40), st.integers(0, 2**40),
+    st.sampled_from(["random", "fixed", "chirality", "global"]))
+
+
+@settings(max_examples=60, deadline=None)
+@given(specs)
+def test_to_dict_from_dict_round_trips_through_json(spec):
+    d = spec.to_dict()
+    again = RunSpec.from_dict(json.loads(json.dumps(d)))
+    assert again == spec and again.to_dict() == d
+
+
+def test_from_dict_rejects_unknown_options_with_a_suggestion():
+    with pytest.raises(GatherlabError, match="unknown option 'schedulr'; did you mean 'scheduler'"):
+        RunSpec.from_dict({"schedulr": "fsync"})
+
+
+def test_run_json_holds_the_spec_and_run_spec_reruns_it(tmp_path, capsys):
+    with pytest.raises(SystemExit) as e:
+        main(["run", "--n", "9", "--init", "clusters", "--scheduler", "random", "--p", "0.3",
+              "--movement", "random", "--arithmetic", "exact", "--json"])
+    assert e.value.code == 0
+    first = json.loads(capsys.readouterr().out)
+    assert first["spec"]["seed"] == first["seed"]  # the drawn seed is in the spec
+    out = tmp_path / "run.json"
+    out.write_text(json.dumps(first))
+    for spec_file in (out, tmp_path / "spec.json"):
+        (tmp_path / "spec.json").write_text(json.dumps(first["spec"]))
+        with pytest.raises(SystemExit):
+            main(["run", "--spec", str(spec_file), "--json"])
+        again = json.loads(capsys.readouterr().out)
+        for key in ("outcome", "instants", "epochs", "final", "cases", "activations", "spec"):
+            assert again[key] == first[key], key
+
+
+def test_run_spec_excludes_other_model_options(tmp_path, capsys):
+    f = tmp_path / "s.json"
+    f.write_text(json.dumps(RunSpec(n=5, seed=1).to_dict()))
+    with pytest.raises(SystemExit) as e:
+        main(["run", "--spec", str(f), "--n", "7"])
+    assert e.value.code == 2 and "--spec gives the whole run; drop --n" in capsys.readouterr().err
