@@ -20,6 +20,8 @@ run: $(STAMP)
 	$(BIN)/gatherlab run --seed 1
 
 test: $(STAMP)
+	$(BIN)/ruff check gatherlab tests scripts benchmarks
+	$(BIN)/mypy
 	$(BIN)/python -m pytest
 
 clean:

@@ -24,7 +24,7 @@ import numpy as np
 
 import gatherlab
 from gatherlab.algorithms import get_algorithm
-from gatherlab.engine.simulation import Simulation
+from gatherlab.engine import Simulation
 from gatherlab.experiments.generators import disk_grid
 from gatherlab.model.frames import FrameSource
 from gatherlab.geometry.kernel import FloatKernel
@@ -35,12 +35,19 @@ from gatherlab.policies.schedulers import Fsync
 warnings.simplefilter("ignore")
 
 
-def median_time(f, repeats):
-    times = []
+CPU: dict = {}  # CPU seconds of the last median_time, by label
+
+
+def median_time(f, repeats, label=None):
+    """Median wall time of ``repeats`` calls; the median CPU time is kept in CPU[label]."""
+    times, cpu = [], []
     for _ in range(repeats):
-        t = time.perf_counter()
+        t, c = time.perf_counter(), time.process_time()
         f()
         times.append(time.perf_counter() - t)
+        cpu.append(time.process_time() - c)
+    if label:
+        CPU[label] = statistics.median(cpu)
     return statistics.median(times)
 
 
@@ -54,20 +61,21 @@ def one_instant(n, engine, repeats, seed=0):
     sim = Simulation(start, algorithm=get_algorithm("dieudonne-petit"), scheduler=Fsync(n),
                      movement=Movement("rigid", None, n, k, 0), frames=FrameSource("random", k, 12345),
                      kernel=k, engine=engine)
-    state, _ = sim.backend.start(start)
+    state = sim.backend.start(start)
     active = np.arange(n)
-    step = median_time(lambda: sim.backend.step(state, 0, active), repeats)
+    step = median_time(lambda: sim.backend.step(state, 0, active), repeats, label=(n, engine))
     uniq = median_time(lambda: np.unique(P, axis=0), repeats)
     return step, uniq
 
 
 def runs_per_second(engine, movement, seconds):
-    count, t0, seed = 0, time.perf_counter(), 0
+    count, t0, c0, seed = 0, time.perf_counter(), time.process_time(), 0
+    extra = {"sigma": "0.05"} if movement != "rigid" else {}
     while time.perf_counter() - t0 < seconds:
-        gatherlab.simulate(n=11, seed=seed, scheduler="random", p=0.5, movement=movement, sigma="0.05",
-                           engine=engine)
+        gatherlab.simulate(n=11, seed=seed, scheduler="random", p=0.5, movement=movement, engine=engine, **extra)
         count += 1
         seed += 1
+    CPU[("runs", engine, movement)] = count / (time.process_time() - c0)
     return count / (time.perf_counter() - t0)
 
 
@@ -107,8 +115,8 @@ def main():
     for n in sizes:
         reps = 5 if n <= 10_000 else 3
         fast, uniq = one_instant(n, "fast", reps)
-        row = {"n": n, "fast_s": fast, "unique_rows_s": uniq, "fast_over_unique": fast / uniq,
-               "activations_per_s": n / fast}
+        row = {"n": n, "fast_s": fast, "fast_cpu_s": CPU[(n, "fast")], "unique_rows_s": uniq,
+               "fast_over_unique": fast / uniq, "activations_per_s": n / fast}
         if n <= 1000:
             row["faithful_s"], _ = one_instant(n, "faithful", 3 if n <= 100 else 1)
             row["speedup"] = row["faithful_s"] / fast
@@ -118,6 +126,8 @@ def main():
     secs = 1.0 if quick else 4.0
     res["executions_n11"] = {f"{e}-{m}": runs_per_second(e, m, secs)
                              for e in ("fast", "faithful") for m in ("rigid", "random")}
+    res["executions_n11_per_cpu_second"] = {f"{e}-{m}": CPU[("runs", e, m)]
+                                            for e in ("fast", "faithful") for m in ("rigid", "random")}
     print(res["executions_n11"], file=sys.stderr)
     res["exact"] = [exact_rate(11, "fast", 60), exact_rate(11, "faithful", 60),
                     exact_rate(101, "fast", 30), exact_rate(101, "faithful", 10)]
@@ -132,13 +142,14 @@ def report(res) -> str:
     m = res["machine"]
     lines = [f"Machine: {m['processor']}, {m['cores']} cores, Python {m['python']}, numpy {m['numpy']}; "
              f"date {res['date']}.", "",
-             "| n | fast instant (s) | faithful instant (s) | fast / faithful | numpy distinct rows (s) | "
-             "fast ÷ distinct rows | activations / s (fast) |",
-             "| --- | --- | --- | --- | --- | --- | --- |"]
+             "| n | fast instant (s) | fast instant, CPU (s) | faithful instant (s) | fast / faithful | "
+             "numpy distinct rows (s) | fast ÷ distinct rows | activations / s (fast) |",
+             "| --- | --- | --- | --- | --- | --- | --- | --- |"]
     for r in res["instant"]:
         fa = f"{r['faithful_s']:.4g}" if "faithful_s" in r else "–"
         sp = f"{r['speedup']:.0f}×" if "speedup" in r else "–"
-        lines.append(f"| {r['n']:,} | {r['fast_s']:.4g} | {fa} | {sp} | {r['unique_rows_s']:.4g} | "
+        lines.append(f"| {r['n']:,} | {r['fast_s']:.4g} | {r.get('fast_cpu_s', float('nan')):.4g} | {fa} | {sp} | "
+                     f"{r['unique_rows_s']:.4g} | "
                      f"{r['fast_over_unique']:.2f} | {r['activations_per_s']:,.0f} |")
     inst = {r["n"]: r for r in res["instant"]}
     if 10_000 in inst and 1_000_000 in inst:
@@ -146,9 +157,12 @@ def report(res) -> str:
                      f"{inst[1_000_000]['fast_s'] / inst[10_000]['fast_s']:.0f} (n log n would give 150).")
     e = res["executions_n11"]
     lines += ["", "Complete executions per second, n = 11, random scheduler p = 1/2, random starts:", "",
-              "| engine | rigid | non-rigid (random stops, σ = 0.05) |", "| --- | --- | --- |",
-              f"| fast | {e['fast-rigid']:.0f} | {e['fast-random']:.0f} |",
-              f"| faithful | {e['faithful-rigid']:.0f} | {e['faithful-random']:.0f} |"]
+              "| engine | rigid | non-rigid (random stops, σ = 0.05) | rigid, per CPU second | non-rigid, per CPU second |",
+              "| --- | --- | --- | --- | --- |"]
+    c = res.get("executions_n11_per_cpu_second", {})
+    for eng in ("fast", "faithful"):
+        lines.append(f"| {eng} | {e[eng + '-rigid']:.0f} | {e[eng + '-random']:.0f} | "
+                     f"{c.get(eng + '-rigid', float('nan')):.0f} | {c.get(eng + '-random', float('nan')):.0f} |")
     lines += ["", "Exact arithmetic (random scheduler, σ = 1/20):", "",
               "| n | engine | instants | instants / s | largest number (bits) | outcome |", "| --- | --- | --- | --- | --- | --- |"]
     for r in res["exact"]:

@@ -44,13 +44,13 @@ def simulate(config: Sequence | None = None, *, spec: RunSpec | None = None, rec
     return run(spec, record=record, observers=observers)
 
 
-def decide_all(config: Sequence, *, algorithm: Any = DEFAULTS["algorithm"], arithmetic: str = "exact",
+def decide_all(config: Sequence, *, algorithm: Any = DEFAULTS["algorithm"], arithmetic: str = DEFAULTS["arithmetic"],
                tolerance: float | None = None, seed: int | None = None, frames: str = DEFAULTS["frames"],
                multiplicity: str = DEFAULTS["multiplicity"], force: bool = False) -> dict:
     """One Compute step for every robot of ``config``, each through its own local
     frame, with the destination mapped back to the global frame.
 
-    >>> out = decide_all([(0, 0), (0, 0), (2, 0), (2, 0), (0, 1)], seed=0)
+    >>> out = decide_all([(0, 0), (0, 0), (2, 0), (2, 0), (0, 1)], arithmetic="exact", seed=0)
     >>> [(r["case"], r["action"], r["destination"]) for r in out["robots"]][4]
     ('maxp2', 'move-carefully', ['0', '0'])
     """

@@ -201,7 +201,7 @@ def summary(r, plot_file=None) -> str:
 def decide(file, algorithm, arithmetic, tolerance, frames, multiplicity, force, seed, as_json):
     """One Compute step for every robot of FILE, each in its own random frame."""
     out = decide_all(read_configuration(file), algorithm=algorithm or DEFAULTS["algorithm"],
-                     arithmetic=arithmetic or "exact", tolerance=tolerance, seed=seed,
+                     arithmetic=arithmetic or DEFAULTS["arithmetic"], tolerance=tolerance, seed=seed,
                      frames=frames or DEFAULTS["frames"], multiplicity=multiplicity or DEFAULTS["multiplicity"],
                      force=bool(force))
     if as_json:

@@ -39,7 +39,7 @@ import sys
 from dataclasses import dataclass
 from fractions import Fraction
 from pathlib import Path
-from typing import Any, Callable, Protocol, runtime_checkable
+from typing import Any, Callable, Protocol, cast, runtime_checkable
 
 from ..errors import GatherlabError, suggest
 from ..model.view import DETECTION, View, detection_at_least
@@ -110,7 +110,7 @@ _REGISTRY: dict[str, type] = {}   # versioned id -> class
 _ALIASES: dict[str, str] = {}     # unversioned name -> id of its latest version
 
 
-def register(name: str, version: int = 1):
+def register(name: str, version: int = 1) -> Callable[[type], type]:
     """Class decorator: make an algorithm available as ``name-v<version>`` (and
     ``name``, an alias of its latest version)."""
 
@@ -158,7 +158,7 @@ def resolve_id(name: str) -> str:
     raise GatherlabError(f"unknown algorithm {suggest(name, [*_REGISTRY, *_ALIASES, *_entry_points()])}")
 
 
-def get_algorithm(ref) -> Algorithm:
+def get_algorithm(ref: str | Any) -> Algorithm:
     """The algorithm ``ref`` names (see the module docstring), ready to run."""
     if isinstance(ref, str):
         if ref in _REGISTRY or ref in _ALIASES:
@@ -173,11 +173,11 @@ def get_algorithm(ref) -> Algorithm:
                 raise GatherlabError(f"algorithm plugin {ref!r} (entry point {eps[ref].value}) failed to load: "
                                      f"{type(e).__name__}: {e}") from None
             return Plugin(obj, ref)
-        resolve_id(ref)  # raises the right message
+        return _REGISTRY[resolve_id(ref)]()  # resolve_id raises the right message
     if isinstance(ref, Plugin):
         return ref
     if hasattr(ref, "compute"):
-        return ref
+        return cast(Algorithm, ref)
     if callable(ref):
         return Plugin(ref, getattr(ref, "__qualname__", repr(ref)))
     raise GatherlabError(f"an algorithm is a name, module:attr, file.py:attr or an object with compute(); "
@@ -322,7 +322,7 @@ class Plugin:
             return target
         if not isinstance(target, (tuple, list)) or len(target) != 2:
             raise bad("not a point (x, y) in the robot's frame")
-        coords = []
+        coords: list[Fraction | float] = []
         for c in target:
             if isinstance(c, bool) or not isinstance(c, (int, float, Fraction)):
                 raise bad("a coordinate is not a number")

@@ -186,7 +186,7 @@ def _message(error: jsonschema.ValidationError, document) -> str:
 def _scan(document, source: str) -> None:
     """What the schema validator cannot even look at: non-string keys and
     integers too long to print (Python's limit on int-to-str conversion)."""
-    stack = [((), document)]
+    stack: list[tuple[tuple, Any]] = [((), document)]
     limit = sys.get_int_max_str_digits()
     while stack:
         path, v = stack.pop()

@@ -157,6 +157,7 @@ class ClosureWindow:
             self.at, self.pending, self.left = None, None, 0
             return {"claim": "closure", "label": self.label, "instant": t,
                     "detail": "a gathered configuration did not stay gathered"}
+        assert self.pending is not None  # open() made it
         self.left -= int(self.pending[active].sum())
         self.pending[active] = False
         return None
@@ -336,8 +337,9 @@ class Simulation:
         final = be.positions(state)
         out = self.kernel.to_output
         point = [out(final[0][0]), out(final[0][1])] if gathered_run else None
+        assert outcome is not None and (closure.at is not None or not gathered_run)
         return RunResult(
-            outcome=outcome, gathered=gathered_run, instants=closure.at if gathered_run else t,
+            outcome=outcome, gathered=gathered_run, instants=closure.at if closure.at is not None and gathered_run else t,
             epochs=closure.epochs if gathered_run else clock.started,
             point=point, n=n, seed=self.seed, cases=cases, case_instants=case_instants,
             distance=distance, activations=activations, violations=violations, cycle=cycle,

@@ -173,9 +173,9 @@ class RunSpec:
         if name == "multiplicities":
             return self.config is None and self.value("init") == "clusters"
         if name in ("p", "fairness_bound", "replay"):
-            return name in SCHEDULERS[self.scheduler].options
+            return name in getattr(SCHEDULERS[self.scheduler], "options", ())
         if name == "sigma":
-            return name in STOP_POLICIES[self.movement].options
+            return name in getattr(STOP_POLICIES[self.movement], "options", ())
         if name in _FLOAT_ONLY:
             return self.arithmetic == "float"
         if name in _EXACT_ONLY:

@@ -96,7 +96,9 @@ def test_outcome_is_an_enum_that_reads_as_its_text():
     r = gatherlab.simulate(n=5, seed=1, scheduler="fsync", movement="rigid")
     assert r.outcome is Outcome.GATHERED and r.outcome == "gathered"
     assert json.loads(json.dumps(r.to_dict()))["outcome"] == "gathered"
-    with pytest.raises(Exception):
+    import dataclasses
+
+    with pytest.raises(dataclasses.FrozenInstanceError):
         r.outcome = Outcome.BUDGET  # RunResult is frozen
 
 

@@ -10,9 +10,9 @@ import pytest
 
 from gatherlab.algorithms import get_algorithm
 from gatherlab.claims.certify import check
+from gatherlab.search import Hunt
 
 pytestmark = pytest.mark.slow  # whole searches; make test runs them, pytest -m "not slow" skips them
-from gatherlab.search import Hunt
 
 CASES = [  # (variant, n, claim it breaks, episodes, start shapes or None for all)
     ("dp-restless", "3-5", "closure", 20, None),
