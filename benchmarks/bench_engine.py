@@ -110,6 +110,14 @@ def main():
     res = {"machine": {"python": platform.python_version(), "numpy": np.__version__,
                        "processor": platform.processor() or platform.machine(), "cores": os.cpu_count()},
            "date": time.strftime("%Y-%m-%d"), "quick": quick}
+    # the small runs first: after the million-robot arrays the allocator's state
+    # slows a process's later small runs by 10-20 % (seen in every version)
+    secs = 1.0 if quick else 4.0
+    res["executions_n11"] = {f"{e}-{m}": runs_per_second(e, m, secs)
+                             for e in ("fast", "faithful") for m in ("rigid", "random")}
+    res["executions_n11_per_cpu_second"] = {f"{e}-{m}": CPU[("runs", e, m)]
+                                            for e in ("fast", "faithful") for m in ("rigid", "random")}
+    print(res["executions_n11"], file=sys.stderr)
     sizes = [100, 1000, 10_000] if quick else [100, 1000, 10_000, 100_000, 1_000_000]
     inst = []
     for n in sizes:
@@ -123,12 +131,6 @@ def main():
         inst.append(row)
         print(f"instant n={n}: {row}", file=sys.stderr)
     res["instant"] = inst
-    secs = 1.0 if quick else 4.0
-    res["executions_n11"] = {f"{e}-{m}": runs_per_second(e, m, secs)
-                             for e in ("fast", "faithful") for m in ("rigid", "random")}
-    res["executions_n11_per_cpu_second"] = {f"{e}-{m}": CPU[("runs", e, m)]
-                                            for e in ("fast", "faithful") for m in ("rigid", "random")}
-    print(res["executions_n11"], file=sys.stderr)
     res["exact"] = [exact_rate(11, "fast", 60), exact_rate(11, "faithful", 60),
                     exact_rate(101, "fast", 30), exact_rate(101, "faithful", 10)]
     if not quick:

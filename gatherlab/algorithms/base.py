@@ -94,7 +94,8 @@ class VectorizedPath(Protocol):
     ``float_decide`` decides on a float array of positions, ``exact_decide`` on
     an exact :class:`~gatherlab.model.Configuration` (reading it once per instant);
     both decide the frame-dependent ties in each robot's own frame from the
-    :class:`~gatherlab.model.FrameSource`.
+    :class:`~gatherlab.model.FrameSource`. ``float_decide`` returns
+    ``(destinations or None, case, tie, eps)``: None when no active robot moves.
     """
 
     def unsupported(self, detection: str) -> str | None: ...

@@ -168,9 +168,10 @@ class DieudonnePetitPath:
 
     def float_decide(self, P, t, active, frames, rel_tol):
         """Destinations (global, one row per active robot), the case, whether a
-        frame-dependent tie was taken, and the tolerance eps of the instant."""
+        frame-dependent tie was taken, and the tolerance eps of the instant.
+        Destinations None: every active robot stays (nothing to move)."""
         if (P == P[0]).all():  # gathered: |MaxP| = 1 and every robot on p_max stays
-            return P[active].copy(), "maxp1", False, 0.0
+            return None, "maxp1", False, 0.0
         a = analyse_float(P, rel_tol)
         dest, tie = self._destinations(P, t, active, a, frames)
         return dest, a["case"], tie, a["eps"]

@@ -172,6 +172,8 @@ class VectorBackend:
 
     def step(self, P: np.ndarray, t: int, active: np.ndarray):
         dest, case, tie, eps = self.path.float_decide(P, t, active, self.frames, self.rel_tol)
+        if dest is None:  # every active robot stays
+            return P, InstantReport(active, False, 0.0, case, tie)
         new, distance, moved = self.move(P, t, active, dest, eps)
         return new, InstantReport(active, moved, distance, case, tie)
 

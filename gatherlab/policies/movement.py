@@ -24,6 +24,7 @@ import numpy as np
 
 from .._random import Slot, uniform_int
 from ..errors import GatherlabError, suggest
+from .registry import registrar
 from ..geometry.kernel import parse_number
 
 STOP_POLICIES: dict[str, type] = {}
@@ -49,17 +50,8 @@ def sigma_lambda(d2, sigma, kernel):
     return min(Fraction(k, _GRID), Fraction(1))
 
 
-def stop_policy(name: str):
-    """Class decorator: register a stop policy under ``name``."""
-
-    def deco(cls):
-        if name in STOP_POLICIES:
-            raise ValueError(f"stop policy {name!r} registered twice")
-        cls.name = name
-        STOP_POLICIES[name] = cls
-        return cls
-
-    return deco
+stop_policy = registrar(STOP_POLICIES, "stop policy")
+"""Class decorator factory: ``@stop_policy("name")`` registers a stop policy under that name."""
 
 
 class StopPolicy:

@@ -20,21 +20,13 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import GatherlabError, suggest
+from .registry import registrar
 
 SCHEDULERS: dict[str, type] = {}
 
 
-def scheduler(name: str):
-    """Class decorator: register a scheduler under ``name``."""
-
-    def deco(cls):
-        if name in SCHEDULERS:
-            raise ValueError(f"scheduler {name!r} registered twice")
-        cls.name = name
-        SCHEDULERS[name] = cls
-        return cls
-
-    return deco
+scheduler = registrar(SCHEDULERS, "scheduler")
+"""Class decorator factory: ``@scheduler("name")`` registers a scheduler under that name."""
 
 
 @scheduler("fsync")
