@@ -124,3 +124,14 @@ def test_observers_see_every_instant():
     r = gatherlab.simulate(n=7, seed=2, observers=[c])
     assert c.seen >= r.instants and c.ended == r.outcome
     assert r.violations[-1]["claim"] == "mine"
+
+
+def test_progress_lines_for_long_runs(capsys):
+    from gatherlab.engine import Progress
+
+    lines = []
+    gatherlab.simulate(n=9, seed=1, observers=[Progress(lines.append, every=0)])
+    assert lines and lines[0].startswith("[") and "instant 0" in lines[0]
+    code, out, err = run(capsys, "run", "--n", "9", "--seed", "1", "--progress")
+    assert code == 0 and "outcome: gathered" in out  # a short run: no line is due, nothing on stderr
+    assert err == ""
