@@ -13,7 +13,7 @@ import warnings
 
 import click
 
-from .algorithms.base import _ALIASES, _REGISTRY, _entry_points, get_algorithm
+from .algorithms.base import get_algorithm, plugin_entry_points, registered_algorithms
 from .algorithms.check import check_algorithm
 from .api import decide_all
 from .claims.artefact import check_artefact
@@ -227,7 +227,7 @@ def _pt(p) -> str:
 @click.option("--n", "ns", default="3-9", show_default=True, help="Robot counts: 5, 3-9 or 3,5,7.")
 @click.option("--movement", default="non-rigid", show_default=True,
               help="non-rigid (the adversary picks every stop) or rigid.")
-@click.option("--sigma", default="1/64", show_default=True, help="σ of every robot.")
+@click.option("--sigma", default=None, help="Non-rigid: σ of every robot (default 1/64).")
 @click.option("--frames", default="random", show_default=True,
               help="Frames the adversary may hand out: random (rotations and mirrors), chirality, global.")
 @click.option("--multiplicity", default="strong", show_default=True, help="strong | weak | none.")
@@ -289,6 +289,8 @@ def check_algorithm_cmd(name, seed):
     """Check that an algorithm keeps what it declares (deterministic, pure,
     frame-equivariant, its cases and its multiplicity needs): exit 0 when every
     check passes, 1 with the first counter-example view otherwise."""
+    if seed < 0:
+        raise GatherlabError(f"--seed must be a whole number >= 0, got {seed}")
     report = check_algorithm(get_algorithm(name), seed=seed)
     for line in report.lines():
         click.echo(line)
@@ -298,20 +300,21 @@ def check_algorithm_cmd(name, seed):
 @cli.command("algorithms")
 def algorithms_cmd():
     """List the registered algorithms (ids, their aliases, installed plugins)."""
-    alias_of = {v: k for k, v in _ALIASES.items()}
-    for ident in sorted(_REGISTRY):
-        cls = _REGISTRY[ident]
-        alias = f"(= {alias_of[ident]})" if ident in alias_of else ""
-        click.echo(f"{ident:22} {alias:22} needs {cls.requires:6} multiplicity  {cls.summary}")
-    for name, ep in sorted(_entry_points().items()):
-        click.echo(f"{name:22} {'(plugin)':22} {ep.value}")
+    builtin = set()
+    for ident, cls, alias in registered_algorithms():
+        builtin |= {ident, alias}
+        click.echo(f"{ident:22} {'(= ' + alias + ')' if alias else '':22} needs {cls.requires:6} multiplicity  "
+                   f"{cls.summary}")
+    for name, value in plugin_entry_points():
+        shadow = "  (shadowed by the built-in of that name: not used)" if name in builtin else ""
+        click.echo(f"{name:22} {'(plugin)':22} {value}{shadow}")
 
 
 @cli.command("schedulers")
 def schedulers_cmd():
     """List the schedulers and the stop policies."""
     for name, cls in SCHEDULERS.items():
-        opts = f" [options: {', '.join(cls.options)}]" if cls.options else ""
+        opts = f" [options: {', '.join('--' + o.replace('_', '-') for o in cls.options)}]" if cls.options else ""
         click.echo(f"{name:12} {cls.summary}{opts}")
     click.echo("")
     for name, cls in STOP_POLICIES.items():

@@ -141,6 +141,22 @@ def algorithm_names(*, aliases: bool = False) -> list[str]:
     return sorted(_REGISTRY) + (sorted(_ALIASES) if aliases else [])
 
 
+def is_alias(name: str) -> bool:
+    """``name`` is the unversioned name of a registered algorithm."""
+    return name in _ALIASES
+
+
+def registered_algorithms() -> list[tuple[str, type, str | None]]:
+    """(id, class, its alias or None) of every registered algorithm, by id."""
+    alias_of = {v: k for k, v in _ALIASES.items()}
+    return [(i, _REGISTRY[i], alias_of.get(i)) for i in sorted(_REGISTRY)]
+
+
+def plugin_entry_points() -> list[tuple[str, str]]:
+    """(name, module:attr) of the installed entry points of ``gatherlab.algorithms``."""
+    return sorted((name, ep.value) for name, ep in _entry_points().items())
+
+
 def resolve_id(name: str) -> str:
     """The versioned id of a registered id or alias.
 
@@ -168,19 +184,18 @@ def get_algorithm(ref: str | Any) -> Algorithm:
             return Plugin(_load_reference(ref), ref)
         eps = _entry_points()
         if ref in eps:
-            try:
-                obj = eps[ref].load()
-            except Exception as e:  # noqa: BLE001 - a broken plugin is the user's error
-                raise GatherlabError(f"algorithm plugin {ref!r} (entry point {eps[ref].value}) failed to load: "
-                                     f"{type(e).__name__}: {e}") from None
-            return Plugin(obj, ref)
+            # named by the entry point's own reference (module:attr), which
+            # certificates and specs can load again
+            value = eps[ref].value.replace(" ", "")
+            return Plugin(_load_reference(value, f"{ref!r} (entry point {value})"), value)
         return _REGISTRY[resolve_id(ref)]()  # resolve_id raises the right message
-    if isinstance(ref, Plugin):
-        return ref
-    if hasattr(ref, "compute"):
-        return cast(Algorithm, ref)
-    if callable(ref):
-        return Plugin(ref, getattr(ref, "__qualname__", repr(ref)))
+    if isinstance(ref, Plugin) or type(ref) in _REGISTRY.values():
+        return cast(Algorithm, ref)  # a registered algorithm (or an already wrapped one)
+    if isinstance(ref, type) or hasattr(ref, "compute") or callable(ref):
+        # a user's object: wrapped, so that its results are checked and it never
+        # inherits a registered algorithm's vectorized path
+        obj = _instantiate(ref, repr(ref)) if isinstance(ref, type) else ref
+        return Plugin(obj, _reference_of(ref))
     raise GatherlabError(f"an algorithm is a name, module:attr, file.py:attr or an object with compute(); "
                          f"got {ref!r}")
 
@@ -192,44 +207,83 @@ def _entry_points() -> dict:
         return {}
 
 
-def _load_reference(ref: str):
+def _reference_of(obj) -> str:
+    """``module:qualname`` of a function or class (of an instance: of its class)."""
+    target = obj if isinstance(obj, type) or callable(obj) and not hasattr(obj, "compute") else type(obj)
+    module = getattr(target, "__module__", None) or "__main__"
+    return f"{module}:{getattr(target, '__qualname__', type(target).__name__)}"
+
+
+def _instantiate(cls, ref: str):
+    try:
+        return cls()
+    except Exception as e:  # noqa: BLE001
+        raise GatherlabError(f"algorithm plugin {ref}: {cls.__name__}() failed: {type(e).__name__}: {e}") from None
+
+
+_FILE_MODULES: dict[Path, Any] = {}  # a plugin file is executed once per process
+
+
+def _load_reference(ref: str, what: str | None = None):
     """The object named by ``module:attr`` or ``path/to/file.py:attr``."""
+    what = what or repr(ref)
     where, _, attr = ref.rpartition(":")
     if not where or not attr:
-        raise GatherlabError(f"algorithm reference {ref!r}: expected module:attr or path/to/file.py:attr")
+        raise GatherlabError(f"algorithm reference {what}: expected module:attr or path/to/file.py:attr")
     if where.endswith(".py") or os.sep in where or "/" in where:
         path = Path(where)
         if not path.is_file():
-            raise GatherlabError(f"algorithm plugin {ref!r}: file not found: {where}")
-        mod_name = "gatherlab_plugin_" + re.sub(r"\W", "_", str(path.resolve()))
-        spec = importlib.util.spec_from_file_location(mod_name, path)
-        if spec is None or spec.loader is None:
-            raise GatherlabError(f"algorithm plugin {ref!r}: cannot load {where} as Python")
-        module = importlib.util.module_from_spec(spec)
-        try:
-            spec.loader.exec_module(module)
-        except Exception as e:  # noqa: BLE001
-            raise GatherlabError(f"algorithm plugin {ref!r}: {where} failed to load: "
-                                 f"{type(e).__name__}: {e}") from None
+            raise GatherlabError(f"algorithm plugin {what}: file not found: {where}")
+        key = path.resolve()
+        module = _FILE_MODULES.get(key)
+        if module is None:
+            module = _exec_file(path, key, what)
+            _FILE_MODULES[key] = module
     else:
         try:
             module = _import(where)
         except ImportError as e:
-            raise GatherlabError(f"algorithm plugin {ref!r}: cannot import {where}: {e}") from None
+            raise GatherlabError(f"algorithm plugin {what}: cannot import {where}: {_one_line(e)}") from None
         except Exception as e:  # noqa: BLE001
-            raise GatherlabError(f"algorithm plugin {ref!r}: importing {where} failed: "
-                                 f"{type(e).__name__}: {e}") from None
+            raise GatherlabError(f"algorithm plugin {what}: importing {where} failed: "
+                                 f"{type(e).__name__}: {_one_line(e)}") from None
     obj: Any = module
     for part in attr.split("."):
         if not hasattr(obj, part):
-            raise GatherlabError(f"algorithm plugin {ref!r}: {where} has no attribute {attr!r}")
+            raise GatherlabError(f"algorithm plugin {what}: {where} has no attribute {attr!r}")
         obj = getattr(obj, part)
     if isinstance(obj, type):
-        try:
-            obj = obj()
-        except Exception as e:  # noqa: BLE001
-            raise GatherlabError(f"algorithm plugin {ref!r}: {attr}() failed: {type(e).__name__}: {e}") from None
+        obj = _instantiate(obj, what)
     return obj
+
+
+def _exec_file(path: Path, key: Path, what: str):
+    """Load a plugin file as a module (registered in sys.modules, its folder on
+    sys.path while it runs, so dataclasses and sibling imports work)."""
+    mod_name = "gatherlab_plugin_" + re.sub(r"\W", "_", str(key))
+    spec = importlib.util.spec_from_file_location(mod_name, path)
+    if spec is None or spec.loader is None:
+        raise GatherlabError(f"algorithm plugin {what}: cannot load {path} as Python")
+    module = importlib.util.module_from_spec(spec)
+    sys.modules[mod_name] = module
+    folder = str(key.parent)
+    added = folder not in sys.path
+    if added:
+        sys.path.insert(0, folder)
+    try:
+        spec.loader.exec_module(module)
+    except Exception as e:  # noqa: BLE001
+        del sys.modules[mod_name]
+        raise GatherlabError(f"algorithm plugin {what}: {path} failed to load: "
+                             f"{type(e).__name__}: {_one_line(e)}") from None
+    finally:
+        if added:
+            sys.path.remove(folder)
+    return module
+
+
+def _one_line(e: BaseException) -> str:
+    return " / ".join(line.strip() for line in str(e).splitlines() if line.strip())
 
 
 def _import(name: str):
@@ -277,6 +331,9 @@ class Plugin:
     def __init__(self, obj, ref: str):
         self.obj = obj
         self.name = ref
+        # a vectorized path counts only where the plugin's own class defines it
+        own = type(obj).__dict__.get("vectorized") if not callable(obj) or hasattr(obj, "compute") else None
+        self.vectorized = own
         self._compute: Callable = obj.compute if hasattr(obj, "compute") else obj
         if not callable(self._compute):
             raise GatherlabError(f"algorithm plugin {ref!r} is neither a function nor an object with compute()")
@@ -296,10 +353,8 @@ class Plugin:
     def compute(self, view: View, kernel) -> Decision:
         try:
             out = self._compute(view, kernel)
-        except GatherlabError:
-            raise
-        except Exception as e:  # noqa: BLE001 - the user's code; report, never a traceback
-            raise GatherlabError(f"algorithm {self.name} raised {type(e).__name__}: {e} "
+        except (Exception, SystemExit) as e:  # noqa: BLE001 - the user's code; report, never a traceback
+            raise GatherlabError(f"algorithm {self.name} raised {type(e).__name__}: {_one_line(e)} "
                                  f"on the view {describe_view(view)}") from None
         if isinstance(out, Decision):
             target = out.target
@@ -332,7 +387,10 @@ class Plugin:
                     raise bad("a float coordinate in exact arithmetic; return Fractions")
                 coords.append(Fraction(c))
             else:
-                f = float(c)
+                try:
+                    f = float(c)
+                except OverflowError:
+                    raise bad("a coordinate is too large for float arithmetic") from None
                 if not math.isfinite(f):
                     raise bad("a coordinate is not finite")
                 coords.append(f)

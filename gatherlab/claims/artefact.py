@@ -45,6 +45,8 @@ def load(path) -> tuple[dict, dict, float]:
         data = json.loads(Path(path).read_text())
     except FileNotFoundError:
         raise GatherlabError(f"artefact not found: {path}") from None
+    except RecursionError:
+        raise GatherlabError(f"{path}: JSON nested too deeply") from None
     except (OSError, UnicodeDecodeError, ValueError) as e:
         raise GatherlabError(f"{path}: not a readable JSON artefact ({type(e).__name__}: "
                              f"{str(e).splitlines()[0] if str(e) else ''})") from None
@@ -73,7 +75,7 @@ def check_artefact(path) -> tuple[bool, str]:
             return False, f"not reproduced: the exact execution does not certify: {e}"
         except CertificateFormatError:
             raise
-    alg = get_algorithm(resolve_algorithm(cert["algorithm"]))
+    alg = get_algorithm(resolve_algorithm(cert["algorithm"], cert.get("format")))
     now = compare_float(cert, alg, cert["model"].get("multiplicity", "strong"), tol) or {}
     missing = [k for k in diffs if k not in now or _strip(now[k]) != _strip(diffs[k])]
     if missing:

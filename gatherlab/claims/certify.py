@@ -19,9 +19,10 @@ from __future__ import annotations
 import json
 from fractions import Fraction
 from itertools import combinations
+from math import lcm
 from pathlib import Path
 
-from ..algorithms.base import get_algorithm, resolve_id
+from ..algorithms.base import get_algorithm, is_alias, resolve_id
 from .certificate import FORMAT_1, Certificate
 from ..errors import GatherlabError
 from ..geometry.kernel import ExactKernel
@@ -197,10 +198,26 @@ def resolve_algorithm(name: str, fmt: str | None = None) -> str:
     """The id a certificate's algorithm field means (plugins as they are)."""
     if ":" in name:
         return name
-    if fmt == FORMAT_1 and name in ("dieudonne-petit", "sec-centre", "centroid") or (
-            fmt == FORMAT_1 and name.startswith("dp-") and "-v" not in name[3:]):
-        return f"{name}-v1"
+    if fmt == FORMAT_1 and is_alias(name):
+        return f"{name}-v1"  # format 1 predates versions: it was made with v1
     return resolve_id(name)
+
+
+_MAX_UNROLLED = 1_000_000
+
+
+def _order(perm: list) -> int:
+    """The order of a permutation: the lcm of its cycle lengths."""
+    seen, order = set(), 1
+    for i in range(len(perm)):
+        length, j = 0, i
+        while j not in seen:
+            seen.add(j)
+            j = perm[j]
+            length += 1
+        if length:
+            order = lcm(order, length)
+    return order
 
 
 def fair_unrolled(steps: list, loop_start: int, perm: list, n: int, bound: int) -> None:
@@ -210,14 +227,14 @@ def fair_unrolled(steps: list, loop_start: int, perm: list, n: int, bound: int) 
     so the gap that wraps from one period to the next is seen too."""
     prefix = [set(s["active"]) for s in steps[:loop_start]]
     loop = [set(s["active"]) for s in steps[loop_start:]]
+    order = _order(perm)
+    if order * len(loop) > _MAX_UNROLLED:
+        raise GatherlabError(f"the loop repeated until its relabelling returns to the identity is {order} passes "
+                             f"of {len(loop)} instants, more than the {_MAX_UNROLLED:,} instants certify checks")
     relabel, period = list(range(n)), []
-    for _ in range(n ** 3 + 1):  # the order of a permutation of n robots is far below n^3 for n <= 40
+    for _ in range(order):
         period += [{relabel[r] for r in a} for a in loop]
         relabel = [perm[relabel[i]] for i in range(n)]
-        if relabel == list(range(n)):
-            break
-    else:
-        raise Invalid("the relabelling does not return to the identity within n³ passes")
     idle = [0] * n
     for t, active in enumerate(prefix + period + period):
         for i in range(n):
@@ -341,8 +358,8 @@ def certify_file(path) -> tuple[bool, str]:
     well-formed certificate raises a one-line GatherlabError."""
     try:
         raw = json.loads(Path(path).read_text())
-    except (OSError, UnicodeDecodeError, ValueError):
-        raw = None
+    except (OSError, UnicodeDecodeError, ValueError, RecursionError):
+        raw = None  # Certificate.load says what is wrong with it
     if isinstance(raw, dict) and raw.get("kind") == "artefact" or (
             isinstance(raw, dict) and "certificate" in raw and "float_trace" in raw):
         raise GatherlabError(f"{path} is a float-versus-exact artefact, not a certificate: "

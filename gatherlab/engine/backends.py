@@ -240,7 +240,7 @@ def choose_engine(engine: str, algorithm, detection: str, *, needs_steps: bool =
         raise GatherlabError(f"unknown engine {suggest(str(engine), ENGINES)}")
     why = fast_unavailable(algorithm, detection)
     if why is None and needs_steps:
-        why = "the claim monitors run on the faithful engine"
+        why = "the claim monitors (or an observer) need the per-robot steps of the faithful engine"
     if engine == "fast" and why:
         raise GatherlabError(f"--engine fast is not available here: {why} (use --engine faithful)")
     if engine == "auto":

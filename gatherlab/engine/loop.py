@@ -18,6 +18,7 @@ from typing import Any, Callable, Protocol, Sequence
 
 import numpy as np
 
+from ..errors import GatherlabError
 from .backends import InstantReport, make_backend
 from .outcome import FairnessError, Outcome, RunResult
 
@@ -252,7 +253,8 @@ class Simulation:
         self.backend = make_backend(engine, algorithm=algorithm, kernel=kernel, detection=detection,
                                     frames=frames, movement=movement)
         if not self.backend.records_steps and any(o.needs_steps for o in self.observers):
-            raise ValueError("an observer needs the per-robot steps: use the faithful engine")
+            raise GatherlabError("an observer needs the per-robot steps, which only the faithful engine records "
+                                 "(engine='faithful')")
 
     def run(self) -> RunResult:
         wall = time.perf_counter()

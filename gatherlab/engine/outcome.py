@@ -62,7 +62,7 @@ class RunResult:
     max_bits: int | None
     parameters: dict
     engine: str = "faithful"
-    wall_seconds: float = 0.0
+    wall_seconds: float = field(default=0.0, compare=False)
     final: list | None = field(default_factory=list)
     spec: dict | None = None
     trajectory: list | None = field(default=None, repr=False, compare=False)

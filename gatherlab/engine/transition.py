@@ -3,7 +3,7 @@
 ``transition`` takes a configuration, the set of active robots, each active
 robot's frame and a stop rule, and returns the next configuration with what every
 active robot decided. Everything stateful (random draws, clocks, traces) lives in
-:class:`~gatherlab.engine.simulation.Simulation`; the verifier drives the same
+:class:`~gatherlab.engine.loop.Simulation`; the verifier drives the same
 function with its own choices.
 """
 from __future__ import annotations

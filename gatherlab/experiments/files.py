@@ -36,6 +36,8 @@ def read_configuration(path) -> list[tuple[Fraction, Fraction]]:
 def parse_json(text: str, source: str = "<json>") -> list[tuple[Fraction, Fraction]]:
     try:
         data = json.loads(text, parse_float=str, parse_constant=lambda c: c)
+    except RecursionError:
+        raise GatherlabError(f"{source}: JSON nested too deeply") from None
     except json.JSONDecodeError as e:
         raise GatherlabError(f"{source}: invalid JSON at line {e.lineno}, column {e.colno}: {e.msg}") from None
     if not isinstance(data, dict) or "robots" not in data:

@@ -15,12 +15,21 @@ from ..geometry.kernel import make_kernel
 from ..model.configuration import Configuration
 from ..model.frames import FrameSource
 from ..policies.movement import make_stop_policy
-from ..policies.schedulers import make_scheduler
+from ..policies.schedulers import SCHEDULERS, make_scheduler
 from .generators import generate, generate_array
 from .runspec import RunSpec
 
 #: Beyond this many robots the per-robot lists are left out of the results.
 LIST_LIMIT = 100_000
+
+
+class _Sets(tuple):
+    """Activation sets that remember the file they were read from."""
+
+    def __new__(cls, sets, source: str):
+        self = super().__new__(cls, sets)
+        self.source = source
+        return self
 
 
 def to_configuration(points, kernel) -> Configuration:
@@ -57,8 +66,10 @@ def build(spec: RunSpec, *, record: bool = False, observers: Sequence[Observer] 
             start = to_configuration(generate(init, n, st.init, multiplicities=spec.multiplicities), kernel)
     if n % 2 == 0 and getattr(alg, "odd_n_only", False):
         warnings.warn(f"n = {n} is even: the theorem gives no guarantee of gathering", ModelWarning, stacklevel=3)
-    sched = make_scheduler(spec.scheduler, n, st.scheduler, p=spec.value("p"),
-                           fairness_bound=spec.fairness_bound, replay=spec.replay)
+    options = {o: spec.value(o) for o in getattr(SCHEDULERS[spec.scheduler], "options", ())}
+    if spec.replay is not None:
+        options["replay"] = _Sets(spec.replay, spec._replay_source)
+    sched = make_scheduler(spec.scheduler, n, st.scheduler, **options)
     move = make_stop_policy(spec.movement, spec.value("sigma"), n, kernel, st.stops_key)
     frames = FrameSource(spec.frames, kernel, st.frames_key)
     positions = start.positions if isinstance(start, Configuration) else start

@@ -82,19 +82,24 @@ class RunSpec:
     check_claims: bool = False
     engine: str = DEFAULTS["engine"]
     _alg: Any = field(default=None, repr=False, compare=False)
+    _replay_source: str = field(default="<list>", repr=False, compare=False)
 
     # -- validation ---------------------------------------------------------
     def __post_init__(self):
         set_ = lambda k, v: object.__setattr__(self, k, v)  # noqa: E731 - frozen
-        alg = get_algorithm(self.algorithm)
+        for name in ("init", "scheduler", "movement", "frames", "multiplicity", "arithmetic", "engine"):
+            v = getattr(self, name)
+            if v is not None and not isinstance(v, str):
+                raise GatherlabError(f"{name} must be a name (a string), got {v!r}")
+        if self._alg is not None and self._alg.name == self.algorithm:
+            alg = self._alg  # evolve/resolved: the algorithm is already loaded
+        else:
+            alg = get_algorithm(self.algorithm)
         set_("_alg", alg)
-        if isinstance(self.algorithm, str):
-            set_("algorithm", alg.name)  # a registered alias becomes its versioned id
+        set_("algorithm", alg.name)  # an alias becomes its versioned id, an object its module:attr
         self._check_start(set_)
-        self._check_choice("scheduler", SCHEDULERS, ("p", "fairness_bound", "replay"),
-                           {k: set(getattr(c, "options", ())) for k, c in SCHEDULERS.items()})
-        self._check_choice("movement", STOP_POLICIES, ("sigma",),
-                           {k: set(getattr(c, "options", ())) for k, c in STOP_POLICIES.items()})
+        self._check_choice("scheduler", SCHEDULERS, _options(SCHEDULERS), _belongs(SCHEDULERS))
+        self._check_choice("movement", STOP_POLICIES, _options(STOP_POLICIES), _belongs(STOP_POLICIES))
         self._check_choice("arithmetic", KERNELS, _FLOAT_ONLY + _EXACT_ONLY,
                            {"float": set(_FLOAT_ONLY), "exact": set(_EXACT_ONLY)})
         if self.frames not in FRAME_POLICIES:
@@ -111,9 +116,13 @@ class RunSpec:
         if self.seed is not None:
             set_("seed", check_seed(self.seed))
         if self.replay is not None:
-            source = str(self.replay) if isinstance(self.replay, (str, Path)) else "<list>"
+            if isinstance(self.replay, (str, Path)):
+                set_("_replay_source", str(self.replay))
             set_("replay", _activation_sets(self.replay))
-            Replay(self.robots, [frozenset(s) for s in self.replay], source)  # every robot, every index < n
+            # every set non-empty, every index < n, every robot somewhere
+            Replay(self.robots, [frozenset(s) for s in self.replay], self._replay_source)
+        elif self.scheduler == "replay":
+            raise GatherlabError("the replay scheduler needs replay (--replay FILE)")
         if self.sigma is not None:
             set_("sigma", _sigma(self.sigma, self.robots))
         for flag in ("force", "check_claims"):
@@ -128,9 +137,11 @@ class RunSpec:
             for name in ("init", "multiplicities"):
                 if getattr(self, name) is not None:
                     raise GatherlabError(f"{name} does not apply with a config: give one start")
+            if isinstance(self.config, (str, bytes, dict)) or not hasattr(self.config, "__iter__"):
+                raise GatherlabError(f"config must be a list of (x, y) points, got {type(self.config).__name__}")
             config = _configuration(self.config)
             if self.n is not None and self.n != len(config):
-                raise GatherlabError(f"n = {self.n} does not match the {len(config)} robots of the config")
+                raise GatherlabError(f"the config holds {len(config)} robots, but n = {self.n}")
             set_("config", config)
             return
         _whole("n", self.n, 1)
@@ -141,10 +152,13 @@ class RunSpec:
             if init != "clusters":
                 raise GatherlabError("multiplicities does not apply to init " + repr(init)
                                      + " (it is an option of: clusters)")
-            try:
-                set_("multiplicities", tuple(int(m) for m in self.multiplicities))
-            except (TypeError, ValueError):
-                raise GatherlabError(f"multiplicities must be whole numbers, got {self.multiplicities!r}") from None
+            m = self.multiplicities
+            if not isinstance(m, (list, tuple)) or not m or not all(
+                    isinstance(k, int) and not isinstance(k, bool) and k >= 1 for k in m):
+                raise GatherlabError(f"multiplicities must be a list of whole numbers >= 1, got {m!r}")
+            if sum(m) != self.value("n"):
+                raise GatherlabError(f"multiplicities add up to {sum(m)}, but n = {self.value('n')}")
+            set_("multiplicities", tuple(m))
 
     def _check_choice(self, name: str, table, options, belongs: dict) -> None:
         choice = getattr(self, name)
@@ -172,9 +186,9 @@ class RunSpec:
             return self.config is None
         if name == "multiplicities":
             return self.config is None and self.value("init") == "clusters"
-        if name in ("p", "fairness_bound", "replay"):
+        if name in _options(SCHEDULERS):
             return name in getattr(SCHEDULERS[self.scheduler], "options", ())
-        if name == "sigma":
+        if name in _options(STOP_POLICIES):
             return name in getattr(STOP_POLICIES[self.movement], "options", ())
         if name in _FLOAT_ONLY:
             return self.arithmetic == "float"
@@ -213,8 +227,6 @@ class RunSpec:
             if f.name.startswith("_") or not self.applies(f.name):
                 continue
             v = self.value(f.name)
-            if f.name == "algorithm" and not isinstance(v, str):
-                v = getattr(v, "name", repr(v))
             if v is None and f.name in ("multiplicities", "config", "replay", "fairness_bound", "seed"):
                 continue
             if isinstance(v, tuple):
@@ -247,18 +259,58 @@ class RunSpec:
         (its ``spec`` field)."""
         path = Path(path)
         try:
-            data = json.loads(path.read_text())
+            # decimals are read exactly (as in configuration files): a JSON 0.1 in
+            # config or sigma is 1/10; p and tolerance are floats
+            data = json.loads(path.read_text(), parse_float=_Decimal, object_pairs_hook=_no_duplicates)
         except FileNotFoundError:
             raise GatherlabError(f"spec file not found: {path}") from None
         except (OSError, UnicodeDecodeError) as e:
             raise GatherlabError(f"cannot read spec file {path}: {e}") from None
         except json.JSONDecodeError as e:
             raise GatherlabError(f"{path}: invalid JSON at line {e.lineno}: {e.msg}") from None
-        except ValueError as e:  # e.g. Python's limit on the digits of an int
-            raise GatherlabError(f"{path}: {e}") from None
+        except ValueError as e:  # a repeated key, Python's limit on the digits of an int
+            raise GatherlabError(f"{path}: {' '.join(str(e).split())}") from None
+        except RecursionError:
+            raise GatherlabError(f"{path}: JSON nested too deeply") from None
         if isinstance(data, dict) and isinstance(data.get("spec"), dict) and "outcome" in data:
             data = data["spec"]
-        return cls.from_dict(data, str(path))
+        if isinstance(data, dict):
+            data = {k: (float(v) if k in ("p", "tolerance") and isinstance(v, _Decimal) else v)
+                    for k, v in data.items()}
+        return cls.from_dict(_plain(data), str(path))
+
+
+class _Decimal(str):
+    """A JSON decimal, kept as its text (read exactly where an exact number is meant)."""
+
+
+def _plain(x):
+    """_Decimal texts as plain strings (exact numbers), everything else as it is."""
+    if isinstance(x, _Decimal):
+        return str(x)
+    if isinstance(x, list):
+        return [_plain(v) for v in x]
+    if isinstance(x, dict):
+        return {k: _plain(v) for k, v in x.items()}
+    return x
+
+
+def _no_duplicates(pairs):
+    seen: dict = {}
+    for k, v in pairs:
+        if k in seen:
+            raise ValueError(f"the key {k!r} is given twice")
+        seen[k] = v
+    return seen
+
+
+def _options(table: dict) -> tuple[str, ...]:
+    """Every RunSpec field that some policy of ``table`` reads."""
+    return tuple(sorted({o for c in table.values() for o in getattr(c, "options", ())}))
+
+
+def _belongs(table: dict) -> dict:
+    return {k: set(getattr(c, "options", ())) for k, c in table.items()}
 
 
 def _is_number(x) -> bool:
@@ -293,11 +345,11 @@ def _activation_sets(replay) -> tuple[tuple[int, ...], ...]:
         except UnicodeDecodeError:
             raise GatherlabError(f"replay file {path} is not text") from None
         return tuple(tuple(sorted(s)) for s in parse_activations(text, str(path)))
-    try:
-        sets = tuple(tuple(sorted(int(i) for i in s)) for s in replay)
-    except (TypeError, ValueError):
-        raise GatherlabError("replay must be a list of activation sets (lists of robot indices)") from None
-    return sets
+    if not isinstance(replay, (list, tuple)) or not all(
+            isinstance(s, (list, tuple, set, frozenset))
+            and all(isinstance(i, int) and not isinstance(i, bool) for i in s) for s in replay):
+        raise GatherlabError("replay must be a file name or a list of activation sets (lists of robot indices)")
+    return tuple(tuple(sorted(set(s))) for s in replay)
 
 
 def _sigma(sigma, n: int):

@@ -139,7 +139,7 @@ class Replay:
             raise GatherlabError("the replay scheduler needs replay (--replay FILE)")
         if isinstance(replay, (str, Path)):
             return cls.from_file(n, replay)
-        return cls(n, [frozenset(s) for s in replay], "<list>")
+        return cls(n, [frozenset(s) for s in replay], getattr(replay, "source", "<list>"))
 
     def __init__(self, n: int, sets: list[frozenset[int]], source: str = ""):
         self.n, self.sets, self.source = n, sets, source
@@ -192,6 +192,8 @@ def parse_activations(text: str, source: str = "") -> list[frozenset[int]]:
     if stripped.startswith(("[", "{")):
         try:
             data = json.loads(stripped)
+        except RecursionError:
+            raise GatherlabError(f"replay file {source}: JSON nested too deeply") from None
         except json.JSONDecodeError as e:
             raise GatherlabError(f"replay file {source}: invalid JSON at line {e.lineno}: {e.msg}") from None
         if isinstance(data, dict):

@@ -14,6 +14,7 @@ trace. ``gatherlab certify`` re-checks both on its own.
 from __future__ import annotations
 
 import json
+import os
 import time
 from dataclasses import dataclass, field
 from fractions import Fraction
@@ -86,7 +87,7 @@ def parse_ns(text) -> list[int]:
 
 
 class Hunt:
-    def __init__(self, algorithm="dieudonne-petit", ns="3-9", *, movement="non-rigid", sigma="1/64",
+    def __init__(self, algorithm="dieudonne-petit", ns="3-9", *, movement="non-rigid", sigma=None,
                  frames="random", multiplicity="strong", force=False, fairness_bound=None,
                  seed=None, budget=30.0, episodes=None, out=None, max_steps=40, max_bits=512,
                  shapes=None, lookahead=4, progress=None):
@@ -95,7 +96,13 @@ class Hunt:
         if movement not in ("non-rigid", "rigid"):
             raise GatherlabError(f"--movement for the hunt is non-rigid or rigid, got {movement!r}")
         self.rigid = movement == "rigid"
-        self.sigma = parse_number(sigma, where="sigma")
+        if sigma is not None and self.rigid:
+            raise GatherlabError("--sigma does not apply to rigid moves (every move reaches its destination)")
+        try:
+            # under rigid moves σ only fills the certificates' model: 1/64 as for non-rigid
+            self.sigma = parse_number("1/64" if sigma is None else sigma, where="sigma")
+        except GatherlabError:
+            raise GatherlabError(f"--sigma must be a number such as 1/64, got {sigma!r}") from None
         if self.sigma <= 0:
             raise GatherlabError(f"--sigma must be > 0, got {sigma}")
         if frames == "fixed":
@@ -118,6 +125,13 @@ class Hunt:
         self.seed = draw_seed() if seed is None else seed
         self.rng = streams(self.seed).init
         self.out = Path(out) if out else None
+        if self.out is not None:  # an unusable folder fails now, not after the search
+            try:
+                self.out.mkdir(parents=True, exist_ok=True)
+            except OSError as e:
+                raise GatherlabError(f"--out: cannot make the folder {self.out}: {e.strerror or e}") from None
+            if not os.access(self.out, os.W_OK):
+                raise GatherlabError(f"--out: cannot write to the folder {self.out}")
         self.max_steps, self.max_bits = int(max_steps), int(max_bits)
         self.shapes = list(shapes or SHAPES)
         self.lookahead = max(1, int(lookahead))

@@ -135,3 +135,22 @@ def test_progress_lines_for_long_runs(capsys):
     code, out, err = run(capsys, "run", "--n", "9", "--seed", "1", "--progress")
     assert code == 0 and "outcome: gathered" in out  # a short run: no line is due, nothing on stderr
     assert err == ""
+
+
+def test_hunt_refuses_sigma_with_rigid_moves_and_a_bad_out_folder_at_once(capsys, tmp_path):
+    code, _, err = run(capsys, "hunt", "--movement", "rigid", "--sigma", "0.1", "--n", "3", "--episodes", "1")
+    assert code == 2 and "--sigma does not apply to rigid moves" in err
+    blocker = tmp_path / "file"
+    blocker.write_text("")
+    code, _, err = run(capsys, "hunt", "--n", "3", "--budget", "600", "--out", str(blocker / "sub"))
+    assert code == 2 and err.startswith("gatherlab: error: --out: cannot make the folder")
+    code, _, err = run(capsys, "check-algorithm", "dieudonne-petit", "--seed", "-1")
+    assert code == 2 and "--seed must be" in err
+
+
+def test_certify_reads_deep_json_as_malformed(capsys, tmp_path):
+    f = tmp_path / "deep.json"
+    f.write_text("[" * 100_000 + "]" * 100_000)
+    for cmd in ("certify", "artefact"):
+        code, _, err = run(capsys, cmd, str(f))
+        assert code == 2 and len(err.strip().splitlines()) == 1, (cmd, err)

@@ -138,7 +138,8 @@ def test_entry_point_plugins(tmp_path):
             "print(r.outcome, r.parameters['algorithm'])\n")
     env = {"PYTHONPATH": str(tmp_path), "PATH": str(Path(sys.executable).parent)}
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env, timeout=120)
-    assert out.stdout.strip() == "gathered centre-of-gravity", out.stderr
+    # named by its entry point's reference, which specs and certificates load again
+    assert out.stdout.strip() == "gathered epplug:cog", out.stderr
     listing = subprocess.run([str(Path(sys.executable).parent / "gatherlab"), "algorithms"], capture_output=True,
                              text=True, env=env, timeout=120)
     assert any(line.startswith("centre-of-gravity") and "(plugin)" in line and "epplug:cog" in line
@@ -164,3 +165,81 @@ def test_exact_fractions_from_a_function_plugin(plugdir):
 
     v = View(((Fraction(0), Fraction(0)), (Fraction(3), Fraction(0))), (2, 1), 0, "strong")
     assert alg.compute(v, ExactKernel()).target == (Fraction(1), Fraction(0))
+
+
+def test_a_subclass_of_a_registered_algorithm_runs_its_own_rules(plugdir):
+    """An object that subclasses DieudonnePetit must not inherit its vectorized
+    path: it runs on the per-robot engine, under its own name."""
+    from gatherlab.algorithms import Decision, DieudonnePetit
+
+    class Lazy(DieudonnePetit):
+        cases = ("lazy",)
+
+        def compute(self, view, kernel):
+            return Decision(view.me, "lazy", "stay")
+
+    r = gatherlab.simulate(n=5, seed=1, algorithm=Lazy())
+    assert r.engine == "faithful" and r.cases == ["lazy"] and r.outcome == "cycle detected"
+    assert r.parameters["algorithm"].endswith(":test_a_subclass_of_a_registered_algorithm_runs_its_own_rules."
+                                              "<locals>.Lazy")
+    assert get_algorithm(Lazy).compute  # a class is instantiated
+
+
+def test_a_file_plugin_may_define_dataclasses_and_import_its_neighbours(tmp_path, monkeypatch):
+    (tmp_path / "helper_mod.py").write_text("def half(x):\n    return x / 2\n")
+    (tmp_path / "dc.py").write_text(textwrap.dedent('''
+        from __future__ import annotations
+        from dataclasses import dataclass
+        import helper_mod
+        LOADS = []
+        LOADS.append(1)
+
+        @dataclass
+        class Towards:
+            frame_invariant: bool = False
+            def compute(self, view, kernel):
+                p = view.points[0]
+                return (helper_mod.half(p[0]), helper_mod.half(p[1]))
+    '''))
+    monkeypatch.chdir(tmp_path)
+    r = gatherlab.simulate(n=5, seed=None, algorithm="dc.py:Towards", max_instants=5)
+    assert r.parameters["algorithm"] == "dc.py:Towards"
+    loaded = [m for name, m in sys.modules.items() if name.startswith("gatherlab_plugin_") and name.endswith("dc_py")]
+    assert len(loaded) == 1 and loaded[0].LOADS == [1]  # run once, though the spec was evolved with a seed
+    assert str(tmp_path) not in sys.path
+
+
+def test_a_multi_line_exception_keeps_the_view_on_its_one_line(plugdir, capsys):
+    (plugdir / "multi.py").write_text("def f(view, kernel):\n    raise ValueError('nope\\nsecond')\n")
+    with pytest.raises(SystemExit) as e:
+        main(["run", "--algorithm", "multi.py:f", "--n", "5", "--seed", "0"])
+    err = capsys.readouterr().err.strip().splitlines()
+    assert e.value.code == 2 and len(err) == 1 and "nope / second on the view points=(" in err[0]
+    (plugdir / "exits.py").write_text("def f(view, kernel):\n    raise SystemExit(3)\n")
+    with pytest.raises(SystemExit) as e:
+        main(["run", "--algorithm", "exits.py:f", "--n", "5", "--seed", "0"])
+    assert e.value.code == 2 and "raised SystemExit" in capsys.readouterr().err
+
+
+def test_a_too_large_float_point_is_one_line(plugdir):
+    (plugdir / "huge.py").write_text("def f(view, kernel):\n    return (10 ** 400, 0)\n")
+    with pytest.raises(GatherlabError, match="too large for float arithmetic"):
+        gatherlab.simulate(n=5, seed=0, algorithm="huge.py:f")
+
+
+def test_an_entry_point_certificate_certifies(tmp_path):
+    (tmp_path / "epstay.py").write_text(COG)
+    dist = tmp_path / "epstay-0.1.dist-info"
+    dist.mkdir()
+    (dist / "METADATA").write_text("Metadata-Version: 2.1\nName: epstay\nVersion: 0.1\n")
+    (dist / "entry_points.txt").write_text("[gatherlab.algorithms]\nstayer = epstay:Stay\n")
+    env = {"PYTHONPATH": str(tmp_path), "PATH": str(Path(sys.executable).parent)}
+    exe = str(Path(sys.executable).parent / "gatherlab")
+    subprocess.run([exe, "hunt", "--algorithm", "stayer", "--n", "4", "--episodes", "2", "--seed", "0",
+                    "--multiplicity", "none", "--out", "h", "--json"], cwd=tmp_path, env=env, check=True,
+                   capture_output=True, timeout=120)
+    cert = json.loads((tmp_path / "h" / "bivalent-n4.json").read_text())
+    assert cert["algorithm"] == "epstay:Stay"
+    out = subprocess.run([exe, "certify", "h/bivalent-n4.json"], cwd=tmp_path, env=env, capture_output=True,
+                         text=True, timeout=120)
+    assert out.returncode == 0 and out.stdout.startswith("valid"), out.stderr

@@ -153,3 +153,15 @@ def test_certify_cli_exit_codes(tmp_path, loop_cert, capsys):
     with pytest.raises(SystemExit):
         main(["certify", str(good), "--plot", str(png)])
     assert png.read_bytes()[:4] == b"\x89PNG"
+
+
+def test_fairness_unrolls_by_the_order_of_the_relabelling():
+    from gatherlab.claims.certify import _order
+
+    assert _order([1, 2, 0]) == 3 and _order([1, 0, 3, 4, 2]) == 6 and _order(list(range(5))) == 1
+    # Landau: an order beyond n³ (n = 47: 120120 > 103823) is computed, not refused
+    cycles, start, perm = [3, 5, 7, 11, 13, 8], 0, []
+    for c in cycles:
+        perm += [start + (i + 1) % c for i in range(c)]
+        start += c
+    assert len(perm) == 47 and _order(perm) == 120120

@@ -20,7 +20,7 @@ NOT_APPLICABLE = [
     (dict(config=[(0, 0), (1, 0), (0, 1)], init="disk"), "init does not apply with a config"),
     (dict(config=[(0, 0), (1, 0), (0, 1)], multiplicities=(1, 2)), "multiplicities does not apply with a config"),
     (dict(n=5, init="disk", multiplicities=(2, 3)), "multiplicities does not apply to init 'disk'"),
-    (dict(config=[(0, 0), (1, 0)], n=3), "n = 3 does not match the 2 robots"),
+    (dict(config=[(0, 0), (1, 0)], n=3), "the config holds 2 robots, but n = 3"),
 ]
 
 
@@ -104,3 +104,50 @@ def test_run_spec_excludes_other_model_options(tmp_path, capsys):
     with pytest.raises(SystemExit) as e:
         main(["run", "--spec", str(f), "--n", "7"])
     assert e.value.code == 2 and "--spec gives the whole run; drop --n" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("options, message", [
+    (dict(n=5, init="clusters", multiplicities="32"), "multiplicities must be a list of whole numbers"),
+    (dict(n=5, init="clusters", multiplicities=[3.5, 2]), "multiplicities must be a list of whole numbers"),
+    (dict(n=3, init="clusters", multiplicities=[True, 2]), "multiplicities must be a list of whole numbers"),
+    (dict(n=5, init="clusters", multiplicities=(1, 1)), "multiplicities add up to 2, but n = 5"),
+    (dict(n=3, scheduler="replay", replay=[[0, 1], [2, True]]), "replay must be a file name or a list"),
+    (dict(n=3, scheduler="replay", replay=[[0, 1], [2, 3.7]]), "replay must be a file name or a list"),
+    (dict(n=3, scheduler="replay", replay=[[0, 1]]), "robot 2 is never activated"),
+    (dict(scheduler="replay"), "the replay scheduler needs replay"),
+    (dict(scheduler=["fsync"]), "scheduler must be a name"),
+    (dict(frames=["random"]), "frames must be a name"),
+    (dict(config=5), "config must be a list of"),
+    (dict(config="start.json"), "config must be a list of"),
+])
+def test_construction_validates_types_and_the_whole_model(options, message):
+    with pytest.raises(GatherlabError, match=message):
+        RunSpec(**options)
+
+
+def test_spec_files_read_decimals_exactly_and_refuse_repeated_keys(tmp_path):
+    f = tmp_path / "s.json"
+    f.write_text('{"config": [[0.1, 0], [0, 0.3], [1, 1]], "movement": "sigma", "sigma": 0.05, "p": 0.25}')
+    s = RunSpec.load(f)
+    assert s.config[0] == ("1/10", "0") and s.sigma == "0.05" and s.p == 0.25
+    f.write_text('{"n": 5, "n": 7}')
+    with pytest.raises(GatherlabError, match="the key 'n' is given twice"):
+        RunSpec.load(f)
+    f.write_text("[" * 100_000 + "]" * 100_000)
+    with pytest.raises(GatherlabError, match="nested too deeply"):
+        RunSpec.load(f)
+
+
+def test_a_replay_file_keeps_its_name(tmp_path):
+    f = tmp_path / "acts.txt"
+    f.write_text("0 1\n2\n")
+    r = gatherlab.simulate(n=3, seed=0, scheduler="replay", replay=str(f))
+    assert r.parameters["source"] == str(f) and r.spec["replay"] == [[0, 1], [2]]
+
+
+def test_a_python_function_algorithm_round_trips_by_reference():
+    from gatherlab.algorithms.baselines import Centroid
+
+    r = gatherlab.simulate(n=5, seed=1, scheduler="fsync", movement="rigid", algorithm=Centroid)
+    assert r.spec["algorithm"] == "gatherlab.algorithms.baselines:Centroid"
+    assert gatherlab.simulate(spec=RunSpec.from_dict(r.spec)).final == r.final
