@@ -8,6 +8,7 @@ from __future__ import annotations
 import dataclasses
 import json
 import os
+import signal
 import sys
 import warnings
 
@@ -27,6 +28,7 @@ from .experiments.runspec import DEFAULTS, RunSpec
 from .policies.movement import STOP_POLICIES
 from .policies.schedulers import SCHEDULERS
 from .search import Hunt, format_report
+from .search.hunt import Interrupted
 from .viz.plot import plot_certificate, plot_run
 
 
@@ -239,9 +241,10 @@ def _pt(p) -> str:
 @click.option("--max-steps", type=int, default=40, show_default=True, help="Instants per episode.")
 @click.option("--out", "out_dir", type=click.Path(file_okay=False), default="hunt-out", show_default=True,
               help="Folder for certificates and artefacts.")
+@click.option("--overwrite", is_flag=True, help="Replace files of an earlier hunt in --out (default: add to them).")
 @click.option("--json", "as_json", is_flag=True, help="Print the final table as one JSON object.")
 def hunt(algorithm, ns, movement, sigma, frames, multiplicity, force, fairness_bound, seed, budget,
-         episodes, max_steps, out_dir, as_json):
+         episodes, max_steps, out_dir, overwrite, as_json):
     """Search adversarially for executions that break a claim or never gather."""
     if fairness_bound is not None and fairness_bound < 1:
         raise GatherlabError(f"--fairness-bound must be >= 1, got {fairness_bound}")
@@ -250,9 +253,19 @@ def hunt(algorithm, ns, movement, sigma, frames, multiplicity, force, fairness_b
     progress = None if as_json else (lambda line: click.echo(line, err=True))
     h = Hunt(algorithm, ns, movement=movement, sigma=sigma, frames=frames, multiplicity=multiplicity,
              force=force, fairness_bound=fairness_bound, seed=seed, budget=budget, episodes=episodes, out=out_dir,
-             max_steps=max_steps, progress=progress)
-    rep = h.run()
+             max_steps=max_steps, progress=progress, overwrite=overwrite)
+
+    def on_term(signum, frame):
+        raise Interrupted(143)
+
+    old = signal.signal(signal.SIGTERM, on_term)
+    try:
+        rep = h.run()
+    finally:
+        signal.signal(signal.SIGTERM, old)
     click.echo(json.dumps(rep) if as_json else format_report(rep))
+    if rep["interrupted"]:
+        sys.exit(rep["interrupted"])
 
 
 @cli.command()
@@ -330,9 +343,9 @@ def main(argv=None) -> int:
             code = cli.main(args=argv, prog_name="gatherlab", standalone_mode=False)
         except click.exceptions.Exit as e:
             code = e.exit_code
-        except click.exceptions.Abort:
-            click.echo("gatherlab: aborted", err=True)
-            code = 1
+        except (click.exceptions.Abort, KeyboardInterrupt):
+            click.echo("gatherlab: interrupted", err=True)
+            code = 130
         except click.ClickException as e:
             click.echo(f"gatherlab: error: {e.format_message().splitlines()[0]}", err=True)
             sys.exit(2)

@@ -13,8 +13,6 @@ trace. ``gatherlab certify`` re-checks both on its own.
 """
 from __future__ import annotations
 
-import json
-import os
 import time
 from dataclasses import dataclass, field
 from fractions import Fraction
@@ -36,6 +34,7 @@ from .bivalent import bivalent_certificate
 from ..claims.replay import compare_float
 from .similarity import find_similarity, scale2, signature
 from .starts import SHAPES, hunt_start
+from .store import Store
 
 EXACT = ExactKernel()
 TOLERANCE = 1e-9  # of the float replays
@@ -86,11 +85,19 @@ def parse_ns(text) -> list[int]:
     return out
 
 
+class Interrupted(Exception):
+    """Ends a hunt from outside (the CLI raises it on SIGTERM) with an exit code."""
+
+    def __init__(self, code: int = 143):
+        super().__init__(f"interrupted ({code})")
+        self.code = code
+
+
 class Hunt:
     def __init__(self, algorithm="dieudonne-petit", ns="3-9", *, movement="non-rigid", sigma=None,
                  frames="random", multiplicity="strong", force=False, fairness_bound=None,
                  seed=None, budget=30.0, episodes=None, out=None, max_steps=40, max_bits=512,
-                 shapes=None, lookahead=4, progress=None):
+                 shapes=None, lookahead=4, progress=None, overwrite=False):
         self.alg = get_algorithm(algorithm)
         self.ns = parse_ns(ns)
         if movement not in ("non-rigid", "rigid"):
@@ -125,13 +132,12 @@ class Hunt:
         self.seed = draw_seed() if seed is None else seed
         self.rng = streams(self.seed).init
         self.out = Path(out) if out else None
-        if self.out is not None:  # an unusable folder fails now, not after the search
-            try:
-                self.out.mkdir(parents=True, exist_ok=True)
-            except OSError as e:
-                raise GatherlabError(f"--out: cannot make the folder {self.out}: {e.strerror or e}") from None
-            if not os.access(self.out, os.W_OK):
-                raise GatherlabError(f"--out: cannot write to the folder {self.out}")
+        self.parameters = {"algorithm": self.alg.name, "seed": self.seed, "n": self.ns,
+                           "movement": movement, "frames": frames, "multiplicity": multiplicity}
+        # an unusable folder fails now, not after the search; files go out as found
+        self.store = Store(self.out, overwrite=overwrite, about=self.parameters) if self.out else None
+        self.deadline = float("inf")
+        self.interrupted: int | None = None
         self.max_steps, self.max_bits = int(max_steps), int(max_bits)
         self.shapes = list(shapes or SHAPES)
         self.lookahead = max(1, int(lookahead))
@@ -165,6 +171,9 @@ class Hunt:
         old = self.found.get(key)
         if old is None or steps < len(old["steps"]):
             self.found[key] = build()
+            if self.store:
+                claim, n = key
+                self.store.put(f"{claim}-n{n}", f"{claim}-n{n}", self.found[key])
 
     # -- one episode ------------------------------------------------------
     def episode(self, n: int, shape: str) -> Episode:
@@ -184,6 +193,9 @@ class Hunt:
         sigma = [self.sigma] * n
         gathered_for = 0
         for t in range(self.max_steps):
+            if time.monotonic() > self.deadline:  # the budget holds inside an episode too
+                ep.end = "unfinished"
+                break
             if config.is_gathered:
                 gathered_for += 1
                 if gathered_for > 2:
@@ -290,6 +302,8 @@ class Hunt:
         """For any algorithm: from a bivalent start, a loop that never gathers."""
         cert = bivalent_certificate(self.alg, n, self.multiplicity, self.sigma, self.seed, self.model(n))
         self.impossibility[n] = cert
+        if self.store:
+            self.store.put(f"bivalent-n{n}", f"bivalent-n{n}", cert)
         return cert
 
     # -- float replay -------------------------------------------------------
@@ -297,28 +311,43 @@ class Hunt:
         diff = compare_float(cert, self.alg, self.multiplicity, TOLERANCE)
         if diff:
             self.artefacts.append(artefact(cert, diff, TOLERANCE))
+            if self.store:
+                j = len(self.artefacts) - 1
+                self.store.put(f"artefact-{j}", f"artefact-{j}", self.artefacts[-1])
 
     def run(self) -> dict:
+        """Search until the budget or the episode count is spent, or an interrupt
+        (KeyboardInterrupt, :class:`Interrupted`) ends it: what was found is on
+        disk as it was found, and the summary is written either way."""
         t0 = time.monotonic()
+        self.deadline = t0 + self.budget
         last = t0
-        for n in self.ns:
-            if n % 2 == 0:
-                self.bivalent_adversary(n)
-        k = 0
-        while time.monotonic() - t0 < self.budget and (self.episodes is None or k < self.episodes):
-            n = self.ns[k % len(self.ns)]
-            shape = self.shapes[(k // len(self.ns)) % len(self.shapes)]
-            ep = self.episode(n, shape)
-            if k % 10 == 0 and ep.steps:
-                self.float_check(Certificate.trace(**self._base(ep, list(ep.steps)),
-                                                   detail="a sample of the search").to_dict())
-            k += 1
-            if self.progress and time.monotonic() - last >= 2:
-                last = time.monotonic()
-                self.progress(self.progress_line(time.monotonic() - t0))
-        for cert in list(self.found.values()):
-            self.float_check(cert)
-        return self.report(time.monotonic() - t0)
+        try:
+            for n in self.ns:
+                if n % 2 == 0:
+                    self.bivalent_adversary(n)
+            k = 0
+            while time.monotonic() < self.deadline and (self.episodes is None or k < self.episodes):
+                n = self.ns[k % len(self.ns)]
+                shape = self.shapes[(k // len(self.ns)) % len(self.shapes)]
+                ep = self.episode(n, shape)
+                if k % 10 == 0 and ep.steps:
+                    self.float_check(Certificate.trace(**self._base(ep, list(ep.steps)),
+                                                       detail="a sample of the search").to_dict())
+                k += 1
+                if self.progress and time.monotonic() - last >= 2:
+                    last = time.monotonic()
+                    self.progress(self.progress_line(time.monotonic() - t0))
+            for cert in list(self.found.values()):
+                self.float_check(cert)
+        except KeyboardInterrupt:
+            self.interrupted = 130
+        except Interrupted as e:
+            self.interrupted = e.code
+        rep = self.report(time.monotonic() - t0)
+        if self.store:
+            self.store.finish(rep)
+        return rep
 
     def progress_line(self, elapsed) -> str:
         eps = sum(s.episodes for s in self.stats.values())
@@ -328,18 +357,9 @@ class Hunt:
 
     def report(self, elapsed) -> dict:
         files = {}
-        if self.out:
-            self.out.mkdir(parents=True, exist_ok=True)
-            for (claim, n), cert in sorted(self.found.items()):
-                path = self.out / f"{claim}-n{n}.json"
-                path.write_text(json.dumps(cert, indent=1) + "\n")
-                files[(claim, n)] = str(path)
-            for n, cert in self.impossibility.items():
-                path = self.out / f"bivalent-n{n}.json"
-                path.write_text(json.dumps(cert, indent=1) + "\n")
-                files[("bivalent", n)] = str(path)
-            for j, a in enumerate(self.artefacts):
-                (self.out / f"artefact-{j}.json").write_text(json.dumps(a, indent=1) + "\n")
+        if self.store:
+            for claim, n in list(self.found) + [("bivalent", n) for n in self.impossibility]:
+                files[(claim, n)] = self.store.path(f"{claim}-n{n}")
         claims = {}
         for c in CLAIMS:
             hits = sorted((n, cert) for (cl, n), cert in self.found.items()
@@ -357,7 +377,8 @@ class Hunt:
                                           "fairness_bound": self.fairness_bound or "2n"},
                 "by_n": {n: vars(s) for n, s in self.stats.items()}, "claims": claims,
                 "impossibility": {n: files.get(("bivalent", n), "found") for n in self.impossibility},
-                "artefacts": len(self.artefacts)}
+                "artefacts": len(self.artefacts), "interrupted": self.interrupted,
+                "out": str(self.out) if self.out else None}
 
 
 def format_report(rep: dict) -> str:
@@ -380,4 +401,9 @@ def format_report(rep: dict) -> str:
         lines.append(f"float versus exact: {rep['artefacts']} disagreement(s) written as artefact-*.json")
     else:
         lines.append("float versus exact: the float replays followed the exact runs")
+    if rep.get("interrupted"):
+        lines.append(f"interrupted (exit {rep['interrupted']}): the counts above are what was searched; "
+                     "everything found was written as it was found")
+    if rep.get("out"):
+        lines.append(f"files and index: {rep['out']}/index.json")
     return "\n".join(lines)

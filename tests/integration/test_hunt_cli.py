@@ -62,3 +62,67 @@ def test_hunt_paper_script_runs_on_a_fresh_clone(tmp_path):
                           text=True, timeout=600)
     assert proc.returncode == 0, proc.stderr
     assert (tmp_path / "fresh" / "results" / "dieudonne-petit.json").is_file()
+
+
+def _hunt_until_a_file(tmp_path, sig):
+    import os
+    import signal
+    import subprocess
+    import sys
+    import time
+    from pathlib import Path
+
+    exe = str(Path(sys.executable).parent / "gatherlab")
+    out = tmp_path / "found"
+    proc = subprocess.Popen([exe, "hunt", "--n", "3", "--movement", "rigid", "--seed", "1", "--budget", "600",
+                             "--out", str(out), "--json"], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                            text=True, env=os.environ)
+    deadline = time.monotonic() + 120
+    while not (out / "non-gathering-n3.json").exists() and time.monotonic() < deadline:
+        time.sleep(0.2)
+    assert (out / "non-gathering-n3.json").exists(), "the hunt wrote nothing while it ran"
+    proc.send_signal({"TERM": signal.SIGTERM, "INT": signal.SIGINT}[sig])
+    stdout, stderr = proc.communicate(timeout=120)
+    return proc.returncode, stdout, out
+
+
+def test_sigterm_keeps_the_findings_and_the_summary(tmp_path):
+    import json
+    code, stdout, out = _hunt_until_a_file(tmp_path, "TERM")
+    assert code == 143
+    rep = json.loads(stdout)
+    assert rep["interrupted"] == 143 and rep["claims"]["theorem"]["status"] == "broken"
+    index = json.loads((out / "index.json").read_text())
+    assert index["hunts"][0]["summary"]["interrupted"] == 143
+    assert index["hunts"][0]["files"]["non-gathering-n3"] == "non-gathering-n3.json"
+    assert not list(out.glob(".*.tmp"))  # whole files only
+
+
+def test_sigint_exits_130(tmp_path):
+    code, _, out = _hunt_until_a_file(tmp_path, "INT")
+    assert code == 130 and (out / "index.json").exists()
+
+
+def test_a_second_hunt_adds_to_the_folder(tmp_path):
+    import json
+    from gatherlab.search import Hunt
+
+    for seed in (1, 2):
+        Hunt("dieudonne-petit", "3", movement="rigid", seed=seed, episodes=400, budget=600, out=tmp_path).run()
+    names = sorted(p.name for p in tmp_path.glob("non-gathering-n3*.json"))
+    assert names == ["non-gathering-n3-2.json", "non-gathering-n3.json"]
+    hunts = json.loads((tmp_path / "index.json").read_text())["hunts"]
+    assert [h["seed"] for h in hunts] == [1, 2] and hunts[1]["files"]["non-gathering-n3"] == names[0]
+    Hunt("dieudonne-petit", "3", movement="rigid", seed=3, episodes=400, budget=600, out=tmp_path,
+         overwrite=True).run()
+    assert sorted(p.name for p in tmp_path.glob("non-gathering-n3*.json")) == names
+
+
+def test_the_budget_holds_inside_an_episode():
+    import time
+    from gatherlab.search import Hunt
+
+    h = Hunt("dieudonne-petit", "201", seed=0, budget=1.0, max_steps=10_000)
+    t = time.monotonic()
+    rep = h.run()
+    assert time.monotonic() - t < 20 and rep["by_n"][201]["episodes"] >= 1
