@@ -21,7 +21,8 @@ from .claims.artefact import check_artefact
 from .claims.certificate import Certificate
 from .claims.certify import certify_file
 from .engine.loop import Progress
-from .errors import GatherlabError
+from .engine.outcome import Outcome
+from .errors import GatherlabError, suggest
 from .experiments.files import read_configuration
 from .experiments.run import run as run_spec
 from .experiments.runspec import DEFAULTS, RunSpec
@@ -111,14 +112,21 @@ def _check_output(path, suffixes, option: str, needs_matplotlib: bool) -> None:
               help="fast (the algorithm's vectorized path) | faithful (every robot in its own frame) | auto (default).")
 @click.option("--plot", "plot_file", type=click.Path(dir_okay=False), default=None,
               help="Write a PNG of the trajectories.")
+@click.option("--fail-on", "fail_on", multiple=True,
+              help="Exit 3 when the outcome is this one (repeatable): gathered, budget, cycle, bivalent, "
+                   "too-large, precision, or not-gathered (any but gathered).")
 @click.option("--progress/--no-progress", default=None,
               help="A progress line on stderr every 5 s (default: when stderr is a terminal).")
 @_model_options
 def run(spec_file, n, init, multiplicities, config_file, scheduler, p, fairness_bound, replay, movement, sigma,
-        max_instants, max_bits, check_claims, engine, plot_file, progress, algorithm, arithmetic, tolerance, frames,
-        multiplicity, force, seed, as_json):
-    """Run one execution and report its outcome."""
+        max_instants, max_bits, check_claims, engine, plot_file, fail_on, progress, algorithm, arithmetic, tolerance,
+        frames, multiplicity, force, seed, as_json):
+    """Run one execution and report its outcome.
+
+    Exit status: 0 done, 1 a monitored claim failed, 2 bad input, 3 an outcome
+    named by --fail-on, 130/143 interrupted (docs/reliability.md)."""
     _check_output(plot_file, (".png",), "--plot", True)
+    failing = _fail_on(fail_on)
     given = dict(n=n, init=init, multiplicities=_parse_multiplicities(multiplicities), scheduler=scheduler, p=p,
                  fairness_bound=fairness_bound, replay=replay, movement=movement, sigma=sigma,
                  max_instants=max_instants, max_bits=max_bits, check_claims=check_claims, engine=engine,
@@ -146,11 +154,33 @@ def run(spec_file, n, init, multiplicities, config_file, scheduler, p, fairness_
         if config_file:
             d["parameters"] = {**d["parameters"], "config": config_file}
         click.echo(json.dumps(d))
-        return
-    click.echo(summary(result, plot_file))
+    else:
+        click.echo(summary(result, plot_file))
+    if result.violations:
+        sys.exit(EXIT_CLAIM_FAILED)
+    if result.outcome in failing:
+        sys.exit(EXIT_FAIL_ON)
 
 
 _FIELDS = {f.name for f in dataclasses.fields(RunSpec)}
+
+# The exit codes (docs/reliability.md): 0 done; 1 a claim or certificate failed;
+# 2 bad input; 3 an outcome the user asked to treat as failure; 130/143 interrupted.
+EXIT_CLAIM_FAILED, EXIT_BAD_INPUT, EXIT_FAIL_ON = 1, 2, 3
+FAIL_ON = {"gathered": {Outcome.GATHERED}, "budget": {Outcome.BUDGET}, "cycle": {Outcome.CYCLE},
+           "bivalent": {Outcome.BIVALENT}, "too-large": {Outcome.TOO_LARGE}, "precision": {Outcome.PRECISION},
+           "not-gathered": set(Outcome) - {Outcome.GATHERED}}
+
+
+def _fail_on(names) -> set:
+    out: set = set()
+    for name in names:
+        key = next((k for k, v in FAIL_ON.items() if name == k or (len(v) == 1 and name == str(next(iter(v))))),
+                   None)
+        if key is None:
+            raise GatherlabError(f"--fail-on {suggest(name, FAIL_ON)}")
+        out |= FAIL_ON[key]
+    return out
 
 
 def _as_flag(message: str) -> str:

@@ -141,11 +141,26 @@ def _frame(spec, what):
     return (cos, sin, scale, bool(spec.get("mirror", False)))
 
 
+def _frame_allowed(policy: str, frame, first, t: int, r: int) -> None:
+    """The model's frame policy, honoured: no mirror under chirality, the identity
+    under global frames, one frame per robot under fixed frames."""
+    cos, sin, scale, mirror = frame
+    if policy == "chirality" and mirror:
+        raise Invalid(f"step {t}: robot {r} gets a mirrored frame, but the model declares common chirality")
+    if policy == "global" and frame != (1, 0, 1, False):
+        raise Invalid(f"step {t}: robot {r} gets a rotated, scaled or mirrored frame, but the model declares "
+                      f"global frames")
+    if policy == "fixed" and frame != first:
+        raise Invalid(f"step {t}: robot {r} gets another frame than before, but the model declares fixed frames")
+
+
 def replay(cert: dict):
     """Replays the steps; returns (configurations, destinations per step, stops per step)."""
     alg = get_algorithm(resolve_algorithm(cert["algorithm"], cert.get("format")))
     model = cert.get("model", {})
     detection = model.get("multiplicity", "strong")
+    policy = model.get("frames", "any")
+    fixed: dict = {}
     positions = [_pt(p, f"initial[{i}]") for i, p in enumerate(cert["initial"])]
     n = len(positions)
     if n != cert.get("n", n) or n == 0:
@@ -166,6 +181,7 @@ def replay(cert: dict):
         d_t, s_t = {}, {}
         for r in active:
             frame = _frame(step.get("frames", {}).get(str(r)), f"step {t}, frame of robot {r}")
+            _frame_allowed(policy, frame, fixed.setdefault(r, frame), t, r)
             view, sources = _view(positions, r, frame, detection)
             decision = alg.compute(view, kernel)
             q = positions[r]

@@ -280,7 +280,9 @@ class Simulation:
         guard.start(be, state)
         cycle = None
         outcome: Outcome | None = None
-        if be.bivalent(state):
+        if guard.exact and guard.size is not None and guard.size > self.max_bits:
+            outcome = Outcome.TOO_LARGE  # the start itself: not one instant is computed
+        elif be.bivalent(state):
             outcome = Outcome.BIVALENT
         elif be.gathered(state):
             closure.open(0, 0)

@@ -13,7 +13,7 @@ from fractions import Fraction
 from pathlib import Path
 
 from ..errors import GatherlabError
-from ..geometry.kernel import parse_number
+from ..geometry.kernel import MAX_DIGITS, parse_number
 
 
 def read_configuration(path) -> list[tuple[Fraction, Fraction]]:
@@ -35,11 +35,14 @@ def read_configuration(path) -> list[tuple[Fraction, Fraction]]:
 
 def parse_json(text: str, source: str = "<json>") -> list[tuple[Fraction, Fraction]]:
     try:
-        data = json.loads(text, parse_float=str, parse_constant=lambda c: c)
+        data = json.loads(text, parse_float=str, parse_int=_int, parse_constant=lambda c: c,
+                          object_pairs_hook=_no_duplicates)
     except RecursionError:
         raise GatherlabError(f"{source}: JSON nested too deeply") from None
     except json.JSONDecodeError as e:
         raise GatherlabError(f"{source}: invalid JSON at line {e.lineno}, column {e.colno}: {e.msg}") from None
+    except ValueError as e:  # a repeated key, a number with too many digits
+        raise GatherlabError(f"{source}: {' '.join(str(e).split())}") from None
     if not isinstance(data, dict) or "robots" not in data:
         raise GatherlabError(f'{source}: expected an object {{"robots": [[x, y], ...]}}')
     robots = data["robots"]
@@ -50,6 +53,21 @@ def parse_json(text: str, source: str = "<json>") -> list[tuple[Fraction, Fracti
         if not isinstance(r, list) or len(r) != 2:
             raise GatherlabError(f"{source}: robot {i} must be a pair [x, y], got {json.dumps(r)}")
         out.append(tuple(_coord(v, f"{source}, robot {i}") for v in r))
+    return out
+
+
+def _int(text: str) -> int:
+    if len(text.lstrip("-")) > MAX_DIGITS:
+        raise ValueError(f"an integer of {len(text)} digits (more than {MAX_DIGITS})")
+    return int(text)
+
+
+def _no_duplicates(pairs):
+    out: dict = {}
+    for k, v in pairs:
+        if k in out:
+            raise ValueError(f"the key {k!r} is given twice")
+        out[k] = v
     return out
 
 
@@ -79,6 +97,11 @@ def parse_csv(text: str, source: str = "<csv>") -> list[tuple[Fraction, Fraction
             continue
         if len(row) < 2 or not row[0].strip() or not row[1].strip():
             raise GatherlabError(f"{source}, line {lineno}: a coordinate is missing")
+        if len(row) != len(header):
+            raise GatherlabError(f"{source}, line {lineno}: {len(row)} fields, but the header has {len(header)}")
+        if len(row) > 2 and any(c.strip() for c in row[2:]):
+            raise GatherlabError(f"{source}, line {lineno}: only x,y are read; the extra column "
+                                 f"{rows[0][2].strip()!r} holds {row[2].strip()!r}")
         out.append(tuple(_csv_coord(c, f"{source}, line {lineno}") for c in row[:2]))
     return out
 

@@ -47,6 +47,10 @@ DEFAULTS: dict[str, Any] = {
     "engine": "auto",
 }
 
+#: A relative tolerance beyond this makes points a thousandth of the configuration
+#: apart "the same": the predicates would no longer be the model's.
+MAX_TOLERANCE = 1e-3
+
 _FLOAT_ONLY, _EXACT_ONLY = ("tolerance",), ("max_bits",)
 
 
@@ -111,8 +115,9 @@ class RunSpec:
         _whole("max_bits", self.max_bits, 1)
         _whole("max_instants", self.max_instants, 0)
         if self.tolerance is not None and not (_is_number(self.tolerance) and math.isfinite(self.tolerance)
-                                               and self.tolerance >= 0):
-            raise GatherlabError(f"tolerance must be a finite number >= 0, got {self.tolerance!r}")
+                                               and 0 <= self.tolerance <= MAX_TOLERANCE):
+            raise GatherlabError(f"tolerance must be a number from 0 to {MAX_TOLERANCE:g} (a relative tolerance), "
+                                 f"got {self.tolerance!r}")
         if self.seed is not None:
             set_("seed", check_seed(self.seed))
         if self.replay is not None:

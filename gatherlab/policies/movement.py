@@ -65,7 +65,7 @@ class StopPolicy:
     def __init__(self, sigma, n: int, kernel, key: int = 0):
         self.kernel = kernel
         self.key = int(key)
-        self.sigma = [kernel.num(s) for s in expand_sigma(sigma, n)] if "sigma" in self.options else []
+        self.sigma = [_num(kernel, s) for s in expand_sigma(sigma, n)] if "sigma" in self.options else []
         self._sigma_array = np.array([float(s) for s in self.sigma]) if self.sigma else None
 
     def stop(self, robot: int, q, d, t: int = 0):
@@ -142,6 +142,19 @@ class RandomStop(StopPolicy):
         return lam
 
 
+def _num(kernel, s):
+    """σ in the kernel's numbers; in float arithmetic it must stay a normal float
+    (1e-5000 would round to a floor of 0, 1e400 to infinity)."""
+    try:
+        v = kernel.num(s)
+    except OverflowError:
+        v = math.inf
+    if not kernel.exact and not (2.2250738585072014e-308 <= v < math.inf):
+        raise GatherlabError(f"--sigma {float(s):g} is outside the range of float arithmetic "
+                             f"(use --arithmetic exact)")
+    return v
+
+
 def make_stop_policy(name: str, sigma, n: int, kernel, key: int = 0) -> StopPolicy:
     """The stop policy registered as ``name``."""
     if name not in STOP_POLICIES:
@@ -163,8 +176,10 @@ def expand_sigma(sigma, n: int) -> list[Fraction]:
     else:
         try:
             out = [parse_number(values, where="sigma")] * n
-        except GatherlabError:
-            raise GatherlabError(f"--sigma must be a number or one number per robot, got {sigma!r}") from None
+        except GatherlabError as e:
+            why = str(e).split(": ", 1)[1] if "exponent" in str(e) or "digits" in str(e) else None
+            raise GatherlabError(f"--sigma: {why}" if why else
+                                 f"--sigma must be a number or one number per robot, got {sigma!r}") from None
     for i, s in enumerate(out):
         if s <= 0:
             where = "" if len(set(out)) == 1 else f" (robot {i})"

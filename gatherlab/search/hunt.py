@@ -38,6 +38,7 @@ from .store import Store
 
 EXACT = ExactKernel()
 TOLERANCE = 1e-9  # of the float replays
+MAX_NS, MAX_N = 1000, 10_000  # robot counts a hunt takes, and their size
 
 
 def _s(x) -> str:
@@ -75,13 +76,22 @@ def parse_ns(text) -> list[int]:
         for part in str(text).split(","):
             if "-" in part.strip()[1:]:
                 a, b = part.split("-", 1)
-                out.extend(range(int(a), int(b) + 1))
+                lo, hi = int(a), int(b)
+                if hi - lo + 1 > MAX_NS or hi > MAX_N:
+                    raise GatherlabError(f"--n: the hunt takes at most {MAX_NS} robot counts of at most {MAX_N} "
+                                         f"robots (exact small starts), got {text!r}")
+                out.extend(range(lo, hi + 1))
             else:
                 out.append(int(part))
+    except GatherlabError:
+        raise
     except ValueError:
         raise GatherlabError(f"--n must be a number, a range such as 3-9 or a list such as 3,5,7; got {text!r}") from None
     if not out or min(out) < 2:
         raise GatherlabError(f"--n: the hunt needs n >= 2, got {text!r}")
+    if len(out) > MAX_NS or max(out) > MAX_N:
+        raise GatherlabError(f"--n: the hunt takes at most {MAX_NS} robot counts of at most {MAX_N} robots "
+                             f"(exact small starts), got {text!r}")
     return out
 
 
@@ -324,7 +334,9 @@ class Hunt:
         last = t0
         try:
             for n in self.ns:
-                if n % 2 == 0:
+                # the impossibility hands the two groups frames turned by 180°: not
+                # an execution of the global-frame model
+                if n % 2 == 0 and self.frames != "global":
                     self.bivalent_adversary(n)
             k = 0
             while time.monotonic() < self.deadline and (self.episodes is None or k < self.episodes):

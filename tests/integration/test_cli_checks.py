@@ -154,3 +154,20 @@ def test_certify_reads_deep_json_as_malformed(capsys, tmp_path):
     for cmd in ("certify", "artefact"):
         code, _, err = run(capsys, cmd, str(f))
         assert code == 2 and len(err.strip().splitlines()) == 1, (cmd, err)
+
+
+def test_exit_codes_for_scripts(capsys):
+    code, _, _ = run(capsys, "run", "--n", "5", "--seed", "1", "--max-instants", "2", "--fail-on", "budget")
+    assert code == 3
+    code, _, _ = run(capsys, "run", "--n", "5", "--seed", "1", "--max-instants", "2",
+                     "--fail-on", "not gathered within budget")
+    assert code == 3
+    code, _, _ = run(capsys, "run", "--n", "9", "--seed", "1", "--scheduler", "fsync", "--movement", "rigid",
+                     "--fail-on", "not-gathered")
+    assert code == 0
+    code, _, err = run(capsys, "run", "--n", "5", "--fail-on", "bogus")
+    assert code == 2 and "--fail-on 'bogus'" in err
+    # a monitored claim that fails is exit 1 (closure is always monitored)
+    code, out, _ = run(capsys, "run", "--n", "3", "--algorithm", "dp-restless", "--init", "gathered",
+                       "--seed", "0", "--max-instants", "5")
+    assert code == 1 and "claim failed: closure" in out

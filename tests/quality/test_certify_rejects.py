@@ -1,12 +1,15 @@
 """Quality: `gatherlab certify` rejects tampered certificates."""
 import copy
 import json
+from pathlib import Path
 
 import pytest
 
 from gatherlab.claims.certify import Invalid, check
 from gatherlab.errors import GatherlabError
 from gatherlab.search import Hunt
+
+DOCS = Path(__file__).resolve().parents[2] / "docs" / "certificates"
 
 
 @pytest.fixture(scope="module")
@@ -165,3 +168,27 @@ def test_fairness_unrolls_by_the_order_of_the_relabelling():
         perm += [start + (i + 1) % c for i in range(c)]
         start += c
     assert len(perm) == 47 and _order(perm) == 120120
+
+
+def test_the_replay_honours_the_declared_frame_policy():
+    """A bivalent certificate (frames turned by 180°, some mirrored) is valid
+    under random frames only as far as its frames are allowed."""
+    base = json.loads((DOCS / "dieudonne-petit--bivalent-n4.json").read_text())
+    assert check(base).startswith("valid")
+    turned = tampered(base, lambda c: c["model"].update(frames="global"))
+    with pytest.raises(Invalid, match="the model declares global frames"):
+        check(turned)
+    mirrored = tampered(base, lambda c: (c["model"].update(frames="chirality"),
+                                         c["steps"][0]["frames"]["0"].update(mirror=True)))
+    with pytest.raises(Invalid, match="mirrored frame, but the model declares common chirality"):
+        check(mirrored)
+    fixed = tampered(base, lambda c: c["model"].update(frames="fixed"))
+    assert check(fixed).startswith("valid")  # one instant: each robot has one frame
+
+    def twice(c):
+        c["model"].update(frames="fixed")
+        again = copy.deepcopy(c["steps"][0])
+        again["frames"]["0"].update(cos="0", sin="1")
+        c["steps"].append(again)
+    with pytest.raises(Invalid, match="step 1: robot 0 gets another frame than before"):
+        check(tampered(base, twice))

@@ -44,7 +44,7 @@ def test_every_certificate_the_hunt_writes_is_valid(tmp_path):
     files = sorted(tmp_path.glob("*.json"))
     assert files
     for f in files:
-        if f.name.startswith("artefact"):
+        if f.name.startswith("artefact") or f.name == "index.json":
             continue
         assert check(json.loads(f.read_text())).startswith("valid"), f.name
 

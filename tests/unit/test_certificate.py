@@ -374,7 +374,8 @@ def certificates(draw):
     if kind == "non-gathering" and not steps:
         steps = (Step(tuple(range(n))),)
     model = Model(draw(word), draw(st.none() | st.integers(1, 10 ** 6)), draw(st.sampled_from(["rigid", "non-rigid"])),
-                  tuple(draw(exact) for _ in range(n)), draw(st.sampled_from(["strong", "weak", "none"])), draw(word))
+                  tuple(draw(exact) for _ in range(n)), draw(st.sampled_from(["strong", "weak", "none"])),
+                  draw(st.sampled_from(["random", "fixed", "chirality", "global", "any"])))
     common = {"kind": kind, "algorithm": draw(algorithm), "n": n, "model": model, "start_shape": draw(text),
               "initial": tuple(draw(point) for _ in range(n)), "steps": steps,
               "seed": draw(st.none() | st.integers(0, 2 ** 64))}
