@@ -114,7 +114,7 @@ def _check_output(path, suffixes, option: str, needs_matplotlib: bool) -> None:
               help="Write a PNG of the trajectories.")
 @click.option("--fail-on", "fail_on", multiple=True,
               help="Exit 3 when the outcome is this one (repeatable): gathered, budget, cycle, bivalent, "
-                   "too-large, precision, or not-gathered (any but gathered).")
+                   "too-large, precision, range, or not-gathered (any but gathered).")
 @click.option("--progress/--no-progress", default=None,
               help="A progress line on stderr every 5 s (default: when stderr is a terminal).")
 @_model_options
@@ -169,6 +169,7 @@ _FIELDS = {f.name for f in dataclasses.fields(RunSpec)}
 EXIT_CLAIM_FAILED, EXIT_BAD_INPUT, EXIT_FAIL_ON = 1, 2, 3
 FAIL_ON = {"gathered": {Outcome.GATHERED}, "budget": {Outcome.BUDGET}, "cycle": {Outcome.CYCLE},
            "bivalent": {Outcome.BIVALENT}, "too-large": {Outcome.TOO_LARGE}, "precision": {Outcome.PRECISION},
+           "range": {Outcome.RANGE},
            "not-gathered": set(Outcome) - {Outcome.GATHERED}}
 
 

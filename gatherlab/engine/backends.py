@@ -33,6 +33,15 @@ def bits(p) -> int:
     return max(max(c.numerator.bit_length(), c.denominator.bit_length()) for c in p)
 
 
+def _length(a, b) -> float:
+    """|a - b| as a float for the bookkeeping (exact points of any size: inf
+    beyond the float range, never an OverflowError)."""
+    try:
+        return math.hypot(float(a[0] - b[0]), float(a[1] - b[1]))
+    except OverflowError:
+        return math.inf
+
+
 @dataclass(frozen=True)
 class InstantReport:
     """What the run loop needs to know of one instant, from any backend."""
@@ -101,7 +110,7 @@ class FaithfulBackend:
             q = config.positions[s.robot]
             if s.stop != q:
                 moved = True
-                distance += math.sqrt(float(k.sq_dist(q, s.stop)))
+                distance += _length(q, s.stop)
                 if k.exact:
                     size = max(size or 0, bits(s.stop))
         return step.after, InstantReport(active, moved, distance, step.case, any(s.tie for s in step.steps),

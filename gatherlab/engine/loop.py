@@ -179,9 +179,12 @@ class PrecisionGuard:
         self.max_bits = max_bits
         self.size: int | None = None
 
-    def start(self, backend, state) -> None:
+    def start(self, backend, state) -> Outcome | None:
+        """The start's own verdict: too large already (exact), out of float range."""
         if self.exact:
             self.size = backend.size(state)
+            return Outcome.TOO_LARGE if self.size is not None and self.size > self.max_bits else None
+        return Outcome.RANGE if float_range_exceeded(backend.points(state)) else None
 
     def check(self, backend, state, report: InstantReport, gathered: bool) -> Outcome | None:
         if self.exact:
@@ -190,20 +193,47 @@ class PrecisionGuard:
             if self.size is not None and self.size > self.max_bits:
                 return Outcome.TOO_LARGE
             return None
-        if not gathered and resolution_lost(backend.points(state), self.rel_tol):
-            return Outcome.PRECISION
+        return float_verdict(backend.points(state), self.rel_tol, gathered)
+
+
+#: Float predicates square coordinates and distances: beyond this their squares
+#: overflow, and distances below the floor have squares that underflow to
+#: subnormals or zero. Exact arithmetic has no such range.
+FLOAT_MAX, FLOAT_MIN_SIZE = 2.0 ** 500, 2.0 ** -500
+
+
+def _box(points):
+    """(largest |coordinate|, larger side of the bounding box): two reductions."""
+    pts = np.asarray(points, dtype=np.float64).reshape(-1, 2)
+    lo, hi = pts.min(axis=0), pts.max(axis=0)
+    return float(max(-lo.min(), hi.max())), float((hi - lo).max())
+
+
+def float_verdict(points, rel_tol: float, gathered: bool = False) -> Outcome | None:
+    """``float range exceeded``, ``float precision exhausted`` (not once gathered) or None."""
+    if len(points) == 0:
         return None
+    top, size = _box(points)
+    if not (top <= FLOAT_MAX) or 0 < size < FLOAT_MIN_SIZE:  # (a NaN fails the first test too)
+        return Outcome.RANGE
+    if not gathered and rel_tol > 0 and 0 < size and size * rel_tol < _ROUNDING * top:
+        return Outcome.PRECISION
+    return None
+
+
+def float_range_exceeded(points) -> bool:
+    """A coordinate beyond 2^500 (about 3e150), or robots not all at one point whose
+    bounding box is below 2^-500 across: float predicates would be wrong here."""
+    return float_verdict(points, 0.0) == Outcome.RANGE
 
 
 def resolution_lost(points, rel_tol: float) -> bool:
     """The float tolerance no longer covers the rounding of these coordinates:
     ``rel_tol * size < 8 * 2^-52 * max|coordinate|``, with size the larger side of
     the bounding box (cheap, and the same for any multiplicities)."""
-    pts = np.asarray(points, dtype=np.float64).reshape(-1, 2)
-    if len(pts) < 2 or rel_tol <= 0:
+    if len(points) < 2:
         return False
-    size = float((pts.max(axis=0) - pts.min(axis=0)).max())
-    return 0 < size and size * rel_tol < _ROUNDING * float(np.abs(pts).max())
+    return float_verdict(points, rel_tol) == Outcome.PRECISION
 
 
 class Progress:
@@ -277,11 +307,10 @@ class Simulation:
             fixed_points=invariant, period=self.scheduler.period)
         closure = ClosureWindow(n)
         guard = PrecisionGuard(self.kernel, self.max_bits)
-        guard.start(be, state)
         cycle = None
-        outcome: Outcome | None = None
-        if guard.exact and guard.size is not None and guard.size > self.max_bits:
-            outcome = Outcome.TOO_LARGE  # the start itself: not one instant is computed
+        outcome: Outcome | None = guard.start(be, state)  # not one instant computed on such a start
+        if outcome is not None:
+            pass
         elif be.bivalent(state):
             outcome = Outcome.BIVALENT
         elif be.gathered(state):

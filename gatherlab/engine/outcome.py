@@ -25,6 +25,8 @@ class Outcome(StrEnum):
     """Exact mode: a numerator or denominator outgrew ``max_bits`` bits."""
     PRECISION = "float precision exhausted"
     """Float mode: the tolerance no longer covers the rounding of the coordinates."""
+    RANGE = "float range exceeded"
+    """Float mode: squares of coordinates or distances would overflow or underflow."""
 
     def __repr__(self) -> str:
         return repr(self.value)

@@ -55,3 +55,36 @@ def test_tiny_sigma_runs_exactly_in_exact_arithmetic():
 
     r = gatherlab.simulate(n=3, seed=1, sigma="1e-320", arithmetic="exact", max_instants=2)
     assert r.parameters["sigma"] == "1/1" + "0" * 320
+
+
+@pytest.mark.parametrize("robots", [[(1e200, 0), (1, 0), (2, 2)], [(0, 0), (1e-200, 0), (0, 1e-200)]])
+@pytest.mark.parametrize("engine", ["fast", "faithful"])
+def test_float_runs_out_of_range_stop_instead_of_answering_wrongly(robots, engine):
+    """Both once 'gathered' at a wrong point; exact arithmetic gives the answer."""
+    import gatherlab
+
+    kw = dict(scheduler="fsync", movement="rigid", seed=1)
+    r = gatherlab.simulate(robots, engine=engine, **kw)
+    assert r.outcome == "float range exceeded" and r.instants == 0 and not r.gathered
+    e = gatherlab.simulate(robots, arithmetic="exact", **kw)
+    assert e.outcome == "gathered"
+    if robots[0][0] == 1e200:
+        assert e.instants == 2 and float(gatherlab.geometry.parse_number(e.point[0])) > 1e199
+
+
+def test_a_float_run_that_leaves_the_range_stops_there():
+    """Shrinking towards the origin, a float run stops once its span is below 2^-500."""
+    from gatherlab.engine.loop import FLOAT_MIN_SIZE, float_range_exceeded
+
+    assert float_range_exceeded([(0.0, 0.0), (FLOAT_MIN_SIZE / 2, 0.0)])
+    assert not float_range_exceeded([(0.0, 0.0), (FLOAT_MIN_SIZE * 2, 0.0)])
+    assert not float_range_exceeded([(5.0, 5.0), (5.0, 5.0)])  # gathered: nothing to compare
+    assert float_range_exceeded([(1e151, 0.0), (0.0, 0.0)])
+
+
+def test_exact_runs_of_huge_numbers_keep_their_bookkeeping():
+    import gatherlab
+
+    r = gatherlab.simulate([("1e300", 0), (1, 0), (2, 2)], arithmetic="exact", scheduler="fsync",
+                           movement="rigid", seed=1)
+    assert r.outcome == "gathered" and r.distance > 1e299
