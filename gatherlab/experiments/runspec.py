@@ -87,6 +87,7 @@ class RunSpec:
     engine: str = DEFAULTS["engine"]
     _alg: Any = field(default=None, repr=False, compare=False)
     _replay_source: str = field(default="<list>", repr=False, compare=False)
+    _applicable: frozenset | None = field(default=None, repr=False, compare=False, init=False)
 
     # -- validation ---------------------------------------------------------
     def __post_init__(self):
@@ -136,6 +137,8 @@ class RunSpec:
         if self.engine not in ENGINES:
             raise GatherlabError(f"unknown engine {suggest(str(self.engine), ENGINES)}")
         choose_engine(self.engine, alg, self.multiplicity, needs_steps=self.check_claims)
+        # validated: which options belong to this model is fixed from here on
+        set_("_applicable", frozenset(f.name for f in fields(self) if self._applies(f.name)))
 
     def _check_start(self, set_) -> None:
         if self.config is not None:
@@ -187,6 +190,12 @@ class RunSpec:
 
     def applies(self, name: str) -> bool:
         """Whether the option ``name`` belongs to this spec's model."""
+        known = self.__dict__.get("_applicable")
+        if known is not None:
+            return name in known
+        return self._applies(name)
+
+    def _applies(self, name: str) -> bool:
         if name in ("n", "init"):
             return self.config is None
         if name == "multiplicities":
@@ -309,9 +318,17 @@ def _no_duplicates(pairs):
     return seen
 
 
+_OPTIONS: dict = {}
+
+
 def _options(table: dict) -> tuple[str, ...]:
-    """Every RunSpec field that some policy of ``table`` reads."""
-    return tuple(sorted({o for c in table.values() for o in getattr(c, "options", ())}))
+    """Every RunSpec field that some policy of ``table`` reads (cached until a
+    policy is registered)."""
+    key = (id(table), len(table))
+    got = _OPTIONS.get(key)
+    if got is None:
+        got = _OPTIONS[key] = tuple(sorted({o for c in table.values() for o in getattr(c, "options", ())}))
+    return got
 
 
 def _belongs(table: dict) -> dict:
