@@ -193,7 +193,9 @@ class PrecisionGuard:
             if self.size is not None and self.size > self.max_bits:
                 return Outcome.TOO_LARGE
             return None
-        return float_verdict(backend.points(state), self.rel_tol, gathered)
+        if gathered:  # the closure window: one point, nothing for a predicate to square
+            return None
+        return float_verdict(backend.points(state), self.rel_tol)
 
 
 #: Float predicates square coordinates and distances: beyond this their squares
