@@ -36,7 +36,7 @@ def read_configuration(path) -> list[tuple[Fraction, Fraction]]:
 def parse_json(text: str, source: str = "<json>") -> list[tuple[Fraction, Fraction]]:
     try:
         data = json.loads(text, parse_float=str, parse_int=_int, parse_constant=lambda c: c,
-                          object_pairs_hook=_no_duplicates)
+                          object_pairs_hook=no_duplicate_keys)
     except RecursionError:
         raise GatherlabError(f"{source}: JSON nested too deeply") from None
     except json.JSONDecodeError as e:
@@ -62,7 +62,8 @@ def _int(text: str) -> int:
     return int(text)
 
 
-def _no_duplicates(pairs):
+def no_duplicate_keys(pairs):
+    """``object_pairs_hook`` for json: a key given twice is a ValueError."""
     out: dict = {}
     for k, v in pairs:
         if k in out:

@@ -37,6 +37,7 @@ from ..geometry.kernel import KERNELS, exact_str, parse_number
 from ..model.frames import FRAME_POLICIES
 from ..policies.movement import STOP_POLICIES, expand_sigma
 from ..policies.schedulers import SCHEDULERS, Replay, parse_activations
+from .files import no_duplicate_keys
 from .generators import GENERATORS
 
 #: Every default of a run, in one place (the CLI shows these in its help).
@@ -275,7 +276,7 @@ class RunSpec:
         try:
             # decimals are read exactly (as in configuration files): a JSON 0.1 in
             # config or sigma is 1/10; p and tolerance are floats
-            data = json.loads(path.read_text(), parse_float=_Decimal, object_pairs_hook=_no_duplicates)
+            data = json.loads(path.read_text(), parse_float=_Decimal, object_pairs_hook=no_duplicate_keys)
         except FileNotFoundError:
             raise GatherlabError(f"spec file not found: {path}") from None
         except (OSError, UnicodeDecodeError) as e:
@@ -307,15 +308,6 @@ def _plain(x):
     if isinstance(x, dict):
         return {k: _plain(v) for k, v in x.items()}
     return x
-
-
-def _no_duplicates(pairs):
-    seen: dict = {}
-    for k, v in pairs:
-        if k in seen:
-            raise ValueError(f"the key {k!r} is given twice")
-        seen[k] = v
-    return seen
 
 
 _OPTIONS: dict = {}
