@@ -5,9 +5,11 @@ Each part has one job and is a few lines: the :class:`EpochClock`, the
 memory, plus the fixed point "a whole epoch in which nobody moved"), the
 :class:`ClosureWindow` (a gathered configuration must stay gathered for one more
 whole epoch before the run says ``gathered``) and the :class:`PrecisionGuard`
-(exact numbers too large; float precision exhausted). Observers — the claim
-monitors, a progress line — are handed to the loop; the closure window is one of
-them, always present, because closure is the claim the outcome rests on.
+(exact numbers too large; float precision exhausted; float range exceeded).
+Observers — the claim monitors, a progress line — are handed to the loop; the
+closure window is not one of them but a part of the loop, always present, because
+closure is the claim the outcome ``gathered`` rests on (its break is recorded as a
+violation like any observer's).
 
 Outcomes are issued in :meth:`Simulation.run` only (see :class:`~gatherlab.engine.outcome.Outcome`).
 """
@@ -132,7 +134,6 @@ class ClosureWindow:
     """Lemma clos, watched: once gathered, every robot must be activated once more
     (a whole epoch) with the configuration still gathered."""
 
-    needs_steps = False
     label = "Lemma clos: a gathered configuration stays gathered"
 
     def __init__(self, n: int):
@@ -311,11 +312,9 @@ class Simulation:
         guard = PrecisionGuard(self.kernel, self.max_bits)
         cycle = None
         outcome: Outcome | None = guard.start(be, state)  # not one instant computed on such a start
-        if outcome is not None:
-            pass
-        elif be.bivalent(state):
+        if outcome is None and be.bivalent(state):
             outcome = Outcome.BIVALENT
-        elif be.gathered(state):
+        elif outcome is None and be.gathered(state):
             closure.open(0, 0)
 
         t = 0
