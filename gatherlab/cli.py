@@ -26,11 +26,38 @@ from .errors import GatherlabError, suggest
 from .experiments.files import read_configuration
 from .experiments.run import run as run_spec
 from .experiments.runspec import DEFAULTS, RunSpec
+from .inputs import Limits, parse_size, set_limits
 from .policies.movement import STOP_POLICIES
 from .policies.schedulers import SCHEDULERS
 from .search import Hunt, format_report
 from .search.hunt import Interrupted
 from .viz.plot import plot_certificate, plot_run
+
+
+def _set_limit(name, convert):
+    def callback(ctx, param, value):
+        if value is not None:
+            set_limits(**{name: convert(value)})
+    return callback
+
+
+def _limit_options(f):
+    """--max-file-size and --max-robots: raise (or lower) the input limits of
+    docs/reliability.md for this command."""
+    f = click.option("--max-robots", type=int, default=None, expose_value=False, is_eager=True,
+                     callback=_set_limit("max_robots", _at_least_one("--max-robots")),
+                     help=f"Refuse more robots than this (default {Limits().max_robots}).")(f)
+    return click.option("--max-file-size", default=None, expose_value=False, is_eager=True,
+                        callback=_set_limit("max_file_bytes", parse_size),
+                        help="Refuse larger input files, e.g. 64M or 2G (default 256M).")(f)
+
+
+def _at_least_one(option):
+    def convert(v):
+        if v < 1:
+            raise GatherlabError(f"{option} must be a whole number >= 1, got {v}")
+        return v
+    return convert
 
 
 def _model_options(f):
@@ -80,6 +107,16 @@ def _check_output(path, suffixes, option: str, needs_matplotlib: bool) -> None:
     folder = os.path.dirname(os.path.abspath(path))
     if not os.path.isdir(folder) or not os.access(folder, os.W_OK):
         raise GatherlabError(f"{option}: cannot write to folder {folder}")
+    if os.path.lexists(path):
+        if not os.path.isfile(path) or not os.access(path, os.W_OK):
+            raise GatherlabError(f"{option}: cannot write {path} (not a writable regular file)")
+    else:  # a folder may look writable and refuse new files (/proc): try one
+        try:
+            with open(path, "xb"):
+                pass
+            os.remove(path)
+        except OSError as e:
+            raise GatherlabError(f"{option}: cannot write {path}: {e.strerror or e}") from None
     if needs_matplotlib:
         try:
             import matplotlib  # noqa: F401  (checked before a long run, not after)
@@ -118,6 +155,7 @@ def _check_output(path, suffixes, option: str, needs_matplotlib: bool) -> None:
 @click.option("--progress/--no-progress", default=None,
               help="A progress line on stderr every 5 s (default: when stderr is a terminal).")
 @_model_options
+@_limit_options
 def run(spec_file, n, init, multiplicities, config_file, scheduler, p, fairness_bound, replay, movement, sigma,
         max_instants, max_bits, check_claims, engine, plot_file, fail_on, progress, algorithm, arithmetic, tolerance,
         frames, multiplicity, force, seed, as_json):
@@ -231,6 +269,7 @@ def summary(r, plot_file=None) -> str:
 @cli.command()
 @click.argument("file", type=click.Path(dir_okay=False))
 @_model_options
+@_limit_options
 def decide(file, algorithm, arithmetic, tolerance, frames, multiplicity, force, seed, as_json):
     """One Compute step for every robot of FILE, each in its own random frame."""
     out = decide_all(read_configuration(file), algorithm=algorithm or DEFAULTS["algorithm"],
@@ -303,6 +342,7 @@ def hunt(algorithm, ns, movement, sigma, frames, multiplicity, force, fairness_b
 @click.argument("file", type=click.Path(dir_okay=False))
 @click.option("--plot", "plot_file", type=click.Path(dir_okay=False), default=None,
               help="Write a PNG of the replayed execution.")
+@_limit_options
 def certify(file, plot_file):
     """Re-check a certificate on its own: prints valid (exit 0) or why not (exit 1).
 
@@ -317,6 +357,7 @@ def certify(file, plot_file):
 
 @cli.command()
 @click.argument("file", type=click.Path(dir_okay=False))
+@_limit_options
 def artefact(file):
     """Re-check a float-versus-exact artefact of the hunt: the exact trace is
     certified on its own, then replayed in float arithmetic; prints reproduced
@@ -367,6 +408,7 @@ def schedulers_cmd():
 
 def main(argv=None) -> int:
     """Entry point: one-line errors, exit status 2."""
+    set_limits(**dataclasses.asdict(Limits()))  # each invocation starts from the documented limits
     with warnings.catch_warnings():
         warnings.simplefilter("always")
         warnings.showwarning = _show_warning
@@ -382,6 +424,10 @@ def main(argv=None) -> int:
             sys.exit(2)
         except GatherlabError as e:
             click.echo(f"gatherlab: error: {str(e).splitlines()[0] if str(e) else type(e).__name__}", err=True)
+            sys.exit(2)
+        except MemoryError:
+            click.echo("gatherlab: error: out of memory: the run is too large for this machine "
+                       "(fewer robots, or a lower --max-robots to be refused early)", err=True)
             sys.exit(2)
     sys.exit(code or 0)
 

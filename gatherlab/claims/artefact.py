@@ -19,10 +19,10 @@ float arithmetic with the engine and checks that the same differences appear.
 from __future__ import annotations
 
 import json
-from pathlib import Path
 
 from ..algorithms.base import get_algorithm
 from ..errors import GatherlabError
+from ..inputs import plain, read_json
 from .certificate import Certificate, CertificateFormatError
 from .certify import Invalid, check, resolve_algorithm
 from .replay import compare_float
@@ -41,15 +41,9 @@ def artefact(cert: dict, differences: dict, tolerance: float) -> dict:
 
 def load(path) -> tuple[dict, dict, float]:
     """(certificate dict, differences, tolerance) of an artefact file."""
-    try:
-        data = json.loads(Path(path).read_text())
-    except FileNotFoundError:
-        raise GatherlabError(f"artefact not found: {path}") from None
-    except RecursionError:
-        raise GatherlabError(f"{path}: JSON nested too deeply") from None
-    except (OSError, UnicodeDecodeError, ValueError) as e:
-        raise GatherlabError(f"{path}: not a readable JSON artefact ({type(e).__name__}: "
-                             f"{str(e).splitlines()[0] if str(e) else ''})") from None
+    data = read_json(path, "artefact")
+    if isinstance(data, dict):  # float-world fields as floats; the certificate stays exact
+        data = {k: (v if k == "certificate" else plain(v)) for k, v in data.items()}
     if not isinstance(data, dict) or not isinstance(data.get("certificate"), dict):
         raise GatherlabError(f"{path}: not an artefact (no certificate in it)")
     if data.get("format", FORMAT) != FORMAT:

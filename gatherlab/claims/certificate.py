@@ -43,6 +43,7 @@ import jsonschema
 from jsonschema import Draft202012Validator
 
 from ..errors import GatherlabError
+from ..inputs import load_json, read_text
 
 __all__ = [
     "FORMAT_1",
@@ -569,27 +570,14 @@ class Certificate:
         except TypeError:
             raise _fail("", (), f"not a path: {_short_repr(path)}") from None
         try:
-            raw = Path(name).read_bytes()
-        except FileNotFoundError:
-            raise _fail(name, (), "certificate not found") from None
-        except OSError as e:
-            raise _fail(name, (), f"cannot read: {e.strerror or e}") from None
-        try:
-            text = raw.decode("utf-8")
-        except UnicodeDecodeError as e:
-            raise _fail(name, (), f"not UTF-8 text (byte {e.start}: {e.reason})") from None
-        if not text.strip():
-            raise _fail(name, (), "empty file, not a certificate")
-        try:
-            doc = json.loads(text, object_pairs_hook=_unique_keys, parse_constant=_no_constant)
-        except json.JSONDecodeError as e:
-            raise _fail(name, (), f"invalid JSON at line {e.lineno} column {e.colno}: {e.msg}") from None
-        except _BadJSON as e:
-            raise _fail(name, (), str(e)) from None
-        except ValueError:  # int() of a literal beyond sys.get_int_max_str_digits()
-            raise _fail(name, (), f"an integer with more than {sys.get_int_max_str_digits()} digits") from None
-        except RecursionError:
-            raise _fail(name, (), "JSON nested too deeply") from None
+            text = read_text(name, "certificate")
+            if not text.strip():
+                raise _fail(name, (), "empty file, not a certificate")
+            doc = load_json(text, name)
+        except CertificateFormatError:
+            raise
+        except GatherlabError as e:  # unreadable, not UTF-8, invalid or oversized JSON
+            raise CertificateFormatError(str(e)) from None
         return cls.from_dict(doc, source=name)
 
     def save(self, path: str | os.PathLike) -> None:
@@ -733,23 +721,6 @@ class Certificate:
         if detail is not None:
             d["detail"] = detail
         return cls.from_dict(d, source=where)
-
-
-class _BadJSON(ValueError):
-    pass
-
-
-def _unique_keys(pairs):
-    out = {}
-    for k, v in pairs:
-        if k in out:
-            raise _BadJSON(f"duplicate key {k!r}")
-        out[k] = v
-    return out
-
-
-def _no_constant(name):
-    raise _BadJSON(f"{name} is not a JSON number")
 
 
 def _step(s: dict, n: int, source: str, path) -> Step:

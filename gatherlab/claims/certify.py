@@ -16,15 +16,14 @@ refused (format-1 files name unversioned algorithms: they were made with v1).
 """
 from __future__ import annotations
 
-import json
 from fractions import Fraction
 from itertools import combinations
 from math import lcm
-from pathlib import Path
 
 from ..algorithms.base import get_algorithm, is_alias, resolve_id
 from .certificate import FORMAT_1, Certificate
 from ..errors import GatherlabError
+from ..inputs import read_json
 from ..geometry.kernel import ExactKernel
 from ..model.view import View
 
@@ -373,8 +372,8 @@ def certify_file(path) -> tuple[bool, str]:
     """``(True, "valid: ...")`` or ``(False, "invalid: ...")``; a file that is not a
     well-formed certificate raises a one-line GatherlabError."""
     try:
-        raw = json.loads(Path(path).read_text())
-    except (OSError, UnicodeDecodeError, ValueError, RecursionError):
+        raw = read_json(path, "certificate")
+    except GatherlabError:
         raw = None  # Certificate.load says what is wrong with it
     if isinstance(raw, dict) and raw.get("kind") == "artefact" or (
             isinstance(raw, dict) and "certificate" in raw and "float_trace" in raw):

@@ -165,6 +165,43 @@ class ClosureWindow:
         return None
 
 
+#: A recorded trajectory holds at most this many positions (robots × kept
+#: configurations); past it only every k-th configuration is kept, k a power of two.
+RECORD_MAX_POSITIONS = 20_000_000
+#: ``record=True`` (``run --plot``) is refused beyond this many robots.
+RECORD_MAX_ROBOTS = 10_000
+
+
+def check_record(n: int) -> None:
+    """Refuse to record (``run --plot``) a run of more than :data:`RECORD_MAX_ROBOTS` robots."""
+    if n > RECORD_MAX_ROBOTS:
+        raise GatherlabError(f"record (run --plot) keeps the configurations: at most {RECORD_MAX_ROBOTS} "
+                             f"robots, but n = {n}")
+
+
+class Trajectory:
+    """The configurations of a recorded run, in bounded memory: every one while
+    robots × configurations stays within :data:`RECORD_MAX_POSITIONS`, then every
+    second one of those kept, and so on (the start and the last are always kept)."""
+
+    def __init__(self, n: int, start):
+        self.n, self.stride, self.kept = n, 1, [(0, start)]
+
+    def keeps(self, t: int) -> bool:
+        return t % self.stride == 0
+
+    def add(self, t: int, configuration) -> None:
+        self.kept.append((t, configuration))
+        if len(self.kept) * self.n > RECORD_MAX_POSITIONS:
+            self.stride *= 2
+            self.kept = [(u, c) for u, c in self.kept if u % self.stride == 0]
+
+    def finish(self, last, t: int) -> list:
+        if self.kept[-1][0] != t:
+            self.kept.append((t, last))
+        return [c for _, c in self.kept]
+
+
 class PrecisionGuard:
     """Stops a run whose arithmetic can no longer be trusted to decide.
 
@@ -285,6 +322,9 @@ class Simulation:
         self.observers = list(observers)
         self.backend = make_backend(engine, algorithm=algorithm, kernel=kernel, detection=detection,
                                     frames=frames, movement=movement)
+        n = len(initial) if isinstance(initial, np.ndarray) else initial.n
+        if record:
+            check_record(n)
         if not self.backend.records_steps and any(o.needs_steps for o in self.observers):
             raise GatherlabError("an observer needs the per-robot steps, which only the faithful engine records "
                                  "(engine='faithful')")
@@ -297,7 +337,7 @@ class Simulation:
         violations: list[dict] = []
         for o in self.observers:
             violations.extend(o.start(state, be))
-        trajectory = [be.configuration(state)] if self.record else None
+        trajectory = Trajectory(n, be.configuration(state)) if self.record else None
         cases: list[str] = []
         case_instants: dict[str, int] = {}
         distance, activations = 0.0, 0
@@ -345,8 +385,8 @@ class Simulation:
             for o in self.observers:
                 violations.extend(o.step(t, before, state, report))
             t += 1
-            if trajectory is not None:
-                trajectory.append(be.configuration(state))
+            if trajectory is not None and trajectory.keeps(t):
+                trajectory.add(t, be.configuration(state))
             outcome = guard.check(be, state, report, closure.at is not None)
             if outcome:
                 break
@@ -382,4 +422,4 @@ class Simulation:
             # a million positions would swamp the JSON: beyond 100,000 robots only
             # the outcome and the gathering point are reported
             final=[[out(x), out(y)] for x, y in final] if n <= 100_000 else None,
-            spec=self.spec, trajectory=trajectory)
+            spec=self.spec, trajectory=None if trajectory is None else trajectory.finish(be.configuration(state), t))

@@ -13,17 +13,14 @@ from fractions import Fraction
 from pathlib import Path
 
 from ..errors import GatherlabError
-from ..geometry.kernel import MAX_DIGITS, parse_number
+from ..inputs import check_robots, load_json, parse_number, read_text
 
 
 def read_configuration(path) -> list[tuple[Fraction, Fraction]]:
+    """The robots of a JSON or CSV configuration file (a regular file within the
+    file-size limit), at most ``max_robots`` of them."""
     path = Path(path)
-    try:
-        text = path.read_text()
-    except FileNotFoundError:
-        raise GatherlabError(f"configuration file not found: {path}") from None
-    except (OSError, UnicodeDecodeError) as e:
-        raise GatherlabError(f"cannot read configuration file {path}: {e}") from None
+    text = read_text(path, "configuration file")
     if path.suffix.lower() == ".csv" or (path.suffix.lower() != ".json" and not text.lstrip().startswith("{")):
         robots = parse_csv(text, str(path))
     else:
@@ -34,52 +31,29 @@ def read_configuration(path) -> list[tuple[Fraction, Fraction]]:
 
 
 def parse_json(text: str, source: str = "<json>") -> list[tuple[Fraction, Fraction]]:
-    try:
-        data = json.loads(text, parse_float=str, parse_int=_int, parse_constant=lambda c: c,
-                          object_pairs_hook=no_duplicate_keys)
-    except RecursionError:
-        raise GatherlabError(f"{source}: JSON nested too deeply") from None
-    except json.JSONDecodeError as e:
-        raise GatherlabError(f"{source}: invalid JSON at line {e.lineno}, column {e.colno}: {e.msg}") from None
-    except ValueError as e:  # a repeated key, a number with too many digits
-        raise GatherlabError(f"{source}: {' '.join(str(e).split())}") from None
+    data = load_json(text, source, constants=True)
     if not isinstance(data, dict) or "robots" not in data:
         raise GatherlabError(f'{source}: expected an object {{"robots": [[x, y], ...]}}')
     robots = data["robots"]
     if not isinstance(robots, list):
         raise GatherlabError(f'{source}: "robots" must be a list of [x, y] pairs')
+    check_robots(len(robots), f"{source}: the configuration has n")
     out = []
     for i, r in enumerate(robots):
         if not isinstance(r, list) or len(r) != 2:
-            raise GatherlabError(f"{source}: robot {i} must be a pair [x, y], got {json.dumps(r)}")
+            raise GatherlabError(f"{source}: robot {i} must be a pair [x, y], got {_short_json(r)}")
         out.append(tuple(_coord(v, f"{source}, robot {i}") for v in r))
     return out
 
 
-def _int(text: str) -> int:
-    if len(text.lstrip("-")) > MAX_DIGITS:
-        raise ValueError(f"an integer of {len(text)} digits (more than {MAX_DIGITS})")
-    return int(text)
-
-
-def no_duplicate_keys(pairs):
-    """``object_pairs_hook`` for json: a key given twice is a ValueError."""
-    out: dict = {}
-    for k, v in pairs:
-        if k in out:
-            raise ValueError(f"the key {k!r} is given twice")
-        out[k] = v
-    return out
+def _short_json(v) -> str:
+    text = json.dumps(v, default=str)
+    return text if len(text) <= 60 else text[:57] + "..."
 
 
 def _coord(v, where: str) -> Fraction:
-    if v in ("NaN", "Infinity", "-Infinity"):
-        raise GatherlabError(f"coordinate at {where} is not finite: {v}")
     if v is None:
         raise GatherlabError(f"coordinate at {where} is missing (null)")
-    if isinstance(v, str):
-        # json parse_float hands decimals over as strings: exact decimal value
-        return parse_number(v, where=where)
     return parse_number(v, where=where)
 
 
@@ -92,6 +66,7 @@ def parse_csv(text: str, source: str = "<csv>") -> list[tuple[Fraction, Fraction
     header = [c.strip().lower() for c in rows[0]]
     if header[:2] != ["x", "y"]:
         raise GatherlabError(f"{source}, line 1: expected the header x,y, got {','.join(rows[0])!r}")
+    check_robots(sum(1 for row in rows[1:] if any(c.strip() for c in row)), f"{source}: the configuration has n")
     out = []
     for lineno, row in enumerate(rows[1:], 2):
         if not any(c.strip() for c in row):
@@ -103,15 +78,8 @@ def parse_csv(text: str, source: str = "<csv>") -> list[tuple[Fraction, Fraction
         if len(row) > 2 and any(c.strip() for c in row[2:]):
             raise GatherlabError(f"{source}, line {lineno}: only x,y are read; the extra column "
                                  f"{rows[0][2].strip()!r} holds {row[2].strip()!r}")
-        out.append(tuple(_csv_coord(c, f"{source}, line {lineno}") for c in row[:2]))
+        out.append(tuple(parse_number(c, where=f"{source}, line {lineno}") for c in row[:2]))
     return out
-
-
-def _csv_coord(c: str, where: str) -> Fraction:
-    c = c.strip()
-    if c.lower().lstrip("+-") in ("nan", "inf", "infinity"):
-        raise GatherlabError(f"coordinate at {where} is not finite: {c}")
-    return parse_number(c, where=where)
 
 
 def write_json(points, path) -> None:

@@ -8,7 +8,7 @@ from typing import Sequence
 from .._random import streams
 from ..claims.monitors import ClaimMonitor
 from ..engine.backends import choose_engine
-from ..engine.loop import Observer, Simulation
+from ..engine.loop import Observer, Simulation, check_record
 from ..engine.outcome import RunResult
 from ..errors import GatherlabError, ModelWarning
 from ..geometry.kernel import make_kernel
@@ -52,6 +52,8 @@ def build(spec: RunSpec, *, record: bool = False, observers: Sequence[Observer] 
                          else 0.0)
     observers = list(observers)
     n = spec.robots
+    if record:
+        check_record(n)  # before the start is generated
     if spec.check_claims:
         observers.append(ClaimMonitor(kernel, spec.multiplicity, n))
     engine = choose_engine(spec.engine, alg, spec.multiplicity, needs_steps=any(o.needs_steps for o in observers))

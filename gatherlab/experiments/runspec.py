@@ -25,6 +25,7 @@ from __future__ import annotations
 import dataclasses
 import json
 import math
+from decimal import Decimal
 from dataclasses import dataclass, field, fields
 from pathlib import Path
 from typing import Any
@@ -33,11 +34,11 @@ from .._random import check_seed, draw_seed
 from ..algorithms.base import Algorithm, check_detection, get_algorithm
 from ..engine.backends import ENGINES, choose_engine
 from ..errors import GatherlabError, suggest
-from ..geometry.kernel import KERNELS, exact_str, parse_number
+from ..geometry.kernel import KERNELS, exact_str
+from ..inputs import check_robots, parse_number, read_json, read_text
 from ..model.frames import FRAME_POLICIES
 from ..policies.movement import STOP_POLICIES, expand_sigma
 from ..policies.schedulers import SCHEDULERS, Replay, parse_activations
-from .files import no_duplicate_keys
 from .generators import GENERATORS
 
 #: Every default of a run, in one place (the CLI shows these in its help).
@@ -149,11 +150,13 @@ class RunSpec:
             if isinstance(self.config, (str, bytes, dict)) or not hasattr(self.config, "__iter__"):
                 raise GatherlabError(f"config must be a list of (x, y) points, got {type(self.config).__name__}")
             config = _configuration(self.config)
+            check_robots(len(config), "the config has n")
             if self.n is not None and self.n != len(config):
                 raise GatherlabError(f"the config holds {len(config)} robots, but n = {self.n}")
             set_("config", config)
             return
         _whole("n", self.n, 1)
+        check_robots(self.value("n"))
         init = self.value("init")
         if init not in GENERATORS:
             raise GatherlabError(f"unknown initial configuration {suggest(str(init), GENERATORS)}")
@@ -273,40 +276,25 @@ class RunSpec:
         """A spec from a JSON file: the spec itself, or a ``run --json`` output
         (its ``spec`` field)."""
         path = Path(path)
-        try:
-            # decimals are read exactly (as in configuration files): a JSON 0.1 in
-            # config or sigma is 1/10; p and tolerance are floats
-            data = json.loads(path.read_text(), parse_float=_Decimal, object_pairs_hook=no_duplicate_keys)
-        except FileNotFoundError:
-            raise GatherlabError(f"spec file not found: {path}") from None
-        except (OSError, UnicodeDecodeError) as e:
-            raise GatherlabError(f"cannot read spec file {path}: {e}") from None
-        except json.JSONDecodeError as e:
-            raise GatherlabError(f"{path}: invalid JSON at line {e.lineno}: {e.msg}") from None
-        except ValueError as e:  # a repeated key, Python's limit on the digits of an int
-            raise GatherlabError(f"{path}: {' '.join(str(e).split())}") from None
-        except RecursionError:
-            raise GatherlabError(f"{path}: JSON nested too deeply") from None
+        # decimals are read exactly (as in configuration files): a JSON 0.1 in
+        # config or sigma is 1/10; p and tolerance are floats
+        data = read_json(path, "spec file")
         if isinstance(data, dict) and isinstance(data.get("spec"), dict) and "outcome" in data:
             data = data["spec"]
         if isinstance(data, dict):
-            data = {k: (float(v) if k in ("p", "tolerance") and isinstance(v, _Decimal) else v)
+            data = {k: (float(v) if k in ("p", "tolerance") and isinstance(v, Decimal) else v)
                     for k, v in data.items()}
-        return cls.from_dict(_plain(data), str(path))
+        return cls.from_dict(_exact_text(data), str(path))
 
 
-class _Decimal(str):
-    """A JSON decimal, kept as its text (read exactly where an exact number is meant)."""
-
-
-def _plain(x):
-    """_Decimal texts as plain strings (exact numbers), everything else as it is."""
-    if isinstance(x, _Decimal):
+def _exact_text(x):
+    """JSON decimals as their text (exact numbers), everything else as it is."""
+    if isinstance(x, Decimal):
         return str(x)
     if isinstance(x, list):
-        return [_plain(v) for v in x]
+        return [_exact_text(v) for v in x]
     if isinstance(x, dict):
-        return {k: _plain(v) for k, v in x.items()}
+        return {k: _exact_text(v) for k, v in x.items()}
     return x
 
 
@@ -352,12 +340,7 @@ def _configuration(points) -> tuple[tuple[str, str], ...]:
 def _activation_sets(replay) -> tuple[tuple[int, ...], ...]:
     if isinstance(replay, (str, Path)):
         path = Path(replay)
-        try:
-            text = path.read_text()
-        except OSError as e:
-            raise GatherlabError(f"cannot read replay file {path}: {e.strerror or e}") from None
-        except UnicodeDecodeError:
-            raise GatherlabError(f"replay file {path} is not text") from None
+        text = read_text(path, "replay file")
         return tuple(tuple(sorted(s)) for s in parse_activations(text, str(path)))
     if not isinstance(replay, (list, tuple)) or not all(
             isinstance(s, (list, tuple, set, frozenset))

@@ -25,64 +25,14 @@ True
 from __future__ import annotations
 
 import math
-import re
 import sys
 from fractions import Fraction
-from numbers import Rational
 from typing import Iterable, Sequence
 
 from ..errors import GatherlabError, suggest
+from ..inputs import MAX_DIGITS, parse_number  # noqa: F401  (re-exported: the one number parser)
 
 Point = tuple  # (x, y) of the kernel's number type
-
-
-def parse_number(value, *, where: str = "") -> Fraction:
-    """A finite coordinate as an exact rational.
-
-    Accepts ints, floats (converted exactly), and strings holding an integer, a
-    decimal or a fraction such as ``"-3/4"``.
-
-    >>> parse_number("-3/4")
-    Fraction(-3, 4)
-    >>> parse_number(0.5)
-    Fraction(1, 2)
-    """
-    at = f" at {where}" if where else ""
-    if isinstance(value, bool):
-        raise GatherlabError(f"coordinate{at} is a boolean, not a number: {value!r}")
-    if isinstance(value, Rational):
-        return Fraction(value)
-    if isinstance(value, float):
-        if not math.isfinite(value):
-            raise GatherlabError(f"coordinate{at} is not finite: {value!r}")
-        return Fraction(value)
-    if isinstance(value, str):
-        text = value.strip()
-        _check_size(text, at)
-        try:
-            result = Fraction(text)
-        except (ValueError, ZeroDivisionError):
-            raise GatherlabError(
-                f"coordinate{at} is not a number or fraction: {value!r}") from None
-        return result
-    raise GatherlabError(f"coordinate{at} is not a number: {value!r}")
-
-
-#: The largest decimal exponent and number of digits a number may be written with:
-#: Python's own limit on the digits of an int. ``1e999999999`` would otherwise take
-#: forever to become a fraction.
-MAX_DIGITS = 4300
-_EXPONENT = re.compile(r"[eE]([+-]?\d+)\s*$")
-
-
-def _check_size(text: str, at: str) -> None:
-    m = _EXPONENT.search(text)
-    if m and abs(int(m.group(1)[:12])) > MAX_DIGITS:
-        raise GatherlabError(f"coordinate{at}: the exponent of {text[:40]!r} is beyond ±{MAX_DIGITS}")
-    if sum(ch.isdigit() for ch in text) > MAX_DIGITS:
-        raise GatherlabError(f"coordinate{at}: {text[:20]}... has more than {MAX_DIGITS} digits")
-    if any(ch.isdigit() and not ("0" <= ch <= "9") for ch in text):
-        raise GatherlabError(f"coordinate{at}: {text[:40]!r} has digits other than 0-9")
 
 
 class _Common:

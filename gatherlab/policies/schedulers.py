@@ -13,13 +13,14 @@ name.
 """
 from __future__ import annotations
 
-import json
 import math
+import re
 from pathlib import Path
 
 import numpy as np
 
 from ..errors import GatherlabError, suggest
+from ..inputs import load_json, read_text
 from .registry import registrar
 
 SCHEDULERS: dict[str, type] = {}
@@ -162,11 +163,7 @@ class Replay:
     @classmethod
     def from_file(cls, n: int, path) -> "Replay":
         path = Path(path)
-        try:
-            text = path.read_text()
-        except OSError as e:
-            raise GatherlabError(f"cannot read replay file {path}: {e.strerror}") from None
-        return cls(n, parse_activations(text, str(path)), str(path))
+        return cls(n, parse_activations(read_text(path, "replay file"), str(path)), str(path))
 
     def activate(self, t: int) -> frozenset[int]:
         return self.sets[t % self.period]
@@ -187,15 +184,13 @@ def _longest_gap(sets, i: int) -> int:
     return max(gaps)
 
 
+_INDEX = re.compile(r"[0-9]{1,18}")  # a robot index: digits 0-9 only
+
+
 def parse_activations(text: str, source: str = "") -> list[frozenset[int]]:
     stripped = text.strip()
     if stripped.startswith(("[", "{")):
-        try:
-            data = json.loads(stripped)
-        except RecursionError:
-            raise GatherlabError(f"replay file {source}: JSON nested too deeply") from None
-        except json.JSONDecodeError as e:
-            raise GatherlabError(f"replay file {source}: invalid JSON at line {e.lineno}: {e.msg}") from None
+        data = load_json(stripped, f"replay file {source}")
         if isinstance(data, dict):
             data = data.get("activations")
         if not isinstance(data, list):
@@ -211,10 +206,10 @@ def parse_activations(text: str, source: str = "") -> list[frozenset[int]]:
         line = line.split("#", 1)[0].replace(",", " ").strip()
         if not line:
             continue
-        try:
-            sets.append(frozenset(int(tok) for tok in line.split()))
-        except ValueError:
-            raise GatherlabError(f"replay file {source}, line {lineno}: not a list of robot indices: {line!r}") from None
+        tokens = line.split()
+        if not all(_INDEX.fullmatch(tok) for tok in tokens):
+            raise GatherlabError(f"replay file {source}, line {lineno}: not a list of robot indices: {line[:60]!r}")
+        sets.append(frozenset(int(tok) for tok in tokens))
     return sets
 
 

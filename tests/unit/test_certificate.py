@@ -181,16 +181,16 @@ def test_dev_null_and_missing_path(tmp_path):
     assert one_line(e) == f"{missing}: certificate not found"
     with pytest.raises(CertificateFormatError) as e:
         Certificate.load(tmp_path)
-    assert one_line(e).startswith(f"{tmp_path}: cannot read")
+    assert one_line(e) == f"{tmp_path}: a folder, not a certificate"
 
 
 @pytest.mark.parametrize("text, message", [
     ("", "empty file"),
-    ("{nope", "invalid JSON at line 1 column 2"),
+    ("{nope", "invalid JSON at line 1, column 2"),
     ("[1, 2]", "[1, 2] is not of type 'object'"),
-    ('{"a": 1, "a": 2}', "duplicate key 'a'"),
-    ('{"n": NaN}', "NaN is not a JSON number"),
-    ('{"n": -Infinity}', "-Infinity is not a JSON number"),
+    ('{"a": 1, "a": 2}', "the key 'a' is given twice"),
+    ('{"n": NaN}', "NaN is not a number JSON allows"),
+    ('{"n": -Infinity}', "-Infinity is not a number JSON allows"),
     ("[" * 100000 + "]" * 100000, "nested too deeply"),
 ])
 def test_unreadable_json(tmp_path, text, message):
@@ -219,7 +219,7 @@ def test_5000_digit_integer_coordinate(tmp_path):
         with pytest.raises(CertificateFormatError) as e:
             Certificate.load(path)
         msg = one_line(e)
-        assert msg.startswith(f"{path}: ") and "more than 4300 digits" in msg
+        assert msg.startswith(f"{path}: ") and "more than 4300" in msg
     d = doc()
     d["initial"][0][0] = 10 ** 5000
     with pytest.raises(CertificateFormatError) as e:
