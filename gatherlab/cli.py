@@ -257,6 +257,10 @@ def summary(r, plot_file=None) -> str:
     lines.append(f"distance travelled: {r.distance:.6g}; activations: {r.activations}; "
                  f"{r.engine} engine, {r.wall_seconds:.3g} s"
                  + (f"; largest exact number: {r.max_bits} bits" if r.max_bits is not None else ""))
+    if r.rescaled:
+        said = ", ".join(f"by 2^{e['exponent']} at instant {e['instant']}" for e in r.rescaled[:3])
+        more = f" and {len(r.rescaled) - 3} more times" if len(r.rescaled) > 3 else ""
+        lines.append(f"float range: the coordinates were rescaled {said}{more} (exactly; reported in true units)")
     for v in r.violations:
         lines.append(f"claim failed: {v['claim']} at instant {v['instant']}: {v['detail']}")
     if p.get("check_claims") and not r.violations:

@@ -193,6 +193,10 @@ class ClaimMonitor:
         self.analysis = Analysis(state, self.kernel)
         return [f.to_dict() for f in check_configuration(state, 0, self.kernel, analysis=self.analysis)]
 
+    def rescaled(self, state, backend) -> None:
+        """The run was rescaled by a power of two: the next instant starts from ``state``."""
+        self.analysis = Analysis(state, self.kernel)
+
     def step(self, t: int, before, after, report) -> list[dict]:
         new = Analysis(report.step.after, self.kernel)
         failures = check_transition(report.step, t, self.kernel, claims=self.claims, before=self.analysis, after=new)

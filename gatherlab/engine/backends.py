@@ -180,10 +180,15 @@ class VectorBackend:
         return np.array(config.positions, dtype=np.float64).reshape(-1, 2)
 
     def step(self, P: np.ndarray, t: int, active: np.ndarray):
-        dest, case, tie, eps = self.path.float_decide(P, t, active, self.frames, self.rel_tol)
-        if dest is None:  # every active robot stays
-            return P, InstantReport(active, False, 0.0, case, tie)
-        new, distance, moved = self.move(P, t, active, dest, eps)
+        # an overflow, an invalid operation or a division by zero is an error
+        # (FloatingPointError: the run loop stops with ``float range exceeded``),
+        # never a NaN or an infinity carried on; underflow to a subnormal is
+        # harmless below the tolerance and left to the range guard
+        with np.errstate(over="raise", invalid="raise", divide="raise", under="ignore"):
+            dest, case, tie, eps = self.path.float_decide(P, t, active, self.frames, self.rel_tol)
+            if dest is None:  # every active robot stays
+                return P, InstantReport(active, False, 0.0, case, tie)
+            new, distance, moved = self.move(P, t, active, dest, eps)
         return new, InstantReport(active, moved, distance, case, tie)
 
     def move(self, P, t, active, dest, eps):

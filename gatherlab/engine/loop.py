@@ -15,12 +15,14 @@ Outcomes are issued in :meth:`Simulation.run` only (see :class:`~gatherlab.engin
 """
 from __future__ import annotations
 
+import math
 import time
 from typing import Any, Callable, Protocol, Sequence
 
 import numpy as np
 
 from ..errors import GatherlabError
+from ..model.configuration import Configuration
 from .backends import InstantReport, make_backend
 from .outcome import FairnessError, Outcome, RunResult
 
@@ -38,6 +40,10 @@ class Observer(Protocol):
     def step(self, t: int, before: Any, after: Any, report: InstantReport) -> list[dict]: ...
 
     def finish(self, outcome: Outcome, t: int, cycle: dict | None, cases_seen: list[str]) -> list[dict]: ...
+
+    # optional: ``rescaled(state, backend)`` is called when a float run was
+    # rescaled (:class:`Rescaler`); ``state`` is the new start of what follows
+
 
 
 class EpochClock:
@@ -114,6 +120,10 @@ class CycleDetector:
                 self.power *= 2
             self.ck_key, self.ck_t = key, t
         return None
+
+    def restart(self, t: int) -> None:
+        """Forget the checkpoint: the states before ``t`` are in other units."""
+        self.ck_key, self.ck_t, self.power = None, t, 1
 
     def note(self, t: int, report: InstantReport) -> None:
         if report.tie:
@@ -200,6 +210,52 @@ class Trajectory:
         if self.kept[-1][0] != t:
             self.kept.append((t, last))
         return [c for _, c in self.kept]
+
+
+class Rescaler:
+    """Brings a float run whose coordinates leave the range of its predicates
+    back into it, where that is exact: every coordinate and σ times ``2**e``
+    (``e`` puts the largest coordinate in [1/2, 1)). Scaling by a power of two
+    commutes with every float operation (no rounding changes), and a
+    frame-invariant algorithm's decisions commute with scaling, so the rescaled
+    run is the image of the one that could not be computed. Refused (the run
+    stops with ``float range exceeded``) for other algorithms, when a coordinate
+    or a σ would not stay exact, or when the range is still exceeded after it.
+    """
+
+    def __init__(self, enabled: bool, movement):
+        self.enabled, self.movement = enabled, movement
+        self.exponent = 0  # the state is the true configuration times 2**exponent
+        self.events: list[dict] = []
+
+    def apply(self, backend, state, t: int):
+        """The rescaled state, or None (nothing changed)."""
+        if not self.enabled:
+            return None
+        pts = np.asarray(backend.positions(state), dtype=np.float64).reshape(-1, 2)
+        top = float(np.abs(pts).max()) if len(pts) else 0.0
+        if not (0 < top < math.inf):
+            return None
+        e = -math.frexp(top)[1]
+        scaled = np.ldexp(pts, e)
+        if not np.array_equal(np.ldexp(scaled, -e), pts) or float_verdict(scaled, 0.0) == Outcome.RANGE:
+            return None
+        if not self.movement.rescale(e):
+            return None
+        self.exponent += e
+        self.events.append({"instant": t, "exponent": e})
+        if isinstance(state, np.ndarray):
+            return backend.start(scaled)
+        return Configuration(tuple(map(tuple, scaled.tolist())))
+
+    def length(self, x: float) -> float:
+        return math.ldexp(x, -self.exponent) if self.exponent else x
+
+    def point(self, p):
+        return (math.ldexp(p[0], -self.exponent), math.ldexp(p[1], -self.exponent)) if self.exponent else p
+
+    def configuration(self, config):
+        return Configuration(tuple(map(self.point, config.positions))) if self.exponent else config
 
 
 class PrecisionGuard:
@@ -337,7 +393,7 @@ class Simulation:
         violations: list[dict] = []
         for o in self.observers:
             violations.extend(o.start(state, be))
-        trajectory = Trajectory(n, be.configuration(state)) if self.record else None
+        trajectory = None
         cases: list[str] = []
         case_instants: dict[str, int] = {}
         distance, activations = 0.0, 0
@@ -352,11 +408,16 @@ class Simulation:
         guard = PrecisionGuard(self.kernel, self.max_bits)
         cycle = None
         outcome: Outcome | None = guard.start(be, state)  # not one instant computed on such a start
+        rescaler = Rescaler(not self.kernel.exact and invariant, self.movement)
+        if outcome == Outcome.RANGE:
+            state, outcome = self._rescale(rescaler, be, state, 0, guard)
         if outcome is None and be.bivalent(state):
             outcome = Outcome.BIVALENT
         elif outcome is None and be.gathered(state):
             closure.open(0, 0)
 
+        if self.record:
+            trajectory = Trajectory(n, rescaler.configuration(be.configuration(state)))
         t = 0
         while outcome is None:
             if closure.complete:
@@ -372,7 +433,13 @@ class Simulation:
                     break
             active = self.scheduler.active(t)
             before = state
-            state, report = be.step(state, t, active)
+            try:
+                state, report = be.step(state, t, active)
+            except (FloatingPointError, OverflowError):
+                if self.kernel.exact:
+                    raise
+                outcome = Outcome.RANGE  # a float operation overflowed or was invalid
+                break
             activations += len(active)
             fairness.tick(active)
             if closure.at is None:  # the cases visited on the way to gathering
@@ -381,13 +448,17 @@ class Simulation:
                 case_instants[report.case] = case_instants.get(report.case, 0) + 1
             cycles.note(t, report)
             if report.moved:
-                distance += report.distance
+                distance += rescaler.length(report.distance)
             for o in self.observers:
                 violations.extend(o.step(t, before, state, report))
             t += 1
             if trajectory is not None and trajectory.keeps(t):
-                trajectory.add(t, be.configuration(state))
+                trajectory.add(t, rescaler.configuration(be.configuration(state)))
             outcome = guard.check(be, state, report, closure.at is not None)
+            if outcome == Outcome.RANGE:
+                state, outcome = self._rescale(rescaler, be, state, t, guard)
+                if outcome is None:
+                    cycles.restart(t)
             if outcome:
                 break
             epoch_ended = clock.tick(active)
@@ -408,7 +479,7 @@ class Simulation:
         for o in self.observers:
             violations.extend(o.finish(outcome, t, cycle, seen))
         gathered_run = outcome == Outcome.GATHERED
-        final = be.positions(state)
+        final = [rescaler.point(p) for p in be.positions(state)] if rescaler.exponent else be.positions(state)
         out = self.kernel.to_output
         point = [out(final[0][0]), out(final[0][1])] if gathered_run else None
         assert outcome is not None and (closure.at is not None or not gathered_run)
@@ -422,4 +493,17 @@ class Simulation:
             # a million positions would swamp the JSON: beyond 100,000 robots only
             # the outcome and the gathering point are reported
             final=[[out(x), out(y)] for x, y in final] if n <= 100_000 else None,
-            spec=self.spec, trajectory=None if trajectory is None else trajectory.finish(be.configuration(state), t))
+            spec=self.spec, rescaled=rescaler.events,
+            trajectory=None if trajectory is None else trajectory.finish(
+                rescaler.configuration(be.configuration(state)), t))
+
+    def _rescale(self, rescaler: Rescaler, be, state, t: int, guard: PrecisionGuard):
+        """(state, outcome) after an attempt to rescale a float run out of range."""
+        new = rescaler.apply(be, state, t)
+        if new is None:
+            return state, Outcome.RANGE
+        for o in self.observers:
+            hook = getattr(o, "rescaled", None)
+            if hook is not None:
+                hook(new, be)
+        return new, guard.start(be, new)

@@ -68,6 +68,9 @@ class RunResult:
     final: list | None = field(default_factory=list)
     spec: dict | None = None
     trajectory: list | None = field(default=None, repr=False, compare=False)
+    #: float runs brought back into range: ``{"instant", "exponent"}`` per rescale
+    #: (the engine's coordinates are the true ones times 2**(sum of exponents))
+    rescaled: list = field(default_factory=list)
 
     def to_dict(self) -> dict[str, Any]:
         d = {k: v for k, v in self.__dict__.items() if k != "trajectory"}

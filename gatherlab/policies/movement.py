@@ -30,6 +30,7 @@ from ..geometry.kernel import parse_number
 STOP_POLICIES: dict[str, type] = {}
 _GRID = 1 << 20
 _U_GRID = 1 << 16
+_FLOAT_TINY = 2.2250738585072014e-308  # the smallest normal float
 
 
 def sigma_lambda(d2, sigma, kernel):
@@ -67,6 +68,20 @@ class StopPolicy:
         self.key = int(key)
         self.sigma = [_num(kernel, s) for s in expand_sigma(sigma, n)] if "sigma" in self.options else []
         self._sigma_array = np.array([float(s) for s in self.sigma]) if self.sigma else None
+
+    def rescale(self, e: int) -> bool:
+        """Every length times ``2**e`` (a float run that the loop rescaled); False,
+        with nothing changed, when a σ would not stay an exact normal float."""
+        if not self.sigma:
+            return True
+        if self.kernel.exact:
+            return False
+        arr = np.ldexp(self._sigma_array, e)
+        if not (np.isfinite(arr).all() and (arr >= _FLOAT_TINY).all()
+                and np.array_equal(np.ldexp(arr, -e), self._sigma_array)):
+            return False
+        self._sigma_array, self.sigma = arr, arr.tolist()
+        return True
 
     def stop(self, robot: int, q, d, t: int = 0):
         """λ for robot ``robot`` moving from q towards d at instant t (kernel numbers)."""
@@ -149,7 +164,7 @@ def _num(kernel, s):
         v = kernel.num(s)
     except OverflowError:
         v = math.inf
-    if not kernel.exact and not (2.2250738585072014e-308 <= v < math.inf):
+    if not kernel.exact and not (_FLOAT_TINY <= v < math.inf):
         raise GatherlabError(f"--sigma {float(s):g} is outside the range of float arithmetic "
                              f"(use --arithmetic exact)")
     return v

@@ -59,17 +59,82 @@ def test_tiny_sigma_runs_exactly_in_exact_arithmetic():
 
 @pytest.mark.parametrize("robots", [[(1e200, 0), (1, 0), (2, 2)], [(0, 0), (1e-200, 0), (0, 1e-200)]])
 @pytest.mark.parametrize("engine", ["fast", "faithful"])
-def test_float_runs_out_of_range_stop_instead_of_answering_wrongly(robots, engine):
-    """Both once 'gathered' at a wrong point; exact arithmetic gives the answer."""
+def test_float_runs_out_of_range_are_rescaled_and_answer_rightly(robots, engine):
+    """Both once 'gathered' at a wrong point ((1, 0) and (0, 0)); rescaled by a
+    power of two they gather where the exact run does."""
     import gatherlab
 
     kw = dict(scheduler="fsync", movement="rigid", seed=1)
     r = gatherlab.simulate(robots, engine=engine, **kw)
-    assert r.outcome == "float range exceeded" and r.instants == 0 and not r.gathered
     e = gatherlab.simulate(robots, arithmetic="exact", **kw)
-    assert e.outcome == "gathered"
-    if robots[0][0] == 1e200:
-        assert e.instants == 2 and float(gatherlab.geometry.parse_number(e.point[0])) > 1e199
+    assert e.outcome == r.outcome == "gathered" and len(r.rescaled) == 1 and r.rescaled[0]["instant"] == 0
+    exact = [float(gatherlab.geometry.parse_number(c)) for c in e.point]
+    size = max(abs(x) for p in robots for x in p)
+    assert all(abs(a - b) <= 1e-9 * size for a, b in zip(r.point, exact)), (r.point, exact)
+
+
+def weighted_centre(view, kernel):
+    """Not declared frame-invariant: a float run of it cannot be rescaled."""
+    total = sum(view.counts)
+    return (sum(k * p[0] for p, k in zip(view.points, view.counts)) / total,
+            sum(k * p[1] for p, k in zip(view.points, view.counts)) / total)
+
+
+def halfway_to_centroid(view, kernel):
+    """Frame-invariant: halfway towards the centroid (a run that shrinks forever)."""
+    total = sum(view.counts)
+    cx = sum(k * p[0] for p, k in zip(view.points, view.counts)) / total
+    cy = sum(k * p[1] for p, k in zip(view.points, view.counts)) / total
+    return (cx / 2, cy / 2)
+
+
+halfway_to_centroid.frame_invariant = True
+
+
+def test_an_algorithm_not_declared_frame_invariant_stops_out_of_range():
+    import gatherlab
+
+    r = gatherlab.simulate([(1e200, 0), (1, 0), (2, 2)], algorithm=weighted_centre, scheduler="fsync",
+                           movement="rigid", seed=1)
+    assert r.outcome == "float range exceeded" and r.instants == 0 and not r.gathered and r.rescaled == []
+
+
+def test_a_rescaled_run_is_the_image_of_the_run_in_range():
+    """Scaling by a power of two changes no rounding: a start 2^700 times larger
+    (σ too) runs bit for bit as the one in range, scaled."""
+    import numpy as np
+
+    import gatherlab
+
+    rng = np.random.default_rng(5)
+    a = rng.uniform(-1, 1, size=(7, 2))
+    a = a / np.abs(a).max() * 0.75  # the largest |coordinate| in [1/2, 1)
+    assert 0.5 <= np.abs(a).max() < 1
+    big = np.ldexp(a, 700)
+    kw = dict(movement="random", seed=4, scheduler="random", max_instants=300)
+    small = gatherlab.simulate([tuple(p) for p in a.tolist()], sigma=0.01, **kw)
+    large = gatherlab.simulate([tuple(p) for p in big.tolist()], sigma=0.01 * 2.0 ** 700, **kw)
+    assert large.rescaled == [{"instant": 0, "exponent": -700}]
+    assert (large.outcome, large.instants, large.cases) == (small.outcome, small.instants, small.cases)
+    assert np.array_equal(np.ldexp(np.array(small.final), 700), np.array(large.final))
+    assert large.distance == small.distance * 2.0 ** 700
+
+
+def test_a_run_shrinking_out_of_range_is_rescaled_as_it_goes():
+    """Halfway to the centroid, fsync: the span halves each instant; at 2^-500 the
+    run is rescaled (exactly) and goes on instead of stopping."""
+    import gatherlab
+
+    kw = dict(algorithm=halfway_to_centroid, scheduler="fsync", movement="rigid", frames="global", seed=1)
+    start = [(1, 0), (-1, 0), (0, 1), (0, -1)]
+    r = gatherlab.simulate(start, max_instants=1050, **kw)
+    assert r.outcome == "not gathered within budget" and r.instants == 1050
+    # the span 2^(1-t) first falls below 2^-500 at t = 502; rescaled to [1/2, 1) by 2^501
+    assert r.rescaled == [{"instant": 502, "exponent": 501}, {"instant": 1003, "exponent": 501}]
+    assert r.final[0] == [2.0 ** -1050, 0.0]  # reported in true units (a subnormal float here)
+    plain = gatherlab.simulate(start, algorithm=weighted_centre, scheduler="fsync", movement="rigid",
+                               frames="global", seed=1, max_instants=1)
+    assert plain.outcome == "gathered"
 
 
 def test_a_float_run_that_leaves_the_range_stops_there():
