@@ -16,6 +16,8 @@ refused (format-1 files name unversioned algorithms: they were made with v1).
 """
 from __future__ import annotations
 
+import functools
+import random
 from fractions import Fraction
 from itertools import combinations
 from math import lcm
@@ -23,7 +25,7 @@ from math import lcm
 from ..algorithms.base import get_algorithm, is_alias, resolve_id
 from .certificate import FORMAT_1, Certificate
 from ..errors import GatherlabError
-from ..inputs import read_json
+from ..inputs import check_robots, read_json
 from ..geometry.kernel import ExactKernel
 from ..model.view import View
 
@@ -56,26 +58,82 @@ def _cross(o, a, b):
     return (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0])
 
 
-def _sec(points):
-    """Brute force: the smallest circle through a pair or triple enclosing all."""
+def _circumcentre(a, b, c):
+    d = 2 * _cross(a, b, c)
+    if not d:
+        return None
+    b2 = (b[0] - a[0]) ** 2 + (b[1] - a[1]) ** 2
+    c2 = (c[0] - a[0]) ** 2 + (c[1] - a[1]) ** 2
+    return (a[0] + ((c[1] - a[1]) * b2 - (b[1] - a[1]) * c2) / d,
+            a[1] + ((b[0] - a[0]) * c2 - (c[0] - a[0]) * b2) / d)
+
+
+def _sec_brute(points):
+    """The smallest circle through a pair or a triple that encloses every point:
+    about n⁴ operations, the test oracle of :func:`_sec` for small n."""
     pts = list(dict.fromkeys(points))
     if len(pts) == 1:
         return pts[0], Fraction(0)
     best = None
     cands = [(((a[0] + b[0]) / 2, (a[1] + b[1]) / 2)) for a, b in combinations(pts, 2)]
-    for a, b, c in combinations(pts, 3):
-        d = 2 * _cross(a, b, c)
-        if d:
-            b2 = (b[0] - a[0]) ** 2 + (b[1] - a[1]) ** 2
-            c2 = (c[0] - a[0]) ** 2 + (c[1] - a[1]) ** 2
-            ux = ((c[1] - a[1]) * b2 - (b[1] - a[1]) * c2) / d
-            uy = ((b[0] - a[0]) * c2 - (c[0] - a[0]) * b2) / d
-            cands.append((a[0] + ux, a[1] + uy))
+    cands += [c for c in (_circumcentre(a, b, c) for a, b, c in combinations(pts, 3)) if c is not None]
     for c in cands:
         r2 = max(_d2(c, p) for p in pts)
         if best is None or r2 < best[1]:
             best = (c, r2)
     return best
+
+
+def _sec(points):
+    """The smallest enclosing circle (centre, radius²), exactly: Welzl's
+    incremental algorithm in a fixed shuffled order (expected O(n)), then checked
+    on its own: every point inside, and the centre in the convex hull of the
+    points on the circle (no half-turn between two consecutive ones), which is
+    what makes an enclosing circle the smallest."""
+    pts = list(dict.fromkeys(points))
+    random.Random(len(pts)).shuffle(pts)
+    c, r2 = pts[0], Fraction(0)
+    for i, p in enumerate(pts):
+        if _d2(c, p) <= r2:
+            continue
+        c, r2 = p, Fraction(0)
+        for j in range(i):
+            q = pts[j]
+            if _d2(c, q) <= r2:
+                continue
+            c = ((p[0] + q[0]) / 2, (p[1] + q[1]) / 2)
+            r2 = _d2(c, p)
+            for k in range(j):
+                u = pts[k]
+                if _d2(c, u) > r2:
+                    c = _circumcentre(p, q, u)
+                    if c is None:  # pragma: no cover - impossible in exact arithmetic
+                        raise AssertionError("collinear support points in the SEC")
+                    r2 = _d2(c, p)
+    if not _is_sec(c, r2, pts):  # pragma: no cover - the check of the algorithm above
+        raise AssertionError("the SEC found is not the smallest enclosing circle")
+    return c, r2
+
+
+def _is_sec(c, r2, pts) -> bool:
+    if any(_d2(c, p) > r2 for p in pts):
+        return False
+    if r2 == 0:
+        return len(pts) == 1
+    on = sorted((p for p in pts if _d2(c, p) == r2), key=functools.cmp_to_key(lambda a, b: _by_angle(c, a, b)))
+    return len(on) >= 2 and all(_cross(c, a, b) >= 0 for a, b in zip(on, on[1:] + on[:1]))
+
+
+def _by_angle(c, a, b) -> int:
+    """Counter-clockwise order around c, starting from the direction (1, 0)."""
+    def half(p):
+        dx, dy = p[0] - c[0], p[1] - c[1]
+        return 0 if dy > 0 or (dy == 0 and dx > 0) else 1
+    ha, hb = half(a), half(b)
+    if ha != hb:
+        return ha - hb
+    x = _cross(c, a, b)
+    return -1 if x > 0 else (1 if x < 0 else 0)
 
 
 def _counts(positions):
@@ -263,6 +321,62 @@ def fair_unrolled(steps: list, loop_start: int, perm: list, n: int, bound: int) 
                           f"bound {bound} allows at most {bound - 1}")
 
 
+def _check_schedule(cert: dict, n: int) -> None:
+    """What the activation sets alone decide: well-formed sets and, for a loop,
+    that it activates everyone, a permutation, and fairness over the loop
+    repeated with its relabelling."""
+    steps = cert["steps"]
+    for t, step in enumerate(steps):
+        if not _robot_set(step.get("active") if isinstance(step, dict) else None, n):
+            raise Invalid(f"step {t}: active must be a non-empty list of distinct robot indices")
+    if cert.get("kind") != "non-gathering":
+        return
+    L = cert.get("loop_start")
+    if isinstance(L, bool) or not isinstance(L, int) or not 0 <= L < len(steps):
+        raise Invalid("loop_start must index a step")
+    acted = set().union(*(set(steps[t]["active"]) for t in range(L, len(steps))))
+    if acted != set(range(n)):
+        raise Invalid(f"robot {min(set(range(n)) - acted)} is never activated in the loop: repeating it is not fair")
+    perm = cert.get("permutation")
+    if not isinstance(perm, list) or sorted(perm) != list(range(n)):
+        raise Invalid("permutation must be a permutation of the robot indices")
+    bound = cert.get("model", {}).get("fairness_bound")
+    if bound is not None:
+        fair_unrolled(steps, L, perm, n, bound)
+
+
+def _robot_set(active, n: int) -> bool:
+    return isinstance(active, list) and bool(active) and len(set(active)) == len(active) and all(
+        isinstance(r, int) and not isinstance(r, bool) and 0 <= r < n for r in active)
+
+
+def _schedule_first(raw) -> str | None:
+    """On a file not yet checked against the schema: when its schedule is well
+    typed, the robot count and the schedule's checks, which are cheap, before
+    the schema and the replay, which are not (a million robots: minutes).
+    Returns the 'invalid: ...' message, or None (go on)."""
+    try:
+        if not (isinstance(raw, dict) and raw.get("kind") == "non-gathering" and isinstance(raw["initial"], list)
+                and isinstance(raw["steps"], list) and isinstance(raw.get("model", {}), dict)):
+            return None
+        bound = raw.get("model", {}).get("fairness_bound")
+        perm = raw["permutation"]
+        if (bound is not None and (isinstance(bound, bool) or not isinstance(bound, int) or bound < 1)) \
+                or not isinstance(perm, list) or not all(isinstance(i, int) and not isinstance(i, bool) for i in perm):
+            return None
+        if not all(isinstance(s, dict) and _robot_set(s.get("active"), len(raw["initial"])) for s in raw["steps"]):
+            return None  # the schema says what is wrong
+    except (KeyError, TypeError, AttributeError):
+        return None
+    n = len(raw["initial"])
+    check_robots(n, "the certificate has n")
+    try:
+        _check_schedule(raw, n)
+    except Invalid as e:
+        return f"invalid: {e}"
+    return None
+
+
 def check(cert: dict) -> str:
     """'valid: ...' or raise :class:`Invalid` with the first thing that fails."""
     if not isinstance(cert, dict) or cert.get("kind") not in ("non-gathering", "safety", "trace"):
@@ -270,26 +384,18 @@ def check(cert: dict) -> str:
     for key in ("algorithm", "initial", "steps"):
         if key not in cert:
             raise Invalid(f"missing field {key!r}")
+    if not isinstance(cert["initial"], list) or not isinstance(cert["steps"], list):
+        raise Invalid("initial and steps must be lists")
+    n = len(cert["initial"])
+    check_robots(n, "the certificate has n")
+    _check_schedule(cert, n)  # the cheap checks first: before any configuration is computed
     configs, dests, stops, sigma = replay(cert)
-    n = len(configs[0])
-    bound = cert.get("model", {}).get("fairness_bound")
     if cert["kind"] == "safety":
         return _check_safety(cert, configs, dests)
     if cert["kind"] == "trace":
         return f"valid: a trace of {len(cert['steps'])} instants replays; {cert['algorithm']}, n = {n}"
-    L = cert.get("loop_start")
-    steps = cert["steps"]
-    if not isinstance(L, int) or not 0 <= L < len(steps):
-        raise Invalid("loop_start must index a step")
-    loop = range(L, len(steps))
-    acted = set().union(*(set(steps[t]["active"]) for t in loop))
-    if acted != set(range(n)):
-        raise Invalid(f"robot {min(set(range(n)) - acted)} is never activated in the loop: repeating it is not fair")
-    perm = cert.get("permutation")
-    if not isinstance(perm, list) or sorted(perm) != list(range(n)):
-        raise Invalid("permutation must be a permutation of the robot indices")
-    if bound is not None:
-        fair_unrolled(steps, L, perm, n, bound)
+    L, perm = cert["loop_start"], cert["permutation"]  # checked by _check_schedule
+    loop = range(L, len(cert["steps"]))
     sim = cert.get("similarity") or {}
     z = _pt(sim.get("z"), "similarity.z")
     w = _pt(sim.get("w"), "similarity.w")
@@ -379,7 +485,11 @@ def certify_file(path) -> tuple[bool, str]:
             isinstance(raw, dict) and "certificate" in raw and "float_trace" in raw):
         raise GatherlabError(f"{path} is a float-versus-exact artefact, not a certificate: "
                              f"check it with `gatherlab artefact {path}`")
-    cert = Certificate.load(path)  # the schema first: a malformed file is exit 2
+    unfair = _schedule_first(raw)
+    if unfair:
+        return False, unfair
+    # the schema before the replay: a malformed file is exit 2
+    cert = Certificate.load(path) if raw is None else Certificate.from_dict(raw, source=str(path))
     try:
         return True, check(cert.to_dict() | {"format": cert.format})
     except Invalid as e:
