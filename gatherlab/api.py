@@ -3,16 +3,15 @@ from __future__ import annotations
 
 from typing import Any, Sequence
 
-from ._random import draw_seed, streams
-from .algorithms.base import check_detection, get_algorithm
+from ._random import streams
 from .engine.loop import Observer
 from .engine.outcome import RunResult
 from .engine.transition import decide
-from .errors import GatherlabError, ModelWarning, suggest
+from .errors import GatherlabError, ModelWarning
 from .experiments.run import run, to_configuration
-from .experiments.runspec import DEFAULTS, RunSpec, _configuration
+from .experiments.runspec import DEFAULTS, RunSpec
 from .geometry.kernel import make_kernel
-from .model.frames import FRAME_POLICIES, FrameSource
+from .model.frames import FrameSource
 
 __all__ = ["simulate", "decide_all", "ModelWarning", "RunSpec"]
 
@@ -38,10 +37,27 @@ def simulate(config: Sequence | None = None, *, spec: RunSpec | None = None, rec
     gatherlab.errors.GatherlabError: p does not apply to the fsync scheduler (it is an option of: random)
     """
     if spec is None:
-        spec = RunSpec(config=None if config is None else tuple(config), **options)
+        given: Any = config  # any sequence of points: RunSpec checks and converts it
+        spec = RunSpec(config=given, **options)
+    elif not isinstance(spec, RunSpec):
+        raise GatherlabError(f"spec must be a RunSpec (RunSpec.from_dict reads a dict), got {type(spec).__name__}")
     elif config is not None or options:
         raise GatherlabError("give a spec or options, not both")
-    return run(spec, record=record, observers=observers)
+    if not isinstance(record, bool):
+        raise GatherlabError(f"record must be True or False, got {record!r}")
+    return run(spec, record=record, observers=_observers(observers))
+
+
+def _observers(observers) -> list:
+    if isinstance(observers, (str, bytes, dict)) or not hasattr(observers, "__iter__"):
+        raise GatherlabError(f"observers must be a list of observers, got {type(observers).__name__}")
+    out = list(observers)
+    for i, o in enumerate(out):
+        missing = [m for m in ("start", "step", "finish") if not callable(getattr(o, m, None))]
+        if missing:
+            raise GatherlabError(f"observers[{i}] has no {missing[0]}() method (an observer has start, step "
+                                 f"and finish: see gatherlab.engine.loop.Observer)")
+    return out
 
 
 def decide_all(config: Sequence, *, algorithm: Any = DEFAULTS["algorithm"], arithmetic: str = DEFAULTS["arithmetic"],
@@ -54,16 +70,16 @@ def decide_all(config: Sequence, *, algorithm: Any = DEFAULTS["algorithm"], arit
     >>> [(r["case"], r["action"], r["destination"]) for r in out["robots"]][4]
     ('maxp2', 'move-carefully', ['0', '0'])
     """
-    if arithmetic == "exact" and tolerance is not None:
-        raise GatherlabError("tolerance does not apply to exact arithmetic (it is an option of: float)")
-    if frames not in FRAME_POLICIES:
-        raise GatherlabError(f"unknown frame policy {suggest(str(frames), FRAME_POLICIES)}")
-    seed = draw_seed() if seed is None else seed
-    st = streams(seed)
-    kernel = make_kernel(arithmetic, tolerance=DEFAULTS["tolerance"] if tolerance is None else tolerance)
-    alg = get_algorithm(algorithm)
-    check_detection(alg, multiplicity, force)
-    start = to_configuration(_configuration(config), kernel)
+    # the checks of a run's spec, for the options that a Compute step has
+    given: Any = config  # any sequence of points: RunSpec checks and converts it
+    spec = RunSpec(config=given, algorithm=algorithm, arithmetic=arithmetic, tolerance=tolerance, seed=seed,
+                   frames=frames, multiplicity=multiplicity, force=force).resolved()
+    assert spec.seed is not None  # resolved
+    st = streams(spec.seed)
+    kernel = make_kernel(spec.arithmetic, tolerance=spec.value("tolerance") if spec.arithmetic != "exact" else 0.0)
+    alg = spec.algorithm_object
+    multiplicity, frames = spec.multiplicity, spec.frames
+    start = to_configuration(spec.config, kernel)
     source = FrameSource(frames, kernel, st.frames_key)
     out = kernel.to_output
     robots = []

@@ -22,6 +22,7 @@ import json
 
 from ..algorithms.base import get_algorithm
 from ..errors import GatherlabError
+from ..geometry.kernel import MAX_TOLERANCE
 from ..inputs import plain, read_json
 from .certificate import Certificate, CertificateFormatError
 from .certify import Invalid, check, resolve_algorithm
@@ -52,8 +53,8 @@ def load(path) -> tuple[dict, dict, float]:
     if not isinstance(diffs, dict) or not diffs:
         raise GatherlabError(f"{path}: the artefact states no difference")
     tol = data.get("tolerance", 1e-9)
-    if not isinstance(tol, (int, float)) or isinstance(tol, bool) or not tol >= 0:
-        raise GatherlabError(f"{path}: tolerance must be a number >= 0")
+    if not isinstance(tol, (int, float)) or isinstance(tol, bool) or not 0 <= tol <= MAX_TOLERANCE:
+        raise GatherlabError(f"{path}: tolerance must be a number from 0 to {MAX_TOLERANCE:g}, got {tol!r}")
     cert = Certificate.from_dict(data["certificate"], f"{path}: certificate").to_dict()
     return cert, diffs, float(tol)
 

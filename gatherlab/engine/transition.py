@@ -8,6 +8,8 @@ function with its own choices.
 """
 from __future__ import annotations
 
+import math
+
 from dataclasses import dataclass
 from typing import Callable, Mapping
 
@@ -63,25 +65,36 @@ class _Snap:
     def __init__(self, kernel, points):
         self.k = kernel
         self.eps = kernel.eps
-        self.cells: dict[tuple[int, int], list[Point]] = {}
+        self.cells: dict[tuple, list[Point]] = {}
         for p in points:
             self.add(p)
 
     def _cell(self, p):
-        if self.eps <= 0:
-            return p
-        return (int(p[0] // self.eps), int(p[1] // self.eps))
+        return (self._key(p[0]), self._key(p[1]))
+
+    def _key(self, x):
+        c = x / self.eps
+        if abs(c) < 2.0 ** 62:
+            return math.floor(c)
+        # eps is below the spacing of floats this large: only this very value is
+        # within eps of it (and it is far from every integer cell)
+        return ("value", x)
+
+    @staticmethod
+    def _near(key):
+        return (key,) if isinstance(key, tuple) else (key - 1, key, key + 1)
 
     def add(self, p):
-        self.cells.setdefault(self._cell(p), []).append(p)
+        if self.eps > 0:
+            self.cells.setdefault(self._cell(p), []).append(p)
 
     def snap(self, p) -> Point:
         if self.eps <= 0:
             return p
-        cx, cy = self._cell(p)
-        for dx in (-1, 0, 1):
-            for dy in (-1, 0, 1):
-                for r in self.cells.get((cx + dx, cy + dy), ()):
+        kx, ky = self._cell(p)
+        for cx in self._near(kx):
+            for cy in self._near(ky):
+                for r in self.cells.get((cx, cy), ()):
                     if self.k.same(p, r):
                         return r
         self.add(p)

@@ -90,7 +90,7 @@ def build(spec: RunSpec, *, record: bool = False, observers: Sequence[Observer] 
     }
     spec_dict = spec.to_dict() if n <= LIST_LIMIT or spec.config is None else None
     return Simulation(start, algorithm=alg, scheduler=sched, movement=move, frames=frames, kernel=kernel,
-                      detection=spec.multiplicity, max_instants=spec.max_instants,
+                      detection=spec.multiplicity, max_instants=spec.value("max_instants"),
                       max_bits=spec.value("max_bits") or 0, record=record, parameters=parameters,
                       spec=spec_dict, seed=spec.seed, observers=observers, engine=engine)
 

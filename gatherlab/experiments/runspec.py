@@ -34,7 +34,7 @@ from .._random import check_seed, draw_seed
 from ..algorithms.base import Algorithm, check_detection, get_algorithm
 from ..engine.backends import ENGINES, choose_engine
 from ..errors import GatherlabError, suggest
-from ..geometry.kernel import KERNELS, exact_str
+from ..geometry.kernel import KERNELS, MAX_TOLERANCE, exact_str
 from ..inputs import check_robots, parse_number, read_json, read_text
 from ..model.frames import FRAME_POLICIES
 from ..policies.movement import STOP_POLICIES, expand_sigma
@@ -49,9 +49,6 @@ DEFAULTS: dict[str, Any] = {
     "engine": "auto",
 }
 
-#: A relative tolerance beyond this makes points a thousandth of the configuration
-#: apart "the same": the predicates would no longer be the model's.
-MAX_TOLERANCE = 1e-3
 
 _FLOAT_ONLY, _EXACT_ONLY = ("tolerance",), ("max_bits",)
 

@@ -35,6 +35,11 @@ from ..inputs import MAX_DIGITS, parse_number  # noqa: F401  (re-exported: the o
 Point = tuple  # (x, y) of the kernel's number type
 
 
+#: A relative tolerance beyond this makes points a thousandth of the configuration
+#: apart "the same": the predicates would no longer be the model's.
+MAX_TOLERANCE = 1e-3
+
+
 class _Common:
     """Constructions and predicates written once for both number types."""
 
@@ -148,8 +153,9 @@ class FloatKernel(_Common):
     exact = False
 
     def __init__(self, rel_tol: float = 1e-9, eps: float = 0.0):
-        if not (rel_tol >= 0 and math.isfinite(rel_tol)):
-            raise GatherlabError(f"tolerance must be a finite number >= 0, got {rel_tol!r}")
+        if isinstance(rel_tol, bool) or not isinstance(rel_tol, (int, float)) or not 0 <= rel_tol <= MAX_TOLERANCE:
+            raise GatherlabError(f"tolerance must be a number from 0 to {MAX_TOLERANCE:g} (a relative tolerance), "
+                                 f"got {rel_tol!r}")
         self.rel_tol = float(rel_tol)
         self.eps = float(eps)
 

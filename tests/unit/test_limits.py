@@ -173,3 +173,40 @@ def test_a_recorded_run_keeps_its_start_and_end():
 
     r = simulate(n=5, seed=1, record=True, scheduler="fsync", movement="rigid")
     assert r.trajectory[0].n == 5 and r.trajectory[-1].is_gathered and len(r.trajectory) >= r.instants + 1
+
+
+def test_found_by_the_fuzz_tests(tmp_path):
+    """A tolerance of 1e-320 once overflowed the faithful engine's spatial hash; an
+    artefact's tolerance was not checked; a spec's null max_instants crashed."""
+    from gatherlab import simulate
+
+    for engine in ("faithful", "fast"):
+        r = simulate(n=5, seed=1, tolerance=1e-320, engine=engine, max_instants=50)
+        assert r.outcome in ("gathered", "float precision exhausted", "not gathered within budget")
+    d = json.loads((DOCS / "dp-halfway--artefact-0.json").read_text())
+    d["tolerance"] = 0.5
+    (tmp_path / "a.json").write_text(json.dumps(d))
+    p, _ = cli("artefact", "a.json", cwd=tmp_path)
+    refused(p, "a.json: tolerance must be a number from 0 to 0.001, got 0.5")
+    (tmp_path / "s.json").write_text(json.dumps({"n": 3, "seed": 1, "max_instants": None}))
+    p, _ = cli("run", "--spec", "s.json", cwd=tmp_path)
+    assert p.returncode == 0 and "outcome: " in p.stdout
+
+
+def test_the_api_names_the_argument():
+    import gatherlab
+
+    cases = [(lambda: gatherlab.simulate(5), "config must be a list of (x, y) points, got int"),
+             (lambda: gatherlab.simulate("abc"), "config must be a list of (x, y) points, got str"),
+             (lambda: gatherlab.simulate(n=3, record="yes"), "record must be True or False"),
+             (lambda: gatherlab.simulate(n=3, observers=5), "observers must be a list of observers"),
+             (lambda: gatherlab.simulate(n=3, observers=[object()]), "observers[0] has no start() method"),
+             (lambda: gatherlab.simulate(spec={"n": 3}), "spec must be a RunSpec"),
+             (lambda: gatherlab.decide_all([(0, 0), (1, 0)], arithmetic=1), "arithmetic must be a name"),
+             (lambda: gatherlab.decide_all([(0, 0), (1, 0)], force="yes"), "force is true or false"),
+             (lambda: gatherlab.decide_all(5), "config must be a list of (x, y) points"),
+             (lambda: gatherlab.decide_all([(0, 0)], seed=-1), "seed must be a whole number >= 0")]
+    for call, message in cases:
+        with pytest.raises(GatherlabError) as e:
+            call()
+        assert message in str(e.value)
