@@ -1,16 +1,20 @@
 """``gatherlab.simulate`` and ``decide_all``: the CLI's ``run`` and ``decide`` from Python."""
 from __future__ import annotations
 
+import dataclasses
+import math
 from typing import Any, Sequence
 
 from ._random import streams
-from .engine.loop import Observer
+from .engine.loop import Observer, float_verdict, range_exponent
+from .engine.outcome import Outcome
 from .engine.outcome import RunResult
 from .engine.transition import decide
-from .errors import GatherlabError, ModelWarning
+from .errors import GatherlabError, ModelWarning, suggest
 from .experiments.run import run, to_configuration
 from .experiments.runspec import DEFAULTS, RunSpec
 from .geometry.kernel import make_kernel
+from .model.configuration import Configuration
 from .model.frames import FrameSource
 
 __all__ = ["simulate", "decide_all", "ModelWarning", "RunSpec"]
@@ -37,6 +41,10 @@ def simulate(config: Sequence | None = None, *, spec: RunSpec | None = None, rec
     gatherlab.errors.GatherlabError: p does not apply to the fsync scheduler (it is an option of: random)
     """
     if spec is None:
+        names = [f.name for f in dataclasses.fields(RunSpec) if not f.name.startswith("_") and f.name != "config"]
+        for k in options:
+            if k not in names:
+                raise GatherlabError(f"simulate() has no option {suggest(str(k), names)}")
         given: Any = config  # any sequence of points: RunSpec checks and converts it
         spec = RunSpec(config=given, **options)
     elif not isinstance(spec, RunSpec):
@@ -70,6 +78,8 @@ def decide_all(config: Sequence, *, algorithm: Any = DEFAULTS["algorithm"], arit
     >>> [(r["case"], r["action"], r["destination"]) for r in out["robots"]][4]
     ('maxp2', 'move-carefully', ['0', '0'])
     """
+    if config is None:
+        raise GatherlabError("config must be a list of (x, y) points, got None")
     # the checks of a run's spec, for the options that a Compute step has
     given: Any = config  # any sequence of points: RunSpec checks and converts it
     spec = RunSpec(config=given, algorithm=algorithm, arithmetic=arithmetic, tolerance=tolerance, seed=seed,
@@ -80,8 +90,18 @@ def decide_all(config: Sequence, *, algorithm: Any = DEFAULTS["algorithm"], arit
     alg = spec.algorithm_object
     multiplicity, frames = spec.multiplicity, spec.frames
     start = to_configuration(spec.config, kernel)
+    e = 0  # float arithmetic out of range: decide on the configuration times 2**e (exact), as a run would
+    if not kernel.exact and float_verdict(start.points, 0.0) == Outcome.RANGE:
+        found = range_exponent(start.positions) if getattr(alg, "frame_invariant", False) else None
+        if found is None:
+            raise GatherlabError("float range exceeded: the configuration's coordinates or span are beyond what "
+                                 "float predicates can square (and it cannot be rescaled exactly); use exact "
+                                 "arithmetic")
+        e = found
+        start = Configuration(tuple((math.ldexp(x, e), math.ldexp(y, e)) for x, y in start.positions))
     source = FrameSource(frames, kernel, st.frames_key)
-    out = kernel.to_output
+    def out(x):
+        return kernel.to_output(math.ldexp(x, -e) if e else x)
     robots = []
     for i, q in enumerate(start.positions):
         decision, d = decide(start, i, source.frame(i, q), alg, kernel, multiplicity)

@@ -8,6 +8,7 @@ from __future__ import annotations
 import dataclasses
 import json
 import os
+import re
 import signal
 import sys
 import warnings
@@ -26,12 +27,53 @@ from .errors import GatherlabError, suggest
 from .experiments.files import read_configuration
 from .experiments.run import run as run_spec
 from .experiments.runspec import DEFAULTS, RunSpec
-from .inputs import Limits, parse_size, set_limits
+from .inputs import MAX_DIGITS, Limits, check_number_text, parse_size, set_limits
 from .policies.movement import STOP_POLICIES
 from .policies.schedulers import SCHEDULERS
 from .search import Hunt, format_report
 from .search.hunt import Interrupted
 from .viz.plot import plot_certificate, plot_run
+
+
+class _StrictInt(click.ParamType):
+    """A whole number written with the digits 0-9 only (click's int would take
+    full-width digits and underscores), at most 4,300 digits."""
+
+    name = "integer"
+
+    def convert(self, value, param, ctx):
+        if isinstance(value, int) and not isinstance(value, bool):
+            return value
+        text = str(value).strip()
+        if not _INT.fullmatch(text):
+            self.fail(f"{text[:40]!r} is not a whole number (digits 0-9)", param, ctx)
+        if len(text) > MAX_DIGITS:
+            self.fail(f"{text[:20]}... has more than {MAX_DIGITS} digits", param, ctx)
+        return int(text)
+
+
+class _StrictFloat(click.ParamType):
+    """A decimal number written with the digits 0-9 only, within the digit and
+    exponent limits of every number gatherlab reads."""
+
+    name = "number"
+
+    def convert(self, value, param, ctx):
+        if isinstance(value, float):
+            return value
+        text = str(value).strip()
+        if not _FLOAT.fullmatch(text):
+            self.fail(f"{text[:40]!r} is not a number (digits 0-9, a point, an exponent)", param, ctx)
+        try:
+            check_number_text(text, "")
+        except GatherlabError as e:
+            self.fail(str(e).removeprefix("number: "), param, ctx)
+        return float(text)
+
+
+_INT = re.compile(r"[+-]?[0-9]+")
+_FLOAT = re.compile(r"[+-]?([0-9]+\.?[0-9]*|\.[0-9]+)([eE][+-]?[0-9]+)?|[+-]?(inf|infinity|nan)", re.IGNORECASE)
+INT, FLOAT = _StrictInt(), _StrictFloat()
 
 
 def _set_limit(name, convert):
@@ -44,7 +86,7 @@ def _set_limit(name, convert):
 def _limit_options(f):
     """--max-file-size and --max-robots: raise (or lower) the input limits of
     docs/reliability.md for this command."""
-    f = click.option("--max-robots", type=int, default=None, expose_value=False, is_eager=True,
+    f = click.option("--max-robots", type=INT, default=None, expose_value=False, is_eager=True,
                      callback=_set_limit("max_robots", _at_least_one("--max-robots")),
                      help=f"Refuse more robots than this (default {Limits().max_robots}).")(f)
     return click.option("--max-file-size", default=None, expose_value=False, is_eager=True,
@@ -66,13 +108,13 @@ def _model_options(f):
         click.option("--algorithm", default=None,
                      help=f"Algorithm id, module:attr or file.py:attr (default {DEFAULTS['algorithm']}).",),
         click.option("--arithmetic", default=None, help="exact (rationals) or float (default; explicit tolerance)."),
-        click.option("--tolerance", type=float, default=None,
+        click.option("--tolerance", type=FLOAT, default=None,
                      help=f"Float mode: relative tolerance of equality predicates (default {DEFAULTS['tolerance']})."),
         click.option("--frames", default=None, help="random (default) | fixed | chirality | global."),
         click.option("--multiplicity", default=None, help="Multiplicity detection: strong (default) | weak | none."),
         click.option("--force", is_flag=True, default=None,
                      help="Run an algorithm with less multiplicity detection than it needs."),
-        click.option("--seed", type=int, default=None, help="Seed of every random choice (default: drawn and reported)."),
+        click.option("--seed", type=INT, default=None, help="Seed of every random choice (default: drawn and reported)."),
         click.option("--json", "as_json", is_flag=True, help="Print one JSON object on stdout."),
     ]
     for o in reversed(opts):
@@ -92,10 +134,10 @@ def cli(ctx):
 def _parse_multiplicities(text):
     if text is None:
         return None
-    try:
-        return tuple(int(t) for t in text.split(",") if t.strip())
-    except ValueError:
-        raise GatherlabError(f"--multiplicities must be whole numbers separated by commas, got {text!r}") from None
+    parts = [t.strip() for t in text.split(",") if t.strip()]
+    if not all(_INT.fullmatch(t) and len(t) <= 18 for t in parts):
+        raise GatherlabError(f"--multiplicities must be whole numbers separated by commas, got {text[:40]!r}")
+    return tuple(int(t) for t in parts)
 
 
 def _check_output(path, suffixes, option: str, needs_matplotlib: bool) -> None:
@@ -127,22 +169,22 @@ def _check_output(path, suffixes, option: str, needs_matplotlib: bool) -> None:
 @cli.command()
 @click.option("--spec", "spec_file", type=click.Path(dir_okay=False), default=None,
               help="Re-run a stored spec (a spec JSON, or the output of run --json); no other model option.")
-@click.option("--n", type=int, default=None, help=f"Number of robots (default {DEFAULTS['n']} without --config).")
+@click.option("--n", type=INT, default=None, help=f"Number of robots (default {DEFAULTS['n']} without --config).")
 @click.option("--init", default=None, help=f"Initial configuration generator (default {DEFAULTS['init']}).")
 @click.option("--multiplicities", default=None, help="With --init clusters: group sizes, e.g. 3,2,2.")
 @click.option("--config", "config_file", type=click.Path(dir_okay=False), default=None,
               help="Start from a JSON or CSV configuration file.")
 @click.option("--scheduler", default=None, help=f"{' | '.join(SCHEDULERS)} (default {DEFAULTS['scheduler']}).")
-@click.option("--p", type=float, default=None,
+@click.option("--p", type=FLOAT, default=None,
               help=f"random scheduler: activation probability, in (0, 1] (default {DEFAULTS['p']}).")
-@click.option("--fairness-bound", type=int, default=None, help="random scheduler: no robot idles this many instants.")
+@click.option("--fairness-bound", type=INT, default=None, help="random scheduler: no robot idles this many instants.")
 @click.option("--replay", type=click.Path(dir_okay=False), default=None,
               help="replay scheduler: activation sets file (docs/formats.md).")
 @click.option("--movement", default=None, help=f"{' | '.join(STOP_POLICIES)} (default {DEFAULTS['movement']}).")
 @click.option("--sigma", default=None,
               help=f"Non-rigid moves: σ, one number or one per robot separated by commas (default {DEFAULTS['sigma']}).")
-@click.option("--max-instants", type=int, default=None, help=f"Budget of instants (default {DEFAULTS['max_instants']}).")
-@click.option("--max-bits", type=int, default=None,
+@click.option("--max-instants", type=INT, default=None, help=f"Budget of instants (default {DEFAULTS['max_instants']}).")
+@click.option("--max-bits", type=INT, default=None,
               help=f"Exact mode: stop when a numerator or denominator exceeds this many bits (default {DEFAULTS['max_bits']}).")
 @click.option("--check-claims", is_flag=True, default=None, help="Monitor every checkable claim of the paper on every instant.")
 @click.option("--engine", default=None,
@@ -308,11 +350,11 @@ def _pt(p) -> str:
               help="Frames the adversary may hand out: random (rotations and mirrors), chirality, global.")
 @click.option("--multiplicity", default="strong", show_default=True, help="strong | weak | none.")
 @click.option("--force", is_flag=True, help="Run an algorithm with less multiplicity detection than it needs.")
-@click.option("--fairness-bound", type=int, default=None, help="No robot idles this many instants (default 2n).")
-@click.option("--seed", type=int, default=None, help="Seed of the search (default: drawn and reported).")
-@click.option("--budget", type=float, default=30.0, show_default=True, help="Seconds of search.")
-@click.option("--episodes", type=int, default=None, help="Stop after this many episodes (reproducible counts).")
-@click.option("--max-steps", type=int, default=40, show_default=True, help="Instants per episode.")
+@click.option("--fairness-bound", type=INT, default=None, help="No robot idles this many instants (default 2n).")
+@click.option("--seed", type=INT, default=None, help="Seed of the search (default: drawn and reported).")
+@click.option("--budget", type=FLOAT, default=30.0, show_default=True, help="Seconds of search.")
+@click.option("--episodes", type=INT, default=None, help="Stop after this many episodes (reproducible counts).")
+@click.option("--max-steps", type=INT, default=40, show_default=True, help="Instants per episode.")
 @click.option("--out", "out_dir", type=click.Path(file_okay=False), default="hunt-out", show_default=True,
               help="Folder for certificates and artefacts.")
 @click.option("--overwrite", is_flag=True, help="Replace files of an earlier hunt in --out (default: add to them).")
@@ -373,7 +415,7 @@ def artefact(file):
 
 @cli.command("check-algorithm")
 @click.argument("name")
-@click.option("--seed", type=int, default=0, show_default=True, help="Seed of the views and frames tried.")
+@click.option("--seed", type=INT, default=0, show_default=True, help="Seed of the views and frames tried.")
 def check_algorithm_cmd(name, seed):
     """Check that an algorithm keeps what it declares (deterministic, pure,
     frame-equivariant, its cases and its multiplicity needs): exit 0 when every

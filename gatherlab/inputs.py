@@ -213,6 +213,9 @@ def plain(value):
 
 # -- numbers ---------------------------------------------------------------------
 _EXPONENT = re.compile(r"[eE]\s*([+-]?\d+)\s*$")
+#: What a written number may be: an integer, a decimal (with an exponent) or a
+#: fraction of integers; ASCII digits, no underscores, no spaces inside.
+_NUMBER = re.compile(r"[+-]?([0-9]+(\.[0-9]*)?|\.[0-9]+)([eE][+-]?[0-9]+)?|[+-]?[0-9]+/[0-9]+")
 
 
 def check_number_text(text: str, at: str) -> None:
@@ -259,6 +262,8 @@ def parse_number(value, *, where: str = "") -> Fraction:
         if text.lower().lstrip("+-") in ("nan", "inf", "infinity"):
             raise GatherlabError(f"coordinate{at} is not finite: {text}")
         check_number_text(text, at)
+        if not _NUMBER.fullmatch(text):
+            raise GatherlabError(f"coordinate{at} is not a number or fraction: {_short(value)}")
         try:
             return Fraction(text)
         except (ValueError, ZeroDivisionError):

@@ -835,8 +835,8 @@ def check_algorithm(alg: Any, *, seed: int = 0, configurations: int = 60) -> Che
     Raises
     ------
     GatherlabError
-        If ``alg`` names no algorithm or ``configurations`` is not a positive
-        integer. A misbehaving algorithm never raises: its exceptions are
+        If ``alg`` names no algorithm, ``seed`` is not a whole number >= 0 or
+        ``configurations`` is not a positive integer. A misbehaving algorithm never raises: its exceptions are
         failures in the report.
 
     Examples
@@ -846,6 +846,8 @@ def check_algorithm(alg: Any, *, seed: int = 0, configurations: int = 60) -> Che
     """
     if isinstance(configurations, bool) or not isinstance(configurations, int) or configurations < 1:
         raise GatherlabError(f"configurations must be a positive integer, got {configurations!r}")
+    if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
+        raise GatherlabError(f"seed must be a whole number >= 0, got {seed!r}")
     algorithm = _resolve(alg)
     draw = _Draw(np.random.default_rng(seed))
     checker = _Checker(algorithm)

@@ -49,6 +49,14 @@ def load(path) -> tuple[dict, dict, float]:
         raise GatherlabError(f"{path}: not an artefact (no certificate in it)")
     if data.get("format", FORMAT) != FORMAT:
         raise GatherlabError(f"{path}: unknown artefact format {data.get('format')!r}")
+    if data.get("kind", "artefact") != "artefact":
+        raise GatherlabError(f"{path}: kind must be \"artefact\", got {str(data.get('kind'))[:40]!r}")
+    unknown = sorted(set(data) - {"format", "kind", "tolerance", "certificate", "differences", "float_trace",
+                                  *DIFFERENCES})
+    if unknown:
+        raise GatherlabError(f"{path}: unknown key {unknown[0][:40]!r} in an artefact")
+    if not isinstance(data.get("float_trace", []), list):
+        raise GatherlabError(f"{path}: float_trace must be a list of configurations")
     diffs = data.get("differences", {k: data[k] for k in DIFFERENCES if k in data})
     if not isinstance(diffs, dict) or not diffs:
         raise GatherlabError(f"{path}: the artefact states no difference")

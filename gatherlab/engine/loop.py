@@ -233,29 +233,47 @@ class Rescaler:
         if not self.enabled:
             return None
         pts = np.asarray(backend.positions(state), dtype=np.float64).reshape(-1, 2)
-        top = float(np.abs(pts).max()) if len(pts) else 0.0
-        if not (0 < top < math.inf):
-            return None
-        e = -math.frexp(top)[1]
-        scaled = np.ldexp(pts, e)
-        if not np.array_equal(np.ldexp(scaled, -e), pts) or float_verdict(scaled, 0.0) == Outcome.RANGE:
-            return None
-        if not self.movement.rescale(e):
+        e = range_exponent(pts)
+        if e is None or not self.movement.rescale(e):
             return None
         self.exponent += e
         self.events.append({"instant": t, "exponent": e})
+        scaled = np.ldexp(pts, e)
         if isinstance(state, np.ndarray):
             return backend.start(scaled)
         return Configuration(tuple(map(tuple, scaled.tolist())))
 
     def length(self, x: float) -> float:
-        return math.ldexp(x, -self.exponent) if self.exponent else x
+        return _ldexp(x, -self.exponent) if self.exponent else x
 
     def point(self, p):
-        return (math.ldexp(p[0], -self.exponent), math.ldexp(p[1], -self.exponent)) if self.exponent else p
+        return (_ldexp(p[0], -self.exponent), _ldexp(p[1], -self.exponent)) if self.exponent else p
 
     def configuration(self, config):
         return Configuration(tuple(map(self.point, config.positions))) if self.exponent else config
+
+
+def range_exponent(points) -> int | None:
+    """The ``e`` for which ``points * 2**e`` has its largest coordinate in [1/2, 1)
+    and is back in the float range, when that scaling is exact; else None."""
+    pts = np.asarray(points, dtype=np.float64).reshape(-1, 2)
+    top = float(np.abs(pts).max()) if len(pts) else 0.0
+    if not (0 < top < math.inf):
+        return None
+    e = -math.frexp(top)[1]
+    scaled = np.ldexp(pts, e)
+    if not np.array_equal(np.ldexp(scaled, -e), pts) or float_verdict(scaled, 0.0) == Outcome.RANGE:
+        return None
+    return e
+
+
+def _ldexp(x: float, e: int) -> float:
+    """``x * 2**e``, infinite where that overflows (a distance travelled beyond
+    the float range; never a coordinate, which stays in the start's hull)."""
+    try:
+        return math.ldexp(x, e)
+    except OverflowError:
+        return math.copysign(math.inf, x)
 
 
 class PrecisionGuard:
@@ -302,7 +320,8 @@ def _box(points):
     """(largest |coordinate|, larger side of the bounding box): two reductions."""
     pts = np.asarray(points, dtype=np.float64).reshape(-1, 2)
     lo, hi = pts.min(axis=0), pts.max(axis=0)
-    return float(max(-lo.min(), hi.max())), float((hi - lo).max())
+    with np.errstate(over="ignore", invalid="ignore"):  # a span beyond 1.8e308 is inf: out of range anyway
+        return float(max(-lo.min(), hi.max())), float((hi - lo).max())
 
 
 def float_verdict(points, rel_tol: float, gathered: bool = False) -> Outcome | None:

@@ -1,6 +1,8 @@
 """What a run ends with: the :class:`Outcome` and the frozen :class:`RunResult`."""
 from __future__ import annotations
 
+import math
+
 from dataclasses import dataclass, field
 from enum import StrEnum
 from typing import Any
@@ -75,4 +77,6 @@ class RunResult:
     def to_dict(self) -> dict[str, Any]:
         d = {k: v for k, v in self.__dict__.items() if k != "trajectory"}
         d["outcome"] = str(self.outcome)
+        if not math.isfinite(self.distance):  # beyond the float range: JSON has no infinity
+            d["distance"] = None
         return d

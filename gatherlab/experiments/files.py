@@ -34,6 +34,9 @@ def parse_json(text: str, source: str = "<json>") -> list[tuple[Fraction, Fracti
     data = load_json(text, source, constants=True)
     if not isinstance(data, dict) or "robots" not in data:
         raise GatherlabError(f'{source}: expected an object {{"robots": [[x, y], ...]}}')
+    extra = sorted(set(data) - {"robots"})
+    if extra:
+        raise GatherlabError(f'{source}: only "robots" is read; the key {extra[0][:40]!r} is unknown')
     robots = data["robots"]
     if not isinstance(robots, list):
         raise GatherlabError(f'{source}: "robots" must be a list of [x, y] pairs')

@@ -335,6 +335,9 @@ def _configuration(points) -> tuple[tuple[str, str], ...]:
 
 
 def _activation_sets(replay) -> tuple[tuple[int, ...], ...]:
+    if isinstance(replay, str) and ("\n" in replay or len(replay) > 4096):
+        raise GatherlabError("replay must be a file name or a list of activation sets, got a text of "
+                             f"{len(replay.splitlines())} lines: {replay[:30]!r}")
     if isinstance(replay, (str, Path)):
         path = Path(replay)
         text = read_text(path, "replay file")

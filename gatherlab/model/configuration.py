@@ -28,6 +28,8 @@ class Configuration:
     positions: tuple[Point, ...]
 
     def __post_init__(self):
+        if not isinstance(self.positions, tuple):
+            raise GatherlabError(f"Configuration takes a tuple of (x, y) points, got {type(self.positions).__name__}")
         if not self.positions:
             raise GatherlabError("a configuration needs at least one robot")
 

@@ -67,7 +67,7 @@ class StopPolicy:
         self.kernel = kernel
         self.key = int(key)
         self.sigma = [_num(kernel, s) for s in expand_sigma(sigma, n)] if "sigma" in self.options else []
-        self._sigma_array = np.array([float(s) for s in self.sigma]) if self.sigma else None
+        self._sigma_array = np.array([_as_float(s) for s in self.sigma]) if self.sigma else None
 
     def rescale(self, e: int) -> bool:
         """Every length times ``2**e`` (a float run that the loop rescaled); False,
@@ -165,9 +165,27 @@ def _num(kernel, s):
     except OverflowError:
         v = math.inf
     if not kernel.exact and not (_FLOAT_TINY <= v < math.inf):
-        raise GatherlabError(f"--sigma {float(s):g} is outside the range of float arithmetic "
+        raise GatherlabError(f"--sigma {_approx(s)} is outside the range of float arithmetic "
                              f"(use --arithmetic exact)")
     return v
+
+
+def _as_float(x) -> float:
+    """``float(x)``, or ±inf where it overflows (an exact σ of 1e400)."""
+    try:
+        return float(x)
+    except OverflowError:
+        return math.inf if x > 0 else -math.inf
+
+
+def _approx(x) -> str:
+    """A short text for an exact number that may lie beyond the float range."""
+    f = _as_float(x)
+    if math.isfinite(f) and (f != 0 or x == 0):
+        return f"{f:g}"
+    q = Fraction(x)
+    e = len(str(abs(q.numerator))) - len(str(q.denominator))
+    return f"about 1e{e}"
 
 
 def make_stop_policy(name: str, sigma, n: int, kernel, key: int = 0) -> StopPolicy:

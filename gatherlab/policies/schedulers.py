@@ -192,6 +192,10 @@ def parse_activations(text: str, source: str = "") -> list[frozenset[int]]:
     if stripped.startswith(("[", "{")):
         data = load_json(stripped, f"replay file {source}")
         if isinstance(data, dict):
+            extra = sorted(set(data) - {"activations"})
+            if extra:
+                raise GatherlabError(f'replay file {source}: only "activations" is read; the key '
+                                     f'{extra[0][:40]!r} is unknown')
             data = data.get("activations")
         if not isinstance(data, list):
             raise GatherlabError(f"replay file {source}: expected a list of activation sets")

@@ -13,6 +13,10 @@ trace. ``gatherlab certify`` re-checks both on its own.
 """
 from __future__ import annotations
 
+import math
+
+import re
+
 import time
 from dataclasses import dataclass, field
 from fractions import Fraction
@@ -72,6 +76,9 @@ def parse_ns(text) -> list[int]:
     if isinstance(text, int):
         return [text]
     out = []
+    if not re.fullmatch(r"\s*[0-9]+(\s*-\s*[0-9]+)?(\s*,\s*[0-9]+(\s*-\s*[0-9]+)?)*\s*", str(text)) \
+            or len(str(text)) > 200:
+        raise GatherlabError(f"--n must be a number, a range such as 3-9 or a list such as 3,5,7; got {str(text)[:40]!r}")
     try:
         for part in str(text).split(","):
             if "-" in part.strip()[1:]:
@@ -133,8 +140,8 @@ class Hunt:
         check_detection(self.alg, multiplicity, force)
         self.multiplicity = multiplicity
         self.fairness_bound = fairness_bound
-        if budget is None or not budget > 0:
-            raise GatherlabError(f"--budget must be a number of seconds > 0, got {budget!r}")
+        if budget is None or not 0 < budget < math.inf:
+            raise GatherlabError(f"--budget must be a finite number of seconds > 0, got {budget!r}")
         self.budget = float(budget)
         if episodes is not None and episodes < 1:
             raise GatherlabError(f"--episodes must be >= 1, got {episodes}")

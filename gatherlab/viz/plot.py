@@ -1,7 +1,9 @@
 """A static figure of one run: trajectories, the SEC, multiplicities labelled."""
 from __future__ import annotations
 
+import math
 from collections import Counter
+from fractions import Fraction
 
 from ..claims.certify import Invalid, replay
 from ..geometry.kernel import make_kernel
@@ -20,25 +22,29 @@ def plot_run(result, path) -> None:
 
     traj = result.trajectory
     n = traj[0].n
+    shift = _exponent(x for c in traj for p in c.points for x in p)
+
+    def fl(x) -> float:  # every coordinate drawn goes through the common scale
+        return _scaled(x, shift)
     fig, ax = plt.subplots(figsize=(6.4, 6.4))
     for r in range(n):
-        xs = [float(c.positions[r][0]) for c in traj]
-        ys = [float(c.positions[r][1]) for c in traj]
+        xs = [fl(c.positions[r][0]) for c in traj]
+        ys = [fl(c.positions[r][1]) for c in traj]
         ax.plot(xs, ys, "-", lw=0.8, alpha=0.7)
     for conf, style, label in ((traj[0], dict(marker="o", mfc="none", mec="k"), "start"),
                                (traj[-1], dict(marker="*", color="tab:red", ms=12), "end")):
         counts = Counter(conf.positions)
-        ax.plot([float(p[0]) for p in counts], [float(p[1]) for p in counts], ls="none",
+        ax.plot([fl(p[0]) for p in counts], [fl(p[1]) for p in counts], ls="none",
                 label=label, **style)
         for p, k in counts.items():
             if k > 1:
-                ax.annotate(f"{k}", (float(p[0]), float(p[1])), textcoords="offset points",
+                ax.annotate(f"{k}", (fl(p[0]), fl(p[1])), textcoords="offset points",
                             xytext=(5, 5), fontsize=8)
     last = [] if traj[-1].is_gathered else [(traj[-1], "-", "final SEC")]
     for conf, ls, label in [(traj[0], "--", "SEC at start"), *last]:
         sec = smallest_enclosing_circle(conf.points, kernel.scaled(conf.points))
-        r = float(sec.r2) ** 0.5
-        cx, cy = float(sec.centre[0]), float(sec.centre[1])
+        r = _scaled(sec.r2, 2 * shift) ** 0.5
+        cx, cy = fl(sec.centre[0]), fl(sec.centre[1])
         ax.add_patch(plt.Circle((cx, cy), r, fill=False, ls=ls, color="gray", label=label))
         ax.plot([cx], [cy], "+", color="gray")
     ax.set_aspect("equal")
@@ -46,9 +52,33 @@ def plot_run(result, path) -> None:
     p = result.parameters
     ax.set_title(f"{p['algorithm']}, n={result.n}, {p['scheduler']}, {p['movement']}: "
                  f"{result.outcome} ({result.instants} instants)", fontsize=9)
+    _label(ax, shift)
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)
+
+
+def _exponent(values) -> int:
+    """A power of two k such that every value / 2**k is well inside the float
+    range (0 when they already are): exact numbers of any size can be drawn."""
+    top = 0
+    for x in values:
+        if isinstance(x, Fraction):
+            if x:
+                top = max(top, abs(x.numerator).bit_length() - x.denominator.bit_length())
+        elif x:
+            top = max(top, math.frexp(x)[1])
+    return top - 500 if top > 500 else 0
+
+
+def _scaled(x, k: int) -> float:
+    return float(Fraction(x) / 2 ** k) if k else float(x)
+
+
+def _label(ax, k: int) -> None:
+    if k:
+        ax.set_xlabel(f"x / 2^{k}", fontsize=8)
+        ax.set_ylabel(f"y / 2^{k}", fontsize=8)
 
 
 def plot_certificate(cert: dict, path, passes: int = 6) -> None:
@@ -68,10 +98,14 @@ def plot_certificate(cert: dict, path, passes: int = 6) -> None:
         except Invalid:
             pass
     n = len(configs[0])
+    shift = _exponent(x for c in configs for p in c for x in p)
+
+    def fl(x) -> float:  # every coordinate drawn goes through the common scale
+        return _scaled(x, shift)
     fig, ax = plt.subplots(figsize=(6.4, 6.4))
     for r in range(n):
-        xs = [float(c[r][0]) for c in configs]
-        ys = [float(c[r][1]) for c in configs]
+        xs = [fl(c[r][0]) for c in configs]
+        ys = [fl(c[r][1]) for c in configs]
         ax.plot(xs, ys, "-", lw=0.9, alpha=0.8)
     marks = [(configs[0], dict(marker="o", mfc="none", mec="k", ms=9), "start"),
              (configs[-1], dict(marker="*", color="tab:red", ms=12), "end")]
@@ -80,16 +114,22 @@ def plot_certificate(cert: dict, path, passes: int = 6) -> None:
                          f"loop start (instant {cert['loop_start']})"))
     for conf, style, label in marks:
         counts = Counter(conf)
-        ax.plot([float(p[0]) for p in counts], [float(p[1]) for p in counts], ls="none", label=label, **style)
+        ax.plot([fl(p[0]) for p in counts], [fl(p[1]) for p in counts], ls="none", label=label, **style)
         for p, k in counts.items():
             if k > 1:
-                ax.annotate(str(k), (float(p[0]), float(p[1])), textcoords="offset points", xytext=(6, 4), fontsize=8)
+                ax.annotate(str(k), (fl(p[0]), fl(p[1])), textcoords="offset points", xytext=(6, 4), fontsize=8)
     ax.set_aspect("equal")
     ax.legend(loc="best", fontsize=8)
-    what = (f"claim {cert['claim']} fails at instant {cert['instant']}" if cert.get("kind") == "safety"
-            else f"never gathers: loop from instant {cert['loop_start']}, scale² {cert.get('scale_squared')}"
-            + (f", {passes} passes" if passes > 1 else ""))
+    kind = cert.get("kind")
+    if kind == "safety":
+        what = f"claim {cert['claim']} fails at instant {cert['instant']}"
+    elif kind == "non-gathering":
+        what = (f"never gathers: loop from instant {cert['loop_start']}, scale² {cert.get('scale_squared')}"
+                + (f", {passes} passes" if passes > 1 else ""))
+    else:
+        what = f"a trace of {len(configs) - 1} instants"
     ax.set_title(f"{cert['algorithm']}, n = {n}: {what}", fontsize=9)
+    _label(ax, shift)
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)

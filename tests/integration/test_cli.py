@@ -110,7 +110,7 @@ BAD = [
     (["run", "--p", "0"], "--p must be in (0, 1]"),
     (["run", "--p", "1.5"], "--p must be in (0, 1]"),
     (["run", "--n", "0"], "--n must be"),
-    (["run", "--n", "x"], "'x' is not a valid integer"),
+    (["run", "--n", "x"], "'x' is not a whole number (digits 0-9)"),
     (["run", "--seed", "-1"], "--seed must be"),
     (["run", "--max-instants", "-5"], "--max-instants must be"),
     (["run", "--plot", "out.pdf"], "--plot writes .png"),
