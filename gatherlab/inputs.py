@@ -200,14 +200,15 @@ def read_json(path, what: str, *, constants: bool = False):
     return load_json(text, os.fspath(path), constants=constants)
 
 
-def plain(value):
-    """JSON data with every exact :class:`~decimal.Decimal` turned into a float."""
+def plain(value, convert=float):
+    """JSON data with every exact :class:`~decimal.Decimal` turned into a float
+    (or ``convert(decimal)``: ``str`` keeps the exact text)."""
     if isinstance(value, Decimal):
-        return float(value)
+        return convert(value)
     if isinstance(value, list):
-        return [plain(v) for v in value]
+        return [plain(v, convert) for v in value]
     if isinstance(value, dict):
-        return {k: plain(v) for k, v in value.items()}
+        return {k: plain(v, convert) for k, v in value.items()}
     return value
 
 

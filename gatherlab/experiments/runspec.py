@@ -35,7 +35,7 @@ from ..algorithms.base import Algorithm, check_detection, get_algorithm
 from ..engine.backends import ENGINES, choose_engine
 from ..errors import GatherlabError, suggest
 from ..geometry.kernel import KERNELS, MAX_TOLERANCE, exact_str
-from ..inputs import check_robots, parse_number, read_json, read_text
+from ..inputs import check_robots, parse_number, plain, read_json, read_text
 from ..model.frames import FRAME_POLICIES
 from ..policies.movement import STOP_POLICIES, expand_sigma
 from ..policies.schedulers import SCHEDULERS, Replay, parse_activations
@@ -281,18 +281,7 @@ class RunSpec:
         if isinstance(data, dict):
             data = {k: (float(v) if k in ("p", "tolerance") and isinstance(v, Decimal) else v)
                     for k, v in data.items()}
-        return cls.from_dict(_exact_text(data), str(path))
-
-
-def _exact_text(x):
-    """JSON decimals as their text (exact numbers), everything else as it is."""
-    if isinstance(x, Decimal):
-        return str(x)
-    if isinstance(x, list):
-        return [_exact_text(v) for v in x]
-    if isinstance(x, dict):
-        return {k: _exact_text(v) for k, v in x.items()}
-    return x
+        return cls.from_dict(plain(data, str), str(path))  # other decimals: exact numbers
 
 
 _OPTIONS: dict = {}

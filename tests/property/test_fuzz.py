@@ -269,7 +269,7 @@ def test_decide_all_raises_gatherlab_error_or_answers(config, kw):
     assert len(out["robots"]) == len(config)
 
 
-@pytest.mark.parametrize("special", ["/dev/zero", "/dev/stdin", "/proc/self/mem"])
+@pytest.mark.parametrize("special", ["/dev/zero", "/dev/null", "/proc/self/mem"])
 def test_special_files_everywhere(capsys, special):
     for argv in (["run", "--config", special], ["decide", special], ["certify", special], ["artefact", special],
                  ["run", "--spec", special]):
