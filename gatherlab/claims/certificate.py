@@ -43,7 +43,7 @@ import jsonschema
 from jsonschema import Draft202012Validator
 
 from ..errors import GatherlabError
-from ..inputs import load_json, read_text
+from ..inputs import load_json, parse_number, read_text
 
 __all__ = [
     "FORMAT_1",
@@ -233,9 +233,10 @@ def _frac(v, source: str, path) -> Fraction:
     if isinstance(v, str) and not _EXACT.fullmatch(v):
         raise _fail(source, path, f"{v!r} is not an exact number")
     try:
-        return Fraction(v) if isinstance(v, str) else Fraction(int(v))
-    except ValueError:
-        raise _fail(source, path, f"an exact number with more than {sys.get_int_max_str_digits()} digits") from None
+        return parse_number(v if isinstance(v, str) else int(v))  # the one number parser
+    except (ValueError, GatherlabError) as e:
+        raise _fail(source, path, f"an exact number with more than {sys.get_int_max_str_digits()} digits"
+                    if "digits" in str(e) else str(e)) from None
 
 
 def _num_str(x: Fraction, where: str = ""):

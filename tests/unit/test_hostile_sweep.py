@@ -136,3 +136,16 @@ def test_the_api_raises_gatherlab_error(call, message):
     with pytest.raises(GatherlabError) as e:
         call()
     assert message in str(e.value)
+
+
+@pytest.mark.parametrize("engine", ["fast", "faithful"])
+def test_exact_runs_of_numbers_beyond_the_float_range(tmp_path, engine):
+    """1e308 and 4,000-digit coordinates once raised OverflowError in exact runs
+    (the bookkeeping converted to float) and in decide (fsum)."""
+    for text in ('{"robots": [["1e308", 0], [1, 0], [2, 2]]}', '{"robots": [["' + "7" * 4000 + '", 0], [1, 0], [2, 2]]}'):
+        p = cli("run", "--config", "c.json", "--arithmetic", "exact", "--engine", engine, "--seed", "1",
+                "--scheduler", "fsync", "--movement", "rigid", "--max-bits", "100000", cwd=tmp_path,
+                files={"c.json": text})
+        assert p.returncode == 0 and "outcome: gathered" in p.stdout, p.stderr
+        p = cli("decide", "c.json", "--arithmetic", "exact", "--seed", "1", cwd=tmp_path)
+        assert p.returncode == 0 and "sec-inside-off-centre" in p.stdout, p.stderr
