@@ -1,0 +1,52 @@
+"""The canonical form up to similarity: invariant under every similarity and
+relabelling, and shared only by similar configurations."""
+from fractions import Fraction
+
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from gatherlab.search.canonical import canonical, canonical_form
+from gatherlab.search.similarity import apply, find_similarity
+from tests.strategies import configurations
+
+# rational rotations from Pythagorean triples, rational scales, any translation and reflection
+_TRIPLES = [(1, 0, 1), (0, 1, 1), (3, 4, 5), (5, 12, 13), (8, 15, 17), (20, 21, 29)]
+similarities = st.builds(
+    lambda t, sx, sy, s, reflect, wx, wy: ((Fraction(sx * t[0], t[2]) * s, Fraction(sy * t[1], t[2]) * s),
+                                         reflect, (wx, wy)),
+    st.sampled_from(_TRIPLES), st.sampled_from([1, -1]), st.sampled_from([1, -1]),
+    st.fractions(min_value=Fraction(1, 8), max_value=8, max_denominator=16).filter(lambda s: s > 0),
+    st.booleans(), st.fractions(-5, 5, max_denominator=7), st.fractions(-5, 5, max_denominator=7))
+
+
+@settings(max_examples=300, deadline=None)
+@given(configurations(max_size=8), similarities, st.randoms(use_true_random=False))
+def test_a_similar_relabelled_configuration_has_the_same_form(config, sim, rng):
+    image = [apply(sim, p) for p in config]
+    rng.shuffle(image)
+    assert canonical_form(image) == canonical_form(config)
+
+
+@settings(max_examples=300, deadline=None)
+@given(configurations(max_size=6), configurations(max_size=6))
+def test_the_same_form_only_for_similar_configurations(a, b):
+    same_form = canonical_form(a) == canonical_form(b)
+    gathered = len(set(a)) == 1 or len(set(b)) == 1
+    if gathered:
+        assert same_form == (len(set(a)) == len(set(b)) == 1 and len(a) == len(b))
+    else:
+        assert same_form == (len(a) == len(b) and find_similarity(a, b) is not None)
+
+
+@settings(max_examples=200, deadline=None)
+@given(configurations(min_size=2, max_size=8))
+def test_the_similarity_maps_the_configuration_onto_its_form(config):
+    form, sim = canonical(config)
+    if sim is None:
+        assert form == ("gathered", len(config)) and len(set(config)) == 1
+        return
+    images = sorted((*apply(sim, p), 1) for p in config)
+    merged: dict = {}
+    for x, y, k in images:
+        merged[(x, y)] = merged.get((x, y), 0) + k
+    assert tuple(sorted((x, y, k) for (x, y), k in merged.items())) == form
