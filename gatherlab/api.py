@@ -30,7 +30,9 @@ def simulate(config: Sequence | None = None, *, spec: RunSpec | None = None, rec
     ``gatherlab run``: an option that does not apply is an error naming it.
     ``config`` (a sequence of ``(x, y)``; numbers or strings such as ``"-3/4"``)
     or ``n`` with a generator ``init`` gives the start; or pass a whole ``spec``.
-    ``record=True`` keeps every configuration in ``result.trajectory``.
+    ``record=True`` keeps the configurations in ``result.trajectory``: every one
+    while robots × configurations stays within 20 million, past that every k-th
+    (k a power of two; the start and the last always), at most 10,000 robots.
 
     >>> r = simulate(n=7, init="clusters", seed=3, scheduler="fsync", movement="rigid")
     >>> r.outcome, r.gathered, r.spec["algorithm"]

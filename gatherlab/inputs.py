@@ -34,6 +34,7 @@ from .errors import GatherlabError
 #: Python's own limit on the digits of an int. ``1e999999999`` would otherwise take
 #: forever to become a fraction.
 MAX_DIGITS = 4300
+_MAX_BITS = int(MAX_DIGITS * 3.3219280948873626)  # the bits of a 4300-digit number
 
 
 @dataclasses.dataclass(frozen=True)
@@ -95,9 +96,12 @@ _UNIT = {"": 1, "k": 2**10, "m": 2**20, "g": 2**30, "t": 2**40}
 def parse_size(text: str, option: str = "--max-file-size") -> int:
     """``"512M"`` → bytes (units k, M, G, T, binary)."""
     m = _SIZE.match(str(text))
-    if not m or int(m.group(1)) < 1:
-        raise GatherlabError(f"{option} must be a size such as 64M or 2G, got {text!r}")
-    return int(m.group(1)) * _UNIT[m.group(2).lower()]
+    if not m or len(m.group(1)) > 15 or int(m.group(1)) < 1:
+        raise GatherlabError(f"{option} must be a size such as 64M or 2G, got {str(text)[:40]!r}")
+    size = int(m.group(1)) * _UNIT[m.group(2).lower()]
+    if size > 2 ** 40:
+        raise GatherlabError(f"{option} is at most 1T, got {text!r}")
+    return size
 
 
 # -- files -----------------------------------------------------------------------
@@ -200,6 +204,12 @@ def read_json(path, what: str, *, constants: bool = False):
     return load_json(text, os.fspath(path), constants=constants)
 
 
+def integral(d: Decimal):
+    """A JSON decimal that is a whole number (``1.0``, ``2e3``) as an int, else as it is:
+    JSON Schema counts 1.0 as an integer."""
+    return int(d) if d.is_finite() and d == d.to_integral_value() else d
+
+
 def plain(value, convert=float):
     """JSON data with every exact :class:`~decimal.Decimal` turned into a float
     (or ``convert(decimal)``: ``str`` keeps the exact text)."""
@@ -266,9 +276,12 @@ def parse_number(value, *, where: str = "") -> Fraction:
         if not _NUMBER.fullmatch(text):
             raise GatherlabError(f"coordinate{at} is not a number or fraction: {_short(value)}")
         try:
-            return Fraction(text)
+            q = Fraction(text)
         except (ValueError, ZeroDivisionError):
             raise GatherlabError(f"coordinate{at} is not a number or fraction: {value!r}") from None
+        if max(q.numerator.bit_length(), q.denominator.bit_length()) > _MAX_BITS:  # "9e4300": 4301 digits
+            raise GatherlabError(f"coordinate{at}: {text[:40]!r} has more than {MAX_DIGITS} digits written out")
+        return q
     raise GatherlabError(f"coordinate{at} is not a number: {_short(value)}")
 
 

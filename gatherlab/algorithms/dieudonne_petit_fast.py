@@ -104,7 +104,7 @@ def free_toward(pts: np.ndarray, target: int, eps: float) -> np.ndarray:
     wrap = th[0] + 2 * np.pi - th[-1]
     if group[-1] != 0 and wrap < np.pi / 2 and min(rho[0], rho[-1]) * abs(math.sin(wrap)) <= eps:
         group[group == group[-1]] = 0  # the run straddles the angle ±π
-    nearest = np.full(group[-1] + 1, np.inf)
+    nearest = np.full(int(group.max()) + 1, np.inf)  # (after the merge, group[-1] is 0)
     np.minimum.at(nearest, group, rho)
     free[others[order]] = rho <= nearest[group]
     return free

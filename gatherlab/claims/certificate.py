@@ -43,7 +43,7 @@ import jsonschema
 from jsonschema import Draft202012Validator
 
 from ..errors import GatherlabError
-from ..inputs import load_json, parse_number, read_text
+from ..inputs import integral, load_json, parse_number, plain, read_text
 
 __all__ = [
     "FORMAT_1",
@@ -210,6 +210,14 @@ def _short_repr(v) -> str:
         return repr(v)
     except Exception:  # noqa: BLE001  (a key of some foreign type)
         return "<unprintable>"
+
+
+def schema_valid(document) -> bool:
+    """Whether ``document`` is valid against the certificate schema (no message)."""
+    try:
+        return next(iter(_validator().iter_errors(document)), None) is None
+    except RecursionError:
+        return False
 
 
 def _validate(document, source: str) -> None:
@@ -574,7 +582,7 @@ class Certificate:
             text = read_text(name, "certificate")
             if not text.strip():
                 raise _fail(name, (), "empty file, not a certificate")
-            doc = load_json(text, name)
+            doc = plain(load_json(text, name), integral)
         except CertificateFormatError:
             raise
         except GatherlabError as e:  # unreadable, not UTF-8, invalid or oversized JSON

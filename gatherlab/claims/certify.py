@@ -23,9 +23,9 @@ from itertools import combinations
 from math import lcm
 
 from ..algorithms.base import get_algorithm, is_alias, resolve_id
-from .certificate import FORMAT_1, Certificate
+from .certificate import FORMAT_1, FORMAT_2, Certificate, schema_valid
 from ..errors import GatherlabError
-from ..inputs import check_robots, read_json
+from ..inputs import check_robots, integral, plain, read_json
 from ..geometry.kernel import ExactKernel
 from ..model.view import View
 
@@ -86,12 +86,12 @@ def _sec_brute(points):
 
 def _sec(points):
     """The smallest enclosing circle (centre, radius²), exactly: Welzl's
-    incremental algorithm in a fixed shuffled order (expected O(n)), then checked
+    incremental algorithm in a random order (expected O(n) on any input), then checked
     on its own: every point inside, and the centre in the convex hull of the
     points on the circle (no half-turn between two consecutive ones), which is
     what makes an enclosing circle the smallest."""
     pts = list(dict.fromkeys(points))
-    random.Random(len(pts)).shuffle(pts)
+    random.Random().shuffle(pts)  # seeded by the system: no input is slow for every run (the circle is unique)
     c, r2 = pts[0], Fraction(0)
     for i, p in enumerate(pts):
         if _d2(c, p) <= r2:
@@ -277,6 +277,7 @@ def resolve_algorithm(name: str, fmt: str | None = None) -> str:
 
 
 _MAX_UNROLLED = 1_000_000
+_MAX_FAIRNESS_WORK = 50_000_000  # robot-instants of the unrolled fairness check (seconds, not hours)
 
 
 def _order(perm: list) -> int:
@@ -304,6 +305,10 @@ def fair_unrolled(steps: list, loop_start: int, perm: list, n: int, bound: int) 
     if order * len(loop) > _MAX_UNROLLED:
         raise GatherlabError(f"the loop repeated until its relabelling returns to the identity is {order} passes "
                              f"of {len(loop)} instants, more than the {_MAX_UNROLLED:,} instants certify checks")
+    work = order * (len(loop) + len(prefix)) * n
+    if work > _MAX_FAIRNESS_WORK:
+        raise GatherlabError(f"checking fairness over the loop repeated {order} times with {n} robots is "
+                             f"{work:,} robot-instants, more than the {_MAX_FAIRNESS_WORK:,} certify checks")
     relabel, period = list(range(n)), []
     for _ in range(order):
         period += [{relabel[r] for r in a} for a in loop]
@@ -350,31 +355,51 @@ def _robot_set(active, n: int) -> bool:
         isinstance(r, int) and not isinstance(r, bool) and 0 <= r < n for r in active)
 
 
+_REQUIRED = ("format", "algorithm", "n", "model", "initial", "steps", "kind", "loop_start", "permutation",
+             "similarity")
+
+
 def _schedule_first(raw) -> str | None:
-    """On a file not yet checked against the schema: when its schedule is well
-    typed, the robot count and the schedule's checks, which are cheap, before
-    the schema and the replay, which are not (a million robots: minutes).
-    Returns the 'invalid: ...' message, or None (go on)."""
-    try:
-        if not (isinstance(raw, dict) and raw.get("kind") == "non-gathering" and isinstance(raw["initial"], list)
-                and isinstance(raw["steps"], list) and isinstance(raw.get("model", {}), dict)):
-            return None
-        bound = raw.get("model", {}).get("fairness_bound")
-        perm = raw["permutation"]
-        if (bound is not None and (isinstance(bound, bool) or not isinstance(bound, int) or bound < 1)) \
-                or not isinstance(perm, list) or not all(isinstance(i, int) and not isinstance(i, bool) for i in perm):
-            return None
-        if not all(isinstance(s, dict) and _robot_set(s.get("active"), len(raw["initial"])) for s in raw["steps"]):
-            return None  # the schema says what is wrong
-    except (KeyError, TypeError, AttributeError):
+    """On a file not yet checked against the schema: the robot count, then —
+    when every field the schedule's checks read is present and well typed — those
+    checks, which are cheap, before the schema and the replay, which are not (a
+    million robots: minutes). Returns the 'invalid: ...' message, or None (go on:
+    the schema says what is wrong with anything else)."""
+    if not isinstance(raw, dict) or not isinstance(raw.get("initial"), list):
         return None
     n = len(raw["initial"])
     check_robots(n, "the certificate has n")
+    if raw.get("kind") != "non-gathering" or any(k not in raw for k in _REQUIRED) \
+            or raw.get("format") not in (FORMAT_1, FORMAT_2) or not _whole(raw["n"]) or raw["n"] != n:
+        return None
+    if not all(isinstance(p, list) and len(p) == 2 and all(isinstance(x, (str, int)) for x in p)
+               for p in raw["initial"]):
+        return None
+    # the schema on the document with its long lists cut to a few items: every
+    # field it has besides them is checked as the full check would
+    head = {k: (v[:3] if k in ("initial", "steps", "permutation") and isinstance(v, list) else v)
+            for k, v in raw.items()}
+    if isinstance(head.get("model"), dict) and isinstance(head["model"].get("sigma"), list):
+        head["model"] = {**head["model"], "sigma": head["model"]["sigma"][:3]}
+    head["n"] = min(n, 3)
+    if not schema_valid(head):
+        return None
+    model, steps, L, perm = raw["model"], raw["steps"], raw["loop_start"], raw["permutation"]
+    bound = model.get("fairness_bound") if isinstance(model, dict) else None
+    if not isinstance(model, dict) or (bound is not None and not (_whole(bound) and bound >= 1)) \
+            or not isinstance(steps, list) or not _whole(L) or not 0 <= L < len(steps) \
+            or not isinstance(perm, list) or len(perm) != n or not all(_whole(i) for i in perm) \
+            or not all(isinstance(s, dict) and _robot_set(s.get("active"), n) for s in steps):
+        return None
     try:
         _check_schedule(raw, n)
     except Invalid as e:
         return f"invalid: {e}"
     return None
+
+
+def _whole(v) -> bool:
+    return isinstance(v, int) and not isinstance(v, bool)
 
 
 def check(cert: dict) -> str:
@@ -478,7 +503,7 @@ def certify_file(path) -> tuple[bool, str]:
     """``(True, "valid: ...")`` or ``(False, "invalid: ...")``; a file that is not a
     well-formed certificate raises a one-line GatherlabError."""
     try:
-        raw = read_json(path, "certificate")
+        raw = plain(read_json(path, "certificate"), integral)
     except GatherlabError:
         raw = None  # Certificate.load says what is wrong with it
     if isinstance(raw, dict) and raw.get("kind") == "artefact" or (

@@ -405,6 +405,14 @@ class Simulation:
                                  "(engine='faithful')")
 
     def run(self) -> RunResult:
+        try:
+            return self._run()
+        finally:  # a rescaled run scaled its stop policy's σ: the next run starts from the one given
+            unscale = getattr(self.movement, "unscale", None)
+            if unscale is not None:
+                unscale()
+
+    def _run(self) -> RunResult:
         wall = time.perf_counter()
         be = self.backend
         n = len(self.initial) if isinstance(self.initial, np.ndarray) else self.initial.n

@@ -31,6 +31,7 @@ STOP_POLICIES: dict[str, type] = {}
 _GRID = 1 << 20
 _U_GRID = 1 << 16
 _FLOAT_TINY = 2.2250738585072014e-308  # the smallest normal float
+_SIGMA_CAP = 2.0 ** 600
 
 
 def sigma_lambda(d2, sigma, kernel):
@@ -68,20 +69,34 @@ class StopPolicy:
         self.key = int(key)
         self.sigma = [_num(kernel, s) for s in expand_sigma(sigma, n)] if "sigma" in self.options else []
         self._sigma_array = np.array([_as_float(s) for s in self.sigma]) if self.sigma else None
+        self._unscaled: tuple | None = None
 
     def rescale(self, e: int) -> bool:
         """Every length times ``2**e`` (a float run that the loop rescaled); False,
-        with nothing changed, when a σ would not stay an exact normal float."""
+        with nothing changed, when a σ would not stay an exact normal float. A σ
+        beyond 2^600 is kept at 2^600: every distance of a run in range is below
+        2^502, so every move reaches its destination either way."""
         if not self.sigma:
             return True
         if self.kernel.exact:
             return False
-        arr = np.ldexp(self._sigma_array, e)
-        if not (np.isfinite(arr).all() and (arr >= _FLOAT_TINY).all()
-                and np.array_equal(np.ldexp(arr, -e), self._sigma_array)):
+        with np.errstate(over="ignore"):
+            arr = np.ldexp(self._sigma_array, e)
+        capped = arr >= _SIGMA_CAP
+        exact = np.array_equal(np.ldexp(arr[~capped], -e), self._sigma_array[~capped])
+        if not (exact and (arr[~capped] >= _FLOAT_TINY).all()):
             return False
+        if getattr(self, "_unscaled", None) is None:
+            self._unscaled = (self._sigma_array, self.sigma)
+        arr = np.where(capped, _SIGMA_CAP, arr)
         self._sigma_array, self.sigma = arr, arr.tolist()
         return True
+
+    def unscale(self) -> None:
+        """Back to the σ the policy was built with (the end of a rescaled run)."""
+        if getattr(self, "_unscaled", None) is not None:
+            self._sigma_array, self.sigma = self._unscaled
+            self._unscaled = None
 
     def stop(self, robot: int, q, d, t: int = 0):
         """λ for robot ``robot`` moving from q towards d at instant t (kernel numbers)."""

@@ -18,6 +18,7 @@ import time
 from pathlib import Path
 
 from ..errors import GatherlabError
+from ..inputs import plain, read_json
 
 INDEX = "index.json"
 
@@ -57,10 +58,10 @@ class Store:
         self.index: dict = {"hunts": []}
         if index.exists():
             try:
-                self.index = json.loads(index.read_text())
-                if not isinstance(self.index.get("hunts"), list):
+                self.index = plain(read_json(index, "hunt index"))
+                if not isinstance(self.index, dict) or not isinstance(self.index.get("hunts"), list):
                     raise ValueError
-            except (OSError, ValueError, AttributeError):
+            except (GatherlabError, ValueError):
                 raise GatherlabError(f"--out: {index} is not a hunt index; choose another folder") from None
         self.index["hunts"].append(self.entry)
         self._write_index()

@@ -14,7 +14,7 @@ from ..claims.replay import unrolled
 def plot_run(result, path) -> None:
     """Write a PNG of ``result`` (a run recorded with ``record=True``) to ``path``."""
     p = result.parameters
-    kernel = make_kernel(p["arithmetic"], tolerance=p.get("tolerance", 1e-9))
+    kernel = make_kernel("float", tolerance=p.get("tolerance", 1e-9))  # the picture is drawn in floats
     import matplotlib
 
     matplotlib.use("Agg")
@@ -42,9 +42,11 @@ def plot_run(result, path) -> None:
                             xytext=(5, 5), fontsize=8)
     last = [] if traj[-1].is_gathered else [(traj[-1], "-", "final SEC")]
     for conf, ls, label in [(traj[0], "--", "SEC at start"), *last]:
-        sec = smallest_enclosing_circle(conf.points, kernel.scaled(conf.points))
-        r = _scaled(sec.r2, 2 * shift) ** 0.5
-        cx, cy = fl(sec.centre[0]), fl(sec.centre[1])
+        # the circle of the points as drawn (common scale, floats): any size of number
+        pts = [(fl(x), fl(y)) for x, y in conf.points]
+        sec = smallest_enclosing_circle(pts, kernel.scaled(pts))
+        r = float(sec.r2) ** 0.5
+        cx, cy = sec.centre
         ax.add_patch(plt.Circle((cx, cy), r, fill=False, ls=ls, color="gray", label=label))
         ax.plot([cx], [cy], "+", color="gray")
     ax.set_aspect("equal")
@@ -60,19 +62,23 @@ def plot_run(result, path) -> None:
 
 def _exponent(values) -> int:
     """A power of two k such that every value / 2**k is well inside the float
-    range (0 when they already are): exact numbers of any size can be drawn."""
-    top = 0
+    range, squares included (0 when they already are): numbers of any size can
+    be drawn, and their circles."""
+    top = None
     for x in values:
         if isinstance(x, Fraction):
             if x:
-                top = max(top, abs(x.numerator).bit_length() - x.denominator.bit_length())
+                e = abs(x.numerator).bit_length() - x.denominator.bit_length()
+                top = e if top is None else max(top, e)
         elif x:
-            top = max(top, math.frexp(x)[1])
-    return top - 500 if top > 500 else 0
+            top = math.frexp(x)[1] if top is None else max(top, math.frexp(x)[1])
+    if top is None or -400 <= top <= 500:
+        return 0
+    return top - 500 if top > 500 else top + 400  # (a tiny configuration is drawn magnified)
 
 
 def _scaled(x, k: int) -> float:
-    return float(Fraction(x) / 2 ** k) if k else float(x)
+    return float(Fraction(x) / Fraction(2) ** k) if k else float(x)
 
 
 def _label(ax, k: int) -> None:

@@ -149,3 +149,116 @@ def test_exact_runs_of_numbers_beyond_the_float_range(tmp_path, engine):
         assert p.returncode == 0 and "outcome: gathered" in p.stdout, p.stderr
         p = cli("decide", "c.json", "--arithmetic", "exact", "--seed", "1", cwd=tmp_path)
         assert p.returncode == 0 and "sec-inside-off-centre" in p.stdout, p.stderr
+
+
+# -- found by the review of the change -------------------------------------------------
+RIGID = json.loads((DOCS / "dieudonne-petit-rigid--non-gathering-n3.json").read_text())
+
+
+def _unfair(**change):
+    d = json.loads(json.dumps(RIGID))
+    d["steps"] = d["steps"][:1] if len({r for s in d["steps"][:1] for r in s["active"]}) < d["n"] else d["steps"]
+    d["loop_start"] = 0
+    d.update(change)
+    return d
+
+
+@pytest.mark.parametrize("change", [
+    {"algorithm": None}, {"format": "nonsense-9"}, {"n": 99}, {"extra": 1}, {"loop_start": "0"},
+    {"loop_start": 7}, {"permutation": [0, 1]}, {"initial": [None, {"x": 1}, "garbage"]}])
+def test_a_malformed_certificate_is_bad_input_even_when_its_schedule_is_unfair(tmp_path, change):
+    d = _unfair(**change)
+    if d.get("algorithm") is None:
+        del d["algorithm"]
+    p = cli("certify", "c.json", cwd=tmp_path, files={"c.json": json.dumps(d)})
+    assert p.returncode == 2 and len(p.stderr.strip().splitlines()) == 1, (p.stdout, p.stderr)
+
+
+def test_the_unrolled_fairness_check_is_bounded(tmp_path):
+    """A 60 KB certificate whose relabelling has order 648,000 at n = 3000 once
+    ran out of memory before the schema was read."""
+    n = 3000
+    cycles = [64, 81, 125]
+    perm, start = list(range(n)), 0
+    for c in cycles:
+        for i in range(c):
+            perm[start + i] = start + (i + 1) % c
+        start += c
+    d = json.loads(json.dumps(RIGID))
+    d.update(n=n, initial=[[str(i), "0"] for i in range(n)], loop_start=0, permutation=perm,
+             steps=[{"active": list(range(n)), "stops": {}, "frames": {}}])
+    d["model"].update(sigma=["1"] * n, fairness_bound=5)
+    p = cli("certify", "c.json", cwd=tmp_path, files={"c.json": json.dumps(d)})
+    refused(p, "robot-instants, more than the 50,000,000 certify checks")
+
+
+def test_integral_json_numbers_in_a_certificate_are_integers(tmp_path):
+    text = (DOCS / "dieudonne-petit-rigid--non-gathering-n3.json").read_text().replace('"seed": 2027', '"seed": 2027.0')
+    assert '"seed": 2027.0' in text
+    p = cli("certify", "c.json", cwd=tmp_path, files={"c.json": text})
+    assert p.returncode == 0 and p.stdout.startswith("valid"), p.stderr
+
+
+def test_plot_of_a_rescaled_run(tmp_path):
+    p = cli("run", "--config", "far.json", "--scheduler", "fsync", "--movement", "rigid", "--seed", "1", "--plot",
+            "f.png", cwd=tmp_path, files={"far.json": '{"robots": [[1e200, 0], [1, 0], [2, 2]]}'})
+    assert p.returncode == 0 and (tmp_path / "f.png").read_bytes()[:4] == b"\x89PNG", p.stderr
+
+
+def test_a_simulation_runs_the_same_twice_after_a_rescale():
+    from gatherlab.experiments.run import build
+    from gatherlab.experiments.runspec import RunSpec
+
+    spec = RunSpec(config=((1e200, 0), (-1e200, 0), (0, 1e200), (5e199, 3e199), (1e199, -2e199)), movement="sigma",
+                   sigma="1e199", scheduler="round-robin", seed=1, engine="faithful")
+    sim = build(spec)
+    first, second = sim.run(), sim.run()
+    assert first.rescaled and (first.outcome, first.instants, first.final) == (second.outcome, second.instants,
+                                                                            second.final)
+
+
+def halfway(view, kernel):
+    total = sum(view.counts)
+    return (sum(k * p[0] for p, k in zip(view.points, view.counts)) / total / 2,
+            sum(k * p[1] for p, k in zip(view.points, view.counts)) / total / 2)
+
+
+halfway.frame_invariant = True
+
+
+def test_sigma_beyond_every_distance_is_capped_on_repeated_rescales():
+    """σ times 2^501 twice overflowed (and stopped the run); beyond 2^600 it is
+    larger than any distance of a run in range, so it is kept there."""
+    import warnings
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        r = gatherlab.simulate([(1, 0), (-1, 0), (0, 1), (0, -1)], algorithm=halfway, movement="sigma", sigma="1",
+                               frames="global", scheduler="fsync", seed=1, max_instants=2100)
+    assert r.outcome == "not gathered within budget" and len(r.rescaled) == 4
+
+
+@pytest.mark.parametrize("argv, files, message", [
+    (["run", "--n", "3", "--max-file-size", "9000000T"], None, "--max-file-size is at most 1T"),
+    (["run", "--config", "c.json", "--arithmetic", "exact"], {"c.json": '{"robots": [["9e4300", 0], [1, 0]]}'},
+     "has more than 4300 digits written out"),
+    (["decide", "c.json"], {"c.json": '{"robots": [[1e4300, 0], [1, 0]]}'}, "has more than 4300 digits"),
+])
+def test_more_refusals(tmp_path, argv, files, message):
+    refused(cli(*argv, cwd=tmp_path, files=files), message)
+
+
+def test_a_fifo_as_the_hunt_index(tmp_path):
+    import os
+
+    (tmp_path / "h").mkdir()
+    os.mkfifo(tmp_path / "h" / "index.json")
+    p = cli("hunt", "--n", "3", "--episodes", "1", "--out", "h", cwd=tmp_path)
+    refused(p, "is not a hunt index")
+
+
+def test_the_fast_engine_with_an_angle_group_across_pi():
+    """free_toward sized its table after merging the group that straddles ±π: IndexError."""
+    start = [(1, 0), (1e-200, 0), (2e-200, 2e-200), (0.5, 0.3), (0.1, -0.2)]
+    r = gatherlab.simulate(start, scheduler="round-robin", movement="rigid", seed=1, engine="fast")
+    assert r.outcome == "gathered"
