@@ -36,7 +36,8 @@ from ..model.configuration import Configuration
 from .adversary import choose_active, choose_stops, make_frame, palette
 from .bivalent import bivalent_certificate
 from ..claims.replay import compare_float
-from .similarity import find_similarity, scale2, signature
+from .canonical import canonical_form
+from .similarity import find_similarity, scale2
 from .starts import SHAPES, hunt_start
 from .store import Store
 
@@ -58,6 +59,8 @@ class Episode:
     configs: list = field(default_factory=list)
     cases: list = field(default_factory=list)
     end: str = ""
+    shapes: dict = field(default_factory=dict)  # canonical form up to similarity -> indices in configs
+    indexed: int = 0  # configs[:indexed] are in shapes
 
 
 @dataclass
@@ -283,12 +286,17 @@ class Hunt:
         """Is the last configuration similar to an earlier one along a loop that is
         legal and fair forever? If so, record the certificate."""
         last = ep.configs[-1]
-        key = signature(last.positions)
         n = ep.n
-        for i in range(len(ep.configs) - 2, -1, -1):
+        form = None
+        while ep.indexed < len(ep.configs):  # the shape of every configuration, computed once
+            form = canonical_form(ep.configs[ep.indexed].positions)
+            ep.shapes.setdefault(form, []).append(ep.indexed)
+            ep.indexed += 1
+        if form is None:
+            form = canonical_form(last.positions)
+        same = [i for i in ep.shapes[form] if i < len(ep.configs) - 1]
+        for i in reversed(same):  # only the configurations of the same shape, the latest first
             old = ep.configs[i]
-            if signature(old.positions) != key:
-                continue
             found = find_similarity(old.positions, last.positions)
             if not found:
                 continue
