@@ -80,8 +80,3 @@ def _permutation(a_positions, b_positions, sim):
 def scale2(sim) -> Fraction:
     z = sim[0]
     return z[0] * z[0] + z[1] * z[1]
-
-
-def signature(positions) -> tuple:
-    """A similarity-invariant key (sorted multiplicities); equal for similar configurations."""
-    return tuple(sorted(_counts(positions).values()))
