@@ -126,13 +126,19 @@ def test_plugins_everywhere_an_algorithm_is_named(plugdir, capsys):
     assert e.value.code == 0 and json.loads(capsys.readouterr().out)["algorithm"] == "myplug:cog"
 
 
+def install_entry_point(folder, name: str, entry: str) -> None:
+    """A module ``name`` (the COG plugin file) with a fake ``*.dist-info`` declaring
+    ``entry`` in the group gatherlab.algorithms, importable from ``folder``."""
+    (folder / f"{name}.py").write_text(COG)
+    dist = folder / f"{name}-0.1.dist-info"
+    dist.mkdir()
+    (dist / "METADATA").write_text(f"Metadata-Version: 2.1\nName: {name}\nVersion: 0.1\n")
+    (dist / "entry_points.txt").write_text(f"[gatherlab.algorithms]\n{entry}\n")
+
+
 def test_entry_point_plugins(tmp_path):
     """An installed package's entry point in the group gatherlab.algorithms."""
-    (tmp_path / "epplug.py").write_text(COG)
-    dist = tmp_path / "epplug-0.1.dist-info"
-    dist.mkdir()
-    (dist / "METADATA").write_text("Metadata-Version: 2.1\nName: epplug\nVersion: 0.1\n")
-    (dist / "entry_points.txt").write_text("[gatherlab.algorithms]\ncentre-of-gravity = epplug:cog\n")
+    install_entry_point(tmp_path, "epplug", "centre-of-gravity = epplug:cog")
     code = ("import gatherlab\n"
             "r = gatherlab.simulate(n=7, seed=1, scheduler='fsync', movement='rigid', algorithm='centre-of-gravity')\n"
             "print(r.outcome, r.parameters['algorithm'])\n")
@@ -228,11 +234,7 @@ def test_a_too_large_float_point_is_one_line(plugdir):
 
 
 def test_an_entry_point_certificate_certifies(tmp_path):
-    (tmp_path / "epstay.py").write_text(COG)
-    dist = tmp_path / "epstay-0.1.dist-info"
-    dist.mkdir()
-    (dist / "METADATA").write_text("Metadata-Version: 2.1\nName: epstay\nVersion: 0.1\n")
-    (dist / "entry_points.txt").write_text("[gatherlab.algorithms]\nstayer = epstay:Stay\n")
+    install_entry_point(tmp_path, "epstay", "stayer = epstay:Stay")
     env = {"PYTHONPATH": str(tmp_path), "PATH": str(Path(sys.executable).parent)}
     exe = str(Path(sys.executable).parent / "gatherlab")
     subprocess.run([exe, "hunt", "--algorithm", "stayer", "--n", "4", "--episodes", "2", "--seed", "0",
