@@ -101,6 +101,7 @@ def main():
     ap.add_argument("--repeats", type=int, default=3)
     ap.add_argument("--seconds", type=float, default=3.0, help="length of each runs-per-second window")
     ap.add_argument("--quick", action="store_true", help="one repeat, short windows, no million-robot run")
+    ap.add_argument("--no-million", action="store_true", help="leave out the million-robot run (minutes)")
     ap.add_argument("--out", default=str(ROOT / "benchmarks" / "compare.json"))
     args = ap.parse_args()
     repeats, seconds = (1, 0.5) if args.quick else (args.repeats, args.seconds)
@@ -118,7 +119,7 @@ def main():
                     got[which].append(probe(trees[which], spec, seconds))
             rows[name] = got
             print(name, {k: statistics.median(x["value"] for x in v) for k, v in got.items()}, file=sys.stderr)
-        if not args.quick:
+        if not (args.quick or args.no_million):
             rows["gatherlab run --n 1000000 --scheduler fsync --movement rigid --seed 1"] = {
                 which: [million(trees[which])] for which in ("base", "current")}
         load["after"] = os.getloadavg()

@@ -20,6 +20,10 @@ from .model.frames import FrameSource
 __all__ = ["simulate", "decide_all", "ModelWarning", "RunSpec"]
 
 
+#: The options ``simulate`` takes: the public fields of RunSpec but the start
+_OPTIONS = frozenset(f.name for f in dataclasses.fields(RunSpec) if not f.name.startswith("_") and f.name != "config")
+
+
 def simulate(config: Sequence | None = None, *, spec: RunSpec | None = None, record: bool = False,
              observers: Sequence[Observer] = (), **options: Any) -> RunResult:
     """Run one execution and return its :class:`~gatherlab.engine.RunResult`.
@@ -43,10 +47,9 @@ def simulate(config: Sequence | None = None, *, spec: RunSpec | None = None, rec
     gatherlab.errors.GatherlabError: p does not apply to the fsync scheduler (it is an option of: random)
     """
     if spec is None:
-        names = [f.name for f in dataclasses.fields(RunSpec) if not f.name.startswith("_") and f.name != "config"]
         for k in options:
-            if k not in names:
-                raise GatherlabError(f"simulate() has no option {suggest(str(k), names)}")
+            if k not in _OPTIONS:
+                raise GatherlabError(f"simulate() has no option {suggest(str(k), _OPTIONS)}")
         given: Any = config  # any sequence of points: RunSpec checks and converts it
         spec = RunSpec(config=given, **options)
     elif not isinstance(spec, RunSpec):

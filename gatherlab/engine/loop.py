@@ -320,8 +320,10 @@ def _box(points):
     """(largest |coordinate|, larger side of the bounding box): two reductions."""
     pts = np.asarray(points, dtype=np.float64).reshape(-1, 2)
     lo, hi = pts.min(axis=0), pts.max(axis=0)
-    with np.errstate(over="ignore", invalid="ignore"):  # a span beyond 1.8e308 is inf: out of range anyway
-        return float(max(-lo.min(), hi.max())), float((hi - lo).max())
+    top = float(max(-lo.min(), hi.max()))
+    if not top <= FLOAT_MAX:  # out of range (or NaN): the span, which could overflow, is not needed
+        return top, math.inf
+    return top, float((hi - lo).max())
 
 
 def float_verdict(points, rel_tol: float, gathered: bool = False) -> Outcome | None:
