@@ -119,16 +119,50 @@ class ExactKernel(_Common):
     def same(self, a: Point, b: Point) -> bool:
         return a[0] == b[0] and a[1] == b[1]
 
+    # The predicates are filtered, in the manner of CGAL's filtered kernel: the
+    # expression is evaluated in floats with a proven bound on its error, and
+    # only when the float value is within the bound of 0 is it evaluated on the
+    # rationals. The answer is the exact one either way (PlainExactKernel, which
+    # always computes exactly, is the reference the tests compare with).
     @staticmethod
     def orientation(a: Point, b: Point, c: Point) -> int:
         """+1 if a, b, c turn counter-clockwise, -1 clockwise, 0 collinear."""
-        v = (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0])
-        return (v > 0) - (v < 0)
+        try:
+            ax, ay, bx, by, cx, cy = (_f(a[0]), _f(a[1]), _f(b[0]), _f(b[1]), _f(c[0]), _f(c[1]))
+        except OverflowError:
+            return _exact_orientation(a, b, c)
+        m = max(abs(ax), abs(ay), abs(bx), abs(by), abs(cx), abs(cy))
+        if _LO < m < _HI:
+            v = (bx - ax) * (cy - ay) - (by - ay) * (cx - ax)
+            if abs(v) > _ORIENT_ERR * m * m:
+                return 1 if v > 0 else -1
+        return _exact_orientation(a, b, c)
 
     @staticmethod
     def compare_sq(s, t) -> int:
         """Compare two squared distances: -1, 0 or +1."""
+        try:
+            fs, ft = _f(s), _f(t)
+        except OverflowError:
+            return (s > t) - (s < t)
+        big = max(abs(fs), abs(ft))
+        if _LO2 < big < _HI2 and abs(fs - ft) > _CMP_ERR * big:
+            return 1 if fs > ft else -1
         return (s > t) - (s < t)
+
+    def in_circle(self, p: Point, centre: Point, r2) -> int:
+        """-1 strictly inside, 0 on, +1 strictly outside the circle (centre, r2)."""
+        try:
+            px, py, cx, cy, fr = _f(p[0]), _f(p[1]), _f(centre[0]), _f(centre[1]), _f(r2)
+        except OverflowError:
+            return _exact_in_circle(p, centre, r2)
+        m = max(abs(px), abs(py), abs(cx), abs(cy))
+        if _LO < m < _HI and abs(fr) < _HI2:
+            dx, dy = px - cx, py - cy
+            v = dx * dx + dy * dy - fr
+            if abs(v) > _CIRCLE_ERR * (m * m + abs(fr)):
+                return 1 if v > 0 else -1
+        return _exact_in_circle(p, centre, r2)
 
     @staticmethod
     def _nonneg(v, _ab2) -> bool:
@@ -137,6 +171,71 @@ class ExactKernel(_Common):
     def to_output(self, x) -> str:
         """A coordinate as the exact string users read and files carry."""
         return exact_str(x)
+
+
+class PlainExactKernel(ExactKernel):
+    """The exact kernel without its float filters: every predicate computed on
+    the rationals. The reference the filtered predicates are tested against."""
+
+    name = "exact"
+
+    @staticmethod
+    def orientation(a: Point, b: Point, c: Point) -> int:
+        return _exact_orientation(a, b, c)
+
+    @staticmethod
+    def compare_sq(s, t) -> int:
+        return (s > t) - (s < t)
+
+    def in_circle(self, p: Point, centre: Point, r2) -> int:
+        return _Common.in_circle(self, p, centre, r2)
+
+
+# -- the float filters' error bounds ------------------------------------------------
+# Each rational input is rounded once to the nearest float (relative error at
+# most u = 2^-53). With m the largest input magnitude, a difference of two inputs
+# is within 4 u m of the exact one, and the orientation determinant, two
+# products of such differences subtracted, within 48 u m²; in_circle's
+# (dx² + dy²) - r2 within 48 u m² + 2 u |r2|; compare_sq within 3 u max(|s|, |t|).
+# The bounds used are larger (64 u, 4 u). Magnitudes are kept far from overflow
+# and from the subnormal range, where the relative error bound of a float fails;
+# outside it the exact expression decides.
+_U = 2.0 ** -53
+_ORIENT_ERR = 64 * _U
+_CIRCLE_ERR = 64 * _U
+_CMP_ERR = 4 * _U
+_LO, _HI = 1e-140, 1e140      # coordinates: their squares stay normal floats
+_LO2, _HI2 = 1e-280, 1e280    # squared distances
+
+
+def _f(x) -> float:
+    """The float nearest to a rational (an int or a Fraction): correctly rounded."""
+    return x.numerator / x.denominator
+
+
+def _exact_orientation(a: Point, b: Point, c: Point) -> int:
+    """The orientation on integers: each difference of rationals as an
+    unreduced numerator over a positive denominator (no gcd is taken)."""
+    an0, ad0, an1, ad1 = a[0].numerator, a[0].denominator, a[1].numerator, a[1].denominator
+    bn0, bd0, bn1, bd1 = b[0].numerator, b[0].denominator, b[1].numerator, b[1].denominator
+    cn0, cd0, cn1, cd1 = c[0].numerator, c[0].denominator, c[1].numerator, c[1].denominator
+    p1, q1 = bn0 * ad0 - an0 * bd0, bd0 * ad0  # b.x - a.x
+    p2, q2 = cn1 * ad1 - an1 * cd1, cd1 * ad1  # c.y - a.y
+    p3, q3 = bn1 * ad1 - an1 * bd1, bd1 * ad1  # b.y - a.y
+    p4, q4 = cn0 * ad0 - an0 * cd0, cd0 * ad0  # c.x - a.x
+    v = p1 * p2 * q3 * q4 - p3 * p4 * q1 * q2
+    return (v > 0) - (v < 0)
+
+
+def _exact_in_circle(p: Point, centre: Point, r2) -> int:
+    """sign(|p - centre|² - r2) on integers."""
+    pn0, pd0, pn1, pd1 = p[0].numerator, p[0].denominator, p[1].numerator, p[1].denominator
+    cn0, cd0, cn1, cd1 = centre[0].numerator, centre[0].denominator, centre[1].numerator, centre[1].denominator
+    x, q = pn0 * cd0 - cn0 * pd0, pd0 * cd0
+    y, t = pn1 * cd1 - cn1 * pd1, pd1 * cd1
+    q2, t2 = q * q, t * t
+    v = (x * x * t2 + y * y * q2) * r2.denominator - r2.numerator * q2 * t2
+    return (v > 0) - (v < 0)
 
 
 class FloatKernel(_Common):

@@ -10,8 +10,10 @@ mapped by every similarity onto the centroid of the image, and the set of occupi
 points farthest from it onto the same set of the image. For every such point
 ``p`` and for both orientations, the similarity sending ``c`` to 0 and ``p`` to 1
 (complex division, exact over the rationals) normalises the configuration; the
-canonical form is the smallest of these normalised multisets, a sorted tuple of
-``(x, y, multiplicity)``. It is invariant because a similarity permutes the
+canonical form is the smallest of these normalised multisets, written over their
+least common denominator ``F`` as ``(F, ((a, b, multiplicity), ...))`` for the
+points ``(a/F, b/F)``, sorted. The arithmetic is on integers (every point times
+``n`` and the common denominator of its coordinates). It is invariant because a similarity permutes the
 candidates, and complete because each candidate's normalisation is similar to
 the configuration.
 
@@ -23,42 +25,103 @@ True
 """
 from __future__ import annotations
 
-from collections import Counter
+import math
 from fractions import Fraction
 
-from .similarity import cdiv, csub
+from .similarity import apply, cdiv, compose, inverse
 
 GATHERED = "gathered"
 
 
-def canonical_form(positions) -> tuple:
+def canonical_form(positions, labels=None) -> tuple:
     """The canonical form of ``positions`` (a sequence of exact ``(x, y)``)."""
-    return canonical(positions)[0]
+    return canonical(positions, labels)[0]
 
 
-def canonical(positions) -> tuple[tuple, tuple | None]:
+def state_key(positions, labels, isometry: bool = False) -> tuple:
+    """The key of a search state: the canonical form of the robots labelled with
+    ``labels`` (the scheduler's state: idle counters or turns), up to similarity,
+    or up to isometry (the form and the squared distance of its unit point, which
+    fixes the scale) when ``isometry``."""
+    form, _, unit2 = _canonical(positions, labels)
+    return (form, unit2) if isometry else form
+
+
+def canonical(positions, labels=None) -> tuple[tuple, tuple | None]:
     """``(form, similarity)``: the form, and a similarity ``(z, reflect, w)`` (as in
     :mod:`gatherlab.search.similarity`) mapping the configuration onto it; a
-    gathered configuration has the form ``("gathered", n)`` and no similarity."""
-    counts = Counter((Fraction(x), Fraction(y)) for x, y in positions)
-    n = sum(counts.values())
-    if len(counts) == 1:
-        return (GATHERED, n), None
-    cx = sum(p[0] * k for p, k in counts.items()) / n
-    cy = sum(p[1] * k for p, k in counts.items()) / n
-    far = max((p[0] - cx) ** 2 + (p[1] - cy) ** 2 for p in counts)
-    candidates = [p for p in counts if (p[0] - cx) ** 2 + (p[1] - cy) ** 2 == far]
+    gathered configuration has the form ``("gathered", n)`` and no similarity.
+
+    With ``labels`` (one hashable, orderable value per robot) the form is that of
+    the labelled configuration: each point carries the sorted labels of its
+    robots instead of their count, and only similarities that keep every robot's
+    label map two configurations onto one form."""
+    form, sim, _ = _canonical(positions, labels)
+    return form, sim
+
+
+def _canonical(positions, labels):
+    marks: dict = {}
+    for i, (x, y) in enumerate(positions):
+        marks.setdefault((Fraction(x), Fraction(y)), []).append(1 if labels is None else labels[i])
+    n = len(positions)
+    if len(marks) == 1:
+        return (GATHERED, n), None, Fraction(0)
+    mark = {p: (len(v) if labels is None else tuple(sorted(v))) for p, v in marks.items()}
+    # integers: every point times n D (D the common denominator), the centroid
+    # times n D is then the sum of the robots' integer points
+    den = 1
+    for x, y in marks:
+        den = math.lcm(den, x.denominator, y.denominator)
+    scale = n * den
+    pts = [((x * scale).numerator, (y * scale).numerator, len(v), mark[(x, y)]) for (x, y), v in marks.items()]
+    cx = sum(px * k for px, _, k, _ in pts) // n
+    cy = sum(py * k for _, py, k, _ in pts) // n
+    vec = [(px - cx, py - cy, m) for px, py, _, m in pts]
+    far = max(vx * vx + vy * vy for vx, vy, _ in vec)
     best: tuple | None = None
-    best_sim = None
+    choice = None
     for reflect in (False, True):
-        c = (cx, -cy) if reflect else (cx, cy)
-        for p in candidates:
-            q = (p[0], -p[1]) if reflect else p
-            unit = csub(q, c)  # x -> (f(x) - f(c)) / (f(p) - f(c))
-            form = tuple(sorted(
-                (*cdiv(csub((x, -y) if reflect else (x, y), c), unit), k) for (x, y), k in counts.items()))
+        for ux, uy, _ in vec:
+            if ux * ux + uy * uy != far:
+                continue
+            if reflect:
+                uy = -uy
+            # f(v) / f(u) = f(v) conj(f(u)) / far: the numerators, over one denominator
+            form = sorted((vx * ux + (-vy if reflect else vy) * uy,
+                           (-vy if reflect else vy) * ux - vx * uy, m) for vx, vy, m in vec)
             if best is None or form < best:
-                z = cdiv((Fraction(1), Fraction(0)), unit)
-                best, best_sim = form, (z, reflect, (-(z[0] * c[0] - z[1] * c[1]), -(z[0] * c[1] + z[1] * c[0])))
-    assert best is not None
-    return best, best_sim
+                best, choice = form, (reflect, ux, uy)
+    assert best is not None and choice is not None
+    g = far
+    for a, b, _ in best:
+        g = math.gcd(g, a, b)
+    form_t = (far // g, tuple((a // g, b // g, m) for a, b, m in best))
+    reflect, ux, uy = choice
+    # the similarity x -> (f(x) - f(c)) / f(u), in the configuration's own numbers
+    c = (Fraction(cx, scale), Fraction(-cy if reflect else cy, scale))
+    unit = (Fraction(ux, scale), Fraction(uy, scale))
+    z = cdiv((Fraction(1), Fraction(0)), unit)
+    sim = (z, reflect, (-(z[0] * c[0] - z[1] * c[1]), -(z[0] * c[1] + z[1] * c[0])))
+    return form_t, sim, Fraction(far, scale * scale)
+
+
+def labelled_similarity(a_positions, a_labels, b_positions, b_labels):
+    """``(similarity, permutation)`` mapping robot i of ``a`` onto robot
+    ``permutation[i]`` of ``b`` with the same label, or None when the labelled
+    configurations are not similar (or are gathered)."""
+    fa, sa = canonical(a_positions, a_labels)
+    fb, sb = canonical(b_positions, b_labels)
+    if fa != fb or sa is None or sb is None:
+        return None
+    sim = compose(inverse(sb), sa)
+    free: dict = {}
+    for j, (q, lab) in enumerate(zip(b_positions, b_labels)):
+        free.setdefault((q, lab), []).append(j)
+    perm = []
+    for p, lab in zip(a_positions, a_labels):
+        spot = free.get((apply(sim, p), lab))
+        if not spot:
+            return None
+        perm.append(spot.pop(0))
+    return sim, perm

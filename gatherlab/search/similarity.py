@@ -27,6 +27,28 @@ def cadd(a, b):
     return (a[0] + b[0], a[1] + b[1])
 
 
+def conj(a):
+    return (a[0], -a[1])
+
+
+def compose(s2, s1):
+    """The similarity ``x -> s2(s1(x))``."""
+    z1, r1, w1 = s1
+    z2, r2, w2 = s2
+    return (cmul(z2, conj(z1) if r2 else z1), r1 != r2, cadd(cmul(z2, conj(w1) if r2 else w1), w2))
+
+
+def inverse(sim):
+    """The similarity undoing ``sim``."""
+    z, r, w = sim
+    one = (Fraction(1), Fraction(0))
+    zi = cdiv(one, z)
+    wz = cmul(w, zi)
+    if r:
+        return (conj(zi), True, (-wz[0], wz[1]))
+    return (zi, False, (-wz[0], -wz[1]))
+
+
 def apply(sim, p):
     """The image of point p under ``sim = (z, reflect, w)``."""
     z, reflect, w = sim

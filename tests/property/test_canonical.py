@@ -49,4 +49,6 @@ def test_the_similarity_maps_the_configuration_onto_its_form(config):
     merged: dict = {}
     for x, y, k in images:
         merged[(x, y)] = merged.get((x, y), 0) + k
-    assert tuple(sorted((x, y, k) for (x, y), k in merged.items())) == form
+    den, numerators = form  # the normalised points over their least common denominator
+    points = tuple(sorted((Fraction(a, den), Fraction(b, den), k) for a, b, k in numerators))
+    assert tuple(sorted((x, y, k) for (x, y), k in merged.items())) == points

@@ -1,0 +1,563 @@
+"""Systematic search: every start of a class, every choice of the adversary, to a depth.
+
+The random hunt samples; this search enumerates, so that its negative answer
+states a volume. For one robot count ``n`` it takes
+
+* every start with integer coordinates in ``[-b, b]²`` (multiplicities allowed,
+  not gathered), one per class of similarity — translation, rotation,
+  reflection, scale (:func:`grid_starts`);
+* every choice of the adversary at every instant (:func:`successors`): every
+  activation set its scheduler allows (``fsync``: everyone; ``round-robin``:
+  the next robot of an order the adversary picked at the start; ``ssync``:
+  every non-empty set in which no robot exceeds the fairness bound), every
+  outcome of a frame-dependent tie among the frames of the frame policy, and
+  every stop kind (``full``: whole moves only; ``all``: also exactly the σ floor,
+  half-way and every occupied point of the path, where legal);
+
+and expands breadth-first every *state* — the configuration labelled with the
+scheduler's state (idle counters or turns) — reachable within ``depth``
+instants, each once: states are identified up to similarity (whole moves: the
+model is then scale-free) or up to isometry (partial stops: σ fixes a scale),
+robots relabelled, which is sound for an algorithm that declares
+``frame_invariant`` since every tie's outcomes are enumerated. Any other
+algorithm's states are its exact labelled positions.
+
+A cycle of the explored state graph is an execution that repeats forever, fair
+by construction (the labels are the fairness state): it is rebuilt as a concrete
+lasso, written as a non-gathering certificate and re-checked by the
+independent certifier before it is reported. Every safety claim is checked on
+every transition expanded. Every lasso with at most ``depth`` instants (stem and
+loop) is a cycle of the explored graph, so "nothing found" is a statement about
+all of them.
+"""
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+from fractions import Fraction
+from itertools import combinations_with_replacement, product
+
+from ..algorithms.base import get_algorithm
+from ..claims.certificate import Certificate
+from ..claims.certify import Invalid, check
+from ..claims.monitors import CLAIMS, Analysis, check_configuration, check_transition, progress_failures
+from ..engine.transition import apply_moves, decide
+from ..errors import GatherlabError
+from ..geometry.kernel import ExactKernel, exact_str
+from ..model.configuration import Configuration
+from ..policies.movement import sigma_lambda
+from .adversary import legal, make_frame, palette
+from .canonical import GATHERED, labelled_similarity, state_key
+
+EXACT = ExactKernel()
+SCHEDULERS = ("fsync", "round-robin", "ssync")
+STOPS = ("full", "all")
+DEFAULT_BOX = {2: 2, 3: 2, 4: 1, 5: 1}  # b of [-b, b]² by n; 1 beyond
+DEFAULT_DEPTH = {2: 8, 3: 8, 4: 5, 5: 4}  # instants; 3 beyond
+
+
+def default_box(n: int) -> int:
+    return DEFAULT_BOX.get(n, 1)
+
+
+def default_depth(n: int) -> int:
+    return DEFAULT_DEPTH.get(n, 3)
+
+
+def _s(x) -> str:
+    return exact_str(Fraction(x))
+
+
+@dataclass(frozen=True)
+class Adversary:
+    """What the adversary of a systematic search may do (and the model it stands for)."""
+
+    scheduler: str = "ssync"
+    stops: str = "full"
+    movement: str = "non-rigid"
+    frames: str = "random"
+    multiplicity: str = "strong"
+    fairness_bound: int | None = None  # ssync: default 2n
+    sigma: Fraction = Fraction(1, 64)
+
+    def __post_init__(self):
+        if self.scheduler not in SCHEDULERS:
+            raise GatherlabError(f"the systematic search's scheduler is one of {', '.join(SCHEDULERS)}, "
+                                 f"got {self.scheduler!r}")
+        if self.stops not in STOPS:
+            raise GatherlabError(f"stops are full or all, got {self.stops!r}")
+        if self.stops == "all" and self.movement == "rigid":
+            raise GatherlabError("partial stops need non-rigid moves")
+
+    def bound(self, n: int) -> int:
+        if self.scheduler == "fsync":
+            return 1
+        if self.scheduler == "round-robin":
+            return n
+        return int(self.fairness_bound or 2 * n)
+
+    def model(self, n: int) -> dict:
+        """The certificates' model block."""
+        return {"scheduler": {"ssync": "ssync-adversary"}.get(self.scheduler, self.scheduler),
+                "fairness_bound": self.bound(n), "movement": self.movement,
+                "sigma": [_s(self.sigma)] * n, "multiplicity": self.multiplicity, "frames": self.frames}
+
+    def words(self, n: int) -> str:
+        sched = {"fsync": "every robot at every instant (FSYNC)",
+                 "round-robin": "round-robin in every order",
+                 "ssync": f"every activation set with fairness bound {self.bound(n)}"}[self.scheduler]
+        stops = "whole moves" if self.stops == "full" else (
+            f"every stop kind (whole, the σ floor, half-way, on an occupied point; σ = {_s(self.sigma)})")
+        frames = {"global": "one global frame", "chirality": "frames of one chirality (every tie outcome)",
+                  "random": "any frames (every tie outcome)"}[self.frames]
+        return f"{sched}, {stops}, {frames}, {self.multiplicity} multiplicity detection"
+
+
+# -- starts -------------------------------------------------------------------
+def grid_starts(n: int, box: int) -> tuple[list[tuple], int]:
+    """One start per similarity class of the not-gathered multisets of ``n``
+    integer points of ``[-box, box]²``, and how many multisets were looked at.
+
+    Only multisets touching the box's left and bottom sides are generated: every
+    multiset of the box is a translate of one of them."""
+    if box < 1:
+        raise GatherlabError(f"--box must be >= 1, got {box}")
+    pts = [(x, y) for x in range(-box, box + 1) for y in range(-box, box + 1)]
+    seen: dict = {}
+    looked = 0
+    for combo in combinations_with_replacement(pts, n):
+        if combo[0][0] != -box or min(p[1] for p in combo) != -box or combo[0] == combo[-1]:
+            continue
+        looked += 1
+        positions = tuple((Fraction(x), Fraction(y)) for x, y in combo)
+        key = state_key(positions, None)
+        if key not in seen:
+            seen[key] = positions
+    return list(seen.values()), looked
+
+
+# -- the adversary's choices at one state --------------------------------------
+def initial_labels(adv: Adversary, positions) -> list[tuple]:
+    n = len(positions)
+    if adv.scheduler == "round-robin":
+        # label = instants since the robot's turn; the robot labelled n-1 goes next.
+        # Every order, up to the symmetries of the start.
+        from itertools import permutations
+
+        seen, out = set(), []
+        for order in permutations(range(n)):
+            lab = tuple(n - 1 - order.index(i) for i in range(n))
+            key = state_key(positions, lab)
+            if key not in seen:
+                seen.add(key)
+                out.append(lab)
+        return out
+    return [tuple([0] * n)]
+
+
+def activations(adv: Adversary, positions, labels) -> list[list[int]]:
+    """The activation sets the scheduler allows at this state, up to the symmetry
+    of robots sharing a point and a label."""
+    n = len(positions)
+    if adv.scheduler == "fsync":
+        return [list(range(n))]
+    if adv.scheduler == "round-robin":
+        return [[labels.index(n - 1)]]
+    bound = adv.bound(n)
+    groups: dict = {}
+    for i, (p, lab) in enumerate(zip(positions, labels)):
+        groups.setdefault((p, lab), []).append(i)
+    ranges = [range(len(g), len(g) + 1) if lab >= bound - 1 else range(len(g) + 1)
+              for (p, lab), g in groups.items()]
+    out = []
+    for counts in product(*ranges):
+        if any(counts):
+            out.append(sorted(i for g, c in zip(groups.values(), counts) for i in g[:c]))
+    return out
+
+
+def next_labels(adv: Adversary, labels, active) -> tuple:
+    if adv.scheduler == "fsync":
+        return labels
+    a = set(active)
+    return tuple(0 if i in a else lab + 1 for i, lab in enumerate(labels))
+
+
+def _stop_options(adv: Adversary, config, q, d) -> list[Fraction]:
+    if adv.stops == "full" or q == d:
+        return [Fraction(1)]
+    d2 = (d[0] - q[0]) ** 2 + (d[1] - q[1]) ** 2
+    out = [Fraction(1)]
+    floor = sigma_lambda(d2, adv.sigma, EXACT)
+    cands = [floor, Fraction(1, 2)]
+    v = (d[0] - q[0], d[1] - q[1])
+    for p in config.counts:
+        w = (p[0] - q[0], p[1] - q[1])
+        if p not in (q, d) and v[0] * w[1] - v[1] * w[0] == 0:
+            t = (w[0] * v[0] + w[1] * v[1]) / d2
+            if 0 < t < 1:
+                cands.append(t)
+    for lam in cands:
+        if lam not in out and legal(lam, d2, adv.sigma):
+            out.append(lam)
+    return out
+
+
+class Expander:
+    """Computes the successors of a state (a pure function of the state)."""
+
+    def __init__(self, algorithm, adv: Adversary):
+        self.alg = get_algorithm(algorithm) if isinstance(algorithm, str) else algorithm
+        self.adv = adv
+        self.palette = palette(adv.frames)
+        self.invariant = bool(getattr(self.alg, "frame_invariant", False))
+
+    def key(self, positions, labels) -> tuple:
+        if len(set(positions)) == 1:
+            return (GATHERED, len(positions))
+        if not self.invariant:
+            return (tuple(positions), tuple(labels))
+        return state_key(positions, labels, isometry=self.adv.stops == "all")
+
+    def outcomes(self, config, r, cache) -> list[tuple]:
+        """``(decision, destination, frame spec)`` for every distinct destination
+        robot r can be led to by the frames of the policy."""
+        p = config.positions[r]
+        if p in cache:
+            return cache[p]
+        out, seen = [], set()
+        specs = self.palette
+        if self.invariant:
+            spec = self.palette[0]
+            decision, dest = decide(config, r, make_frame(p, spec), self.alg, EXACT, self.adv.multiplicity)
+            if not decision.tie:
+                specs = []
+                out.append((decision, dest, spec))
+                seen.add(dest)
+        for spec in specs:
+            decision, dest = decide(config, r, make_frame(p, spec), self.alg, EXACT, self.adv.multiplicity)
+            if dest not in seen:
+                seen.add(dest)
+                out.append((decision, dest, spec))
+        cache[p] = out
+        return out
+
+    def successors(self, positions, labels, t: int = 0, analysis=None):
+        """Every successor: ``(step, positions, labels, key, failures, case)``
+        with ``step`` as the certificates write it and ``failures`` the safety
+        claims the transition breaks."""
+        config = Configuration(tuple(positions))
+        before = analysis or Analysis(config, EXACT)
+        cache: dict = {}
+        out = []
+        seen_keys: set = set()
+        for active in activations(self.adv, config.positions, labels):
+            # robots sharing a point and a label are interchangeable: their choices
+            # are taken as a multiset
+            groups: dict = {}
+            for r in active:
+                groups.setdefault((config.positions[r], labels[r]), []).append(r)
+            per_group = []
+            for (q, _), rs in groups.items():
+                options = [(dec, d, spec, lam) for dec, d, spec in self.outcomes(config, rs[0], cache)
+                           for lam in _stop_options(self.adv, config, q, d)]
+                per_group.append([list(c) for c in combinations_with_replacement(options, len(rs))])
+            new_labels = next_labels(self.adv, labels, active)
+            for choice in product(*per_group):
+                decided, lam, frames = [], {}, {}
+                for rs, opts in zip(groups.values(), choice):
+                    for r, (dec, d, spec, la) in zip(rs, opts):
+                        decided.append((r, dec, d))
+                        lam[r] = la
+                        frames[r] = spec
+                decided.sort(key=lambda x: x[0])
+                step = apply_moves(config, decided, kernel=EXACT, stop=lambda r, q, d, lam=lam: lam[r])
+                key = self.key(step.after.positions, new_labels)
+                if key in seen_keys:  # the same successor by other choices
+                    continue
+                seen_keys.add(key)
+                after = Analysis(step.after, EXACT)
+                fails = check_transition(step, t, EXACT, before=before, after=after)
+                record = {
+                    "active": sorted(active),
+                    "stops": {str(r): _s(lam[r]) for r in sorted(active)},
+                    "frames": {str(r): {"cos": str(frames[r][0]), "sin": str(frames[r][1]), "scale": "1",
+                                        "mirror": frames[r][2]} for r in sorted(active)}}
+                out.append((record, step.after.positions, new_labels, key,
+                            [(f.claim, f.detail) for f in fails], step.case))
+        return out
+
+
+# -- the search -----------------------------------------------------------------
+_WORKER: dict = {}
+
+
+def expand_chunk(algorithm, adv: Adversary, states) -> list:
+    """Successors of a chunk of ``(positions, labels, depth)`` (for worker processes)."""
+    key = (algorithm if isinstance(algorithm, str) else id(algorithm), adv)
+    ex = _WORKER.get(key)
+    if ex is None:
+        _WORKER.clear()
+        ex = _WORKER[key] = Expander(algorithm, adv)
+    return [ex.successors(p, lab, t) for p, lab, t in states]
+
+
+@dataclass
+class Graph:
+    keys: list = field(default_factory=list)
+    positions: list = field(default_factory=list)
+    labels: list = field(default_factory=list)
+    depth: list = field(default_factory=list)
+    parent: list = field(default_factory=list)
+    step: list = field(default_factory=list)
+    root: list = field(default_factory=list)  # the start's index in starts
+    edges: list = field(default_factory=list)
+    index: dict = field(default_factory=dict)
+
+    def add(self, key, positions, labels, depth, parent, step, root) -> int:
+        i = len(self.keys)
+        self.keys.append(key)
+        self.positions.append(tuple(positions))
+        self.labels.append(tuple(labels))
+        self.depth.append(depth)
+        self.parent.append(parent)
+        self.step.append(step)
+        self.root.append(root)
+        self.edges.append([])
+        self.index[key] = i
+        return i
+
+    def path_nodes(self, i) -> list[int]:
+        """The tree path from the state's start to the state."""
+        out = [i]
+        while self.parent[i] is not None:
+            i = self.parent[i]
+            out.append(i)
+        return out[::-1]
+
+    def path(self, i) -> list:
+        return [self.step[u] for u in self.path_nodes(i)[1:]]
+
+    def gathered(self, i) -> bool:
+        return self.keys[i][0] == GATHERED
+
+
+class Systematic:
+    """The systematic search of one robot count (see the module's text)."""
+
+    def __init__(self, algorithm, n: int, adv: Adversary | None = None, *, box: int | None = None,
+                 depth: int | None = None, max_states: int = 200_000, deadline: float = float("inf"),
+                 mapper=None, chunk: int = 64, seed: int | None = None, progress=None):
+        self.alg = get_algorithm(algorithm) if isinstance(algorithm, str) else algorithm
+        self.n = int(n)
+        if self.n < 2:
+            raise GatherlabError(f"the systematic search needs n >= 2, got {n}")
+        self.adv = adv or Adversary()
+        self.box = default_box(self.n) if box is None else int(box)
+        self.depth = default_depth(self.n) if depth is None else int(depth)
+        if self.depth < 1:
+            raise GatherlabError(f"--depth must be >= 1, got {depth}")
+        if max_states < 1:
+            raise GatherlabError(f"--max-states must be >= 1, got {max_states}")
+        self.max_states = int(max_states)
+        self.deadline = deadline
+        self.mapper = mapper  # f(list of chunks) -> list of results, in order; None: in-process
+        self.chunk = chunk
+        self.seed = seed
+        self.progress = progress
+        self.ex = Expander(self.alg, self.adv)
+        self.found: dict[str, dict] = {}  # claim -> certificate (the shortest)
+        self.graph = Graph()
+        self.stats = {"transitions": 0, "complete_depth": 0, "stopped": None}
+        self.starts: list = []
+        self.looked = 0
+
+    # -- certificates ----------------------------------------------------------
+    def _base(self, root: int, steps) -> dict:
+        return {"algorithm": self.alg.name, "n": self.n, "model": self.adv.model(self.n),
+                "start_shape": f"grid [-{self.box}, {self.box}]^2, class {root}",
+                "initial": [list(p) for p in self.starts[root]], "steps": steps, "seed": self.seed}
+
+    def _keep(self, claim: str, cert: dict) -> None:
+        old = self.found.get(claim)
+        if old is None or len(cert["steps"]) < len(old["steps"]):
+            self.found[claim] = cert
+
+    def _safety(self, root, steps, claim, detail) -> None:
+        if claim in self.found and len(self.found[claim]["steps"]) <= len(steps):
+            return
+        cert = Certificate.safety(**self._base(root, steps), claim=claim, instant=len(steps),
+                                  label=CLAIMS[claim], detail=detail).to_dict()
+        self._keep(claim, cert)
+
+    # -- the search --------------------------------------------------------------
+    def run(self) -> dict:
+        t0 = time.monotonic()
+        g = self.graph
+        self.starts, self.looked = grid_starts(self.n, self.box)
+        frontier = []
+        for root, positions in enumerate(self.starts):
+            config = Configuration(positions)
+            for f in check_configuration(config, 0, EXACT):
+                self._safety(root, [], f.claim, f.detail)
+            for lab in initial_labels(self.adv, positions):
+                key = self.ex.key(positions, lab)
+                if key not in g.index:
+                    frontier.append(g.add(key, positions, lab, 0, None, None, root))
+        for d in range(self.depth):
+            todo = [i for i in frontier if not g.gathered(i)]
+            if not todo:
+                self.stats["complete_depth"] = self.depth
+                break
+            if len(g.keys) >= self.max_states:
+                self.stats["stopped"] = f"the state budget ({self.max_states}) was spent"
+                break
+            if time.monotonic() > self.deadline:
+                self.stats["stopped"] = "the time budget was spent"
+                break
+            frontier = []
+            complete = True
+            for start in range(0, len(todo), self.chunk * 16):
+                block = todo[start:start + self.chunk * 16]
+                if time.monotonic() > self.deadline or len(g.keys) >= self.max_states:
+                    complete = False
+                    self.stats["stopped"] = ("the time budget was spent" if time.monotonic() > self.deadline
+                                             else f"the state budget ({self.max_states}) was spent")
+                    break
+                chunks = [[(g.positions[i], g.labels[i], d) for i in block[j:j + self.chunk]]
+                          for j in range(0, len(block), self.chunk)]
+                results = self.mapper(chunks) if self.mapper else [
+                    expand_chunk(self.alg, self.adv, c) for c in chunks]
+                flat = [s for res in results for s in res]
+                for i, succs in zip(block, flat):
+                    for record, positions, labels, key, fails, _case in succs:
+                        self.stats["transitions"] += 1
+                        for claim, detail in fails:
+                            self._safety(g.root[i], g.path(i) + [record], claim, detail)
+                        j = g.index.get(key)
+                        if j is None:
+                            j = g.add(key, positions, labels, d + 1, i, record, g.root[i])
+                            frontier.append(j)
+                        g.edges[i].append(j)
+                if self.progress:
+                    self.progress(self.progress_line(time.monotonic() - t0, d))
+            if not complete:
+                break
+            self.stats["complete_depth"] = d + 1
+        self._cycles()
+        self.elapsed = time.monotonic() - t0
+        return self.report()
+
+    def progress_line(self, elapsed, d) -> str:
+        found = ", ".join(sorted(self.found)) or "nothing"
+        rate = len(self.graph.keys) / max(elapsed, 1e-9)
+        return (f"[{elapsed:5.1f}s] systematic n={self.n}: depth {d + 1}/{self.depth}, "
+                f"{len(self.graph.keys)} states ({rate:.0f}/s); found: {found}")
+
+    # -- lassos --------------------------------------------------------------------
+    def _cycles(self, tries: int = 40) -> None:
+        """Cycles of the explored graph, rebuilt as lassos and certified; the
+        shortest valid one is kept."""
+        g = self.graph
+        colour = [0] * len(g.keys)  # 0 new, 1 on the stack, 2 done
+        back = []
+        for root in range(len(g.keys)):
+            if g.parent[root] is not None or colour[root]:
+                continue
+            stack = [(root, 0)]
+            colour[root] = 1
+            while stack and len(back) < tries:
+                v, k = stack[-1]
+                if k < len(g.edges[v]):
+                    stack[-1] = (v, k + 1)
+                    w = g.edges[v][k]
+                    if g.gathered(w):
+                        continue
+                    if colour[w] == 1:
+                        back.append([u for u, _ in stack[[u for u, _ in stack].index(w):]])
+                    elif colour[w] == 0:
+                        colour[w] = 1
+                        stack.append((w, 0))
+                else:
+                    colour[v] = 2
+                    stack.pop()
+            if len(back) >= tries:
+                break
+        back.sort(key=lambda c: g.depth[c[0]] + len(c))
+        for cycle in back:
+            cert = self._lasso(cycle)
+            if cert is not None:
+                self._keep("non-gathering", cert)
+                return
+
+    def _lasso(self, cycle) -> dict | None:
+        g = self.graph
+        v = cycle[0]
+        nodes = g.path_nodes(v)
+        steps = [g.step[u] for u in nodes[1:]]
+        seen = [g.positions[u] for u in nodes]
+        L = len(steps)
+        positions, labels = g.positions[v], g.labels[v]
+        # the same choices from the concrete configuration, state by state; the
+        # cycle is gone round again (its relabelling may hand the turns on) until
+        # every robot has acted in the loop
+        for _ in range(self.n):
+            for nxt in cycle[1:] + [v]:
+                for record, pos2, lab2, key, _fails, _case in self.ex.successors(positions, labels):
+                    if key == g.keys[nxt]:
+                        steps.append(record)
+                        positions, labels = pos2, lab2
+                        seen.append(pos2)
+                        break
+                else:
+                    return None
+            if set().union(*(s["active"] for s in steps[L:])) == set(range(self.n)):
+                break
+        else:
+            return None
+        if self.ex.invariant:
+            found = labelled_similarity(g.positions[v], g.labels[v], positions, labels)
+        else:
+            found = ((Fraction(1), Fraction(0)), False, (Fraction(0), Fraction(0))), list(range(self.n))
+        if found is None:
+            return None
+        sim, perm = found
+        cases = list(dict.fromkeys(Analysis(Configuration(p), EXACT).case for p in seen))
+        claims = [f.claim for f in progress_failures(self.n, cases, 0, "", self.adv.multiplicity)]
+        try:
+            cert = Certificate.non_gathering(**self._base(g.root[v], steps), loop_start=L, permutation=perm,
+                                             similarity=sim, claims=claims,
+                                             detail=f"configuration {len(steps)} is similar to configuration {L}"
+                                             ).to_dict()
+            check(cert)  # the independent certifier: nothing unchecked is reported
+        except (Invalid, GatherlabError):
+            return None
+        return cert
+
+    # -- the answer ------------------------------------------------------------------
+    def volume(self) -> dict:
+        g = self.graph
+        shapes = {state_key(p, None) for p, k in zip(g.positions, g.keys) if k[0] != GATHERED}
+        return {"n": self.n, "box": self.box, "start_classes": len(self.starts), "multisets": self.looked,
+                "depth": self.depth, "complete_depth": self.stats["complete_depth"],
+                "states": len(g.keys), "shapes": len(shapes), "transitions": self.stats["transitions"],
+                "scheduler": self.adv.scheduler, "fairness_bound": self.adv.bound(self.n),
+                "stops": self.adv.stops, "movement": self.adv.movement, "frames": self.adv.frames,
+                "multiplicity": self.adv.multiplicity,
+                "identified_up_to": ("similarity" if self.adv.stops == "full" else "isometry")
+                if self.ex.invariant else "nothing (exact positions: the algorithm does not declare frame_invariant)",
+                "stopped": self.stats["stopped"]}
+
+    def report(self) -> dict:
+        return {"volume": self.volume(), "words": self.words(), "found": dict(self.found)}
+
+    def words(self) -> str:
+        v = self.volume()
+        d = v["complete_depth"]
+        reach = (f"to depth {d}" if d == v["depth"] else
+                 f"to depth {d} only (asked {v['depth']}: {v['stopped']})")
+        found = ", ".join(f"{c} ({len(cert['steps'])} instants)" for c, cert in sorted(self.found.items()))
+        return (f"n = {self.n}: every start with integer coordinates in [-{self.box}, {self.box}]^2 up to "
+                f"similarity ({v['start_classes']} classes); {self.adv.words(self.n)}; {reach}: "
+                f"{v['states']} states ({v['shapes']} shapes) expanded: "
+                + (f"found {found}" if found else "no counterexample"))
