@@ -31,6 +31,7 @@ from .inputs import MAX_DIGITS, Limits, check_number_text, parse_size, set_limit
 from .policies.movement import STOP_POLICIES
 from .policies.schedulers import SCHEDULERS
 from .search import Hunt, format_report
+from .search.against import against_file
 from .search.hunt import Interrupted
 from .viz.plot import plot_certificate, plot_run
 
@@ -358,18 +359,55 @@ def _pt(p) -> str:
 @click.option("--out", "out_dir", type=click.Path(file_okay=False), default="hunt-out", show_default=True,
               help="Folder for certificates and artefacts.")
 @click.option("--overwrite", is_flag=True, help="Replace files of an earlier hunt in --out (default: add to them).")
+@click.option("--search", default="auto", show_default=True,
+              help="auto (systematic for n = 3, then random episodes), systematic or random.")
+@click.option("--systematic", "systematic_only", is_flag=True, help="The same as --search systematic.")
+@click.option("--box", type=INT, default=None,
+              help="Systematic: starts with integer coordinates in [-B, B]^2 (default by n: 2 for n = 3, else 1).")
+@click.option("--starts", "start_kind", default="box", show_default=True,
+              help="Systematic: box (integer points of --box) or circle (the 12 integer points of x²+y²=25 "
+                   "and its centre).")
+@click.option("--depth", type=INT, default=None, help="Systematic: instants searched with whole moves (default by n).")
+@click.option("--partial-depth", type=INT, default=2, show_default=True,
+              help="Systematic: instants searched with every stop kind (--stops all, --lattice's non-rigid models).")
+@click.option("--max-states", type=INT, default=200_000, show_default=True,
+              help="Systematic: stop after this many states (the answer then says how deep it got).")
+@click.option("--stops", default="full", show_default=True,
+              help="Systematic, non-rigid: full (whole moves) or all (whole moves first, then every stop kind).")
+@click.option("--lookahead", type=INT, default=2, show_default=True,
+              help="Random episodes: instants the adversary looks ahead when it scores a move.")
+@click.option("--jobs", type=INT, default=None, help="Worker processes (default: every core).")
+@click.option("--executor", default="process", show_default=True,
+              help="process (--jobs on this machine) or dask (the workers of --address).")
+@click.option("--address", default=None, help="The Dask scheduler, tcp://HOST:PORT (with --executor dask).")
+@click.option("--from", "seed_from", type=click.Path(file_okay=False), default=None,
+              help="A folder of certificates whose starts the search tries first.")
+@click.option("--lattice", is_flag=True,
+              help="Walk the models from the weakest adversary to the strongest and report, for each claim, "
+                   "the first that breaks it (systematic search in each).")
 @click.option("--json", "as_json", is_flag=True, help="Print the final table as one JSON object.")
 def hunt(algorithm, ns, movement, sigma, frames, multiplicity, force, fairness_bound, seed, budget,
-         episodes, max_steps, out_dir, overwrite, as_json):
+         episodes, max_steps, out_dir, overwrite, search, systematic_only, box, start_kind, depth, partial_depth,
+         max_states,
+         stops, lookahead, jobs, executor, address, seed_from, lattice, as_json):
     """Search adversarially for executions that break a claim or never gather."""
     if fairness_bound is not None and fairness_bound < 1:
         raise GatherlabError(f"--fairness-bound must be >= 1, got {fairness_bound}")
     if max_steps < 1:
         raise GatherlabError(f"--max-steps must be >= 1, got {max_steps}")
+    if systematic_only:
+        if search not in ("auto", "systematic"):
+            raise GatherlabError(f"--systematic and --search {search} ask for different searches")
+        search = "systematic"
+    if jobs is None:
+        jobs = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else (os.cpu_count() or 1)
     progress = None if as_json else (lambda line: click.echo(line, err=True))
     h = Hunt(algorithm, ns, movement=movement, sigma=sigma, frames=frames, multiplicity=multiplicity,
              force=force, fairness_bound=fairness_bound, seed=seed, budget=budget, episodes=episodes, out=out_dir,
-             max_steps=max_steps, progress=progress, overwrite=overwrite)
+             max_steps=max_steps, progress=progress, overwrite=overwrite, search=search, box=box, depth=depth,
+             max_states=max_states, stops=stops, lookahead=lookahead, jobs=jobs, executor=executor,
+             address=address, lattice=lattice, starts=start_kind, seed_from=seed_from,
+             partial_depth=partial_depth)
 
     def on_term(signum, frame):
         raise Interrupted(143)
@@ -388,11 +426,26 @@ def hunt(algorithm, ns, movement, sigma, frames, multiplicity, force, fairness_b
 @click.argument("file", type=click.Path(dir_okay=False))
 @click.option("--plot", "plot_file", type=click.Path(dir_okay=False), default=None,
               help="Write a PNG of the replayed execution.")
+@click.option("--against", "other", default=None,
+              help="Replay the certificate's start and schedule against this algorithm and say what it does.")
+@click.option("--passes", type=INT, default=30, show_default=True, help="--against: passes of the loop played.")
+@click.option("--json", "as_json", is_flag=True, help="--against: print the answer as one JSON object.")
 @_limit_options
-def certify(file, plot_file):
+def certify(file, plot_file, other, passes, as_json):
     """Re-check a certificate on its own: prints valid (exit 0) or why not (exit 1).
 
-    A malformed file (not a certificate by its schema) is exit 2."""
+    A malformed file (not a certificate by its schema) is exit 2. With
+    --against ALG, the (valid) certificate's schedule is played against ALG."""
+    if other is not None:
+        if plot_file:
+            raise GatherlabError("--plot and --against: one at a time")
+        if passes < 1:
+            raise GatherlabError(f"--passes must be >= 1, got {passes}")
+        ans = against_file(file, other, passes)
+        click.echo(json.dumps(ans) if as_json else ans["text"])
+        return
+    if as_json:
+        raise GatherlabError("--json goes with --against")
     _check_output(plot_file, (".png",), "--plot", True)
     ok, message = certify_file(file)
     click.echo(message)

@@ -1,27 +1,43 @@
 #!/usr/bin/env bash
-# The long searches behind docs/findings.md. Results are recorded there; rerun
-# with the same seeds to reproduce the counts (the budget is in seconds, so the
-# number of episodes depends on the machine: --episodes fixes it).
+# The searches behind docs/findings.md. Results are recorded there; the systematic
+# searches are exhaustive within the volume each states (no seed, no time budget:
+# the same figures on any machine); the random searches are reproducible by seed
+# and episode count.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 G=${GATHERLAB:-.venv/bin/gatherlab}
 OUT=${OUT:-hunt-results}
+JOBS=${JOBS:-$(nproc)}
 EPISODES=${EPISODES:-4000}
 VARIANT_EPISODES=${VARIANT_EPISODES:-1500}
+# e.g. "--max-states 50" for a quick run: every systematic answer then says how far it got
+SYSTEMATIC_OPTIONS=${SYSTEMATIC_OPTIONS:-}
 mkdir -p "$OUT"
-# The paper's algorithm, odd and even n, non-rigid moves, every frame (mirrors too).
-$G hunt --algorithm dieudonne-petit --n 3-9 --seed 2026 --episodes "$EPISODES" --budget 3000 \
-  --out "$OUT/dieudonne-petit" --json > "$OUT/dieudonne-petit.json"
-# Rigid moves, and a coarser σ (more moves forced to reach their destination).
-$G hunt --algorithm dieudonne-petit --n 3-9 --seed 2027 --episodes "$EPISODES" --budget 3000 \
-  --movement rigid --out "$OUT/dieudonne-petit-rigid" --json > "$OUT/dieudonne-petit-rigid.json"
-# Common chirality (no mirrored frames).
-$G hunt --algorithm dieudonne-petit --n 3-9 --seed 2029 --episodes "$((EPISODES / 2))" --budget 3000 \
-  --frames chirality --out "$OUT/dieudonne-petit-chirality" --json > "$OUT/dieudonne-petit-chirality.json"
-$G hunt --algorithm dieudonne-petit --n 3-9 --seed 2028 --episodes "$((EPISODES / 2))" --budget 3000 \
-  --sigma 1/2 --out "$OUT/dieudonne-petit-sigma-half" --json > "$OUT/dieudonne-petit-sigma-half.json"
-# Every broken variant, to show what the same search finds when a rule is changed.
+sys() {  # name, then hunt options: a systematic search with no time limit
+  local name=$1; shift
+  # shellcheck disable=SC2086
+  $G hunt --algorithm dieudonne-petit --systematic --budget 86400 --jobs "$JOBS" --out "$OUT/$name" --json "$@" \
+    $SYSTEMATIC_OPTIONS > "$OUT/$name.json"
+  echo "$name done" >&2
+}
+# The paper's algorithm, odd n = 3 to 11: every start of a box up to similarity,
+# every fair activation set and tie outcome, whole moves, then every stop kind.
+sys systematic-n3 --n 3 --box 2 --depth 10 --stops all --partial-depth 2
+sys systematic-n5 --n 5 --box 1 --depth 4 --stops all --partial-depth 1
+sys systematic-n5-circle --n 5 --starts circle --depth 2
+sys systematic-n7 --n 7 --box 1 --depth 2
+sys systematic-n9 --n 9 --box 1 --depth 1
+sys systematic-n11 --n 11 --box 1 --depth 1
+# The weakest model that breaks it.
+# shellcheck disable=SC2086
+$G hunt --algorithm dieudonne-petit --n 3 --lattice --budget 86400 --jobs "$JOBS" --out "$OUT/lattice" --json \
+  $SYSTEMATIC_OPTIONS > "$OUT/lattice.json"
+# Random episodes, n = 3 to 11 (odd and even), non-rigid moves, every frame (mirrors too).
+$G hunt --algorithm dieudonne-petit --n 3-11 --search random --seed 2026 --episodes "$EPISODES" --budget 86400 \
+  --jobs "$JOBS" --out "$OUT/dieudonne-petit" --json > "$OUT/dieudonne-petit.json"
+# Every broken variant, to show what the same random search finds when a rule is changed.
 for a in dp-careless-maxp1 dp-careless-maxp2 dp-ignore-closest dp-restless dp-all-boundary dp-halfway; do
-  $G hunt --algorithm "$a" --n 3-9 --seed 7 --episodes "$VARIANT_EPISODES" --budget 3000 --out "$OUT/$a" --json > "$OUT/$a.json"
+  $G hunt --algorithm "$a" --n 3-9 --search random --seed 7 --episodes "$VARIANT_EPISODES" --budget 86400 \
+    --jobs "$JOBS" --out "$OUT/$a" --json > "$OUT/$a.json"
 done
 echo "results in $OUT/"

@@ -16,6 +16,8 @@ refused (format-1 files name unversioned algorithms: they were made with v1).
 """
 from __future__ import annotations
 
+import math
+
 import functools
 import random
 from fractions import Fraction
@@ -294,7 +296,28 @@ def _order(perm: list) -> int:
     return order
 
 
-def fair_unrolled(steps: list, loop_start: int, perm: list, n: int, bound: int) -> None:
+def _scheduler_kind(scheduler, sets: list, n: int) -> None:
+    """An FSYNC execution activates every robot at every instant; a round-robin
+    one activates one robot at a time, in one order repeated (each robot once in
+    any n instants in a row). Other schedulers are checked by their fairness
+    bound only."""
+    if scheduler == "fsync":
+        for t, a in enumerate(sets):
+            if len(a) != n:
+                raise Invalid(f"instant {t}: {n - len(a)} robot(s) idle, but the model declares an FSYNC scheduler")
+    elif scheduler == "round-robin":
+        for t, a in enumerate(sets):
+            if len(a) != 1:
+                raise Invalid(f"instant {t}: {len(a)} robots active, but the model declares a round-robin scheduler")
+            if t >= n and a != sets[t - n]:
+                raise Invalid(f"instant {t}: robot {min(a)} is active where the round-robin order has robot "
+                              f"{min(sets[t - n])}")
+            if t < n and a in sets[:t]:
+                raise Invalid(f"instant {t}: robot {min(a)} is active again before every robot had its turn, "
+                              f"but the model declares a round-robin scheduler")
+
+
+def fair_unrolled(steps: list, loop_start: int, perm: list, n: int, bound: int, scheduler=None) -> None:
     """Fairness of the execution repeated forever: the loop is unrolled with its
     relabelling (in pass k robot perm^k(r) does what r did) until the relabelling
     is the identity again, and the idle gaps are checked over two such periods,
@@ -314,6 +337,7 @@ def fair_unrolled(steps: list, loop_start: int, perm: list, n: int, bound: int) 
         period += [{relabel[r] for r in a} for a in loop]
         relabel = [perm[relabel[i]] for i in range(n)]
     idle = [0] * n
+    _scheduler_kind(scheduler, prefix + period + period, n)
     for t, active in enumerate(prefix + period + period):
         for i in range(n):
             idle[i] = 0 if i in active else idle[i] + 1
@@ -334,7 +358,9 @@ def _check_schedule(cert: dict, n: int) -> None:
     for t, step in enumerate(steps):
         if not _robot_set(step.get("active") if isinstance(step, dict) else None, n):
             raise Invalid(f"step {t}: active must be a non-empty list of distinct robot indices")
+    model = cert.get("model") if isinstance(cert.get("model"), dict) else {}
     if cert.get("kind") != "non-gathering":
+        _scheduler_kind(model.get("scheduler"), [set(s["active"]) for s in steps], n)
         return
     L = cert.get("loop_start")
     if isinstance(L, bool) or not isinstance(L, int) or not 0 <= L < len(steps):
@@ -345,9 +371,9 @@ def _check_schedule(cert: dict, n: int) -> None:
     perm = cert.get("permutation")
     if not isinstance(perm, list) or sorted(perm) != list(range(n)):
         raise Invalid("permutation must be a permutation of the robot indices")
-    bound = cert.get("model", {}).get("fairness_bound")
-    if bound is not None:
-        fair_unrolled(steps, L, perm, n, bound)
+    bound = model.get("fairness_bound")
+    if bound is not None or model.get("scheduler") in ("fsync", "round-robin"):
+        fair_unrolled(steps, L, perm, n, math.inf if bound is None else bound, model.get("scheduler"))
 
 
 def _robot_set(active, n: int) -> bool:

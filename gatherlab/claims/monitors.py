@@ -30,7 +30,7 @@ from functools import cached_property
 
 from ..algorithms.dieudonne_petit import analyse
 from ..engine.outcome import Outcome
-from ..geometry.hull import on_hull
+from ..geometry.hull import convex_hull, on_hull
 from ..geometry.sec import smallest_enclosing_circle
 
 SAFETY = {
@@ -148,8 +148,12 @@ def check_configuration(config, t: int, kernel, *, analysis: Analysis | None = N
     A = analysis or Analysis(config, kernel)
     if len(A.points) < 3:
         return []
+    hull = None
     for p in A.points:
-        if A.on_sec(p) and not on_hull(p, A.points, A.kernel):
+        if not A.on_sec(p):
+            continue
+        hull = convex_hull(A.points, A.kernel) if hull is None else hull
+        if not on_hull(p, A.points, A.kernel, hull):
             return [Failure("sechull", t, f"{_pt(p, kernel)} is on the SEC but not on the convex hull")]
     return []
 

@@ -48,11 +48,14 @@ def point_in_hull(p: Point, points: Sequence[Point], kernel) -> bool:
     return all(kernel.orientation(hull[i], hull[(i + 1) % n], p) >= 0 for i in range(n))
 
 
-def on_hull(p: Point, points: Sequence[Point], kernel) -> bool:
-    """p lies on the boundary of the convex hull (a vertex or an edge)."""
-    hull = convex_hull(points, kernel)
-    if len(hull) <= 2:
-        return point_in_hull(p, points, kernel)
+def on_hull(p: Point, points: Sequence[Point], kernel, hull: Sequence[Point] | None = None) -> bool:
+    """p lies on the boundary of the convex hull (a vertex or an edge); ``hull``
+    is ``convex_hull(points, kernel)`` when the caller has it already."""
+    hull = convex_hull(points, kernel) if hull is None else hull
+    if len(hull) == 1:
+        return kernel.same(p, hull[0])
+    if len(hull) == 2:
+        return kernel.on_segment(p, hull[0], hull[1])
     n = len(hull)
-    return point_in_hull(p, points, kernel) and any(
-        kernel.on_segment(p, hull[i], hull[(i + 1) % n]) for i in range(n))
+    # on an edge of the hull is on its boundary (and so in it)
+    return any(kernel.on_segment(p, hull[i], hull[(i + 1) % n]) for i in range(n))

@@ -72,7 +72,9 @@ def choose_stops(rng, config, moves: dict, sigma: list, rigid: bool) -> dict:
     """λ for every active robot. ``moves[r] = (q, d)``."""
     lam = {r: Fraction(1) for r in moves}
     movers = [r for r, (q, d) in moves.items() if q != d]
-    if rigid or not movers:
+    # whole moves for everyone a third of the time: the loops of the paper's
+    # algorithm found so far are made of whole moves
+    if rigid or not movers or rng.random() < 1 / 3:
         return lam
     d2 = {r: _sq(moves[r][0], moves[r][1]) for r in movers}
     plans = []

@@ -14,25 +14,27 @@ trace. ``gatherlab certify`` re-checks both on its own.
 from __future__ import annotations
 
 import math
-
 import re
-
+import signal
 import time
+from collections import deque
 from dataclasses import dataclass, field
 from fractions import Fraction
 from pathlib import Path
 
+import numpy as np
 
-from .._random import draw_seed, streams
+from .._random import check_seed, draw_seed
 from ..algorithms.base import check_detection, get_algorithm
 from ..claims.artefact import artefact
 from ..claims.certificate import Certificate
 from ..claims.monitors import CLAIMS, SAFETY, Analysis, check_configuration, check_transition, progress_failures
 from ..engine.backends import bits
-from ..engine.transition import apply_moves, decide_step
+from ..engine.transition import apply_moves, decide
 from ..errors import GatherlabError
 from ..geometry.kernel import ExactKernel, exact_str, parse_number
 from ..model.configuration import Configuration
+from ..model.view import detection_at_least
 from .adversary import choose_active, choose_stops, make_frame, palette
 from .bivalent import bivalent_certificate
 from ..claims.replay import compare_float
@@ -40,6 +42,13 @@ from .canonical import canonical_form
 from .similarity import find_similarity, scale2
 from .starts import SHAPES, hunt_start
 from .store import Store
+from .systematic import START_CLASSES, STOPS, Adversary, Systematic, default_depth, expand_chunk
+
+SEARCHES = ("auto", "systematic", "random")
+AUTO_SYSTEMATIC_MAX_N = 3  # the default search is systematic first for n up to this
+AUTO_MAX_STATES = 3000  # and expands at most this many states
+EXECUTORS = ("process", "dask")
+CHUNK = 4  # episodes a worker runs per task
 
 EXACT = ExactKernel()
 TOLERANCE = 1e-9  # of the float replays
@@ -76,8 +85,10 @@ class Stats:
 
 def parse_ns(text) -> list[int]:
     """'5', '3-9' or '3,5,7' as a list of robot counts."""
-    if isinstance(text, int):
-        return [text]
+    if isinstance(text, int) and not isinstance(text, bool):
+        text = str(text)
+    elif isinstance(text, (list, tuple)) and all(isinstance(v, int) and not isinstance(v, bool) for v in text):
+        text = ",".join(map(str, text))
     out = []
     if not re.fullmatch(r"\s*[0-9]+(\s*-\s*[0-9]+)?(\s*,\s*[0-9]+(\s*-\s*[0-9]+)?)*\s*", str(text)) \
             or len(str(text)) > 200:
@@ -105,6 +116,46 @@ def parse_ns(text) -> list[int]:
     return out
 
 
+def certificate_starts(folder) -> dict[int, list]:
+    """``n -> [(file name, start)]`` of every certificate in ``folder`` (artefacts
+    and index files are skipped; a file that is not a certificate is an error)."""
+    path = Path(folder)
+    if not path.is_dir():
+        raise GatherlabError(f"--from {folder}: not a folder")
+    out: dict[int, list] = {}
+    for f in sorted(path.glob("*.json")):
+        if f.name == "index.json" or f.name.startswith("artefact") or "--artefact" in f.name:
+            continue
+        cert = Certificate.load(f)
+        d = cert.to_dict()
+        pos = tuple((Fraction(x), Fraction(y)) for x, y in d["initial"])
+        out.setdefault(len(pos), []).append((f.name, pos))
+    if not out:
+        raise GatherlabError(f"--from {folder}: no certificate in it")
+    return out
+
+
+class _Done(Exception):
+    """The lattice walk replaces the other searches."""
+
+
+def lattice_models(alg) -> list[tuple]:
+    """The models of ``--lattice``, weakest adversary first: FSYNC, round-robin,
+    SSYNC; rigid, then non-rigid moves; global frames, common chirality, then
+    full disorientation; strong, then weak multiplicity detection where the
+    algorithm allows it."""
+    mults = ["strong"] + (["weak"] if detection_at_least("weak", alg.requires) else [])
+    return [(s, m, f, d) for s in ("fsync", "round-robin", "ssync") for m in ("rigid", "non-rigid")
+            for f in ("global", "chirality", "random") for d in mults]
+
+
+def model_name(sched, movement, frames, mult) -> str:
+    return (f"{ {'fsync': 'FSYNC', 'round-robin': 'round-robin', 'ssync': 'SSYNC'}[sched] }, "
+            f"{movement} moves, "
+            f"{ {'global': 'global frames', 'chirality': 'common chirality', 'random': 'any frames'}[frames] }, "
+            f"{mult} multiplicity")
+
+
 class Interrupted(Exception):
     """Ends a hunt from outside (the CLI raises it on SIGTERM) with an exit code."""
 
@@ -117,7 +168,9 @@ class Hunt:
     def __init__(self, algorithm="dieudonne-petit", ns="3-9", *, movement="non-rigid", sigma=None,
                  frames="random", multiplicity="strong", force=False, fairness_bound=None,
                  seed=None, budget=30.0, episodes=None, out=None, max_steps=40, max_bits=512,
-                 shapes=None, lookahead=4, progress=None, overwrite=False):
+                 shapes=None, tries=4, lookahead=1, progress=None, overwrite=False, search="auto",
+                 box=None, depth=None, max_states=200_000, stops="full", jobs=1, executor="process",
+                 address=None, lattice=False, starts="box", seed_from=None, partial_depth=2):
         self.alg = get_algorithm(algorithm)
         self.ns = parse_ns(ns)
         if movement not in ("non-rigid", "rigid"):
@@ -149,8 +202,48 @@ class Hunt:
         if episodes is not None and episodes < 1:
             raise GatherlabError(f"--episodes must be >= 1, got {episodes}")
         self.episodes = episodes
-        self.seed = draw_seed() if seed is None else seed
-        self.rng = streams(self.seed).init
+        self.seed = draw_seed() if seed is None else check_seed(seed)
+        self.rng = self._episode_rng(0)
+        if search not in SEARCHES:
+            raise GatherlabError(f"--search is one of {', '.join(SEARCHES)}, got {search!r}")
+        self.search = search
+        if stops not in STOPS:
+            raise GatherlabError(f"--stops is full or all, got {stops!r}")
+        if stops == "all" and self.rigid:
+            raise GatherlabError("--stops all needs non-rigid moves (rigid moves always reach their destination)")
+        self.stops = stops
+        for name, v, lo in (("--box", box, 1), ("--depth", depth, 1), ("--max-states", max_states, 1),
+                            ("--jobs", jobs, 1), ("--lookahead", lookahead, 1), ("--tries", tries, 1)):
+            if v is not None and (isinstance(v, bool) or not isinstance(v, int) or v < lo):
+                raise GatherlabError(f"{name} must be an integer >= {lo}, got {v!r}")
+        if box is not None and box > 6:
+            raise GatherlabError(f"--box is at most 6 (the starts are every multiset of the box), got {box}")
+        self.box, self.depth, self.max_states = box, depth, int(max_states)
+        if isinstance(partial_depth, bool) or not isinstance(partial_depth, int) or partial_depth < 1:
+            raise GatherlabError(f"--partial-depth must be an integer >= 1, got {partial_depth!r}")
+        self.partial_depth = partial_depth
+        self.jobs = int(jobs)
+        if executor not in EXECUTORS:
+            raise GatherlabError(f"--executor is process or dask, got {executor!r}")
+        if executor == "dask" and not address:
+            raise GatherlabError("--executor dask needs --address tcp://HOST:PORT of a Dask scheduler")
+        if address and executor != "dask":
+            raise GatherlabError("--address is the Dask scheduler's: use it with --executor dask")
+        self.executor, self.address = executor, address
+        self.lattice = bool(lattice)
+        if self.lattice and not any(n % 2 for n in self.ns):
+            raise GatherlabError("--lattice searches odd n (for even n the bivalent start already "
+                                 "breaks every algorithm)")
+        if starts not in START_CLASSES:
+            raise GatherlabError(f"--starts is box or circle, got {starts!r}")
+        self.start_kind = starts
+        # the starts of a folder of certificates: searched first by the systematic
+        # search, and a start shape of their own for the episodes
+        self.seed_starts = (dict(seed_from) if isinstance(seed_from, dict)
+                            else certificate_starts(seed_from) if seed_from else {})
+        if self.seed_starts:
+            self.shapes = list(dict.fromkeys(["certificates"] + list(shapes or SHAPES)))
+        self.first_failure: dict[tuple, dict] = {}  # (claim, n) -> the first lattice model that breaks it
         self.out = Path(out) if out else None
         self.parameters = {"algorithm": self.alg.name, "seed": self.seed, "n": self.ns,
                            "movement": movement, "frames": frames, "multiplicity": multiplicity}
@@ -159,13 +252,30 @@ class Hunt:
         self.deadline = float("inf")
         self.interrupted: int | None = None
         self.max_steps, self.max_bits = int(max_steps), int(max_bits)
-        self.shapes = list(shapes or SHAPES)
-        self.lookahead = max(1, int(lookahead))
+        if not self.seed_starts:
+            self.shapes = list(shapes or SHAPES)
+        self.tries, self.lookahead = int(tries), int(lookahead)
+        self.invariant = bool(getattr(self.alg, "frame_invariant", False))
+        self._cache: dict = {}
         self.progress = progress
         self.stats = {n: Stats() for n in self.ns}
         self.found: dict[tuple, dict] = {}   # (claim, n) -> certificate (shortest)
         self.artefacts: list[dict] = []
         self.impossibility: dict[int, dict] = {}
+        self.systematic: list[dict] = []  # the volume of every systematic search
+        self.seen_shapes: set[int] = set()  # hashes of the canonical forms the episodes met
+        # what a worker process needs to run the same episodes
+        self.params = {"algorithm": self.alg.name, "ns": self.ns, "movement": movement, "sigma": _s(self.sigma),
+                       "frames": frames, "multiplicity": multiplicity, "force": force,
+                       "fairness_bound": fairness_bound, "seed": self.seed, "max_steps": self.max_steps,
+                       "max_bits": self.max_bits, "shapes": self.shapes, "tries": self.tries,
+                       "lookahead": self.lookahead, "seed_from": self.seed_starts or None}
+        if self.rigid:
+            self.params["sigma"] = None
+
+    def _episode_rng(self, k: int):
+        """Episode k's own stream: the same episode whatever process runs it."""
+        return np.random.default_rng(np.random.SeedSequence(self.seed, spawn_key=(k,)))
 
     # -- certificates -----------------------------------------------------
     def model(self, n) -> dict:
@@ -196,9 +306,19 @@ class Hunt:
                 self.store.put(f"{claim}-n{n}", f"{claim}-n{n}", self.found[key])
 
     # -- one episode ------------------------------------------------------
-    def episode(self, n: int, shape: str) -> Episode:
+    def episode(self, n: int, shape: str, k: int | None = None) -> Episode:
+        """One episode; ``k`` (the episode's number) picks its own random stream."""
+        if k is not None:
+            self.rng = self._episode_rng(k)
         rng = self.rng
-        start = hunt_start(shape, n, rng)
+        if shape == "certificates":
+            mine = self.seed_starts.get(n) or []
+            if not mine:
+                shape = "clusters"  # no certificate of this n
+            else:
+                label, pos = mine[int(rng.integers(len(mine)))]
+                shape = f"the start of {label}"
+        start = list(pos) if shape.startswith("the start of") else hunt_start(shape, n, rng)
         ep = Episode(n, shape, start)
         config = Configuration(tuple(start))
         ep.configs.append(config)
@@ -213,7 +333,7 @@ class Hunt:
         sigma = [self.sigma] * n
         gathered_for = 0
         for t in range(self.max_steps):
-            if time.monotonic() > self.deadline:  # the budget holds inside an episode too
+            if time.time() > self.deadline:  # the budget holds inside an episode too
                 ep.end = "unfinished"
                 break
             if config.is_gathered:
@@ -221,12 +341,14 @@ class Hunt:
                 if gathered_for > 2:
                     ep.end = "gathered"
                     break
-            # look ahead: try a few moves of the adversary, keep one that breaks a
-            # claim if there is one, otherwise the first
-            # (random moves first, then every "one point's robots all go the whole way")
+            # try a few moves of the adversary (random moves first, then every "one
+            # point's robots all go the whole way"); keep one that breaks a claim if
+            # there is one, otherwise, half of the time, the one that scores best
+            # (see _score: what the lookahead finds, robots kept on the SEC, whole
+            # moves), else the first
             tries = []
             forced = {i for i in range(n) if idle[i] >= bound - 1}
-            plans = [None] * self.lookahead + [
+            plans = [None] * self.tries + [
                 {i for i in range(n) if config.positions[i] == p} | forced for p in config.points]
             for group in plans:
                 active, specs, lam, step = self._try(config, idle, bound, sigma, group)
@@ -235,7 +357,14 @@ class Hunt:
                 tries.append((active, specs, lam, step, after, fails))
                 if fails:
                     break
-            active, specs, lam, step, after, fails = tries[-1] if tries[-1][5] else tries[0]
+            if tries[-1][5]:
+                chosen = tries[-1]
+            elif rng.random() < 0.5:
+                scores = [self._score(ep, c, idle, bound, sigma, t) for c in tries]
+                chosen = tries[scores.index(max(scores))]
+            else:
+                chosen = tries[0]
+            active, specs, lam, step, after, fails = chosen
             for i in range(n):
                 idle[i] = 0 if i in active else idle[i] + 1
             ep.steps.append({
@@ -269,14 +398,60 @@ class Hunt:
         stats.episodes += 1
         return ep
 
+    def _score(self, ep: Episode, cand, idle, bound, sigma, t) -> tuple:
+        """How promising a candidate move is: (what ``lookahead - 1`` further random
+        instants find — 2 a broken claim, 1 a shape the episode met before, 0
+        nothing —, robots on the SEC after it, whether every move is whole)."""
+        active, _specs, lam, step, after, _fails = cand
+        on_sec = sum(1 for p in step.after.positions if after.on_sec(p))
+        whole = all(v == 1 for v in lam.values())
+        ahead = 0
+        if self.lookahead > 1 and not step.after.is_gathered:
+            seen = {canonical_form(c.positions) for c in ep.configs}
+            config, an = step.after, after
+            idle = [0 if i in active else idle[i] + 1 for i in range(config.n)]
+            for u in range(self.lookahead - 1):
+                a2, _, _, st = self._try(config, idle, bound, sigma)
+                an2 = Analysis(st.after, EXACT)
+                if check_transition(st, t + 1 + u, EXACT, before=an, after=an2):
+                    ahead = 2
+                    break
+                if st.after.is_gathered:
+                    break
+                if canonical_form(st.after.positions) in seen:
+                    ahead = 1
+                    break
+                idle = [0 if i in a2 else idle[i] + 1 for i in range(config.n)]
+                config, an = st.after, an2
+        return (ahead, on_sec, whole)
+
+    def _decide(self, config, r, spec):
+        """Look and Compute for robot r in the frame ``spec``. Robots on one point
+        in one frame see one view, so it is computed once per configuration; an
+        algorithm that declares itself frame-invariant decides the same in every
+        frame unless it breaks a tie, so its untied decisions are shared by all
+        frames (``check-algorithm`` tests the declaration of the registered ones;
+        ``certify`` replays every frame a certificate records)."""
+        cache = self._cache
+        if cache.get("config") is not config:
+            cache.clear()
+            cache["config"] = config
+        p = config.positions[r]
+        hit = cache.get((p, spec)) or cache.get(p)
+        if hit is None:
+            decision, dest = decide(config, r, make_frame(p, spec), self.alg, EXACT, self.multiplicity)
+            hit = (decision, dest)
+            cache[(p, spec)] = hit
+            if self.invariant and not decision.tie:
+                cache[p] = hit
+        return hit
+
     def _try(self, config, idle, bound, sigma, group=None):
         """One candidate move of the adversary: random, or ``group`` active with full moves."""
         rng, n = self.rng, config.n
         active = group if group is not None else choose_active(rng, n, idle, bound, config)
         specs = {r: self.palette[int(rng.integers(len(self.palette)))] for r in active}
-        frames = {r: make_frame(config.positions[r], specs[r]) for r in active}
-        decided = decide_step(config, active, frames=frames, algorithm=self.alg, kernel=EXACT,
-                              detection=self.multiplicity)
+        decided = [(r, *self._decide(config, r, specs[r])) for r in sorted(active)]
         moves = {r: (config.positions[r], d) for r, _, d in decided}
         lam = ({r: Fraction(1) for r in active} if group is not None
                else choose_stops(rng, config, moves, sigma, self.rigid))
@@ -340,47 +515,185 @@ class Hunt:
                 j = len(self.artefacts) - 1
                 self.store.put(f"artefact-{j}", f"artefact-{j}", self.artefacts[-1])
 
+    # -- the search ------------------------------------------------------------
     def run(self) -> dict:
         """Search until the budget or the episode count is spent, or an interrupt
         (KeyboardInterrupt, :class:`Interrupted`) ends it: what was found is on
-        disk as it was found, and the summary is written either way."""
+        disk as it was found, and the summary is written either way.
+
+        First the systematic search of every n it applies to (``search``: auto
+        for n <= 3, systematic for every n, random for none; in auto mode it gets
+        at most half of the time budget), then random episodes for the rest of the
+        budget (none when ``search="systematic"``)."""
         t0 = time.monotonic()
-        self.deadline = t0 + self.budget
-        last = t0
+        self.deadline = time.time() + self.budget
+        self.t0 = t0
+        pool = None
         try:
             for n in self.ns:
                 # the impossibility hands the two groups frames turned by 180°: not
                 # an execution of the global-frame model
                 if n % 2 == 0 and self.frames != "global":
                     self.bivalent_adversary(n)
-            k = 0
-            while time.monotonic() < self.deadline and (self.episodes is None or k < self.episodes):
-                n = self.ns[k % len(self.ns)]
-                shape = self.shapes[(k // len(self.ns)) % len(self.shapes)]
-                ep = self.episode(n, shape)
-                if k % 10 == 0 and ep.steps:
-                    self.float_check(Certificate.trace(**self._base(ep, list(ep.steps)),
-                                                       detail="a sample of the search").to_dict())
-                k += 1
-                if self.progress and time.monotonic() - last >= 2:
-                    last = time.monotonic()
-                    self.progress(self.progress_line(time.monotonic() - t0))
+            pool = self._pool()
+            if self.lattice:
+                self.run_lattice(pool)
+                raise _Done
+            systematic = [n for n in self.ns if n % 2 == 1 and (
+                self.search == "systematic" or (self.search == "auto" and n <= AUTO_SYSTEMATIC_MAX_N))]
+            # in auto mode the systematic search gets at most half of the time and
+            # AUTO_MAX_STATES states (so that it leaves time to the episodes, and an
+            # --episodes count stays reproducible); --systematic has the whole budget
+            share = self.deadline if self.search == "systematic" else time.time() + self.budget / 2
+            for n in systematic:
+                self.run_systematic(n, pool, share)
+            if self.search != "systematic":
+                self.run_episodes(pool)
             for cert in list(self.found.values()):
                 self.float_check(cert)
+        except _Done:
+            pass
         except KeyboardInterrupt:
             self.interrupted = 130
         except Interrupted as e:
             self.interrupted = e.code
+        finally:
+            if pool is not None:
+                pool.close()
         rep = self.report(time.monotonic() - t0)
         if self.store:
             self.store.finish(rep)
         return rep
 
+    def _pool(self):
+        if self.executor == "dask":
+            return DaskPool(self.address)
+        if self.jobs > 1:
+            return ProcessPool(self.jobs)
+        return None
+
+    def run_systematic(self, n: int, pool, deadline: float) -> None:
+        """The systematic search of n (whole moves; then every stop kind when
+        ``stops="all"``), its findings recorded as the episodes' are."""
+        passes = ["full"] + (["all"] if self.stops == "all" else [])
+        for stops in passes:
+            adv = Adversary(scheduler="ssync", stops=stops, movement="rigid" if self.rigid else "non-rigid",
+                            frames=self.frames, multiplicity=self.multiplicity,
+                            fairness_bound=self.fairness_bound, sigma=self.sigma)
+            mapper = None
+            if pool is not None:
+                mapper = lambda chunks, adv=adv, name=self.alg.name: pool.map(  # noqa: E731
+                    expand_chunk, [(name, adv, c) for c in chunks])
+            depth = self.partial_depth if stops == "all" else (
+                self.depth if self.depth is not None else default_depth(n))
+            box = self.box if self.box is not None else (None if stops == "full" else 1)
+            states = self.max_states if self.search == "systematic" else min(self.max_states, AUTO_MAX_STATES)
+            sy = Systematic(self.alg, n, adv, box=box, depth=depth, max_states=states,
+                            deadline=deadline, mapper=mapper, seed=self.seed,
+                            progress=self._systematic_progress, starts=self.start_kind,
+                            extra_starts=self.seed_starts.get(n, ()))
+            rep = sy.run()
+            self.systematic.append({**rep["volume"], "words": rep["words"],
+                                    "found": sorted(rep["found"]), "seconds": round(sy.elapsed, 2)})
+            for claim, cert in rep["found"].items():
+                self._record((claim, n), len(cert["steps"]), lambda cert=cert: cert)
+
+    def run_lattice(self, pool) -> None:
+        """The weakest model that breaks each claim: the systematic search in every
+        model of :func:`lattice_models`, weakest first; each claim's first failure
+        is kept with its certificate, every model's volume is reported."""
+        models = lattice_models(self.alg)
+        ns = [n for n in self.ns if n % 2 == 1]
+        todo = [(n, m) for n in ns for m in models]
+        # non-rigid models: whole moves first (deep, up to similarity), then every stop kind
+        todo = [(n, m, stops) for n, m in todo for stops in (["full"] if m[1] == "rigid" else ["full", "all"])]
+        for j, (n, (sched, movement, frames, mult), stops) in enumerate(todo):
+            adv = Adversary(scheduler=sched, stops=stops, movement=movement, frames=frames, multiplicity=mult,
+                            fairness_bound=self.fairness_bound, sigma=self.sigma)
+            mapper = None if pool is None else (lambda chunks, adv=adv, name=self.alg.name: pool.map(
+                expand_chunk, [(name, adv, c) for c in chunks]))
+            now = time.time()
+            deadline = now + (self.deadline - now) / (len(todo) - j) if self.episodes is None else float("inf")
+            depth = self.partial_depth if stops == "all" else (
+                self.depth if self.depth is not None else default_depth(n))
+            box = self.box if self.box is not None else (None if stops == "full" else 1)
+            states = self.max_states if self.search == "systematic" else min(self.max_states, AUTO_MAX_STATES)
+            sy = Systematic(self.alg, n, adv, box=box, depth=depth, max_states=states,
+                            deadline=deadline, mapper=mapper, seed=self.seed, progress=self._systematic_progress,
+                            starts=self.start_kind, extra_starts=self.seed_starts.get(n, ()))
+            rep = sy.run()
+            name = model_name(sched, movement, frames, mult)
+            broken = []
+            for claim, cert in rep["found"].items():
+                broken += [claim] + list(cert.get("claims", []))
+                for c in [claim] + list(cert.get("claims", [])):
+                    if (c, n) not in self.first_failure:
+                        file = None
+                        if self.store:
+                            tag = f"lattice-{claim}-n{n}-{sched}-{movement}-{frames}-{mult}"
+                            self.store.put(tag, tag, cert)
+                            file = self.store.path(tag)
+                        self.first_failure[(c, n)] = {"model": name, "certificate": file,
+                                                      "instants": len(cert["steps"])}
+                self._record((claim, n), len(cert["steps"]), lambda cert=cert: cert)
+            self.systematic.append({**rep["volume"], "words": rep["words"], "model": name,
+                                    "found": sorted(set(broken)), "seconds": round(sy.elapsed, 2)})
+
+    def _systematic_progress(self, line: str) -> None:
+        if self.progress and time.monotonic() - getattr(self, "_last", 0) >= 2:
+            self._last = time.monotonic()
+            self.progress(line)
+
+    def run_episodes(self, pool) -> None:
+        """Random episodes, numbered from 0; each has its own stream, so the same
+        seed and episode count give the same findings whatever the number of
+        jobs: results are taken in the episodes' order."""
+        last = time.monotonic()
+        k = 0
+        if pool is None:
+            while time.time() < self.deadline and (self.episodes is None or k < self.episodes):
+                self._merge(run_episodes_here(self, [k]))
+                k += 1
+                if self.progress and time.monotonic() - last >= 2:
+                    last = time.monotonic()
+                    self.progress(self.progress_line(time.monotonic() - self.t0))
+            return
+        pending: deque = deque()
+        while True:
+            while len(pending) < 2 * pool.size and time.time() < self.deadline and (
+                    self.episodes is None or k < self.episodes):
+                ks = list(range(k, k + CHUNK if self.episodes is None else min(k + CHUNK, self.episodes)))
+                pending.append(pool.submit(episode_chunk, self.params, ks, self.deadline))
+                k = ks[-1] + 1
+            if not pending:
+                return
+            self._merge(pending.popleft().result())
+            if self.progress and time.monotonic() - last >= 2:
+                last = time.monotonic()
+                self.progress(self.progress_line(time.monotonic() - self.t0))
+
+    def _merge(self, res: dict) -> None:
+        """A chunk's results, in the episodes' order: the shortest certificate of
+        each (claim, n) is kept, the earlier episode on a tie."""
+        for n, st in res["stats"].items():
+            mine = self.stats[int(n)]
+            for f, v in st.items():
+                setattr(mine, f, getattr(mine, f) + v)
+        for key, cert in res["found"]:
+            self._record(tuple(key), len(cert["steps"]), lambda cert=cert: cert)
+        for art in res["artefacts"]:
+            self.artefacts.append(art)
+            if self.store:
+                j = len(self.artefacts) - 1
+                self.store.put(f"artefact-{j}", f"artefact-{j}", art)
+        self.seen_shapes.update(res["shapes"])
+
     def progress_line(self, elapsed) -> str:
         eps = sum(s.episodes for s in self.stats.values())
         inst = sum(s.instants for s in self.stats.values())
         found = ", ".join(f"{c} (n={n})" for c, n in sorted(self.found)) or "nothing"
-        return f"[{elapsed:5.1f}s] {eps} episodes, {inst} instants; found: {found}"
+        return (f"[{elapsed:5.1f}s] {eps} episodes, {len(self.seen_shapes)} shapes, {inst} instants "
+                f"({inst / max(elapsed, 1e-9):.0f}/s); found: {found}")
 
     def report(self, elapsed) -> dict:
         files = {}
@@ -402,10 +715,108 @@ class Hunt:
                 "elapsed_seconds": round(elapsed, 2),
                 "model": self.model(0) | {"sigma": _s(self.sigma),
                                           "fairness_bound": self.fairness_bound or "2n"},
+                "lattice": {c: {str(n): v for (c2, n), v in sorted(self.first_failure.items()) if c2 == c}
+                            for c in CLAIMS} if self.lattice else None,
+                "search": "lattice" if self.lattice else self.search,
+                "jobs": self.jobs if self.executor == "process" else None,
+                "executor": self.executor, "systematic": self.systematic, "shapes_met": len(self.seen_shapes),
                 "by_n": {n: vars(s) for n, s in self.stats.items()}, "claims": claims,
                 "impossibility": {n: files.get(("bivalent", n), "found") for n in self.impossibility},
                 "artefacts": len(self.artefacts), "interrupted": self.interrupted,
                 "out": str(self.out) if self.out else None}
+
+
+# -- running episodes anywhere -------------------------------------------------------
+_SCRATCH: dict = {}
+
+
+def _scratch(params: dict, algorithm=None) -> Hunt:
+    """A hunt without a folder that runs episodes for another (one per process;
+    in the hunt's own process it takes the hunt's algorithm object)."""
+    key = repr(sorted(params.items()))
+    h = _SCRATCH.get(key)
+    if h is None or (algorithm is not None and h.alg is not algorithm):
+        _SCRATCH.clear()
+        h = _SCRATCH[key] = Hunt(**{**params, "algorithm": algorithm or params["algorithm"]}, search="random")
+    return h
+
+
+def run_episodes_here(h: Hunt, ks: list[int]) -> dict:
+    """Episodes ``ks`` of hunt ``h``'s parameters, run in this process on a
+    scratch hunt: what they found, their counts and the shapes they met, for
+    :meth:`Hunt._merge`."""
+    return _run_on(_scratch(h.params, h.alg), ks, h.deadline)
+
+
+def _run_on(w: Hunt, ks, deadline) -> dict:
+    w.deadline = deadline
+    w.found, w.artefacts, w.stats = {}, [], {n: Stats() for n in w.ns}
+    shapes: set = set()
+    for k in ks:
+        if time.time() >= deadline:
+            break
+        n = w.ns[k % len(w.ns)]
+        shape = w.shapes[(k // len(w.ns)) % len(w.shapes)]
+        ep = w.episode(n, shape, k)
+        shapes.update(hash(f) for f in ep.shapes if f[0] != "gathered")
+        if k % 10 == 0 and ep.steps:
+            w.float_check(Certificate.trace(**w._base(ep, list(ep.steps)), detail="a sample of the search").to_dict())
+    return {"found": [(list(key), cert) for key, cert in w.found.items()],
+            "stats": {n: vars(st) for n, st in w.stats.items()}, "artefacts": list(w.artefacts),
+            "shapes": shapes}
+
+
+def episode_chunk(params: dict, ks: list[int], deadline: float) -> dict:
+    """A worker's task: episodes ``ks`` of the hunt with these parameters."""
+    return _run_on(_scratch(params), ks, deadline)
+
+
+def _quiet_worker() -> None:
+    # Ctrl-C goes to the whole process group: the hunt's own process handles it
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
+class ProcessPool:
+    """``--jobs N`` on this machine: a pool of worker processes."""
+
+    def __init__(self, jobs: int):
+        from concurrent.futures import ProcessPoolExecutor
+
+        self.size = jobs
+        self.ex = ProcessPoolExecutor(max_workers=jobs, initializer=_quiet_worker)
+
+    def submit(self, fn, *args):
+        return self.ex.submit(fn, *args)
+
+    def map(self, fn, arglists) -> list:
+        return [f.result() for f in [self.ex.submit(fn, *a) for a in arglists]]
+
+    def close(self) -> None:
+        self.ex.shutdown(wait=True, cancel_futures=True)
+
+
+class DaskPool:
+    """``--executor dask --address tcp://HOST:PORT``: the workers of a Dask cluster."""
+
+    def __init__(self, address: str):
+        try:
+            from distributed import Client
+        except ImportError:
+            raise GatherlabError("--executor dask needs dask.distributed: pip install 'gatherlab[cluster]'") from None
+        try:
+            self.client = Client(address, timeout=10)
+        except (OSError, TimeoutError, ValueError) as e:
+            raise GatherlabError(f"--address {address}: no Dask scheduler answered ({e})") from None
+        self.size = max(1, sum(self.client.nthreads().values()))
+
+    def submit(self, fn, *args):
+        return self.client.submit(fn, *args, pure=False)
+
+    def map(self, fn, arglists) -> list:
+        return self.client.gather([self.client.submit(fn, *a, pure=False) for a in arglists])
+
+    def close(self) -> None:
+        self.client.close()
 
 
 def format_report(rep: dict) -> str:
@@ -415,6 +826,21 @@ def format_report(rep: dict) -> str:
     for n, s in rep["by_n"].items():
         lines.append(f"{n:>3} {s['episodes']:>9} {s['instants']:>9} {s['gathered']:>9} {s['unfinished']:>10} "
                      f"{s['too_large']:>9} {s['cycles']:>6}")
+    if rep.get("systematic"):
+        lines += ["", "systematic search:"]
+        lines += [f"  {v['model'] + ': ' if v.get('model') else ''}{v['words']} ({v['seconds']} s)"
+                  for v in rep["systematic"]]
+    if rep.get("lattice"):
+        lines += ["", "the weakest model searched that breaks each claim:"]
+        for c, by_n in rep["lattice"].items():
+            if not by_n:
+                lines.append(f"  {c:18} none of the models searched (volumes above)")
+            for n, v in by_n.items():
+                where = f" -> {v['certificate']}" if v.get("certificate") else ""
+                lines.append(f"  {c:18} n = {n}: {v['model']} ({v['instants']} instants){where}")
+        lines.append("  (an execution of a weaker model is one of every stronger model too: round-robin and "
+                     "FSYNC are SSYNC schedules, a whole move is a legal non-rigid move, global frames are "
+                     "frames a disoriented robot may have)")
     lines += ["", f"{'claim':18} status"]
     for c, v in rep["claims"].items():
         if v["status"] == "broken":

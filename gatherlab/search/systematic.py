@@ -53,7 +53,7 @@ EXACT = ExactKernel()
 SCHEDULERS = ("fsync", "round-robin", "ssync")
 STOPS = ("full", "all")
 DEFAULT_BOX = {2: 2, 3: 2, 4: 1, 5: 1}  # b of [-b, b]² by n; 1 beyond
-DEFAULT_DEPTH = {2: 8, 3: 8, 4: 5, 5: 4}  # instants; 3 beyond
+DEFAULT_DEPTH = {2: 8, 3: 8, 4: 3, 5: 2}  # instants; 2 beyond
 
 
 def default_box(n: int) -> int:
@@ -61,7 +61,7 @@ def default_box(n: int) -> int:
 
 
 def default_depth(n: int) -> int:
-    return DEFAULT_DEPTH.get(n, 3)
+    return DEFAULT_DEPTH.get(n, 2)
 
 
 def _s(x) -> str:
@@ -114,19 +114,35 @@ class Adversary:
 
 
 # -- starts -------------------------------------------------------------------
-def grid_starts(n: int, box: int) -> tuple[list[tuple], int]:
-    """One start per similarity class of the not-gathered multisets of ``n``
-    integer points of ``[-box, box]²``, and how many multisets were looked at.
+# the 12 integer points of the circle x² + y² = 25, and its centre
+CIRCLE = [(5, 0), (4, 3), (3, 4), (0, 5), (-3, 4), (-4, 3), (-5, 0), (-4, -3), (-3, -4), (0, -5), (3, -4),
+          (4, -3), (0, 0)]
+START_CLASSES = ("box", "circle")
 
-    Only multisets touching the box's left and bottom sides are generated: every
-    multiset of the box is a translate of one of them."""
+
+def starts_words(kind: str, box: int) -> str:
+    if kind == "circle":
+        return "every start on the 12 integer points of the circle x² + y² = 25 and its centre"
+    return f"every start with integer coordinates in [-{box}, {box}]^2"
+
+
+def grid_starts(n: int, box: int, kind: str = "box") -> tuple[list[tuple], int]:
+    """One start per similarity class of the not-gathered multisets of ``n``
+    integer points of ``[-box, box]²`` (or of :data:`CIRCLE` when ``kind`` is
+    "circle"), and how many multisets were looked at.
+
+    Of the box, only multisets touching its left and bottom sides are generated:
+    every multiset of the box is a translate of one of them."""
+    if kind not in START_CLASSES:
+        raise GatherlabError(f"--starts is box or circle, got {kind!r}")
     if box < 1:
         raise GatherlabError(f"--box must be >= 1, got {box}")
-    pts = [(x, y) for x in range(-box, box + 1) for y in range(-box, box + 1)]
+    circle = kind == "circle"
+    pts = CIRCLE if circle else [(x, y) for x in range(-box, box + 1) for y in range(-box, box + 1)]
     seen: dict = {}
     looked = 0
     for combo in combinations_with_replacement(pts, n):
-        if combo[0][0] != -box or min(p[1] for p in combo) != -box or combo[0] == combo[-1]:
+        if combo[0] == combo[-1] or not circle and (combo[0][0] != -box or min(p[1] for p in combo) != -box):
             continue
         looked += 1
         positions = tuple((Fraction(x), Fraction(y)) for x, y in combo)
@@ -214,7 +230,9 @@ class Expander:
 
     def key(self, positions, labels) -> tuple:
         if len(set(positions)) == 1:
-            return (GATHERED, len(positions))
+            # gathered: where does not matter, the labels do (a gathered state is
+            # expanded too: the closure claim is about what follows it)
+            return (GATHERED, len(positions), tuple(sorted(labels)))
         if not self.invariant:
             return (tuple(positions), tuple(labels))
         return state_key(positions, labels, isometry=self.adv.stops == "all")
@@ -249,6 +267,7 @@ class Expander:
         config = Configuration(tuple(positions))
         before = analysis or Analysis(config, EXACT)
         cache: dict = {}
+        analyses: dict = {}
         out = []
         seen_keys: set = set()
         for active in activations(self.adv, config.positions, labels):
@@ -273,11 +292,16 @@ class Expander:
                 decided.sort(key=lambda x: x[0])
                 step = apply_moves(config, decided, kernel=EXACT, stop=lambda r, q, d, lam=lam: lam[r])
                 key = self.key(step.after.positions, new_labels)
-                if key in seen_keys:  # the same successor by other choices
+                after = analyses.get(step.after.positions)
+                if after is None:
+                    after = analyses[step.after.positions] = Analysis(step.after, EXACT)
+                # every choice's transition is checked (the claims read the moves,
+                # not only the configurations); a successor reached again by other
+                # choices is listed again only when it breaks a claim
+                fails = check_transition(step, t, EXACT, before=before, after=after)
+                if key in seen_keys and not fails:
                     continue
                 seen_keys.add(key)
-                after = Analysis(step.after, EXACT)
-                fails = check_transition(step, t, EXACT, before=before, after=after)
                 record = {
                     "active": sorted(active),
                     "stops": {str(r): _s(lam[r]) for r in sorted(active)},
@@ -347,13 +371,21 @@ class Systematic:
 
     def __init__(self, algorithm, n: int, adv: Adversary | None = None, *, box: int | None = None,
                  depth: int | None = None, max_states: int = 200_000, deadline: float = float("inf"),
-                 mapper=None, chunk: int = 64, seed: int | None = None, progress=None):
+                 mapper=None, chunk: int = 64, seed: int | None = None, progress=None, starts: str = "box",
+                 until=(), extra_starts=()):
         self.alg = get_algorithm(algorithm) if isinstance(algorithm, str) else algorithm
         self.n = int(n)
         if self.n < 2:
             raise GatherlabError(f"the systematic search needs n >= 2, got {n}")
         self.adv = adv or Adversary()
         self.box = default_box(self.n) if box is None else int(box)
+        if starts not in START_CLASSES:
+            raise GatherlabError(f"--starts is box or circle, got {starts!r}")
+        self.start_kind = starts
+        self.until = set(until)  # stop once one of these claims is broken (after the block that broke it)
+        # (label, positions) searched first, before the class's starts: e.g. the starts of certificates
+        self.extra_starts = [(str(lab), tuple(pos)) for lab, pos in extra_starts if len(pos) == self.n]
+        self.labels_of: dict[int, str] = {}
         self.depth = default_depth(self.n) if depth is None else int(depth)
         if self.depth < 1:
             raise GatherlabError(f"--depth must be >= 1, got {depth}")
@@ -368,14 +400,17 @@ class Systematic:
         self.ex = Expander(self.alg, self.adv)
         self.found: dict[str, dict] = {}  # claim -> certificate (the shortest)
         self.graph = Graph()
-        self.stats = {"transitions": 0, "complete_depth": 0, "stopped": None}
+        self.stats = {"transitions": 0, "complete_depth": 0, "stopped": None, "closed": False}
         self.starts: list = []
         self.looked = 0
 
     # -- certificates ----------------------------------------------------------
     def _base(self, root: int, steps) -> dict:
         return {"algorithm": self.alg.name, "n": self.n, "model": self.adv.model(self.n),
-                "start_shape": f"grid [-{self.box}, {self.box}]^2, class {root}",
+                "start_shape": (f"the start of {self.labels_of[root]}" if root in self.labels_of else
+                                f"circle x^2 + y^2 = 25 and centre, class {root - self.extra}"
+                                if self.start_kind == "circle" else
+                                f"grid [-{self.box}, {self.box}]^2, class {root - self.extra}"),
                 "initial": [list(p) for p in self.starts[root]], "steps": steps, "seed": self.seed}
 
     def _keep(self, claim: str, cert: dict) -> None:
@@ -394,7 +429,18 @@ class Systematic:
     def run(self) -> dict:
         t0 = time.monotonic()
         g = self.graph
-        self.starts, self.looked = grid_starts(self.n, self.box)
+        grid, self.looked = grid_starts(self.n, self.box, self.start_kind)
+        self.starts = []
+        seen = set()
+        for lab, pos in self.extra_starts:
+            key = state_key(pos, None)
+            if key not in seen and len(set(pos)) > 1:
+                seen.add(key)
+                self.labels_of[len(self.starts)] = lab
+                self.starts.append(pos)
+        self.extra = len(self.starts)
+        self.grid_classes = len(grid)
+        self.starts += [p for p in grid if state_key(p, None) not in seen]
         frontier = []
         for root, positions in enumerate(self.starts):
             config = Configuration(positions)
@@ -405,9 +451,10 @@ class Systematic:
                 if key not in g.index:
                     frontier.append(g.add(key, positions, lab, 0, None, None, root))
         for d in range(self.depth):
-            todo = [i for i in frontier if not g.gathered(i)]
-            if not todo:
+            todo = frontier
+            if not todo:  # every reachable state was expanded: the graph is closed
                 self.stats["complete_depth"] = self.depth
+                self.stats["closed"] = True
                 break
             if len(g.keys) >= self.max_states:
                 self.stats["stopped"] = f"the state budget ({self.max_states}) was spent"
@@ -441,6 +488,10 @@ class Systematic:
                         g.edges[i].append(j)
                 if self.progress:
                     self.progress(self.progress_line(time.monotonic() - t0, d))
+                if self.until & set(self.found):
+                    complete = False
+                    self.stats["stopped"] = f"{', '.join(sorted(self.until & set(self.found)))} was found"
+                    break
             if not complete:
                 break
             self.stats["complete_depth"] = d + 1
@@ -538,7 +589,8 @@ class Systematic:
     def volume(self) -> dict:
         g = self.graph
         shapes = {state_key(p, None) for p, k in zip(g.positions, g.keys) if k[0] != GATHERED}
-        return {"n": self.n, "box": self.box, "start_classes": len(self.starts), "multisets": self.looked,
+        return {"n": self.n, "starts": self.start_kind, "box": self.box if self.start_kind == "box" else None,
+                "start_classes": len(self.starts), "multisets": self.looked,
                 "depth": self.depth, "complete_depth": self.stats["complete_depth"],
                 "states": len(g.keys), "shapes": len(shapes), "transitions": self.stats["transitions"],
                 "scheduler": self.adv.scheduler, "fairness_bound": self.adv.bound(self.n),
@@ -546,7 +598,7 @@ class Systematic:
                 "multiplicity": self.adv.multiplicity,
                 "identified_up_to": ("similarity" if self.adv.stops == "full" else "isometry")
                 if self.ex.invariant else "nothing (exact positions: the algorithm does not declare frame_invariant)",
-                "stopped": self.stats["stopped"]}
+                "stopped": self.stats["stopped"], "closed": self.stats["closed"]}
 
     def report(self) -> dict:
         return {"volume": self.volume(), "words": self.words(), "found": dict(self.found)}
@@ -554,10 +606,14 @@ class Systematic:
     def words(self) -> str:
         v = self.volume()
         d = v["complete_depth"]
-        reach = (f"to depth {d}" if d == v["depth"] else
+        reach = ("every depth (no new state after "
+                 f"{max(self.graph.depth, default=0)} instants: every reachable state was expanded)"
+                 if v["closed"] else f"to depth {d}" if d == v["depth"] else
                  f"to depth {d} only (asked {v['depth']}: {v['stopped']})")
         found = ", ".join(f"{c} ({len(cert['steps'])} instants)" for c, cert in sorted(self.found.items()))
-        return (f"n = {self.n}: every start with integer coordinates in [-{self.box}, {self.box}]^2 up to "
-                f"similarity ({v['start_classes']} classes); {self.adv.words(self.n)}; {reach}: "
+        extra = f", the starts of {self.extra} certificate(s) first" if getattr(self, "extra", 0) else ""
+        return (f"n = {self.n}: {starts_words(self.start_kind, self.box)} up to "
+                f"similarity ({getattr(self, 'grid_classes', v['start_classes'])} classes){extra}; "
+                f"{self.adv.words(self.n)}; {reach}: "
                 f"{v['states']} states ({v['shapes']} shapes) expanded: "
                 + (f"found {found}" if found else "no counterexample"))

@@ -48,17 +48,17 @@ def test_hunt_refuses_fixed_frames_and_reports_the_default_bound(capsys, tmp_pat
     code, _, err = run(capsys, "hunt", "--frames", "fixed", "--n", "3", "--episodes", "1")
     assert code == 2 and "--frames fixed is not supported by the hunt" in err
     code, out, _ = run(capsys, "hunt", "--n", "3", "--episodes", "2", "--seed", "0", "--json",
-                       "--out", str(tmp_path / "h"))
+                       "--out", str(tmp_path / "h"), "--search", "random")
     assert code == 0 and json.loads(out)["model"]["fairness_bound"] == "2n"
     code, out, _ = run(capsys, "hunt", "--n", "3", "--episodes", "2", "--seed", "0", "--json",
-                       "--fairness-bound", "5", "--out", str(tmp_path / "h"))
+                       "--fairness-bound", "5", "--out", str(tmp_path / "h"), "--search", "random")
     assert json.loads(out)["model"]["fairness_bound"] == 5
 
 
 def test_the_readme_hunt_finds_what_certify_then_accepts(capsys, tmp_path):
     out_dir = tmp_path / "hunt"
-    code, _, _ = run(capsys, "hunt", "--n", "3", "--movement", "rigid", "--episodes", "400", "--seed", "1",
-                     "--out", str(out_dir))
+    # the default, non-rigid search (systematic for n = 3 first)
+    code, _, _ = run(capsys, "hunt", "--n", "3", "--episodes", "300", "--seed", "1", "--out", str(out_dir))
     assert code == 0
     code, out, _ = run(capsys, "certify", str(out_dir / "non-gathering-n3.json"))
     assert code == 0 and out.startswith("valid: a fair loop")

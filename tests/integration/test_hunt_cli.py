@@ -15,7 +15,7 @@ def run(capsys, *argv):
 
 def test_hunt_prints_progress_and_table(capsys, tmp_path):
     code, out, err = run(capsys, "hunt", "--n", "3-4", "--episodes", "12", "--seed", "1",
-                         "--out", str(tmp_path), "--budget", "120")
+                         "--out", str(tmp_path), "--budget", "120", "--search", "random")
     assert code == 0
     assert "episodes" in out and "claim" in out and "closure" in out and "theorem" in out
     assert "even n = 4" in out and (tmp_path / "bivalent-n4.json").exists()
@@ -57,11 +57,14 @@ def test_hunt_paper_script_runs_on_a_fresh_clone(tmp_path):
 
     root = Path(__file__).resolve().parents[2]
     env = {**os.environ, "GATHERLAB": str(Path(sys.executable).parent / "gatherlab"),
-           "OUT": str(tmp_path / "fresh" / "results"), "EPISODES": "2", "VARIANT_EPISODES": "2"}
+           "OUT": str(tmp_path / "fresh" / "results"), "EPISODES": "2", "VARIANT_EPISODES": "2",
+           "SYSTEMATIC_OPTIONS": "--max-states 30", "JOBS": "1"}
     proc = subprocess.run(["bash", str(root / "scripts" / "hunt_paper.sh")], env=env, capture_output=True,
                           text=True, timeout=600)
     assert proc.returncode == 0, proc.stderr
     assert (tmp_path / "fresh" / "results" / "dieudonne-petit.json").is_file()
+    rep = json.loads((tmp_path / "fresh" / "results" / "systematic-n11.json").read_text())
+    assert "to depth 0 only (asked 1: the state budget (30) was spent)" in rep["systematic"][0]["words"]
 
 
 def _hunt_until_a_file(tmp_path, sig):
@@ -108,12 +111,13 @@ def test_a_second_hunt_adds_to_the_folder(tmp_path):
     from gatherlab.search import Hunt
 
     for seed in (1, 2):
-        Hunt("dieudonne-petit", "3", movement="rigid", seed=seed, episodes=400, budget=600, out=tmp_path).run()
+        Hunt("dieudonne-petit", "3", movement="rigid", seed=seed, episodes=400, budget=600, out=tmp_path,
+             search="random").run()
     names = sorted(p.name for p in tmp_path.glob("non-gathering-n3*.json"))
     assert names == ["non-gathering-n3-2.json", "non-gathering-n3.json"]
     hunts = json.loads((tmp_path / "index.json").read_text())["hunts"]
     assert [h["seed"] for h in hunts] == [1, 2] and hunts[1]["files"]["non-gathering-n3"] == names[0]
-    Hunt("dieudonne-petit", "3", movement="rigid", seed=3, episodes=400, budget=600, out=tmp_path,
+    Hunt("dieudonne-petit", "3", movement="rigid", seed=3, episodes=400, budget=600, out=tmp_path, search="random",
          overwrite=True).run()
     assert sorted(p.name for p in tmp_path.glob("non-gathering-n3*.json")) == names
 

@@ -122,7 +122,7 @@ def test_plugins_everywhere_an_algorithm_is_named(plugdir, capsys):
     assert e.value.code == 0 and "pass  frame-equivariant" in capsys.readouterr().out
     with pytest.raises(SystemExit) as e:
         main(["hunt", "--algorithm", "myplug:cog", "--n", "3", "--episodes", "5", "--seed", "0", "--out", "h",
-              "--json"])
+              "--json", "--search", "random"])
     assert e.value.code == 0 and json.loads(capsys.readouterr().out)["algorithm"] == "myplug:cog"
 
 

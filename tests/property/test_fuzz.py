@@ -224,11 +224,12 @@ def test_run_with_a_hostile_option_value(capsys, option, value):
 
 @FUZZ
 @given(option=st.sampled_from(["--n", "--sigma", "--budget", "--episodes", "--max-steps", "--fairness-bound",
-                               "--seed", "--movement", "--frames"]),
+                               "--seed", "--movement", "--frames", "--box", "--depth", "--max-states", "--jobs",
+                               "--lookahead", "--stops", "--starts", "--executor", "--address"]),
        value=NUMBER_TEXT | st.text(max_size=8))
 def test_hunt_with_a_hostile_option_value(capsys, option, value):
     with tempfile.TemporaryDirectory() as out_dir:
-        argv = ["hunt", "--n", "3", "--episodes", "2", "--max-steps", "5", "--budget", "5", "--out", out_dir,
+        argv = ["hunt", "--n", "3", "--episodes", "2", "--max-steps", "5", "--budget", "5", "--out", out_dir, "--search", "random",
                 option, value]
         code, out, _ = cli(argv, capsys, progress=True)
     assert code == 2 or "episodes" in out

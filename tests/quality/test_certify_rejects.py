@@ -7,7 +7,6 @@ import pytest
 
 from gatherlab.claims.certify import Invalid, check
 from gatherlab.errors import GatherlabError
-from gatherlab.search import Hunt
 
 DOCS = Path(__file__).resolve().parents[2] / "docs" / "certificates"
 
@@ -31,11 +30,13 @@ def loop_cert():
 
 @pytest.fixture(scope="module")
 def iso_loop_cert():
-    """A loop at scale 1 with partial stops (legal when repeated) from the hunt."""
-    h = Hunt("dp-ignore-closest", "5", seed=1, episodes=150, budget=900)
-    h.run()
-    cert = h.found.get(("non-gathering", 5))
-    assert cert is not None
+    """A loop at scale 1 with partial stops (legal when repeated), as the random
+    hunt found it (seed 1, 150 episodes, before its adversary came to prefer
+    whole moves); kept as a file so that the certifier's tests do not depend on
+    what the search happens to find."""
+    cert = json.loads((Path(__file__).resolve().parents[1] / "data" / "dp-ignore-closest-iso-loop-n5.json")
+                      .read_text())
+    assert cert["scale_squared"] == "1" and any(v != "1" for s in cert["steps"] for v in s["stops"].values())
     return cert
 
 

@@ -20,7 +20,8 @@ CASES = [  # (variant, n, claim it breaks, episodes, start shapes or None for al
     ("dp-careless-maxp2", "5-7", "cas2", 100, None),
     # the safety part of Lemma cas2's proof does not use the parity of n
     ("dp-ignore-closest", "6", "cas2", 80, None),
-    ("dp-all-boundary", "8-9", "truc", 80, ["lopsided", "centre"]),
+    # 160: its episodes gather sooner since the adversary prefers whole moves (80 found truc for 16 of 20 seeds, 160 for 20 of 20)
+    ("dp-all-boundary", "8-9", "truc", 160, ["lopsided", "centre"]),
     ("dp-halfway", "3-5", "cas1-convergence", 30, None),
 ]
 
@@ -28,7 +29,8 @@ CASES = [  # (variant, n, claim it breaks, episodes, start shapes or None for al
 @pytest.mark.parametrize("variant, ns, claim, episodes, shapes", CASES)
 def test_hunt_finds_the_claim_each_variant_breaks(tmp_path, variant, ns, claim, episodes, shapes):
     assert get_algorithm(variant).breaks == claim
-    rep = Hunt(variant, ns, seed=1, episodes=episodes, budget=900, out=tmp_path, shapes=shapes).run()
+    rep = Hunt(variant, ns, seed=1, episodes=episodes, budget=900, out=tmp_path, shapes=shapes,
+               search="random").run()
     found = rep["claims"][claim]
     assert found["status"] == "broken", rep["claims"]
     with open(found["certificate"]) as f:
@@ -40,7 +42,7 @@ def test_hunt_finds_the_claim_each_variant_breaks(tmp_path, variant, ns, claim, 
 
 
 def test_every_certificate_the_hunt_writes_is_valid(tmp_path):
-    Hunt("dp-ignore-closest", "4-6", seed=3, episodes=60, budget=900, out=tmp_path).run()
+    Hunt("dp-ignore-closest", "4-6", seed=3, episodes=60, budget=900, out=tmp_path, search="random").run()
     files = sorted(tmp_path.glob("*.json"))
     assert files
     for f in files:
@@ -63,7 +65,7 @@ def test_even_n_bivalent_impossibility_for_every_algorithm(algorithm, n):
 
 def test_report_table_and_even_n(tmp_path, capsys):
     from gatherlab.search import format_report
-    rep = Hunt("dieudonne-petit", "4,5", seed=2, episodes=40, budget=900, out=tmp_path).run()
+    rep = Hunt("dieudonne-petit", "4,5", seed=2, episodes=40, budget=900, out=tmp_path, search="random").run()
     text = format_report(rep)
     assert "episodes" in text and "even n = 4" in text and "claim" in text
     assert rep["by_n"][4]["episodes"] + rep["by_n"][5]["episodes"] == 40

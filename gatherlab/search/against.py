@@ -1,0 +1,150 @@
+"""``gatherlab certify CERT --against ALG``: one certificate's adversary, another algorithm.
+
+The certificate's start and its scheduler's choices — who is active at each
+instant, each active robot's frame, each stop λ — are played against another
+algorithm, the loop of a non-gathering certificate repeated with its relabelling
+(pass k activates robot ``perm^k(r)`` where the certificate activates r). Where
+the other algorithm's move differs, the same λ is kept when it is legal for that
+move (``|d - q| > σ`` and ``λ |d - q| >= σ``) and the move is whole otherwise.
+Every safety claim is checked at every instant, exactly.
+
+The answer is one of: it gathers at instant k; it follows the certificate's own
+execution (the same loop); it enters a loop of its own (a configuration similar
+to an earlier one, at the same point of the repeated schedule, with every
+robot active in between, so it repeats forever under that schedule); a claim
+breaks at instant t; or none of these within the passes played.
+"""
+from __future__ import annotations
+
+from fractions import Fraction
+
+from ..algorithms.base import get_algorithm
+from ..claims.certificate import Certificate
+from ..claims.certify import Invalid, check, replay
+from ..claims.monitors import Analysis, check_transition
+from ..engine.transition import apply_moves, decide_step
+from ..errors import GatherlabError
+from ..geometry.frames import Frame
+from ..geometry.kernel import ExactKernel
+from ..model.configuration import Configuration
+from .adversary import legal
+from .canonical import canonical_form
+from .similarity import find_similarity
+
+EXACT = ExactKernel()
+
+
+def _q(v) -> Fraction:
+    return Fraction(str(v))
+
+
+def _frame(spec, origin) -> Frame:
+    if not spec:
+        return Frame(origin, Fraction(1), Fraction(0), Fraction(1), False)
+    return Frame(origin, _q(spec.get("cos", 1)), _q(spec.get("sin", 0)), _q(spec.get("scale", 1)),
+                 bool(spec.get("mirror", False)))
+
+
+def schedule(cert: dict, passes: int):
+    """``(instant, active, frames, stops)`` of the certificate's schedule; a loop
+    is repeated ``passes`` times with its relabelling."""
+    steps = cert["steps"]
+    n = len(cert["initial"])
+    L = cert.get("loop_start") if cert["kind"] == "non-gathering" else None
+    perm = cert.get("permutation") or list(range(n))
+    t = 0
+    for s in steps[: L if L is not None else len(steps)]:
+        yield t, s["active"], {int(r): f for r, f in s.get("frames", {}).items()}, \
+            {int(r): _q(v) for r, v in s.get("stops", {}).items()}, 0
+        t += 1
+    if L is None:
+        return
+    relabel = list(range(n))
+    for k in range(passes):
+        for s in steps[L:]:
+            yield (t, [relabel[r] for r in s["active"]],
+                   {relabel[int(r)]: f for r, f in s.get("frames", {}).items()},
+                   {relabel[int(r)]: _q(v) for r, v in s.get("stops", {}).items()}, k)
+            t += 1
+        relabel = [perm[relabel[i]] for i in range(n)]
+
+
+def against(cert: dict, algorithm, passes: int = 30) -> dict:
+    """What ``algorithm`` does on the certificate's start and schedule."""
+    check(cert)  # a certificate that does not hold is not replayed against anything
+    alg = get_algorithm(algorithm)
+    model = cert["model"]
+    n = len(cert["initial"])
+    sigma = [_q(s) for s in model["sigma"]]
+    rigid = model["movement"] == "rigid"
+    detection = model["multiplicity"]
+    own, _, _, _ = replay(cert)  # the certified algorithm's own configurations
+    config = Configuration(tuple((_q(x), _q(y)) for x, y in cert["initial"]))
+    configs = [config]
+    seen: dict = {}
+    same = True
+    adjusted = 0
+    an = Analysis(config, EXACT)
+    base = {"algorithm": alg.name, "certificate_algorithm": cert["algorithm"], "n": n}
+    L = cert.get("loop_start") if cert["kind"] == "non-gathering" else None
+    period = len(cert["steps"]) - L if L is not None else None
+    actives: list = []
+    for t, active, frames, stops, _k in schedule(cert, passes):
+        if config.is_gathered:
+            return {**base, "outcome": "gathers", "instant": t,
+                    "text": f"{alg.name} gathers at instant {t} on this schedule"}
+        fr = {r: _frame(frames.get(r), config.positions[r]) for r in active}
+        decided = decide_step(config, active, frames=fr, algorithm=alg, kernel=EXACT, detection=detection)
+        lam = {}
+        for r, _, d in decided:
+            q = config.positions[r]
+            want = stops.get(r, Fraction(1))
+            d2 = (d[0] - q[0]) ** 2 + (d[1] - q[1]) ** 2
+            if want != 1 and (rigid or not legal(want, d2, sigma[r])):
+                want = Fraction(1)
+                adjusted += 1
+            lam[r] = want
+        step = apply_moves(config, decided, kernel=EXACT, stop=lambda r, q, d, lam=lam: lam[r])
+        after = Analysis(step.after, EXACT)
+        fails = check_transition(step, t, EXACT, before=an, after=after)
+        if fails:
+            f = fails[0]
+            return {**base, "outcome": "claim broken", "claim": f.claim, "instant": f.instant,
+                    "text": f"{alg.name} breaks claim {f.claim} at instant {f.instant}: {f.detail}"}
+        config, an = step.after, after
+        configs.append(config)
+        actives.append(set(active))
+        if same and t + 1 < len(own) and config.positions != own[t + 1]:
+            same = False
+        if same and t + 1 == len(own) and L is not None:
+            return {**base, "outcome": "same loop", "instant": t + 1,
+                    "text": f"{alg.name} makes the same moves as {cert['algorithm']} here: the same loop, "
+                            f"from instant {L}, never gathers"}
+        # a loop of its own: the same shape at the same point of the schedule
+        if L is not None and t + 1 > L and not config.is_gathered:
+            phase = (t + 1 - L) % period
+            form = canonical_form(config.positions)
+            for i in seen.get((form, phase), []):
+                if set().union(*actives[i:]) == set(range(n)) and find_similarity(
+                        configs[i].positions, config.positions):
+                    return {**base, "outcome": "a different loop", "instant": t + 1, "loop_start": i,
+                            "text": f"{alg.name} enters a loop of its own: configuration {t + 1} is similar to "
+                                    f"configuration {i} at the same point of the schedule, every robot active "
+                                    f"in between (the stops of {adjusted} move(s) made whole)"}
+            seen.setdefault((form, phase), []).append(t + 1)
+    if config.is_gathered:
+        return {**base, "outcome": "gathers", "instant": len(configs) - 1,
+                "text": f"{alg.name} gathers at instant {len(configs) - 1} on this schedule"}
+    played = len(configs) - 1
+    return {**base, "outcome": "undecided", "instant": played,
+            "text": f"{alg.name} neither gathers, nor loops, nor breaks a claim in the {played} instants played "
+                    f"({passes} passes of the loop)" if L is not None else
+                    f"{alg.name} has not gathered after the certificate's {played} instants, and breaks no claim"}
+
+
+def against_file(path, algorithm, passes: int = 30) -> dict:
+    cert = Certificate.load(path).to_dict()
+    try:
+        return against(cert, algorithm, passes)
+    except Invalid as e:
+        raise GatherlabError(f"{path} is not a valid certificate ({e}): nothing to replay") from None

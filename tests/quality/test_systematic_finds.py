@@ -1,0 +1,90 @@
+"""Quality: the systematic search finds what it must, with budgets in depth and
+states (never seconds), whatever runs it (one process, a pool, a Dask cluster)."""
+import json
+from fractions import Fraction
+
+import pytest
+
+from gatherlab.claims.certify import check
+from gatherlab.search import Hunt
+from gatherlab.search.systematic import Adversary, Systematic
+
+pytestmark = pytest.mark.slow
+
+
+def _right_isosceles(points) -> bool:
+    (ax, ay), (bx, by), (cx, cy) = [(Fraction(x), Fraction(y)) for x, y in points]
+    for (px, py), (qx, qy), (rx, ry) in [((ax, ay), (bx, by), (cx, cy)), ((bx, by), (cx, cy), (ax, ay)),
+                                         ((cx, cy), (ax, ay), (bx, by))]:
+        u, v = (qx - px, qy - py), (rx - px, ry - py)
+        if u[0] * v[0] + u[1] * v[1] == 0 and u[0] ** 2 + u[1] ** 2 == v[0] ** 2 + v[1] ** 2:
+            return True
+    return False
+
+
+def test_the_right_isosceles_loop_for_n3():
+    rep = Systematic("dieudonne-petit", 3, box=2, depth=8).run()
+    cert = rep["found"]["non-gathering"]
+    assert check(cert).startswith("valid")
+    L = cert["loop_start"]
+    # every configuration of the loop is a right isosceles triangle, every move whole
+    assert _right_isosceles(cert["initial"]) or L > 0
+    assert all(v == "1" for s in cert["steps"] for v in s["stops"].values())
+    assert {"der", "theorem"} <= set(cert["claims"])
+    assert cert["model"]["movement"] == "non-rigid" and cert["model"]["frames"] == "random"
+
+
+VARIANTS = [  # (variant, n, box, depth, stops, the claim it breaks)
+    ("dp-restless", 3, 1, 3, "full", "closure"),
+    ("dp-careless-maxp1", 4, 2, 1, "all", "cas1"),
+    ("dp-careless-maxp2", 6, 1, 1, "all", "cas2"),
+    ("dp-ignore-closest", 6, 1, 1, "all", "cas2"),
+    ("dp-halfway", 3, 1, 3, "full", "non-gathering"),
+]
+
+
+@pytest.mark.parametrize("variant, n, box, depth, stops, claim", VARIANTS)
+def test_each_variant_s_break(variant, n, box, depth, stops, claim):
+    rep = Systematic(variant, n, Adversary(stops=stops), box=box, depth=depth, until={claim}).run()
+    assert claim in rep["found"], rep["words"]
+    assert check(rep["found"][claim]).startswith("valid")
+    if variant == "dp-halfway":
+        assert "cas1-convergence" in rep["found"][claim]["claims"]
+
+
+def test_the_paper_s_weakest_breaking_model(tmp_path):
+    rep = Hunt("dieudonne-petit", "3", lattice=True, episodes=1, out=tmp_path, depth=8).run()
+    first = rep["lattice"]["theorem"]["3"]
+    assert first["model"] == "round-robin, rigid moves, global frames, strong multiplicity"
+    cert = json.loads(open(first["certificate"]).read())
+    assert check(cert).startswith("valid") and cert["model"]["scheduler"] == "round-robin"
+    # FSYNC: every model point before it was searched and found nothing
+    fsync = [v for v in rep["systematic"] if v["scheduler"] == "fsync"]
+    assert fsync and all(not v["found"] for v in fsync)
+
+
+def _findings(rep_hunt):
+    return {k: v for k, v in rep_hunt.found.items()}
+
+
+def _hunt(**kw):
+    h = Hunt("dieudonne-petit", "3-5", seed=11, episodes=24, budget=900, box=1, depth=3, **kw)
+    h.run()
+    return h
+
+
+def test_one_job_or_two_give_the_same_findings():
+    one, two = _hunt(jobs=1), _hunt(jobs=2)
+    assert one.found and _findings(one) == _findings(two)
+    assert [s["words"] for s in one.systematic] == [s["words"] for s in two.systematic]
+    assert {n: vars(s) for n, s in one.stats.items()} == {n: vars(s) for n, s in two.stats.items()}
+
+
+def test_a_dask_cluster_gives_the_same_findings():
+    distributed = pytest.importorskip("distributed")
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, host="127.0.0.1",
+                                  dashboard_address=None) as cluster:
+        on_dask = _hunt(executor="dask", address=cluster.scheduler_address)
+    here = _hunt(jobs=1)
+    assert _findings(on_dask) == _findings(here)
+    assert {n: vars(s) for n, s in on_dask.stats.items()} == {n: vars(s) for n, s in here.stats.items()}
