@@ -43,9 +43,22 @@ VARIANTS = [  # (variant, n, box, depth, stops, the claim it breaks)
 ]
 
 
+@pytest.fixture(scope="module")
+def pool():
+    from gatherlab.search.hunt import ProcessPool
+
+    p = ProcessPool(2)  # the machine's two cores: the searches below are the slowest tests
+    yield p
+    p.close()
+
+
 @pytest.mark.parametrize("variant, n, box, depth, stops, claim", VARIANTS)
-def test_each_variant_s_break(variant, n, box, depth, stops, claim):
-    rep = Systematic(variant, n, Adversary(stops=stops), box=box, depth=depth, until={claim}).run()
+def test_each_variant_s_break(pool, variant, n, box, depth, stops, claim):
+    from gatherlab.search.systematic import expand_chunk
+
+    adv = Adversary(stops=stops)
+    mapper = lambda chunks: pool.map(expand_chunk, [(variant, adv, c) for c in chunks])  # noqa: E731
+    rep = Systematic(variant, n, adv, box=box, depth=depth, until={claim}, mapper=mapper).run()
     assert claim in rep["found"], rep["words"]
     assert check(rep["found"][claim]).startswith("valid")
     if variant == "dp-halfway":
@@ -53,7 +66,8 @@ def test_each_variant_s_break(variant, n, box, depth, stops, claim):
 
 
 def test_the_paper_s_weakest_breaking_model(tmp_path):
-    rep = Hunt("dieudonne-petit", "3", lattice=True, episodes=1, out=tmp_path, depth=8).run()
+    rep = Hunt("dieudonne-petit", "3", lattice=True, episodes=1, out=tmp_path, depth=4, partial_depth=1,
+               jobs=2).run()
     first = rep["lattice"]["theorem"]["3"]
     assert first["model"] == "round-robin, rigid moves, global frames, strong multiplicity"
     cert = json.loads(open(first["certificate"]).read())

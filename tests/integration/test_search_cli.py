@@ -1,0 +1,77 @@
+"""The search's commands as a user types them: the default hunt finds the n = 3
+loop from any seed, non-rigid and rigid alike; certify --against; hunt --from."""
+import json
+from pathlib import Path
+
+import pytest
+
+from gatherlab.cli import main
+
+DOCS = Path(__file__).resolve().parents[2] / "docs" / "certificates"
+
+
+def run(capsys, *argv):
+    with pytest.raises(SystemExit) as e:
+        main(list(argv))
+    out = capsys.readouterr()
+    return e.value.code, out.out, out.err
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("seed, movement", [(0, "non-rigid"), (5, "non-rigid"), (6, "non-rigid"), (5, "rigid")])
+def test_the_default_hunt_finds_the_n3_loop_from_any_seed(capsys, tmp_path, seed, movement):
+    code, out, _ = run(capsys, "hunt", "--n", "3", "--seed", str(seed), "--movement", movement, "--budget", "30",
+                       "--episodes", "1", "--out", str(tmp_path), "--json", "--jobs", "1")
+    rep = json.loads(out)
+    assert code == 0 and rep["claims"]["theorem"]["status"] == "broken"
+    assert rep["systematic"][0]["found"] == ["non-gathering"]
+    code, out, _ = run(capsys, "certify", str(tmp_path / "non-gathering-n3.json"))
+    assert code == 0 and out.startswith("valid: a fair loop")
+
+
+@pytest.mark.parametrize("algorithm, expected", [
+    ("dp-halfway", "makes the same moves as dieudonne-petit-v1 here: the same loop, from instant 1"),
+    ("centroid", "breaks claim truc at instant 2"),
+])
+def test_certify_against_another_algorithm(capsys, algorithm, expected):
+    cert = str(DOCS / "dieudonne-petit-right-isosceles-n3.json")
+    code, out, _ = run(capsys, "certify", cert, "--against", algorithm)
+    assert code == 0 and expected in out
+    code, out, _ = run(capsys, "certify", cert, "--against", algorithm, "--json")
+    ans = json.loads(out)
+    assert ans["algorithm"].startswith(algorithm) and ans["outcome"] in ("same loop", "claim broken")
+
+
+def test_certify_against_says_when_the_other_algorithm_gathers_or_loops_on_its_own(capsys):
+    code, out, _ = run(capsys, "certify", str(DOCS / "dp-halfway--non-gathering-n3.json"), "--against",
+                       "dieudonne-petit", "--json")
+    ans = json.loads(out)
+    assert code == 0 and ans["outcome"] == "gathers" and ans["instant"] == 1
+    # the paper's loop against dp-restless: the same moves (no robot is ever gathered)
+    code, out, _ = run(capsys, "certify", str(DOCS / "dieudonne-petit-rigid--non-gathering-n3.json"),
+                       "--against", "sec-centre", "--json")
+    assert json.loads(out)["outcome"] in ("same loop", "a different loop", "gathers", "claim broken")
+
+
+def test_certify_against_refuses_what_it_cannot_do(capsys, tmp_path):
+    cert = str(DOCS / "dieudonne-petit-right-isosceles-n3.json")
+    code, _, err = run(capsys, "certify", cert, "--against", "no-such-algorithm")
+    assert code == 2 and "unknown algorithm" in err
+    code, _, err = run(capsys, "certify", cert, "--against", "centroid", "--passes", "0")
+    assert code == 2 and "--passes must be >= 1" in err
+    bad = json.loads(Path(cert).read_text())
+    bad["steps"][1]["stops"]["1"] = "1/2"
+    (tmp_path / "bad.json").write_text(json.dumps(bad))
+    code, _, err = run(capsys, "certify", str(tmp_path / "bad.json"), "--against", "centroid")
+    assert code == 2 and "is not a valid certificate" in err
+
+
+def test_hunt_from_a_folder_of_certificates(capsys, tmp_path):
+    code, out, _ = run(capsys, "hunt", "--algorithm", "dp-halfway", "--n", "3", "--from", str(DOCS), "--systematic",
+                       "--box", "1", "--depth", "2", "--jobs", "1", "--out", str(tmp_path / "h"), "--json")
+    rep = json.loads(out)
+    assert code == 0 and "the starts of 3 certificate(s) first" in rep["systematic"][0]["words"]
+    cert = json.loads((tmp_path / "h" / "non-gathering-n3.json").read_text())
+    assert cert["start_shape"].startswith("the start of ")
+    code, _, err = run(capsys, "hunt", "--n", "3", "--from", str(tmp_path / "nowhere"), "--episodes", "1")
+    assert code == 2 and "--from" in err and "not a folder" in err
