@@ -27,7 +27,7 @@ sys systematic-n5 --n 5 --box 1 --depth 4 --stops all --partial-depth 1
 sys systematic-n5-circle --n 5 --starts circle --depth 2
 sys systematic-n7 --n 7 --box 1 --depth 2
 sys systematic-n9 --n 9 --box 1 --depth 1
-sys systematic-n11 --n 11 --box 1 --depth 1
+sys systematic-n11 --n 11 --box 1 --depth 1 --max-states 100000  # depth 1 is millions of states
 # The weakest model that breaks it.
 # shellcheck disable=SC2086
 $G hunt --algorithm dieudonne-petit --n 3 --lattice --budget 86400 --jobs "$JOBS" --out "$OUT/lattice" --json \

@@ -21,6 +21,7 @@ True
 from __future__ import annotations
 
 from dataclasses import dataclass
+from fractions import Fraction
 
 Point = tuple
 
@@ -36,12 +37,29 @@ class Frame:
     mirror: bool
 
     def to_local(self, p: Point) -> Point:
+        if type(p[0]) is Fraction and type(self.cos) is Fraction:
+            return self._to_local_exact(p)
         dx = p[0] - self.origin[0]
         dy = p[1] - self.origin[1]
         if self.mirror:
             dy = -dy
         c, s, k = self.cos, self.sin, self.scale
         return (k * (c * dx - s * dy), k * (s * dx + c * dy))
+
+    def _to_local_exact(self, p: Point) -> Point:
+        """``to_local`` on rationals: the same numbers, each coordinate built as one
+        fraction of integers (one gcd) instead of eight operations of Fractions."""
+        px, py, ox, oy = p[0], p[1], Fraction(self.origin[0]), Fraction(self.origin[1])
+        c, s, k = self.cos, self.sin, Fraction(self.scale)
+        a, b = px.numerator * ox.denominator - ox.numerator * px.denominator, px.denominator * ox.denominator
+        e, f = py.numerator * oy.denominator - oy.numerator * py.denominator, py.denominator * oy.denominator
+        if self.mirror:
+            e = -e
+        cn, cd, sn, sd = c.numerator, c.denominator, s.numerator, s.denominator
+        den = cd * sd * b * f * k.denominator
+        x = (cn * a * sd * f - sn * e * cd * b) * k.numerator
+        y = (sn * a * cd * f + cn * e * sd * b) * k.numerator
+        return (Fraction(x, den), Fraction(y, den))
 
     def to_global(self, p: Point) -> Point:
         c, s = self.cos, self.sin

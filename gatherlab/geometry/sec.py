@@ -15,6 +15,7 @@ hull of the points on it (for two points on it: their midpoint).
 """
 from __future__ import annotations
 
+import math
 import random
 from dataclasses import dataclass
 from itertools import combinations
@@ -54,12 +55,97 @@ def _circle3(p: Point, q: Point, r: Point, k) -> Circle:
 
 
 def smallest_enclosing_circle(points: Sequence[Point], kernel, *, seed: int = 0) -> Circle:
-    """The SEC of a non-empty set of points (duplicates are ignored)."""
+    """The SEC of a non-empty set of points (duplicates are ignored).
+
+    On an exact kernel the circle is first looked for in floats: Welzl's
+    algorithm on the points rounded to floats names two or three support points,
+    their circle is built exactly, and it is taken only if it is proven, exactly,
+    to be the SEC (every point inside or on it, and its centre in the hull of its
+    support: for two points, their midpoint). The SEC is unique, so this is the
+    circle exact Welzl finds; when the proof fails (near-degenerate points),
+    exact Welzl decides."""
     pts = list(dict.fromkeys(points))
     if not pts:
         raise ValueError("the smallest enclosing circle of no point is undefined")
     random.Random(seed).shuffle(pts)
     k = kernel
+    if k.exact and len(pts) > 3:
+        guided = _float_guided(pts, k)
+        if guided is not None:
+            return guided
+    return _welzl(pts, k)
+
+
+def _float_guided(pts: list, k) -> Circle | None:
+    try:
+        fl = [(p[0].numerator / p[0].denominator, p[1].numerator / p[1].denominator) for p in pts]
+    except (OverflowError, AttributeError):
+        return None
+    support = _float_support(fl)
+    if support is None:
+        return None
+    sup = [pts[i] for i in support]
+    if len(sup) == 2:
+        c = _circle2(sup[0], sup[1], k)
+    else:
+        centre = k.circumcentre(*sup)
+        if centre is None:
+            return None
+        c = Circle(centre, k.sq_dist(centre, sup[0]), tuple(sup))
+        o = k.orientation
+        a, b, d = sup
+        turn = o(a, b, d)
+        # the centre in the closed triangle of its support: the circle is minimal
+        if turn == 0 or any(o(x, y, centre) * turn < 0 for x, y in ((a, b), (b, d), (d, a))):
+            return None
+    if all(k.in_circle(p, c.centre, c.r2) <= 0 for p in pts):
+        return c
+    return None
+
+
+def _float_support(fl: list) -> list[int] | None:
+    """Indices of the support of the SEC of float points (Welzl in floats, with a
+    relative slack so that round-off does not loop), or None."""
+    def circ2(i, j):
+        (ax, ay), (bx, by) = fl[i], fl[j]
+        cx, cy = (ax + bx) / 2, (ay + by) / 2
+        return cx, cy, (ax - cx) ** 2 + (ay - cy) ** 2, [i, j]
+
+    def circ3(i, j, m):
+        (ax, ay), (bx, by), (cx, cy) = fl[i], fl[j], fl[m]
+        bx, by, cx, cy = bx - ax, by - ay, cx - ax, cy - ay
+        d = 2 * (bx * cy - by * cx)
+        if d == 0:
+            return None
+        b2, c2 = bx * bx + by * by, cx * cx + cy * cy
+        ux, uy = (cy * b2 - by * c2) / d, (bx * c2 - cx * b2) / d
+        return ax + ux, ay + uy, ux * ux + uy * uy, [i, j, m]
+
+    def outside(i, c):
+        x, y = fl[i]
+        return (x - c[0]) ** 2 + (y - c[1]) ** 2 > c[2] * (1 + 1e-10) + 1e-300
+
+    c = (fl[0][0], fl[0][1], 0.0, [0])
+    for i in range(1, len(fl)):
+        if not outside(i, c):
+            continue
+        c = (fl[i][0], fl[i][1], 0.0, [i])
+        for j in range(i):
+            if not outside(j, c):
+                continue
+            c = circ2(i, j)
+            for m in range(j):
+                if outside(m, c):
+                    c3 = circ3(i, j, m)
+                    if c3 is None:
+                        return None
+                    c = c3
+    if len(c[3]) < 2 or not all(math.isfinite(v) for v in c[:3]):
+        return None
+    return c[3]
+
+
+def _welzl(pts: list, k) -> Circle:
     c = _circle1(pts[0], k)
     for i in range(1, len(pts)):
         p = pts[i]

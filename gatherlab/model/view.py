@@ -13,7 +13,9 @@ Detection modes, applied for real:
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
+from fractions import Fraction
 
 Point = tuple
 
@@ -51,6 +53,13 @@ def read_count(k: int, detection: str) -> int:
     return 1
 
 
+def _fl(x: Fraction) -> float:
+    try:
+        return x.numerator / x.denominator
+    except OverflowError:
+        return math.inf if x > 0 else -math.inf
+
+
 def sense(config, robot: int, frame, detection: str):
     """The view of ``robot`` through ``frame``, and the global point behind each
     view point (kept by the engine, never shown to the algorithm)."""
@@ -60,7 +69,13 @@ def sense(config, robot: int, frame, detection: str):
         # The robot's own point is exactly the local origin, in both arithmetics.
         lp = (frame.scale * 0, frame.scale * 0) if p == own else frame.to_local(p)
         local.append((lp, read_count(k, detection), p))
-    local.sort(key=lambda t: (t[0][0], t[0][1]))
+    if local and isinstance(local[0][0][0], Fraction):
+        # lexicographic on the rationals, compared as floats first: rounding to
+        # the nearest float is monotone, so a float order is the exact order and
+        # only float ties are compared exactly
+        local.sort(key=lambda t: (_fl(t[0][0]), t[0][0], _fl(t[0][1]), t[0][1]))
+    else:
+        local.sort(key=lambda t: (t[0][0], t[0][1]))
     me = next(i for i, t in enumerate(local) if t[2] == own)
     view = View(tuple(t[0] for t in local), tuple(t[1] for t in local), me, detection)
     return view, [t[2] for t in local]
