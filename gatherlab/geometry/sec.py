@@ -81,7 +81,10 @@ def _float_guided(pts: list, k) -> Circle | None:
         fl = [(p[0].numerator / p[0].denominator, p[1].numerator / p[1].denominator) for p in pts]
     except (OverflowError, AttributeError):
         return None
-    support = _float_support(fl)
+    try:
+        support = _float_support(fl)
+    except (OverflowError, ZeroDivisionError):  # out of the float range: exact Welzl
+        return None
     if support is None:
         return None
     sup = [pts[i] for i in support]

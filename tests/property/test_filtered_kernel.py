@@ -10,7 +10,7 @@ from hypothesis import strategies as st
 from gatherlab.geometry.hull import convex_hull, on_hull
 from gatherlab.geometry.kernel import ExactKernel, PlainExactKernel
 from gatherlab.geometry.sec import smallest_enclosing_circle
-from tests.strategies import point
+from tests.strategies import point, rational_frames
 
 FILTERED, PLAIN = ExactKernel(), PlainExactKernel()
 # magnitudes from 2^-600 to 2^600: the filters' range guards are crossed both ways
@@ -111,3 +111,36 @@ def test_the_filter_decides_in_floats_when_it_can():
         assert calls  # an exact zero: decided on the rationals
     finally:
         kernel._exact_orientation = original
+
+
+@st.composite
+def sec_sets(draw):
+    """More than three points, often co-circular (integer points of one circle),
+    duplicated and scaled: where a float-guided SEC would pick a wrong support."""
+    ring = [(5, 0), (4, 3), (3, 4), (0, 5), (-3, 4), (-4, 3), (-5, 0), (-4, -3), (-3, -4), (0, -5), (3, -4),
+            (4, -3), (0, 0), (1, 1), (-2, 1)]
+    pts = draw(st.lists(st.sampled_from(ring) | st.tuples(st.integers(-6, 6), st.integers(-6, 6)),
+                        min_size=4, max_size=14))
+    s = draw(scale)
+    shift = draw(point)
+    return [(Fraction(x) * s + shift[0], Fraction(y) * s + shift[1]) for x, y in pts]
+
+
+@settings(max_examples=300, deadline=None)
+@given(sec_sets())
+def test_the_float_guided_sec_is_exact_welzl_s(pts):
+    from gatherlab.geometry.sec import _welzl
+
+    guided = smallest_enclosing_circle(pts, FILTERED)
+    plain = _welzl(list(dict.fromkeys(pts)), PLAIN)
+    assert (guided.centre, guided.r2) == (plain.centre, plain.r2)
+
+
+@settings(max_examples=300, deadline=None)
+@given(rational_frames(), point)
+def test_the_exact_frame_change_is_the_generic_one(frame, p):
+    dx, dy = p[0] - frame.origin[0], p[1] - frame.origin[1]
+    if frame.mirror:
+        dy = -dy
+    c, s, k = frame.cos, frame.sin, frame.scale
+    assert frame.to_local(p) == (k * (c * dx - s * dy), k * (s * dx + c * dy))
