@@ -9,10 +9,11 @@ move (``|d - q| > σ`` and ``λ |d - q| >= σ``) and the move is whole otherwise
 Every safety claim is checked at every instant, exactly.
 
 The answer is one of: it gathers at instant k; it follows the certificate's own
-execution (the same loop); it enters a loop of its own (a configuration similar
-to an earlier one, at the same point of the repeated schedule, with every
-robot active in between, so it repeats forever under that schedule); a claim
-breaks at instant t; or none of these within the passes played.
+execution (the same loop); it comes back to a configuration similar to an
+earlier one at the same point of the repeated schedule, with every robot active
+in between (a loop candidate: not certified, since the similarity's relabelling
+is not checked against the schedule's); a claim breaks at instant t; or none of
+these within the passes played.
 """
 from __future__ import annotations
 
@@ -127,10 +128,11 @@ def against(cert: dict, algorithm, passes: int = 30) -> dict:
             for i in seen.get((form, phase), []):
                 if set().union(*actives[i:]) == set(range(n)) and find_similarity(
                         configs[i].positions, config.positions):
-                    return {**base, "outcome": "a different loop", "instant": t + 1, "loop_start": i,
-                            "text": f"{alg.name} enters a loop of its own: configuration {t + 1} is similar to "
-                                    f"configuration {i} at the same point of the schedule, every robot active "
-                                    f"in between (the stops of {adjusted} move(s) made whole)"}
+                    return {**base, "outcome": "similar again", "instant": t + 1, "loop_start": i,
+                            "text": f"{alg.name} comes back to a similar configuration: configuration {t + 1} is "
+                                    f"similar to configuration {i} at the same point of the schedule, every robot "
+                                    f"active in between (a loop of its own if the similarity's relabelling is the "
+                                    f"schedule's; not certified here: the stops of {adjusted} move(s) made whole)"}
             seen.setdefault((form, phase), []).append(t + 1)
     if config.is_gathered:
         return {**base, "outcome": "gathers", "instant": len(configs) - 1,

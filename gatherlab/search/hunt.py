@@ -49,6 +49,7 @@ AUTO_SYSTEMATIC_MAX_N = 3  # the default search is systematic first for n up to 
 AUTO_MAX_STATES = 3000  # and expands at most this many states
 EXECUTORS = ("process", "dask")
 CHUNK = 4  # episodes a worker runs per task
+MAX_JOBS = 256
 
 EXACT = ExactKernel()
 TOLERANCE = 1e-9  # of the float replays
@@ -216,6 +217,8 @@ class Hunt:
                             ("--jobs", jobs, 1), ("--lookahead", lookahead, 1), ("--tries", tries, 1)):
             if v is not None and (isinstance(v, bool) or not isinstance(v, int) or v < lo):
                 raise GatherlabError(f"{name} must be an integer >= {lo}, got {v!r}")
+        if self.jobs_ok(jobs) is False:
+            raise GatherlabError(f"--jobs is at most {MAX_JOBS}, got {jobs}")
         if box is not None and box > 6:
             raise GatherlabError(f"--box is at most 6 (the starts are every multiset of the box), got {box}")
         self.box, self.depth, self.max_states = box, depth, int(max_states)
@@ -272,6 +275,10 @@ class Hunt:
                        "lookahead": self.lookahead, "seed_from": self.seed_starts or None}
         if self.rigid:
             self.params["sigma"] = None
+
+    @staticmethod
+    def jobs_ok(jobs) -> bool:
+        return not (isinstance(jobs, int) and jobs > MAX_JOBS)
 
     def _episode_rng(self, k: int):
         """Episode k's own stream: the same episode whatever process runs it."""
@@ -542,8 +549,9 @@ class Hunt:
             systematic = [n for n in self.ns if n % 2 == 1 and (
                 self.search == "systematic" or (self.search == "auto" and n <= AUTO_SYSTEMATIC_MAX_N))]
             # in auto mode the systematic search gets at most half of the time and
-            # AUTO_MAX_STATES states (so that it leaves time to the episodes, and an
-            # --episodes count stays reproducible); --systematic has the whole budget
+            # AUTO_MAX_STATES states, so that it leaves time to the episodes (its
+            # answer is the same on any machine unless the time cuts it, and then
+            # it says so); --systematic has the whole budget
             share = self.deadline if self.search == "systematic" else time.time() + self.budget / 2
             for n in systematic:
                 self.run_systematic(n, pool, share)
@@ -613,7 +621,7 @@ class Hunt:
             mapper = None if pool is None else (lambda chunks, adv=adv, name=self.alg.name: pool.map(
                 expand_chunk, [(name, adv, c) for c in chunks]))
             now = time.time()
-            deadline = now + (self.deadline - now) / (len(todo) - j) if self.episodes is None else float("inf")
+            deadline = now + (self.deadline - now) / (len(todo) - j)
             depth = self.partial_depth if stops == "all" else (
                 self.depth if self.depth is not None else default_depth(n))
             box = self.box if self.box is not None else (None if stops == "full" else 1)
@@ -831,7 +839,7 @@ def format_report(rep: dict) -> str:
         lines += [f"  {v['model'] + ': ' if v.get('model') else ''}{v['words']} ({v['seconds']} s)"
                   for v in rep["systematic"]]
     if rep.get("lattice"):
-        lines += ["", "the weakest model searched that breaks each claim:"]
+        lines += ["", "the weakest model searched that breaks each claim (the first of the walk, weakest first):"]
         for c, by_n in rep["lattice"].items():
             if not by_n:
                 lines.append(f"  {c:18} none of the models searched (volumes above)")

@@ -35,7 +35,7 @@ from __future__ import annotations
 import time
 from dataclasses import dataclass, field
 from fractions import Fraction
-from itertools import combinations_with_replacement, product
+from itertools import combinations_with_replacement, permutations, product
 
 from ..algorithms.base import get_algorithm
 from ..claims.certificate import Certificate
@@ -102,7 +102,7 @@ class Adversary:
                 "fairness_bound": self.bound(n), "movement": self.movement,
                 "sigma": [_s(self.sigma)] * n, "multiplicity": self.multiplicity, "frames": self.frames}
 
-    def words(self, n: int) -> str:
+    def words(self, n: int, invariant: bool = True) -> str:
         sched = {"fsync": "every robot at every instant (FSYNC)",
                  "round-robin": "round-robin in every order",
                  "ssync": f"every activation set with fairness bound {self.bound(n)}"}[self.scheduler]
@@ -110,6 +110,9 @@ class Adversary:
             f"every stop kind (whole, the σ floor, half-way, on an occupied point; σ = {_s(self.sigma)})")
         frames = {"global": "one global frame", "chirality": "frames of one chirality (every tie outcome)",
                   "random": "any frames (every tie outcome)"}[self.frames]
+        if not invariant and self.frames != "global":
+            frames = {"chirality": "frames of one chirality: the 4 axis-aligned unit frames",
+                      "random": "any frames: the 8 axis-aligned unit frames, mirrored or not"}[self.frames]
         return f"{sched}, {stops}, {frames}, {self.multiplicity} multiplicity detection"
 
 
@@ -126,44 +129,60 @@ def starts_words(kind: str, box: int) -> str:
     return f"every start with integer coordinates in [-{box}, {box}]^2"
 
 
-def grid_starts(n: int, box: int, kind: str = "box") -> tuple[list[tuple], int]:
-    """One start per similarity class of the not-gathered multisets of ``n``
-    integer points of ``[-box, box]²`` (or of :data:`CIRCLE` when ``kind`` is
-    "circle"), and how many multisets were looked at.
+IDENTIFY = ("similarity", "isometry", "exact")
 
-    Of the box, only multisets touching its left and bottom sides are generated:
-    every multiset of the box is a translate of one of them."""
+
+def identity_key(positions, labels, identify: str) -> tuple:
+    """The key two states share when the search identifies them: up to
+    similarity, up to isometry, or (``exact``) only when their labelled positions
+    are the same multiset."""
+    if identify == "exact":
+        return tuple(sorted(zip(positions, labels))) if labels is not None else tuple(sorted(positions))
+    return state_key(positions, labels, isometry=identify == "isometry")
+
+
+def grid_starts(n: int, box: int, kind: str = "box", identify: str = "similarity",
+                deadline: float = float("inf")) -> tuple[list[tuple], int, bool]:
+    """One start per class (``identify``: of similarity, of isometry, or every
+    multiset) of the not-gathered multisets of ``n`` integer points of
+    ``[-box, box]²`` (or of :data:`CIRCLE` when ``kind`` is "circle"), how many
+    multisets were looked at, and whether all were (the deadline may cut it).
+
+    Of the box, up to similarity or isometry, only multisets touching its left
+    and bottom sides are generated: every multiset of the box is a translate of
+    one of them."""
     if kind not in START_CLASSES:
         raise GatherlabError(f"--starts is box or circle, got {kind!r}")
     if box < 1:
         raise GatherlabError(f"--box must be >= 1, got {box}")
     circle = kind == "circle"
+    translate = not circle and identify != "exact"
     pts = CIRCLE if circle else [(x, y) for x in range(-box, box + 1) for y in range(-box, box + 1)]
     seen: dict = {}
     looked = 0
     for combo in combinations_with_replacement(pts, n):
-        if combo[0] == combo[-1] or not circle and (combo[0][0] != -box or min(p[1] for p in combo) != -box):
+        if combo[0] == combo[-1] or translate and (combo[0][0] != -box or min(p[1] for p in combo) != -box):
             continue
         looked += 1
+        if looked % 4096 == 0 and time.time() > deadline:
+            return list(seen.values()), looked, False
         positions = tuple((Fraction(x), Fraction(y)) for x, y in combo)
-        key = state_key(positions, None)
+        key = identity_key(positions, None, identify)
         if key not in seen:
             seen[key] = positions
-    return list(seen.values()), looked
+    return list(seen.values()), looked, True
 
 
 # -- the adversary's choices at one state --------------------------------------
-def initial_labels(adv: Adversary, positions) -> list[tuple]:
+def initial_labels(adv: Adversary, positions, identify: str = "similarity") -> list[tuple]:
     n = len(positions)
     if adv.scheduler == "round-robin":
         # label = instants since the robot's turn; the robot labelled n-1 goes next.
-        # Every order, up to the symmetries of the start.
-        from itertools import permutations
-
+        # Every order, up to the symmetries of the start that the search identifies.
         seen, out = set(), []
         for order in permutations(range(n)):
             lab = tuple(n - 1 - order.index(i) for i in range(n))
-            key = state_key(positions, lab)
+            key = identity_key(positions, lab, identify)
             if key not in seen:
                 seen.add(key)
                 out.append(lab)
@@ -227,15 +246,17 @@ class Expander:
         self.adv = adv
         self.palette = palette(adv.frames)
         self.invariant = bool(getattr(self.alg, "frame_invariant", False))
+        # states (and starts) are identified up to similarity when every move is
+        # whole, up to isometry when σ fixes a scale, and not at all for an
+        # algorithm that does not declare itself frame-invariant
+        self.identify = "exact" if not self.invariant else "isometry" if adv.stops == "all" else "similarity"
 
     def key(self, positions, labels) -> tuple:
         if len(set(positions)) == 1:
             # gathered: where does not matter, the labels do (a gathered state is
             # expanded too: the closure claim is about what follows it)
             return (GATHERED, len(positions), tuple(sorted(labels)))
-        if not self.invariant:
-            return (tuple(positions), tuple(labels))
-        return state_key(positions, labels, isometry=self.adv.stops == "all")
+        return identity_key(positions, labels, self.identify)
 
     def outcomes(self, config, r, cache) -> list[tuple]:
         """``(decision, destination, frame spec)`` for every distinct destination
@@ -429,24 +450,30 @@ class Systematic:
     def run(self) -> dict:
         t0 = time.monotonic()
         g = self.graph
-        grid, self.looked = grid_starts(self.n, self.box, self.start_kind)
+        grid, self.looked, enumerated = grid_starts(self.n, self.box, self.start_kind, self.ex.identify,
+                                                    self.deadline)
+        if not enumerated:
+            self.stats["stopped"] = "the time budget was spent enumerating the starts"
+            self.stats["complete_depth"] = -1
+            self.elapsed = time.monotonic() - t0
+            return self.report()
         self.starts = []
         seen = set()
         for lab, pos in self.extra_starts:
-            key = state_key(pos, None)
+            key = identity_key(pos, None, self.ex.identify)
             if key not in seen and len(set(pos)) > 1:
                 seen.add(key)
                 self.labels_of[len(self.starts)] = lab
                 self.starts.append(pos)
         self.extra = len(self.starts)
         self.grid_classes = len(grid)
-        self.starts += [p for p in grid if state_key(p, None) not in seen]
+        self.starts += [p for p in grid if identity_key(p, None, self.ex.identify) not in seen]
         frontier = []
         for root, positions in enumerate(self.starts):
             config = Configuration(positions)
             for f in check_configuration(config, 0, EXACT):
                 self._safety(root, [], f.claim, f.detail)
-            for lab in initial_labels(self.adv, positions):
+            for lab in initial_labels(self.adv, positions, self.ex.identify):
                 key = self.ex.key(positions, lab)
                 if key not in g.index:
                     frontier.append(g.add(key, positions, lab, 0, None, None, root))
@@ -459,16 +486,16 @@ class Systematic:
             if len(g.keys) >= self.max_states:
                 self.stats["stopped"] = f"the state budget ({self.max_states}) was spent"
                 break
-            if time.monotonic() > self.deadline:
+            if time.time() > self.deadline:
                 self.stats["stopped"] = "the time budget was spent"
                 break
             frontier = []
             complete = True
-            for start in range(0, len(todo), self.chunk * 16):
-                block = todo[start:start + self.chunk * 16]
-                if time.monotonic() > self.deadline or len(g.keys) >= self.max_states:
+            for start in range(0, len(todo), self.chunk * 4):
+                block = todo[start:start + self.chunk * 4]
+                if time.time() > self.deadline or len(g.keys) >= self.max_states:
                     complete = False
-                    self.stats["stopped"] = ("the time budget was spent" if time.monotonic() > self.deadline
+                    self.stats["stopped"] = ("the time budget was spent" if time.time() > self.deadline
                                              else f"the state budget ({self.max_states}) was spent")
                     break
                 chunks = [[(g.positions[i], g.labels[i], d) for i in block[j:j + self.chunk]]
@@ -507,8 +534,9 @@ class Systematic:
 
     # -- lassos --------------------------------------------------------------------
     def _cycles(self, tries: int = 40) -> None:
-        """Cycles of the explored graph, rebuilt as lassos and certified; the
-        shortest valid one is kept."""
+        """Cycles of the explored graph (the first ``tries`` back edges of a
+        depth-first walk), rebuilt as lassos and certified; the shortest valid
+        one of them is kept."""
         g = self.graph
         colour = [0] * len(g.keys)  # 0 new, 1 on the stack, 2 done
         back = []
@@ -596,8 +624,7 @@ class Systematic:
                 "scheduler": self.adv.scheduler, "fairness_bound": self.adv.bound(self.n),
                 "stops": self.adv.stops, "movement": self.adv.movement, "frames": self.adv.frames,
                 "multiplicity": self.adv.multiplicity,
-                "identified_up_to": ("similarity" if self.adv.stops == "full" else "isometry")
-                if self.ex.invariant else "nothing (exact positions: the algorithm does not declare frame_invariant)",
+                "identified_up_to": self.ex.identify,
                 "stopped": self.stats["stopped"], "closed": self.stats["closed"]}
 
     def report(self) -> dict:
@@ -606,14 +633,20 @@ class Systematic:
     def words(self) -> str:
         v = self.volume()
         d = v["complete_depth"]
+        if d < 0:
+            return (f"n = {self.n}: {starts_words(self.start_kind, self.box)}: the time budget was spent "
+                    f"enumerating the starts ({v['multisets']} multisets looked at): nothing is claimed")
         reach = ("every depth (no new state after "
                  f"{max(self.graph.depth, default=0)} instants: every reachable state was expanded)"
                  if v["closed"] else f"to depth {d}" if d == v["depth"] else
                  f"to depth {d} only (asked {v['depth']}: {v['stopped']})")
         found = ", ".join(f"{c} ({len(cert['steps'])} instants)" for c, cert in sorted(self.found.items()))
         extra = f", the starts of {self.extra} certificate(s) first" if getattr(self, "extra", 0) else ""
-        return (f"n = {self.n}: {starts_words(self.start_kind, self.box)} up to "
-                f"similarity ({getattr(self, 'grid_classes', v['start_classes'])} classes){extra}; "
-                f"{self.adv.words(self.n)}; {reach}: "
+        up_to = {"similarity": "up to similarity", "isometry": "up to isometry (σ fixes a scale)",
+                 "exact": "(not identified: the algorithm does not declare frame_invariant)"
+                 }[self.ex.identify]
+        return (f"n = {self.n}: {starts_words(self.start_kind, self.box)} {up_to} "
+                f"({getattr(self, 'grid_classes', v['start_classes'])} classes){extra}; "
+                f"{self.adv.words(self.n, self.ex.invariant)}; {reach}: "
                 f"{v['states']} states ({v['shapes']} shapes) expanded: "
                 + (f"found {found}" if found else "no counterexample"))

@@ -50,7 +50,7 @@ def test_certify_against_says_when_the_other_algorithm_gathers_or_loops_on_its_o
     # the paper's loop against dp-restless: the same moves (no robot is ever gathered)
     code, out, _ = run(capsys, "certify", str(DOCS / "dieudonne-petit-rigid--non-gathering-n3.json"),
                        "--against", "sec-centre", "--json")
-    assert json.loads(out)["outcome"] in ("same loop", "a different loop", "gathers", "claim broken")
+    assert json.loads(out)["outcome"] in ("same loop", "similar again", "gathers", "claim broken")
 
 
 def test_certify_against_refuses_what_it_cannot_do(capsys, tmp_path):

@@ -33,7 +33,8 @@ def _classes_by_brute_force(n, box):
 
 @pytest.mark.parametrize("n, box", [(2, 1), (3, 1), (4, 1), (2, 2)])
 def test_the_start_classes_are_the_similarity_classes(n, box):
-    starts, looked = grid_starts(n, box)
+    starts, looked, complete = grid_starts(n, box)
+    assert complete
     assert len(starts) == _classes_by_brute_force(n, box)
     assert looked >= len(starts)
     # no two starts similar, none gathered
