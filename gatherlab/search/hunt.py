@@ -528,8 +528,8 @@ class Hunt:
         (KeyboardInterrupt, :class:`Interrupted`) ends it: what was found is on
         disk as it was found, and the summary is written either way.
 
-        First the systematic search of every n it applies to (``search``: auto
-        for n <= 3, systematic for every n, random for none; in auto mode it gets
+        First the systematic search of every odd n it applies to (``search``:
+        auto for n <= 3, systematic for every odd n, random for none; in auto mode it gets
         at most half of the time budget), then random episodes for the rest of the
         budget (none when ``search="systematic"``)."""
         t0 = time.monotonic()
