@@ -10,7 +10,8 @@ from ..geometry.kernel import ExactKernel, FloatKernel
 from ..model.configuration import Configuration
 
 
-def _frames(step, config, kernel):
+def step_frames(step, config, kernel):
+    """The frames a certificate's step gives its active robots (the identity when it names none)."""
     out = {}
     for r in step["active"]:
         f = step.get("frames", {}).get(str(r), {"cos": "1", "sin": "0", "scale": "1", "mirror": False})
@@ -26,7 +27,7 @@ def replay(cert: dict, alg, detection: str, kernel):
     an = Analysis(config, kernel)
     for t, step in enumerate(cert["steps"]):
         lam = {int(r): kernel.num(Fraction(v)) for r, v in step["stops"].items()}
-        s = transition(config, set(step["active"]), frames=_frames(step, config, kernel), algorithm=alg,
+        s = transition(config, set(step["active"]), frames=step_frames(step, config, kernel), algorithm=alg,
                        kernel=kernel, detection=detection, stop=lambda r, q, d, lam=lam: lam.get(r, kernel.num(1)))
         after = Analysis(s.after, kernel)
         fails.extend((f.claim, f.instant) for f in check_transition(s, t, kernel, before=an, after=after))

@@ -12,7 +12,7 @@ from __future__ import annotations
 from fractions import Fraction
 
 from ..geometry.frames import Frame
-from ..geometry.kernel import ExactKernel
+from ..geometry.kernel import ExactKernel, exact_str
 from ..policies.movement import sigma_lambda
 
 _ROT = [(1, 0), (0, 1), (-1, 0), (0, -1)]
@@ -90,7 +90,7 @@ def choose_stops(rng, config, moves: dict, sigma: list, rigid: bool) -> dict:
         for p in config.counts:
             if p in (q, d):
                 continue
-            t = _on(p, q, d)
+            t = fraction_on(p, q, d)
             if t is not None and legal(t, d2[r], sigma[r]):
                 plans.append({r: t})
     if plans and rng.random() < 0.5:
@@ -119,11 +119,20 @@ def choose_stops(rng, config, moves: dict, sigma: list, rigid: bool) -> dict:
     return lam
 
 
+def step_record(active, lam: dict, specs: dict) -> dict:
+    """One instant as certificates write it: who is active, each stop λ, each frame."""
+    order = sorted(active)
+    return {"active": order,
+            "stops": {str(r): exact_str(Fraction(lam[r])) for r in order},
+            "frames": {str(r): {"cos": str(specs[r][0]), "sin": str(specs[r][1]), "scale": "1",
+                                "mirror": specs[r][2]} for r in order}}
+
+
 def _sq(a, b):
     return (a[0] - b[0]) ** 2 + (a[1] - b[1]) ** 2
 
 
-def _on(p, q, d):
+def fraction_on(p, q, d):
     """t with p = q + t (d - q), 0 < t < 1, or None."""
     v = (d[0] - q[0], d[1] - q[1])
     w = (p[0] - q[0], p[1] - q[1])

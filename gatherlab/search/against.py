@@ -22,10 +22,10 @@ from fractions import Fraction
 from ..algorithms.base import get_algorithm
 from ..claims.certificate import Certificate
 from ..claims.certify import Invalid, check, replay
+from ..claims.replay import step_frames, unrolled
 from ..claims.monitors import Analysis, check_transition
 from ..engine.transition import apply_moves, decide_step
 from ..errors import GatherlabError
-from ..geometry.frames import Frame
 from ..geometry.kernel import ExactKernel
 from ..model.configuration import Configuration
 from .adversary import legal
@@ -35,52 +35,17 @@ from .similarity import find_similarity
 EXACT = ExactKernel()
 
 
-def _q(v) -> Fraction:
-    return Fraction(str(v))
-
-
-def _frame(spec, origin) -> Frame:
-    if not spec:
-        return Frame(origin, Fraction(1), Fraction(0), Fraction(1), False)
-    return Frame(origin, _q(spec.get("cos", 1)), _q(spec.get("sin", 0)), _q(spec.get("scale", 1)),
-                 bool(spec.get("mirror", False)))
-
-
-def schedule(cert: dict, passes: int):
-    """``(instant, active, frames, stops)`` of the certificate's schedule; a loop
-    is repeated ``passes`` times with its relabelling."""
-    steps = cert["steps"]
-    n = len(cert["initial"])
-    L = cert.get("loop_start") if cert["kind"] == "non-gathering" else None
-    perm = cert.get("permutation") or list(range(n))
-    t = 0
-    for s in steps[: L if L is not None else len(steps)]:
-        yield t, s["active"], {int(r): f for r, f in s.get("frames", {}).items()}, \
-            {int(r): _q(v) for r, v in s.get("stops", {}).items()}, 0
-        t += 1
-    if L is None:
-        return
-    relabel = list(range(n))
-    for k in range(passes):
-        for s in steps[L:]:
-            yield (t, [relabel[r] for r in s["active"]],
-                   {relabel[int(r)]: f for r, f in s.get("frames", {}).items()},
-                   {relabel[int(r)]: _q(v) for r, v in s.get("stops", {}).items()}, k)
-            t += 1
-        relabel = [perm[relabel[i]] for i in range(n)]
-
-
 def against(cert: dict, algorithm, passes: int = 30) -> dict:
     """What ``algorithm`` does on the certificate's start and schedule."""
     check(cert)  # a certificate that does not hold is not replayed against anything
     alg = get_algorithm(algorithm)
     model = cert["model"]
     n = len(cert["initial"])
-    sigma = [_q(s) for s in model["sigma"]]
+    sigma = [Fraction(s) for s in model["sigma"]]
     rigid = model["movement"] == "rigid"
     detection = model["multiplicity"]
     own, _, _, _ = replay(cert)  # the certified algorithm's own configurations
-    config = Configuration(tuple((_q(x), _q(y)) for x, y in cert["initial"]))
+    config = Configuration(tuple((Fraction(x), Fraction(y)) for x, y in cert["initial"]))
     configs = [config]
     seen: dict = {}
     same = True
@@ -90,16 +55,19 @@ def against(cert: dict, algorithm, passes: int = 30) -> dict:
     L = cert.get("loop_start") if cert["kind"] == "non-gathering" else None
     period = len(cert["steps"]) - L if L is not None else None
     actives: list = []
-    for t, active, frames, stops, _k in schedule(cert, passes):
+    # the loop repeated with its relabelling, as the float replays repeat it
+    steps = unrolled(cert, passes - 1)["steps"] if L is not None else cert["steps"]
+    for t, s in enumerate(steps):
         if config.is_gathered:
             return {**base, "outcome": "gathers", "instant": t,
                     "text": f"{alg.name} gathers at instant {t} on this schedule"}
-        fr = {r: _frame(frames.get(r), config.positions[r]) for r in active}
-        decided = decide_step(config, active, frames=fr, algorithm=alg, kernel=EXACT, detection=detection)
+        active = s["active"]
+        decided = decide_step(config, active, frames=step_frames(s, config, EXACT), algorithm=alg, kernel=EXACT,
+                              detection=detection)
         lam = {}
         for r, _, d in decided:
             q = config.positions[r]
-            want = stops.get(r, Fraction(1))
+            want = Fraction(s["stops"].get(str(r), "1"))
             d2 = (d[0] - q[0]) ** 2 + (d[1] - q[1]) ** 2
             if want != 1 and (rigid or not legal(want, d2, sigma[r])):
                 want = Fraction(1)

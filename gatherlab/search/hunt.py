@@ -35,7 +35,7 @@ from ..errors import GatherlabError
 from ..geometry.kernel import ExactKernel, exact_str, parse_number
 from ..model.configuration import Configuration
 from ..model.view import detection_at_least
-from .adversary import choose_active, choose_stops, make_frame, palette
+from .adversary import choose_active, choose_stops, make_frame, palette, step_record
 from .bivalent import bivalent_certificate
 from ..claims.replay import compare_float
 from .canonical import canonical_form
@@ -217,7 +217,7 @@ class Hunt:
                             ("--jobs", jobs, 1), ("--lookahead", lookahead, 1), ("--tries", tries, 1)):
             if v is not None and (isinstance(v, bool) or not isinstance(v, int) or v < lo):
                 raise GatherlabError(f"{name} must be an integer >= {lo}, got {v!r}")
-        if self.jobs_ok(jobs) is False:
+        if jobs > MAX_JOBS:
             raise GatherlabError(f"--jobs is at most {MAX_JOBS}, got {jobs}")
         if box is not None and box > 6:
             raise GatherlabError(f"--box is at most 6 (the starts are every multiset of the box), got {box}")
@@ -275,10 +275,6 @@ class Hunt:
                        "lookahead": self.lookahead, "seed_from": self.seed_starts or None}
         if self.rigid:
             self.params["sigma"] = None
-
-    @staticmethod
-    def jobs_ok(jobs) -> bool:
-        return not (isinstance(jobs, int) and jobs > MAX_JOBS)
 
     def _episode_rng(self, k: int):
         """Episode k's own stream: the same episode whatever process runs it."""
@@ -374,11 +370,7 @@ class Hunt:
             active, specs, lam, step, after, fails = chosen
             for i in range(n):
                 idle[i] = 0 if i in active else idle[i] + 1
-            ep.steps.append({
-                "active": sorted(active),
-                "stops": {str(r): _s(lam[r]) for r in sorted(active)},
-                "frames": {str(r): {"cos": str(specs[r][0]), "sin": str(specs[r][1]), "scale": "1",
-                                    "mirror": specs[r][2]} for r in sorted(active)}})
+            ep.steps.append(step_record(active, lam, specs))
             ep.cases.append(step.case)
             stats.instants += 1
             config, an = step.after, after

@@ -46,7 +46,7 @@ from ..errors import GatherlabError
 from ..geometry.kernel import ExactKernel, exact_str
 from ..model.configuration import Configuration
 from ..policies.movement import sigma_lambda
-from .adversary import legal, make_frame, palette
+from .adversary import fraction_on, legal, make_frame, palette, step_record
 from .canonical import GATHERED, labelled_similarity, state_key
 
 EXACT = ExactKernel()
@@ -225,13 +225,10 @@ def _stop_options(adv: Adversary, config, q, d) -> list[Fraction]:
     out = [Fraction(1)]
     floor = sigma_lambda(d2, adv.sigma, EXACT)
     cands = [floor, Fraction(1, 2)]
-    v = (d[0] - q[0], d[1] - q[1])
     for p in config.counts:
-        w = (p[0] - q[0], p[1] - q[1])
-        if p not in (q, d) and v[0] * w[1] - v[1] * w[0] == 0:
-            t = (w[0] * v[0] + w[1] * v[1]) / d2
-            if 0 < t < 1:
-                cands.append(t)
+        t = fraction_on(p, q, d) if p not in (q, d) else None
+        if t is not None:
+            cands.append(t)
     for lam in cands:
         if lam not in out and legal(lam, d2, adv.sigma):
             out.append(lam)
@@ -323,11 +320,7 @@ class Expander:
                 if key in seen_keys and not fails:
                     continue
                 seen_keys.add(key)
-                record = {
-                    "active": sorted(active),
-                    "stops": {str(r): _s(lam[r]) for r in sorted(active)},
-                    "frames": {str(r): {"cos": str(frames[r][0]), "sin": str(frames[r][1]), "scale": "1",
-                                        "mirror": frames[r][2]} for r in sorted(active)}}
+                record = step_record(active, lam, frames)
                 out.append((record, step.after.positions, new_labels, key,
                             [(f.claim, f.detail) for f in fails], step.case))
         return out

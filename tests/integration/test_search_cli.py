@@ -47,10 +47,11 @@ def test_certify_against_says_when_the_other_algorithm_gathers_or_loops_on_its_o
                        "dieudonne-petit", "--json")
     ans = json.loads(out)
     assert code == 0 and ans["outcome"] == "gathers" and ans["instant"] == 1
-    # the paper's loop against dp-restless: the same moves (no robot is ever gathered)
+    # the paper's loop against "every robot to the SEC centre": with no two robots on a point
+    # and none inside the SEC, that is Algorithm 1's move too
     code, out, _ = run(capsys, "certify", str(DOCS / "dieudonne-petit-rigid--non-gathering-n3.json"),
                        "--against", "sec-centre", "--json")
-    assert json.loads(out)["outcome"] in ("same loop", "similar again", "gathers", "claim broken")
+    assert json.loads(out)["outcome"] == "same loop"
 
 
 def test_certify_against_refuses_what_it_cannot_do(capsys, tmp_path):

@@ -5,7 +5,7 @@ from fractions import Fraction
 
 import pytest
 
-from gatherlab.claims.certify import check
+from gatherlab.claims.certify import check, replay
 from gatherlab.search import Hunt
 from gatherlab.search.systematic import Adversary, Systematic
 
@@ -26,9 +26,9 @@ def test_the_right_isosceles_loop_for_n3():
     rep = Systematic("dieudonne-petit", 3, box=2, depth=8).run()
     cert = rep["found"]["non-gathering"]
     assert check(cert).startswith("valid")
-    L = cert["loop_start"]
-    # every configuration of the loop is a right isosceles triangle, every move whole
-    assert _right_isosceles(cert["initial"]) or L > 0
+    # every configuration of the execution is a right isosceles triangle, every move whole
+    configs = replay(cert)[0]
+    assert all(_right_isosceles(c) for c in configs) and len(configs) == len(cert["steps"]) + 1
     assert all(v == "1" for s in cert["steps"] for v in s["stops"].values())
     assert {"der", "theorem"} <= set(cert["claims"])
     assert cert["model"]["movement"] == "non-rigid" and cert["model"]["frames"] == "random"
