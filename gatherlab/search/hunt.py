@@ -42,7 +42,7 @@ from .canonical import canonical_form
 from .similarity import find_similarity, scale2
 from .starts import SHAPES, hunt_start
 from .store import Store
-from .systematic import START_CLASSES, STOPS, Adversary, Systematic, default_depth, expand_chunk
+from .systematic import STOPS, Adversary, Systematic, default_depth, expand_chunk, parse_starts
 
 SEARCHES = ("auto", "systematic", "random")
 AUTO_SYSTEMATIC_MAX_N = 3  # the default search is systematic first for n up to this
@@ -237,8 +237,7 @@ class Hunt:
         if self.lattice and not any(n % 2 for n in self.ns):
             raise GatherlabError("--lattice searches odd n (for even n the bivalent start already "
                                  "breaks every algorithm)")
-        if starts not in START_CLASSES:
-            raise GatherlabError(f"--starts is box or circle, got {starts!r}")
+        parse_starts(starts)
         self.start_kind = starts
         # the starts of a folder of certificates: searched first by the systematic
         # search, and a start shape of their own for the episodes

@@ -32,6 +32,7 @@ all of them.
 """
 from __future__ import annotations
 
+import math
 import time
 from dataclasses import dataclass, field
 from fractions import Fraction
@@ -120,13 +121,46 @@ class Adversary:
 # the 12 integer points of the circle x² + y² = 25, and its centre
 CIRCLE = [(5, 0), (4, 3), (3, 4), (0, 5), (-3, 4), (-4, 3), (-5, 0), (-4, -3), (-3, -4), (0, -5), (3, -4),
           (4, -3), (0, 0)]
-START_CLASSES = ("box", "circle")
+START_CLASSES = ("box", "circle", "circle:K")
+MAX_CIRCLE_R2 = 10 ** 6
+
+
+def circle_points(r2: int) -> list[tuple[int, int]]:
+    """The integer points of the circle x² + y² = r2, counter-clockwise from the
+    positive x axis, then its centre."""
+    pts = [(x, y) for x in range(-math.isqrt(r2), math.isqrt(r2) + 1)
+           for y in {math.isqrt(r2 - x * x), -math.isqrt(r2 - x * x)} if x * x + y * y == r2]
+    return sorted(pts, key=lambda p: math.atan2(p[1], p[0]) % (2 * math.pi)) + [(0, 0)]
+
+
+def parse_starts(kind) -> int | None:
+    """The squared radius of a circle start class (``circle`` is ``circle:25``),
+    None for the box; a one-line error for anything else."""
+    if kind == "box":
+        return None
+    if kind == "circle":
+        return 25
+    k = str(kind)
+    r2 = k[len("circle:"):] if k.startswith("circle:") else ""
+    if not (r2.isascii() and r2.isdigit()) or not 1 <= int(r2) <= MAX_CIRCLE_R2:
+        raise GatherlabError(f"--starts is box, circle or circle:K (the integer points of x² + y² = K, "
+                             f"1 <= K <= {MAX_CIRCLE_R2}), got {kind!r}")
+    if len(circle_points(int(r2))) == 1:
+        raise GatherlabError(f"--starts {k}: the circle x² + y² = {int(r2)} has no integer points")
+    return int(r2)
 
 
 def starts_words(kind: str, box: int) -> str:
-    if kind == "circle":
-        return "every start on the 12 integer points of the circle x² + y² = 25 and its centre"
+    r2 = parse_starts(kind)
+    if r2 is not None:
+        return (f"every start on the {len(circle_points(r2)) - 1} integer points of the circle "
+                f"x² + y² = {r2} and its centre")
     return f"every start with integer coordinates in [-{box}, {box}]^2"
+
+
+def starts_shape(kind: str, box: int) -> str:
+    r2 = parse_starts(kind)
+    return f"circle x^2 + y^2 = {r2} and centre" if r2 is not None else f"grid [-{box}, {box}]^2"
 
 
 IDENTIFY = ("similarity", "isometry", "exact")
@@ -145,19 +179,19 @@ def grid_starts(n: int, box: int, kind: str = "box", identify: str = "similarity
                 deadline: float = float("inf")) -> tuple[list[tuple], int, bool]:
     """One start per class (``identify``: of similarity, of isometry, or every
     multiset) of the not-gathered multisets of ``n`` integer points of
-    ``[-box, box]²`` (or of :data:`CIRCLE` when ``kind`` is "circle"), how many
+    ``[-box, box]²`` (or, when ``kind`` is "circle:K", of the integer points of
+    x² + y² = K and its centre; "circle" is K = 25, :data:`CIRCLE`), how many
     multisets were looked at, and whether all were (the deadline may cut it).
 
     Of the box, up to similarity or isometry, only multisets touching its left
     and bottom sides are generated: every multiset of the box is a translate of
     one of them."""
-    if kind not in START_CLASSES:
-        raise GatherlabError(f"--starts is box or circle, got {kind!r}")
+    r2 = parse_starts(kind)
     if box < 1:
         raise GatherlabError(f"--box must be >= 1, got {box}")
-    circle = kind == "circle"
-    translate = not circle and identify != "exact"
-    pts = CIRCLE if circle else [(x, y) for x in range(-box, box + 1) for y in range(-box, box + 1)]
+    translate = r2 is None and identify != "exact"
+    pts = circle_points(r2) if r2 is not None else [(x, y) for x in range(-box, box + 1)
+                                                     for y in range(-box, box + 1)]
     seen: dict = {}
     looked = 0
     for combo in combinations_with_replacement(pts, n):
@@ -393,8 +427,7 @@ class Systematic:
             raise GatherlabError(f"the systematic search needs n >= 2, got {n}")
         self.adv = adv or Adversary()
         self.box = default_box(self.n) if box is None else int(box)
-        if starts not in START_CLASSES:
-            raise GatherlabError(f"--starts is box or circle, got {starts!r}")
+        parse_starts(starts)
         self.start_kind = starts
         self.until = set(until)  # stop once one of these claims is broken (after the block that broke it)
         # (label, positions) searched first, before the class's starts: e.g. the starts of certificates
@@ -422,9 +455,7 @@ class Systematic:
     def _base(self, root: int, steps) -> dict:
         return {"algorithm": self.alg.name, "n": self.n, "model": self.adv.model(self.n),
                 "start_shape": (f"the start of {self.labels_of[root]}" if root in self.labels_of else
-                                f"circle x^2 + y^2 = 25 and centre, class {root - self.extra}"
-                                if self.start_kind == "circle" else
-                                f"grid [-{self.box}, {self.box}]^2, class {root - self.extra}"),
+                                f"{starts_shape(self.start_kind, self.box)}, class {root - self.extra}"),
                 "initial": [list(p) for p in self.starts[root]], "steps": steps, "seed": self.seed}
 
     def _keep(self, claim: str, cert: dict) -> None:
@@ -610,7 +641,7 @@ class Systematic:
     def volume(self) -> dict:
         g = self.graph
         shapes = {state_key(p, None) for p, k in zip(g.positions, g.keys) if k[0] != GATHERED}
-        return {"n": self.n, "starts": self.start_kind, "box": self.box if self.start_kind == "box" else None,
+        return {"n": self.n, "starts": self.start_kind, "box": self.box if parse_starts(self.start_kind) is None else None,
                 "start_classes": len(self.starts), "multisets": self.looked,
                 "depth": self.depth, "complete_depth": self.stats["complete_depth"],
                 "states": len(g.keys), "shapes": len(shapes), "transitions": self.stats["transitions"],

@@ -76,3 +76,12 @@ def test_hunt_from_a_folder_of_certificates(capsys, tmp_path):
     assert cert["start_shape"].startswith("the start of ")
     code, _, err = run(capsys, "hunt", "--n", "3", "--from", str(tmp_path / "nowhere"), "--episodes", "1")
     assert code == 2 and "--from" in err and "not a folder" in err
+
+
+def test_a_circle_of_starts(capsys, tmp_path):
+    code, out, _ = run(capsys, "hunt", "--n", "3", "--systematic", "--starts", "circle:2", "--depth", "2",
+                       "--jobs", "1", "--out", str(tmp_path / "h"), "--json")
+    words = json.loads(out)["systematic"][0]["words"]
+    assert code == 0 and "every start on the 4 integer points of the circle x² + y² = 2 and its centre" in words
+    code, _, err = run(capsys, "hunt", "--n", "3", "--systematic", "--starts", "circle:7", "--jobs", "1")
+    assert code == 2 and err.strip().count("\n") == 0 and "x² + y² = 7 has no integer points" in err

@@ -36,6 +36,9 @@ def test_the_right_isosceles_loop_for_n3():
 
 VARIANTS = [  # (variant, n, box, depth, stops, the claim it breaks)
     ("dp-restless", 3, 1, 3, "full", "closure"),
+    # its break needs three points of multiplicity 2 on the SEC, one robot on it
+    # alone and one at its centre: n = 8, every start on the circle x² + y² = 5
+    ("dp-all-boundary", 8, "circle:5", 1, "full", "truc"),
     ("dp-careless-maxp1", 4, 2, 1, "all", "cas1"),
     ("dp-careless-maxp2", 6, 1, 1, "all", "cas2"),
     ("dp-ignore-closest", 6, 1, 1, "all", "cas2"),
@@ -52,13 +55,23 @@ def pool():
     p.close()
 
 
+def test_every_variant_is_searched():
+    from gatherlab.algorithms.base import algorithm_names, get_algorithm
+
+    dp = {name.rsplit("-v", 1)[0] for name in algorithm_names() if name.startswith("dp-")}
+    assert dp == {v[0] for v in VARIANTS}
+    # and for the claim it declares it breaks
+    assert all(v[5] == get_algorithm(v[0]).breaks or v[0] == "dp-halfway" for v in VARIANTS)
+
+
 @pytest.mark.parametrize("variant, n, box, depth, stops, claim", VARIANTS)
 def test_each_variant_s_break(pool, variant, n, box, depth, stops, claim):
     from gatherlab.search.systematic import expand_chunk
 
     adv = Adversary(stops=stops)
     mapper = lambda chunks: pool.map(expand_chunk, [(variant, adv, c) for c in chunks])  # noqa: E731
-    rep = Systematic(variant, n, adv, box=box, depth=depth, until={claim}, mapper=mapper).run()
+    where = {"starts": box} if isinstance(box, str) else {"box": box}
+    rep = Systematic(variant, n, adv, depth=depth, until={claim}, mapper=mapper, **where).run()
     assert claim in rep["found"], rep["words"]
     assert check(rep["found"][claim]).startswith("valid")
     if variant == "dp-halfway":

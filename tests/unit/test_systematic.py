@@ -2,6 +2,7 @@
 labelled canonical form, the volume it states, and the certifier's scheduler
 checks its certificates rely on."""
 import copy
+import re
 from fractions import Fraction as F
 from itertools import combinations_with_replacement
 
@@ -14,7 +15,8 @@ from gatherlab.errors import GatherlabError
 from gatherlab.search import Hunt
 from gatherlab.search.canonical import labelled_similarity, state_key
 from gatherlab.search.similarity import apply, find_similarity
-from gatherlab.search.systematic import Adversary, Systematic, activations, grid_starts, initial_labels
+from gatherlab.search.systematic import (CIRCLE, Adversary, Systematic, activations, circle_points, grid_starts,
+                                         initial_labels)
 from tests.strategies import configurations, rational_frames
 
 
@@ -42,6 +44,26 @@ def test_the_start_classes_are_the_similarity_classes(n, box):
     for i, a in enumerate(starts):
         for b in starts[i + 1:]:
             assert find_similarity(list(a), list(b)) is None
+
+
+@given(st.integers(1, 2000))
+@settings(max_examples=60, deadline=None)
+def test_circle_points_are_every_integer_point_of_the_circle(r2):
+    pts = circle_points(r2)
+    assert pts[-1] == (0, 0)
+    brute = {(x, y) for x in range(-45, 46) for y in range(-45, 46) if x * x + y * y == r2}
+    assert set(pts[:-1]) == brute and len(pts) == len(brute) + 1
+
+
+def test_a_circle_class_holds_the_multisets_of_its_points():
+    assert circle_points(25) == CIRCLE  # "circle" is "circle:25"
+    starts, looked, complete = grid_starts(3, 1, "circle:5")
+    pts = set(circle_points(5))
+    assert complete and all(set(s) <= pts for s in starts)
+    # every multiset looked at (9 points, 3 robots, none gathered), one per similarity class
+    assert looked == len(list(combinations_with_replacement(range(9), 3))) - 9
+    for i, a in enumerate(starts):
+        assert all(find_similarity(list(a), list(b)) is None for b in starts[i + 1:])
 
 
 def test_ssync_activation_sets_honour_the_fairness_bound():
@@ -135,10 +157,13 @@ def test_scheduler_kinds_are_checked_by_the_certifier():
     ({"jobs": 0}, "--jobs must be an integer >= 1"),
     ({"search": "deep"}, "--search is one of"),
     ({"stops": "some"}, "--stops is full or all"),
-    ({"starts": "disc"}, "--starts is box or circle"),
+    ({"starts": "disc"}, "--starts is box, circle or circle:K"),
+    ({"starts": "circle:"}, "--starts is box, circle or circle:K"),
+    ({"starts": "circle:0"}, "--starts is box, circle or circle:K"),
+    ({"starts": "circle:3"}, "x² + y² = 3 has no integer points"),
 ])
 def test_hunt_options_are_checked(kwargs, message):
-    with pytest.raises(GatherlabError, match=message.replace("(", r"\(").replace("[", r"\[")):
+    with pytest.raises(GatherlabError, match=re.escape(message)):
         Hunt("dieudonne-petit", "3", episodes=1, **kwargs)
 
 
