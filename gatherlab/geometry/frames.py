@@ -48,18 +48,32 @@ class Frame:
 
     def _to_local_exact(self, p: Point) -> Point:
         """``to_local`` on rationals: the same numbers, each coordinate built as one
-        fraction of integers (one gcd) instead of eight operations of Fractions."""
-        px, py, ox, oy = p[0], p[1], Fraction(self.origin[0]), Fraction(self.origin[1])
-        c, s, k = self.cos, self.sin, Fraction(self.scale)
-        a, b = px.numerator * ox.denominator - ox.numerator * px.denominator, px.denominator * ox.denominator
-        e, f = py.numerator * oy.denominator - oy.numerator * py.denominator, py.denominator * oy.denominator
-        if self.mirror:
+        fraction of integers (one gcd) instead of eight operations of Fractions;
+        the frame's own integers are worked out once per frame."""
+        try:
+            oxn, oxd, oyn, oyd, cc, ss, dd, mirror = self.__dict__["_exact"]
+        except KeyError:
+            oxn, oxd, oyn, oyd, cc, ss, dd, mirror = self._exact_constants()
+        px, py = p
+        pxn, pxd, pyn, pyd = px.numerator, px.denominator, py.numerator, py.denominator
+        a, b = pxn * oxd - oxn * pxd, pxd * oxd
+        e, f = pyn * oyd - oyn * pyd, pyd * oyd
+        if mirror:
             e = -e
-        cn, cd, sn, sd = c.numerator, c.denominator, s.numerator, s.denominator
-        den = cd * sd * b * f * k.denominator
-        x = (cn * a * sd * f - sn * e * cd * b) * k.numerator
-        y = (sn * a * cd * f + cn * e * sd * b) * k.numerator
-        return (Fraction(x, den), Fraction(y, den))
+        af, eb = a * f, e * b
+        den = dd * b * f
+        return (Fraction(cc * af - ss * eb, den), Fraction(ss * af + cc * eb, den))
+
+    def _exact_constants(self) -> tuple:
+        ox, oy = Fraction(self.origin[0]), Fraction(self.origin[1])
+        c, s, k = Fraction(self.cos), Fraction(self.sin), Fraction(self.scale)
+        # x = k (c dx - s dy), y = k (s dx + c dy), over one common denominator
+        cc = c.numerator * s.denominator * k.numerator
+        ss = s.numerator * c.denominator * k.numerator
+        dd = c.denominator * s.denominator * k.denominator
+        out = (ox.numerator, ox.denominator, oy.numerator, oy.denominator, cc, ss, dd, self.mirror)
+        self.__dict__["_exact"] = out  # a cache on a frozen frame: not part of its value
+        return out
 
     def to_global(self, p: Point) -> Point:
         c, s = self.cos, self.sin

@@ -137,10 +137,18 @@ def test_the_float_guided_sec_is_exact_welzl_s(pts):
 
 
 @settings(max_examples=300, deadline=None)
-@given(rational_frames(), point)
-def test_the_exact_frame_change_is_the_generic_one(frame, p):
-    dx, dy = p[0] - frame.origin[0], p[1] - frame.origin[1]
-    if frame.mirror:
-        dy = -dy
-    c, s, k = frame.cos, frame.sin, frame.scale
-    assert frame.to_local(p) == (k * (c * dx - s * dy), k * (s * dx + c * dy))
+@given(rational_frames(), point, point)
+def test_the_exact_frame_change_is_the_generic_one(frame, p, q):
+    import dataclasses
+    import pickle
+
+    fresh = dataclasses.replace(frame)
+    for pt in (p, q):  # the second through the frame's cached integers
+        dx, dy = pt[0] - frame.origin[0], pt[1] - frame.origin[1]
+        if frame.mirror:
+            dy = -dy
+        c, s, k = frame.cos, frame.sin, frame.scale
+        assert frame.to_local(pt) == (k * (c * dx - s * dy), k * (s * dx + c * dy))
+    # the cache is not part of the frame's value
+    assert frame == fresh and hash(frame) == hash(fresh) and pickle.loads(pickle.dumps(frame)) == fresh
+    assert frame.at(q).to_local(q) == (0, 0)
