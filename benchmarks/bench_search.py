@@ -1,6 +1,6 @@
 """Exact-kernel and hunt throughput: this tree against an earlier revision, side by side.
 
-    .venv/bin/python benchmarks/bench_search.py [--base REV] [--repeats 3]
+    .venv/bin/python benchmarks/bench_search.py [--base REV] [--repeats 3] [--only TEXT]
 
 Measured, each in a fresh process, alternating base and current so that both
 see the same load (medians of the repeats, wall and CPU time):
@@ -96,6 +96,7 @@ def main():
     ap.add_argument("--base", default="31d42bd", help="the earlier revision (default: before issue 9's search)")
     ap.add_argument("--repeats", type=int, default=3)
     ap.add_argument("--out", default=str(ROOT / "benchmarks" / "search.json"))
+    ap.add_argument("--only", default="", help="measure only the probes whose label contains this text")
     a = ap.parse_args()
     load0 = os.getloadavg()
     with tempfile.TemporaryDirectory() as tmp:
@@ -105,6 +106,8 @@ def main():
         try:
             res = {}
             for label, spec, both in PROBES:
+                if a.only not in label:
+                    continue
                 runs: dict = {"base": [], "current": []}
                 for _ in range(a.repeats):
                     if both:

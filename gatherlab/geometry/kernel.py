@@ -99,6 +99,11 @@ class _Common:
         """-1 strictly inside, 0 on, +1 strictly outside the circle (centre, r2)."""
         return self.compare_sq(self.sq_dist(p, centre), r2)
 
+    def all_in_circle(self, points, floats, centre: Point, r2) -> bool:
+        """Whether every point is inside or on the circle (``floats``: the points
+        rounded to floats, for the kernels that filter)."""
+        return all(self.in_circle(p, centre, r2) <= 0 for p in points)
+
     def lex_key(self, p: Point):
         return (p[0], p[1])
 
@@ -164,6 +169,30 @@ class ExactKernel(_Common):
                 return 1 if v > 0 else -1
         return _exact_in_circle(p, centre, r2)
 
+    def all_in_circle(self, points, floats, centre: Point, r2) -> bool:
+        """``in_circle(p) <= 0`` for every point, filtered as ``in_circle`` is,
+        with the centre and radius rounded once and the points' floats given
+        (each the float nearest to its coordinate)."""
+        try:
+            cx, cy, fr = _f(centre[0]), _f(centre[1]), _f(r2)
+        except OverflowError:
+            return _Common.all_in_circle(self, points, floats, centre, r2)
+        mc = max(abs(cx), abs(cy))
+        if not (mc < _HI and abs(fr) < _HI2):
+            return _Common.all_in_circle(self, points, floats, centre, r2)
+        for p, (px, py) in zip(points, floats):
+            m = max(abs(px), abs(py), mc)
+            if _LO < m < _HI:
+                dx, dy = px - cx, py - cy
+                v = dx * dx + dy * dy - fr
+                if abs(v) > _CIRCLE_ERR * (m * m + abs(fr)):
+                    if v > 0:
+                        return False
+                    continue
+            if _exact_in_circle(p, centre, r2) > 0:
+                return False
+        return True
+
     @staticmethod
     def _nonneg(v, _ab2) -> bool:
         return v >= 0
@@ -189,6 +218,9 @@ class PlainExactKernel(ExactKernel):
 
     def in_circle(self, p: Point, centre: Point, r2) -> int:
         return _Common.in_circle(self, p, centre, r2)
+
+    def all_in_circle(self, points, floats, centre: Point, r2) -> bool:
+        return _Common.all_in_circle(self, points, floats, centre, r2)
 
 
 # -- the float filters' error bounds ------------------------------------------------

@@ -101,9 +101,7 @@ def _float_guided(pts: list, k) -> Circle | None:
         # the centre in the closed triangle of its support: the circle is minimal
         if turn == 0 or any(o(x, y, centre) * turn < 0 for x, y in ((a, b), (b, d), (d, a))):
             return None
-    if all(k.in_circle(p, c.centre, c.r2) <= 0 for p in pts):
-        return c
-    return None
+    return c if k.all_in_circle(pts, fl, c.centre, c.r2) else None
 
 
 def _float_support(fl: list) -> list[int] | None:

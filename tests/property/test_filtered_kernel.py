@@ -70,6 +70,25 @@ def test_in_circle(case):
     assert FILTERED.in_circle(p, c, r2) == PLAIN.in_circle(p, c, r2)
 
 
+def _fl(p):
+    try:
+        return (p[0].numerator / p[0].denominator, p[1].numerator / p[1].denominator)
+    except OverflowError:
+        return (float("inf"), float("inf"))
+
+
+@settings(max_examples=300, deadline=None)
+@given(st.lists(circle_cases(), min_size=1, max_size=6), st.data())
+def test_all_in_circle(cases, data):
+    # several points on or a hair off one circle (the first case's), the others scattered
+    _, c, r2 = cases[0]
+    pts = [p for p, _, _ in cases] + data.draw(st.lists(st.tuples(
+        st.sampled_from([p for p, _, _ in cases]), hair).map(lambda t: (t[0][0] - t[1], t[0][1])), max_size=3))
+    floats = [_fl(p) for p in pts]
+    assert FILTERED.all_in_circle(pts, floats, c, r2) == all(PLAIN.in_circle(p, c, r2) <= 0 for p in pts)
+    assert PLAIN.all_in_circle(pts, floats, c, r2) == all(PLAIN.in_circle(p, c, r2) <= 0 for p in pts)
+
+
 @settings(max_examples=300, deadline=None)
 @given(st.fractions(max_denominator=10**9), st.sampled_from([0, 0, 1, -1]), hair, scale)
 def test_compare_sq(s, sign, h, k):
