@@ -3,6 +3,7 @@ from __future__ import annotations
 
 from ..geometry.sec import smallest_enclosing_circle
 from .base import Decision, register
+from .global_paths import CentreOfGravityPath, SecCentrePath
 
 
 @register("sec-centre")
@@ -17,6 +18,7 @@ class SecCentre:
     summary = "every robot moves to the SEC centre (baseline; no multiplicity needed)"
     cases = ("sec-centre",)
     frame_invariant = True
+    vectorized = SecCentrePath()
 
     def compute(self, view, kernel) -> Decision:
         kernel = kernel.scaled(view.points)
@@ -38,6 +40,7 @@ class Centroid:
     summary = "every robot moves to the centre of gravity (baseline: converges, need not gather)"
     cases = ("centroid",)
     frame_invariant = True
+    vectorized = CentreOfGravityPath(True, "centroid", action="move-to-centroid")
 
     def compute(self, view, kernel) -> Decision:
         total = sum(view.counts)

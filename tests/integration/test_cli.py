@@ -85,7 +85,10 @@ def test_decide_exact(capsys, tmp_path):
 
 def test_listings(capsys):
     code, out, _ = run(capsys, "algorithms")
-    assert code == 0 and out.splitlines()[1].startswith("dieudonne-petit")
+    ids = [line.split()[0] for line in out.splitlines()]
+    assert code == 0 and ids == sorted(ids)
+    assert {"dieudonne-petit-v1", "dieudonne-petit-repaired-v1", "gather-r2-v1", "centre-of-gravity-v1",
+            "weighted-centre-of-gravity-v1", "sec-centre-v1"} <= set(ids)
     code, out, _ = run(capsys, "schedulers")
     assert [line.split()[0] for line in out.splitlines() if line][:4] == ["fsync", "round-robin", "random", "replay"]
 

@@ -70,8 +70,36 @@ def test_engine_selection_and_errors():
     r = gatherlab.simulate(n=7, seed=0)
     assert r.engine == "fast" and r.parameters["engine"] == "fast"
     assert gatherlab.simulate(n=7, seed=0, check_claims=True).engine == "faithful"
-    assert gatherlab.simulate(n=7, seed=0, algorithm="sec-centre").engine == "faithful"
+    assert gatherlab.simulate(n=7, seed=0, algorithm="sec-centre").engine == "fast"
+    # a test variant has no vectorized path (none is inherited)
+    assert gatherlab.simulate(n=7, seed=0, algorithm="dp-halfway").engine == "faithful"
     with pytest.raises(gatherlab.GatherlabError, match="no fast engine"):
-        gatherlab.simulate(n=7, seed=0, algorithm="centroid", engine="fast")
+        gatherlab.simulate(n=7, seed=0, algorithm="dp-restless", engine="fast")
     with pytest.raises(gatherlab.GatherlabError, match="did you mean 'fast'"):
         gatherlab.simulate(n=7, seed=0, engine="fats")
+
+
+FIELD = ["gather-r2", "centre-of-gravity", "weighted-centre-of-gravity", "sec-centre", "centroid",
+         "dieudonne-petit-repaired"]
+
+
+@pytest.mark.parametrize("algorithm", FIELD)
+@pytest.mark.parametrize("arithmetic", ["float", "exact"])
+@pytest.mark.filterwarnings("ignore:n = .* is even")
+def test_every_vectorized_path_gives_its_rules_executions(algorithm, arithmetic):
+    """Each algorithm of the field: its vectorized path against its per-robot rules,
+    on the hunt's degenerate shapes and on generated starts."""
+    rng = np.random.default_rng(11)
+    starts = [hunt_start(shape, [5, 7, 8, 9, 6, 3][i % 6], rng) for i, shape in enumerate(sorted(SHAPES))]
+    starts += [[(1, 1), (0, 1), (0, 2)], [(0, 0), (4, 0), (1, 2), (2, 1)], [(0, 0), (0, 0), (4, 0), (4, 0), (1, 1)]]
+    for i, start in enumerate(starts):
+        movement = ["rigid", "sigma", "random"][i % 3]
+        kw = dict(seed=i, scheduler=["round-robin", "fsync", "random"][i % 3], movement=movement,
+                  arithmetic=arithmetic, frames=["random", "chirality"][i % 2], algorithm=algorithm,
+                  max_instants=150 if arithmetic == "exact" else 2000,
+                  **({"sigma": "1/8"} if movement != "rigid" else {}),
+                  **({"max_bits": 768} if arithmetic == "exact" else {}))
+        a = gatherlab.simulate(start, engine="faithful", **kw)
+        b = gatherlab.simulate(start, engine="fast", **kw)
+        assert b.engine == "fast"
+        same(a, b, 0 if arithmetic == "exact" else 1e-9)
