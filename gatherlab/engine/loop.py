@@ -440,7 +440,10 @@ class Simulation:
         rescaler = Rescaler(not self.kernel.exact and invariant, self.movement)
         if outcome == Outcome.RANGE:
             state, outcome = self._rescale(rescaler, be, state, 0, guard)
-        if outcome is None and be.bivalent(state):
+        # the random scheduler stands for any fair SSYNC scheduler, which can keep
+        # a bivalent start from gathering; a given schedule (fsync, round-robin,
+        # replay) is run as it is (under fsync the centre of gravity gathers there)
+        if outcome is None and be.bivalent(state) and self.scheduler.name == "random":
             outcome = Outcome.BIVALENT
         elif outcome is None and be.gathered(state):
             closure.open(0, 0)

@@ -22,7 +22,10 @@ class Outcome(StrEnum):
     CYCLE = "cycle detected"
     """An exact repeat under a deterministic model, or a whole epoch in which no robot moved."""
     BIVALENT = "bivalent: impossible"
-    """A bivalent start: n/2 robots on each of two points; no deterministic algorithm gathers."""
+    """A bivalent start (n/2 robots on each of two points) under the random
+    scheduler: no deterministic algorithm gathers against every fair SSYNC
+    scheduler. Under a given schedule (fsync, round-robin, replay) the start is
+    run like any other."""
     TOO_LARGE = "exact numbers too large"
     """Exact mode: a numerator or denominator outgrew ``max_bits`` bits."""
     PRECISION = "float precision exhausted"

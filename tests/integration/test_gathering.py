@@ -67,3 +67,15 @@ def test_even_n_warns_and_bivalent_start_is_impossible():
     with pytest.warns(gatherlab.api.ModelWarning, match="even"):
         r = gatherlab.simulate(n=6, init="bivalent", seed=0)
     assert r.outcome == "bivalent: impossible" and r.instants == 0 and not r.gathered
+
+
+@pytest.mark.filterwarnings("ignore:n = .* is even")
+def test_a_bivalent_start_is_run_under_fsync():
+    # the adversary cannot split the groups: the centre of gravity gathers (Pactole's Peleg.v) ...
+    for engine in ("faithful", "fast"):
+        r = gatherlab.simulate(n=6, init="bivalent", seed=0, scheduler="fsync", engine=engine,
+                               algorithm="weighted-centre-of-gravity", movement="rigid")
+        assert r.outcome == "gathered" and r.instants == 1
+    # ... and Algorithm 1 keeps both maximal points: nobody moves; under random, the shortcut
+    r = gatherlab.simulate(n=6, init="bivalent", seed=0, scheduler="fsync")
+    assert r.outcome == "cycle detected" and not r.gathered
