@@ -11,6 +11,7 @@ import os
 import re
 import signal
 import sys
+from pathlib import Path
 import warnings
 
 import click
@@ -28,10 +29,12 @@ from .experiments.files import read_configuration
 from .experiments.run import run as run_spec
 from .experiments.runspec import DEFAULTS, RunSpec
 from .inputs import MAX_DIGITS, Limits, check_number_text, parse_size, set_limits
+from .literature import load_cases, run_case, table
 from .policies.movement import STOP_POLICIES
 from .policies.schedulers import SCHEDULERS
 from .search import Hunt, format_report
 from .search.against import against_file
+from .search.compare import Compare, markdown
 from .search.hunt import Interrupted
 from .viz.plot import plot_certificate, plot_run
 
@@ -479,6 +482,62 @@ def check_algorithm_cmd(name, seed):
     for line in report.lines():
         click.echo(line)
     sys.exit(0 if report.ok else 1)
+
+
+@cli.command("compare")
+@click.option("--algorithms", required=True, help="Comma-separated algorithms, e.g. gather-r2,dieudonne-petit.")
+@click.option("--n", "ns", default="3-11", show_default=True, help="Robot counts of the random batches: 5, 3-9, 3,5,7.")
+@click.option("--systematic-n", default="3", show_default=True, help="Odd robot counts searched systematically.")
+@click.option("--runs", type=INT, default=10, show_default=True, help="Random executions per n and model.")
+@click.option("--max-states", type=INT, default=3000, show_default=True, help="States per systematic search.")
+@click.option("--max-instants", type=INT, default=2000, show_default=True, help="Instants per random execution.")
+@click.option("--schedulers", default="fsync,round-robin,ssync", show_default=True, help="The lattice's schedulers kept.")
+@click.option("--movements", default="rigid,non-rigid", show_default=True, help="The lattice's movements kept.")
+@click.option("--frames", default="global,chirality,random", show_default=True, help="The lattice's frames kept.")
+@click.option("--multiplicities", default="strong,weak", show_default=True,
+              help="The lattice's multiplicity detections kept (weak only where an algorithm allows it).")
+@click.option("--seed", type=INT, default=0, show_default=True)
+@click.option("--out", "out_dir", default="verdicts", show_default=True,
+              help="Folder for verdicts.md, verdicts.json and the certificates (in verdicts/).")
+def compare_cmd(algorithms, ns, systematic_n, runs, max_states, max_instants, schedulers, movements, frames,
+                multiplicities, seed, out_dir):
+    """The verdict table: every algorithm in every model of the hunt's lattice
+    (systematic search, random batches, certificates replayed against the others);
+    writes OUT/verdicts.md and OUT/verdicts.json."""
+    if seed < 0:
+        raise GatherlabError(f"--seed must be a whole number >= 0, got {seed}")
+    split = lambda t: tuple(x for x in t.split(",") if x)  # noqa: E731
+    cmp = Compare(algorithms, ns, systematic_ns=systematic_n, runs=runs, max_states=max_states,
+                  max_instants=max_instants, schedulers=split(schedulers), movements=split(movements),
+                  frames=split(frames), multiplicities=split(multiplicities), out=out_dir, seed=seed,
+                  progress=lambda line: click.echo(line, err=True))
+    rep = cmp.run()
+    out = Path(out_dir)
+    command = (f"gatherlab compare --algorithms {algorithms} --n {ns} --systematic-n {systematic_n} --runs {runs} "
+               f"--max-states {max_states} --max-instants {max_instants} --schedulers {schedulers} "
+               f"--movements {movements} --frames {frames} --multiplicities {multiplicities} --seed {seed} "
+               f"--out {out_dir}")
+    (out / "verdicts.json").write_text(json.dumps(rep, indent=1) + "\n")
+    (out / "verdicts.md").write_text(markdown(rep, command))
+    click.echo(f"wrote {out / 'verdicts.md'} and {out / 'verdicts.json'} ({len(rep['rows'])} cells)")
+
+
+@cli.command("literature")
+@click.option("--case", "only", default=None, help="Run only the cases whose id contains this text.")
+@click.option("--json", "as_json", is_flag=True, help="Print the results as JSON.")
+def literature_cmd(only, as_json):
+    """Run the conformance suite of published results (each case with its source)
+    and print a table: exit 0 when every case passes, 1 otherwise."""
+    cases = [c for c in load_cases() if only is None or only in c["id"]]
+    if not cases:
+        raise GatherlabError(f"--case {only!r}: no literature case has that in its id")
+    results = [run_case(c) for c in cases]
+    if as_json:
+        click.echo(json.dumps([r.to_dict() for r in results], indent=1, ensure_ascii=False))
+    else:
+        click.echo(table(results))
+        click.echo(f"{sum(r.ok for r in results)} of {len(results)} cases pass")
+    sys.exit(0 if all(r.ok for r in results) else 1)
 
 
 @cli.command("algorithms")

@@ -23,7 +23,7 @@ from ..algorithms.base import get_algorithm
 from ..claims.certificate import Certificate
 from ..claims.certify import Invalid, check, replay
 from ..claims.replay import step_frames, unrolled
-from ..claims.monitors import Analysis, check_transition
+from ..claims.monitors import SAFETY, Analysis, check_transition
 from ..engine.transition import apply_moves, decide_step
 from ..errors import GatherlabError
 from ..geometry.kernel import ExactKernel
@@ -35,8 +35,9 @@ from .similarity import find_similarity
 EXACT = ExactKernel()
 
 
-def against(cert: dict, algorithm, passes: int = 30) -> dict:
-    """What ``algorithm`` does on the certificate's start and schedule."""
+def against(cert: dict, algorithm, passes: int = 30, claims=SAFETY) -> dict:
+    """What ``algorithm`` does on the certificate's start and schedule; ``claims``:
+    the safety claims checked at every instant (default: every one)."""
     check(cert)  # a certificate that does not hold is not replayed against anything
     alg = get_algorithm(algorithm)
     model = cert["model"]
@@ -75,7 +76,7 @@ def against(cert: dict, algorithm, passes: int = 30) -> dict:
             lam[r] = want
         step = apply_moves(config, decided, kernel=EXACT, stop=lambda r, q, d, lam=lam: lam[r])
         after = Analysis(step.after, EXACT)
-        fails = check_transition(step, t, EXACT, before=an, after=after)
+        fails = check_transition(step, t, EXACT, claims=claims, before=an, after=after)
         if fails:
             f = fails[0]
             return {**base, "outcome": "claim broken", "claim": f.claim, "instant": f.instant,

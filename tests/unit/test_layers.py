@@ -1,7 +1,7 @@
 """The package's imports go one way: each layer imports only the layers below it.
 
     errors -> inputs -> _random -> geometry -> model -> algorithms -> policies -> engine
-    -> claims -> experiments -> search -> viz -> api -> cli
+    -> claims -> experiments -> search -> viz -> api -> literature -> cli
 
 (and the package's ``__init__``, ``__main__`` on top). No module imports a
 gatherlab module inside a function: every dependency is visible at the top of
@@ -16,7 +16,7 @@ import pytest
 
 PKG = Path(__file__).resolve().parents[2] / "gatherlab"
 LAYERS = ["errors", "inputs", "_random", "geometry", "model", "algorithms", "policies", "engine", "claims",
-          "experiments", "search", "viz", "api", "cli", "__main__", "__init__"]
+          "experiments", "search", "viz", "api", "literature", "cli", "__main__", "__init__"]
 RANK = {name: i for i, name in enumerate(LAYERS)}
 
 

@@ -1,0 +1,184 @@
+"""A conformance suite of published results: each case a versioned fixture
+(``gatherlab/literature/cases/*.json``) with the configuration, the model, the
+expected outcome and its source, checked by ``gatherlab literature`` and on every
+CI run (``tests/literature/``).
+
+A case's ``check`` is one of:
+
+* ``run``: ``gatherlab.simulate`` with the case's configuration (or ``n`` and a
+  generator) and options, for each seed; the outcome must be ``expect.outcome``;
+  ``expect.within`` bounds the instants;
+* ``converges``: the same runs; the diameter of the configuration must shrink
+  below ``expect.shrink`` of the start's within the instants (and, with
+  ``expect.not_gathered``, no run gathers);
+* ``certificate``: a certificate (inline) that ``gatherlab certify`` must accept,
+  of the ``expect.kind`` given;
+* ``bivalent``: for every algorithm named (``"*"``: every registered one but the
+  ``dp-*`` test variants) and every even n given, the bivalent adversary's
+  certificate must be accepted: no algorithm gathers from a bivalent start;
+* ``hunt``: the systematic search, with the case's adversary, start box and
+  depth, must find ``expect.claim``, and its certificate must be accepted.
+
+Fixtures are versioned (``format`` ``gatherlab-literature-1``, a ``version`` per
+case): a changed expectation is a new version, with the reason in ``history``.
+"""
+from __future__ import annotations
+
+import json
+import math
+from dataclasses import dataclass
+from fractions import Fraction
+from importlib import resources
+from pathlib import Path
+
+from ..algorithms.base import algorithm_names, get_algorithm
+from ..api import simulate
+from ..claims.certify import Invalid, check
+from ..errors import GatherlabError
+from ..search.bivalent import bivalent_certificate
+from ..search.systematic import Adversary, Systematic
+
+FORMAT = "gatherlab-literature-1"
+CHECKS = ("run", "converges", "certificate", "bivalent", "hunt")
+
+
+@dataclass(frozen=True)
+class CaseResult:
+    id: str
+    ok: bool
+    observed: str
+    expected: str
+    source: str
+
+    def to_dict(self) -> dict:
+        return dict(self.__dict__)
+
+
+def case_files() -> list[Path]:
+    folder = resources.files(__package__) / "cases"
+    return sorted(Path(str(p)) for p in folder.iterdir() if p.name.endswith(".json"))
+
+
+def load_case(path) -> dict:
+    try:
+        case = json.loads(Path(path).read_text())
+    except (OSError, ValueError) as e:
+        raise GatherlabError(f"{path}: not a literature case ({e})") from None
+    if not isinstance(case, dict) or case.get("format") != FORMAT:
+        raise GatherlabError(f"{path}: not a literature case (format must be {FORMAT!r})")
+    for key in ("id", "version", "source", "statement", "check", "expect"):
+        if key not in case:
+            raise GatherlabError(f"{path}: missing field {key!r}")
+    if case["check"] not in CHECKS:
+        raise GatherlabError(f"{path}: check must be one of {', '.join(CHECKS)}, got {case['check']!r}")
+    return case
+
+
+def load_cases() -> list[dict]:
+    return [load_case(p) for p in case_files()]
+
+
+def _runs(case):
+    opts = dict(case.get("options", {}))
+    for seed in case.get("seeds", [0]):
+        if "configuration" in case:
+            yield seed, simulate(case["configuration"], algorithm=case["algorithm"], seed=seed, record=
+                                           case["check"] == "converges", **opts)
+        else:
+            yield seed, simulate(n=case["n"], algorithm=case["algorithm"], seed=seed,
+                                           record=case["check"] == "converges", **opts)
+
+
+def _diameter(points) -> float:
+    pts = [(float(Fraction(x)), float(Fraction(y))) if isinstance(x, str) else (float(x), float(y))
+           for x, y in points]
+    return max(math.dist(p, q) for p in pts for q in pts)
+
+
+def _run(case) -> tuple[bool, str, str]:
+    want = case["expect"]["outcome"]
+    within = case["expect"].get("within")
+    seen = []
+    ok = True
+    for seed, r in _runs(case):
+        good = str(r.outcome) == want and (within is None or r.instants <= within)
+        ok &= good
+        seen.append(f"seed {seed}: {r.outcome} at instant {r.instants}")
+    exp = want + (f" within {within} instants" if within else "") + f", every seed of {case.get('seeds', [0])}"
+    return ok, "; ".join(seen) if not ok else f"{len(seen)} runs: {want}" + (
+        f" (at most {max(int(s.rsplit(' ', 1)[1]) for s in seen)} instants)" if seen else ""), exp
+
+
+def _converges(case) -> tuple[bool, str, str]:
+    shrink = case["expect"]["shrink"]
+    ratios, gathered = [], 0
+    for _, r in _runs(case):
+        traj = r.trajectory
+        ratios.append(_diameter(r.final) / _diameter(traj[0].positions))
+        gathered += r.gathered
+    ok = max(ratios) <= shrink and not (case["expect"].get("not_gathered") and gathered)
+    obs = f"{len(ratios)} runs: final diameter / start's at most {max(ratios):.3g}; {gathered} gathered"
+    exp = f"diameter below {shrink:g} of the start's" + (", none gathered" if case["expect"].get("not_gathered")
+                                                         else "")
+    return ok, obs, exp
+
+
+def _certificate(case) -> tuple[bool, str, str]:
+    cert = case["certificate"]
+    try:
+        verdict = check(cert)
+    except Invalid as e:
+        return False, f"rejected: {e}", f"a valid {case['expect']['kind']} certificate"
+    ok = cert.get("kind") == case["expect"]["kind"] and verdict.startswith("valid")
+    return ok, verdict, f"a valid {case['expect']['kind']} certificate"
+
+
+def field_algorithms() -> list[str]:
+    return [a for a in algorithm_names() if not a.startswith("dp-")]
+
+
+def _bivalent(case) -> tuple[bool, str, str]:
+    names = field_algorithms() if case["algorithms"] == "*" else case["algorithms"]
+    bad = []
+    count = 0
+    for name in names:
+        alg = get_algorithm(name)
+        for n in case["ns"]:
+            model = {"scheduler": "ssync-adversary", "fairness_bound": 2 * n, "movement": "rigid",
+                     "sigma": ["1"] * n, "multiplicity": "strong", "frames": "random"}
+            try:
+                check(bivalent_certificate(alg, n, "strong", None, 0, model))
+                count += 1
+            except Invalid as e:
+                bad.append(f"{name} n = {n}: {e}")
+    exp = f"every algorithm ({len(names)}), every n of {case['ns']}: a certified loop from the bivalent start"
+    return not bad, "; ".join(bad) if bad else f"{count} certificates, all valid", exp
+
+
+def _hunt(case) -> tuple[bool, str, str]:
+    claim = case["expect"]["claim"]
+    h = case["hunt"]
+    adv = Adversary(**h.get("adversary", {}))
+    rep = Systematic(case["algorithm"], case["n"], adv, box=h.get("box"), depth=h.get("depth"),
+                     until={claim}).run()
+    exp = f"the systematic search finds {claim}"
+    if claim not in rep["found"]:
+        return False, rep["words"], exp
+    try:
+        verdict = check(rep["found"][claim])
+    except Invalid as e:
+        return False, f"found, but the certificate is rejected: {e}", exp
+    return True, f"found {claim}: {verdict.split(';')[0]}", exp
+
+
+def run_case(case: dict) -> CaseResult:
+    ok, observed, expected = {"run": _run, "converges": _converges, "certificate": _certificate,
+                              "bivalent": _bivalent, "hunt": _hunt}[case["check"]](case)
+    return CaseResult(f"{case['id']} v{case['version']}", bool(ok), observed, expected, case["source"])
+
+
+def table(results) -> str:
+    lines = ["| case | result | expected | observed | source |", "| --- | --- | --- | --- | --- |"]
+    for r in results:
+        lines.append(f"| {r.id} | {'pass' if r.ok else '**FAIL**'} | {r.expected} | {r.observed} | {r.source} |")
+    return "\n".join(lines)

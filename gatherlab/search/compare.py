@@ -1,0 +1,249 @@
+"""``gatherlab compare``: the algorithms side by side, model by model — the verdict table.
+
+For each algorithm and each model of the hunt's lattice (:func:`~gatherlab.search.hunt.lattice_models`:
+FSYNC, round-robin, SSYNC; rigid, then non-rigid moves; global frames, common
+chirality, any frames; strong, then weak multiplicity where the algorithm allows
+it):
+
+* the **systematic search** (:class:`~gatherlab.search.systematic.Systematic`) of
+  every odd n of ``systematic_ns`` — whole moves, and for non-rigid models every
+  stop kind too — within a stated number of states per search; a never-gathering
+  loop it finds is a certificate (checked by the certifier before it is kept);
+* a **batch of random executions** for every n of the range (the model's
+  scheduler: ``fsync``, ``round-robin`` or the random fair SSYNC one; non-rigid
+  moves stop uniformly at random beyond σ = 1/20; random starts in the unit disk),
+  whose outcomes, median instants and epochs to gather are reported;
+* every certificate found is **replayed against every other algorithm**
+  (:func:`~gatherlab.search.against.against`, closure the only claim checked:
+  the other algorithms are not bound by Algorithm 1's lemmas).
+
+A cell's verdict is one of: "fails: certificate" (a loop that never gathers and
+does not shrink, or a broken closure), "converges without gathering:
+certificate" (a loop whose similarity shrinks the configuration: it converges to
+a point it never reaches), or "gathers on everything tried" with the volume
+searched. Nothing is claimed beyond that volume.
+"""
+from __future__ import annotations
+
+import json
+import statistics
+import time
+from fractions import Fraction
+from pathlib import Path
+
+from ..algorithms.base import get_algorithm
+from ..errors import GatherlabError
+from ..experiments.run import run as run_spec
+from ..experiments.runspec import RunSpec
+from .against import against
+from .hunt import lattice_models, model_name, parse_ns
+from .systematic import Adversary, Systematic, default_depth
+
+SCHEDULERS = {"fsync": "fsync", "round-robin": "round-robin", "ssync": "random"}
+
+
+def _tag(model) -> str:
+    return "-".join(model)
+
+
+def _shrinks(cert: dict) -> bool:
+    """Whether a non-gathering certificate's similarity shrinks the configuration (|z| < 1)."""
+    z = cert.get("similarity", {}).get("z")
+    if not z:
+        return False
+    a, b = Fraction(z[0]), Fraction(z[1])
+    return a * a + b * b < 1
+
+
+def _median(xs):
+    return statistics.median(xs) if xs else None
+
+
+class Compare:
+    def __init__(self, algorithms, ns="3-11", *, systematic_ns="3", runs=10, max_states=3000, depth=None,
+                 partial_depth=1, max_instants=2000, schedulers=("fsync", "round-robin", "ssync"),
+                 movements=("rigid", "non-rigid"), frames=("global", "chirality", "random"),
+                 multiplicities=("strong", "weak"), out=None, passes=10, seed=0, progress=None):
+        names = [a for a in (algorithms.split(",") if isinstance(algorithms, str) else algorithms) if a]
+        if len(names) < 1:
+            raise GatherlabError("--algorithms names at least one algorithm")
+        self.algs = [get_algorithm(a) for a in names]
+        if len({a.name for a in self.algs}) != len(self.algs):
+            raise GatherlabError("--algorithms names an algorithm twice")
+        self.ns = parse_ns(ns)
+        self.systematic_ns = [n for n in parse_ns(systematic_ns) if n % 2 == 1]
+        for opt, v in (("--runs", runs), ("--max-states", max_states), ("--max-instants", max_instants),
+                       ("--passes", passes)):
+            if isinstance(v, bool) or not isinstance(v, int) or v < (0 if opt == "--runs" else 1):
+                raise GatherlabError(f"{opt} must be a whole number >= {0 if opt == '--runs' else 1}, got {v!r}")
+        self.runs, self.max_states, self.max_instants, self.passes = runs, max_states, max_instants, passes
+        self.depth, self.partial_depth = depth, partial_depth
+        self.filters = {"scheduler": tuple(schedulers), "movement": tuple(movements), "frames": tuple(frames),
+                        "multiplicity": tuple(multiplicities)}
+        for key, allowed in (("scheduler", ("fsync", "round-robin", "ssync")), ("movement", ("rigid", "non-rigid")),
+                             ("frames", ("global", "chirality", "random")), ("multiplicity", ("strong", "weak"))):
+            bad = [v for v in self.filters[key] if v not in allowed]
+            if bad or not self.filters[key]:
+                raise GatherlabError(f"--{key} takes {', '.join(allowed)} (comma-separated), got {bad or 'nothing'}")
+        self.out = Path(out) if out else None
+        self.seed = seed
+        self.progress = progress
+
+    def models(self, alg) -> list[tuple]:
+        f = self.filters
+        return [m for m in lattice_models(alg) if m[0] in f["scheduler"] and m[1] in f["movement"]
+                and m[2] in f["frames"] and m[3] in f["multiplicity"]]
+
+    # -- one algorithm, one model -----------------------------------------------------
+    def systematic(self, alg, model) -> dict:
+        sched, movement, frames, mult = model
+        searches, found = [], {}
+        for n in self.systematic_ns:
+            for stops in (["full"] if movement == "rigid" else ["full", "all"]):
+                adv = Adversary(scheduler=sched, stops=stops, movement=movement, frames=frames, multiplicity=mult)
+                depth = self.partial_depth if stops == "all" else (self.depth or default_depth(n))
+                sy = Systematic(alg, n, adv, box=None if stops == "full" else 1, depth=depth,
+                                max_states=self.max_states, seed=self.seed, until={"non-gathering", "closure"})
+                rep = sy.run()
+                v = rep["volume"]
+                reach = ("every depth" if v["closed"] else f"depth {v['complete_depth']}"
+                         + ("" if v["complete_depth"] == v["depth"] else f" of {v['depth']}"))
+                searches.append({"words": rep["words"], "short": f"n = {n}, {'whole moves' if stops == 'full' else 'every stop'}: "
+                                 f"{v['start_classes']} starts, {reach}, {v['states']:,} states"})
+                for claim in ("closure", "non-gathering"):
+                    if claim in rep["found"] and claim not in found:
+                        found[claim] = rep["found"][claim]
+            if found:
+                break
+        return {"searches": searches, "found": found}
+
+    def batch(self, alg, model) -> dict:
+        sched, movement, frames, mult = model
+        outcomes: dict = {}
+        instants, epochs = [], []
+        for n in self.ns:
+            for k in range(self.runs):
+                kw = dict(n=n, init="disk", seed=self.seed * 100_003 + 1000 * n + k, algorithm=alg,
+                          scheduler=SCHEDULERS[sched], movement="rigid" if movement == "rigid" else "random",
+                          frames=frames, multiplicity=mult, max_instants=self.max_instants)
+                if movement != "rigid":
+                    kw["sigma"] = "1/20"
+                r = run_spec(RunSpec(**kw))
+                outcomes[str(r.outcome)] = outcomes.get(str(r.outcome), 0) + 1
+                if r.gathered:
+                    instants.append(r.instants)
+                    epochs.append(r.epochs)
+        return {"runs": sum(outcomes.values()), "outcomes": outcomes, "median_instants": _median(instants),
+                "median_epochs": _median(epochs)}
+
+    # -- the whole table ------------------------------------------------------------------
+    def run(self) -> dict:
+        import warnings
+
+        t0 = time.monotonic()
+        rows = []
+        certs = []
+        cert_dir = self.out / "verdicts" if self.out else None
+        if cert_dir:
+            cert_dir.mkdir(parents=True, exist_ok=True)
+        for alg in self.algs:
+            for model in self.models(alg):
+                with warnings.catch_warnings():
+                    warnings.simplefilter("ignore")
+                    sy = self.systematic(alg, model)
+                    ba = self.batch(alg, model) if self.runs else None
+                row = {"algorithm": alg.name, "model": model_name(*model), "tag": _tag(model),
+                       "searches": sy["searches"], "batch": ba}
+                closure, loop = sy["found"].get("closure"), sy["found"].get("non-gathering")
+                cert = closure or loop
+                if cert is None:
+                    row["verdict"] = "gathers on everything tried"
+                else:
+                    row["verdict"] = ("converges without gathering" if cert is loop and _shrinks(cert) else "fails")
+                    name = f"{alg.name}--{_tag(model)}-n{cert['n']}.json"
+                    row["certificate"] = f"verdicts/{name}"
+                    if cert_dir:
+                        (cert_dir / name).write_text(json.dumps(cert, indent=1) + "\n")
+                    certs.append((row, cert))
+                rows.append(row)
+                if self.progress:
+                    self.progress(f"{alg.name}, {row['model']}: {row['verdict']}")
+        replays = self.replays(certs)
+        return {"algorithms": [a.name for a in self.algs], "ns": self.ns, "systematic_ns": self.systematic_ns,
+                "runs_per_n": self.runs, "max_states": self.max_states, "max_instants": self.max_instants,
+                "seed": self.seed, "rows": rows, "replays": replays, "seconds": round(time.monotonic() - t0, 1)}
+
+    def replays(self, certs) -> list:
+        out = []
+        for row, cert in certs:
+            for other in self.algs:
+                if other.name == row["algorithm"]:
+                    continue
+                r = against(cert, other, self.passes, claims={"closure"})
+                out.append({"certificate": row["certificate"], "of": row["algorithm"], "model": row["model"],
+                            "against": other.name, "outcome": r["outcome"], "instant": r.get("instant")})
+        return out
+
+
+def _cell(row) -> str:
+    if row["verdict"] == "gathers on everything tried":
+        return "gathers on everything tried (" + "; ".join(s["short"] for s in row["searches"]) + ")"
+    return f"{row['verdict']}: [certificate]({row['certificate']})"
+
+
+def markdown(rep: dict, command: str) -> str:
+    """``docs/verdicts.md`` from a :meth:`Compare.run` report."""
+    algs = rep["algorithms"]
+    lines = ["# Verdicts: the algorithms side by side", "",
+             f"Generated by `{command}` ({rep['seconds']} s); the JSON beside it has every figure. Do not edit "
+             "by hand: run the command again.", "",
+             "What was searched, for every algorithm and every model of the lattice: the systematic search of n = "
+             f"{', '.join(map(str, rep['systematic_ns'])) or '(none)'} (every start of the default box up to similarity, "
+             "every fair activation set, every tie outcome, whole moves to the default depth and, for non-rigid "
+             f"models, every stop kind to depth 1; at most {rep['max_states']:,} states per search; each search's "
+             f"volume in the JSON), and {rep['runs_per_n']} random executions for each n of "
+             f"{rep['ns'][0]}..{rep['ns'][-1]} (random starts in the unit disk, at most {rep['max_instants']} "
+             "instants each). \"gathers on everything tried\" claims nothing beyond that volume.", "",
+             "## Headline: the weakest model that defeats each algorithm", "",
+             "| algorithm | weakest model with a certificate | verdict there | models without one |",
+             "| --- | --- | --- | ---: |"]
+    for a in algs:
+        rows = [r for r in rep["rows"] if r["algorithm"] == a]
+        bad = [r for r in rows if r["verdict"] != "gathers on everything tried"]
+        if bad:
+            lines.append(f"| `{a}` | {bad[0]['model']} | {_cell(bad[0])} | {len(rows) - len(bad)} of {len(rows)} |")
+        elif not rows:
+            lines.append(f"| `{a}` | no model of the lattice kept | — | 0 of 0 |")
+        else:
+            lines.append(f"| `{a}` | none: survives everything tried | — | {len(rows)} of {len(rows)} |")
+    for a in algs:
+        lines += ["", f"## `{a}`", "",
+                  "| model | verdict | random runs: gathered / runs | median instants | median epochs |",
+                  "| --- | --- | ---: | ---: | ---: |"]
+        for r in (r for r in rep["rows"] if r["algorithm"] == a):
+            b = r["batch"] or {}
+            g = b.get("outcomes", {}).get("gathered", 0)
+            others = ", ".join(f"{k}: {v}" for k, v in sorted(b.get("outcomes", {}).items()) if k != "gathered")
+            lines.append(f"| {r['model']} | {_cell(r)} | {g} / {b.get('runs', 0)}"
+                         + (f" ({others})" if others else "") + f" | {b.get('median_instants') or '—'} | "
+                         f"{b.get('median_epochs') or '—'} |")
+    if rep["replays"]:
+        lines += ["", "## Certificates across algorithms", "",
+                  "Each certificate's start and schedule played against the other algorithms "
+                  "(`gatherlab certify CERT --against ALG`; closure checked).", "",
+                  "| certificate | " + " | ".join(f"`{a}`" for a in algs) + " |",
+                  "| --- | " + " | ".join("---" for _ in algs) + " |"]
+        by_cert: dict = {}
+        for r in rep["replays"]:
+            by_cert.setdefault((r["certificate"], r["of"]), {})[r["against"]] = r
+        for (c, of), res in by_cert.items():
+            cells = []
+            for a in algs:
+                if a == of:
+                    cells.append("(its own)")
+                else:
+                    x = res.get(a)
+                    cells.append("—" if x is None else f"{x['outcome']}" + (
+                        f" at {x['instant']}" if x["outcome"] in ("gathers", "claim broken") else ""))
+            lines.append(f"| [{of}, {Path(c).stem.split('--')[1]}]({c}) | " + " | ".join(cells) + " |")
+    return "\n".join(lines) + "\n"

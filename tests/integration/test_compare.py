@@ -1,0 +1,48 @@
+"""`gatherlab compare`: the verdict table, small enough for every CI run."""
+import json
+
+import pytest
+
+from gatherlab.cli import main
+
+
+@pytest.fixture
+def run(capsys):
+    def go(*argv):
+        with pytest.raises(SystemExit) as e:
+            main(list(argv))
+        out = capsys.readouterr()
+        return e.value.code, out.out + out.err
+    return go
+
+
+def test_the_verdict_table(run, tmp_path):
+    out = tmp_path / "v"
+    code, text = run("compare", "--algorithms", "dieudonne-petit,gather-r2", "--n", "3", "--runs", "2",
+                     "--schedulers", "round-robin", "--movements", "rigid", "--frames", "global",
+                     "--multiplicities", "strong", "--out", str(out))
+    assert code == 0, text
+    rep = json.loads((out / "verdicts.json").read_text())
+    cells = {r["algorithm"]: r for r in rep["rows"]}
+    # the paper's loop shrinks by 1/√2 a pass: it converges to a point it never reaches
+    dp = cells["dieudonne-petit-v1"]
+    assert dp["verdict"] == "converges without gathering"
+    cert = json.loads((out / dp["certificate"]).read_text())
+    assert cert["kind"] == "non-gathering" and cert["model"]["scheduler"] == "round-robin"
+    assert cells["gather-r2-v1"]["verdict"] == "gathers on everything tried"
+    assert cells["gather-r2-v1"]["batch"]["outcomes"] == {"gathered": 2}
+    # the paper's certificate against gather-r2: it gathers there
+    (replay,) = rep["replays"]
+    assert replay["against"] == "gather-r2-v1" and replay["outcome"] == "gathers"
+    md = (out / "verdicts.md").read_text()
+    assert "| `gather-r2-v1` | none: survives everything tried |" in md
+    assert "gatherlab compare --algorithms dieudonne-petit,gather-r2" in md
+
+
+def test_compare_refuses_what_it_cannot_do(run, tmp_path):
+    for args, message in [(["--algorithms", "nope"], "unknown algorithm"),
+                          (["--algorithms", "gather-r2", "--schedulers", "async"], "--scheduler takes"),
+                          (["--algorithms", "gather-r2", "--runs", "-1"], "--runs must be"),
+                          (["--algorithms", "gather-r2,gather-r2"], "twice")]:
+        code, text = run("compare", *args, "--out", str(tmp_path / "x"))
+        assert code == 2 and message in text and text.count("\n") == 1, text
