@@ -22,11 +22,26 @@ occupied points and ``|MaxP| >= 3`` the three points hold the same number m of
 robots. A robot that reaches ``v`` makes ``v`` the unique point of maximal
 multiplicity, and the unchanged rules of ``|MaxP| = 1`` (Lemma cas1) apply. A
 robot stopped short by a non-rigid move lies strictly inside the old SEC, on a
-leg, at least σ nearer ``v``; for n = 3 the three points then form a right
-triangle again, with the same right-angle vertex ``v``, so every robot keeps
-going to ``v`` and one reaches it after finitely many of its moves. Every other
-case (``|MaxP| = 1``, ``|MaxP| = 2``, ``Inside ≠ ∅``, ``Inside = ∅`` with other
-shapes) is the paper's rule, so the lemmas about them are the paper's. This is
+leg, at least σ nearer ``v``:
+
+* for n = 3 the three points then form a right triangle again, with the same
+  right-angle vertex ``v``, so every robot keeps going to ``v`` and one reaches
+  it after finitely many of its moves;
+* for m >= 2 robots a vertex, a robot of the end ``a`` stopped at ``w`` (none
+  reaching ``v``) leaves ``v`` and ``b`` with m robots, ``a`` with m - 1: the
+  paper's ``|MaxP| = 2`` rules take over (Lemma cas2). There ``v`` is the closer
+  maximal point for ``w`` (a leg is shorter than the hypotenuse), the robots at
+  ``a`` are blocked by ``w``, and ``w`` walks to ``v``, at least σ a move, until
+  ``v`` is the unique maximal point.
+
+Every other case is the paper's rule, so the lemmas about them are the paper's.
+What the change does not cover: the cause diagnosed above (``c`` on a side of
+the polygon of the SEC's points) also arises with four or more points on the
+SEC, two of them antipodal and the others in one open half-circle; there the
+paper's rule is kept. The three-point loop need not carry over to them (in the
+example tried, moving one end's robots to ``c`` leaves a robot inside the new
+SEC, off its centre), and the hunt found no loop there, but nothing here proves
+there is none. This is
 an argument, not a proof: what the hunt finds on it is in ``docs/findings.md``.
 """
 from __future__ import annotations

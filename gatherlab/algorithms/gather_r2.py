@@ -31,7 +31,11 @@ detection, n >= 3, from every start that is not bivalent (n even, half of the
 robots on each of two points). The proof does not cover non-rigid moves.
 
 The equalities of the rules (on the circle, equal sides) are exact with the
-exact kernel and within the kernel's tolerance in floats.
+exact kernel and within the kernel's tolerance in floats. Exact equality is
+transitive and Pactole proves the triangle's target independent of the order of
+its vertices (``target_triangle_compat``); equality within a tolerance is not,
+so in floats the triangle is classified on its sorted sides
+(:func:`classify_by_sides`), the same answer for every robot whatever its frame.
 """
 from __future__ import annotations
 
@@ -66,8 +70,34 @@ def opposite_of_max_side(p1, p2, p3, k):
     return p2 if le(d12, d13) else p3
 
 
+def classify_by_sides(p1, p2, p3, k) -> tuple[str, object]:
+    """``classify_triangle`` for a kernel with a tolerance, where equality within
+    eps is not transitive and Pactole's order of tests would make the answer
+    depend on the order of the vertices (so on each robot's frame): the sides are
+    sorted, a ≤ b ≤ c; equilateral when a and c are equal; isosceles when one
+    neighbouring pair is (the closer pair when both are), its apex the vertex
+    between the two equal sides; scalene otherwise. With exact equality this is
+    Pactole's classification."""
+    pts = (p1, p2, p3)
+    # (squared side, the vertex opposite it)
+    sides = sorted(((k.sq_dist(pts[(i + 1) % 3], pts[(i + 2) % 3]), i) for i in range(3)), key=lambda t: t[0])
+    (a, ia), (b, _), (c, ic) = sides
+    eq = lambda x, y: k.compare_sq(x, y) == 0  # noqa: E731
+    if eq(a, c):
+        return "equilateral", None
+    low, high = eq(a, b), eq(b, c)
+    if low and high:  # a ~ b ~ c but not a ~ c: the closer pair is the equal one
+        low = (b - a) <= (c - b)
+        high = not low
+    if low:
+        return "isosceles", pts[ic]  # sides a and b meet opposite side c
+    if high:
+        return "isosceles", pts[ia]
+    return "scalene", None
+
+
 def target_triangle(p1, p2, p3, k):
-    kind, apex = classify_triangle(p1, p2, p3, k)
+    kind, apex = classify_triangle(p1, p2, p3, k) if k.exact else classify_by_sides(p1, p2, p3, k)
     if kind == "equilateral":
         third = k.num(1) / 3
         return ((p1[0] + p2[0] + p3[0]) * third, (p1[1] + p2[1] + p3[1]) * third)

@@ -179,3 +179,23 @@ def test_repaired_is_the_paper_s_algorithm_elsewhere():
     # |MaxP| = 1 on a right triangle: the paper's careful move
     check(P((0, 1), (0, 1), (1, 1), (0, 2)), "dieudonne-petit-repaired",
           [("maxp1", "at-pmax", (0, 1))] * 2 + [("maxp1", "move-carefully", (0, 1))] * 2)
+
+
+def test_a_float_triangle_is_classified_the_same_in_every_order():
+    # sides 1, 1 + 0.9 eps, 1 + 1.8 eps: equal within eps pairwise, but not all three;
+    # Pactole's order of tests would give three answers, one per order of the vertices
+    from gatherlab.algorithms.gather_r2 import classify_by_sides
+
+    eps = 1e-3
+    k = FloatKernel(eps, eps)
+    s12, s23, s13 = 1.0, 1 + 0.9 * eps, 1 + 1.8 * eps
+    # p1 = (0,0), p2 = (s12, 0), p3 from the two other sides
+    x = (s12 ** 2 + s13 ** 2 - s23 ** 2) / (2 * s12)
+    tri = [(0.0, 0.0), (s12, 0.0), (x, math.sqrt(s13 ** 2 - x ** 2))]
+    answers = {(classify_by_sides(a, b, c, k)[0], classify_by_sides(a, b, c, k)[1]) for a, b, c in permutations(tri)}
+    targets = {target_triangle(a, b, c, k) for a, b, c in permutations(tri)}
+    assert len(answers) == 1 and len(targets) == 1
+    # and with exact numbers it is Pactole's classification
+    for tri in [P((0, 0), (4, 0), (2, 5)), P((0, 0), (4, 0), (1, 2)), P((1, 1), (0, 1), (0, 2))]:
+        for a, b, c in permutations(tri):
+            assert classify_by_sides(a, b, c, EXACT) == classify_triangle(a, b, c, EXACT)
