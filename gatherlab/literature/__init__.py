@@ -13,8 +13,8 @@ A case's ``check`` is one of:
   ``expect.not_gathered``, no run gathers);
 * ``certificate``: a certificate (inline) that ``gatherlab certify`` must accept,
   of the ``expect.kind`` given;
-* ``bivalent``: for every algorithm named (``"*"``: every registered one but the
-  ``dp-*`` test variants) and every even n given, the bivalent adversary's
+* ``bivalent``: for every algorithm named (``"*"``: every registered one) and
+  every even n given, the bivalent adversary's
   certificate must be accepted: no algorithm gathers from a bivalent start;
 * ``hunt``: the systematic search, with the case's adversary, start box and
   depth, must find ``expect.claim``, and its certificate must be accepted.
@@ -104,9 +104,10 @@ def _run(case) -> tuple[bool, str, str]:
         good = str(r.outcome) == want and (within is None or r.instants <= within)
         ok &= good
         seen.append(f"seed {seed}: {r.outcome} at instant {r.instants}")
-    exp = want + (f" within {within} instants" if within else "") + f", every seed of {case.get('seeds', [0])}"
+    exp = want + (f" within {within} instant{'s' if within != 1 else ''}" if within else "") + f", every seed of {case.get('seeds', [0])}"
+    most = max((int(s.rsplit(" ", 1)[1]) for s in seen), default=0)
     return ok, "; ".join(seen) if not ok else f"{len(seen)} runs: {want}" + (
-        f" (at most {max(int(s.rsplit(' ', 1)[1]) for s in seen)} instants)" if seen else ""), exp
+        f" (at most {most} instant{'s' if most != 1 else ''})" if seen else ""), exp
 
 
 def _converges(case) -> tuple[bool, str, str]:
@@ -133,12 +134,8 @@ def _certificate(case) -> tuple[bool, str, str]:
     return ok, verdict, f"a valid {case['expect']['kind']} certificate"
 
 
-def field_algorithms() -> list[str]:
-    return [a for a in algorithm_names() if not a.startswith("dp-")]
-
-
 def _bivalent(case) -> tuple[bool, str, str]:
-    names = field_algorithms() if case["algorithms"] == "*" else case["algorithms"]
+    names = algorithm_names() if case["algorithms"] == "*" else case["algorithms"]
     bad = []
     count = 0
     for name in names:

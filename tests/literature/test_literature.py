@@ -57,3 +57,22 @@ def test_fixtures_are_checked(tmp_path):
     with pytest.raises(GatherlabError, match="not a literature case"):
         load_case(bad)
     assert len(case_files()) == len(CASES)
+
+
+def test_the_command(capsys):
+    from gatherlab.cli import main
+
+    def go(*argv):
+        with pytest.raises(SystemExit) as e:
+            main(list(argv))
+        out = capsys.readouterr()
+        return e.value.code, out.out, out.err
+
+    code, out, _ = go("literature", "--case", "right-isosceles")
+    assert code == 0 and out.splitlines()[0].startswith("| case | result |") and "4 of 4 cases pass" in out
+    code, out, _ = go("literature", "--case", "gather-r2", "--json")
+    rows = json.loads(out)
+    assert code == 0 and {r["id"] for r in rows} == {"gather-r2-random-starts v1", "gather-r2-right-isosceles-round-robin v1"}
+    assert all(r["ok"] and r["source"] for r in rows)
+    code, _, err = go("literature", "--case", "no-such-case")
+    assert code == 2 and "no literature case" in err and err.count("\n") == 1
