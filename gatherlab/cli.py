@@ -322,7 +322,7 @@ def summary(r, plot_file=None) -> str:
 @_limit_options
 def decide(file, algorithm, arithmetic, tolerance, frames, multiplicity, force, seed, as_json):
     """One Compute step for every robot of FILE, each in its own random frame."""
-    out = decide_all(read_configuration(file), algorithm=algorithm or DEFAULTS["algorithm"],
+    out = decide_all(read_configuration(file), algorithm=DEFAULTS["algorithm"] if algorithm is None else algorithm,
                      arithmetic=arithmetic or DEFAULTS["arithmetic"], tolerance=tolerance, seed=seed,
                      frames=frames or DEFAULTS["frames"], multiplicity=multiplicity or DEFAULTS["multiplicity"],
                      force=bool(force))
@@ -528,6 +528,8 @@ def compare_cmd(algorithms, ns, systematic_n, runs, max_states, max_instants, sc
 def literature_cmd(only, as_json):
     """Run the conformance suite of published results (each case with its source)
     and print a table: exit 0 when every case passes, 1 otherwise."""
+    if only is not None and not only.strip():
+        raise GatherlabError("--case: give part of a case id (gatherlab literature lists them all)")
     cases = [c for c in load_cases() if only is None or only in c["id"]]
     if not cases:
         raise GatherlabError(f"--case {only!r}: no literature case has that in its id")
@@ -546,7 +548,7 @@ def algorithms_cmd():
     builtin = set()
     for ident, cls, alias in registered_algorithms():
         builtin |= {ident, alias}
-        click.echo(f"{ident:22} {'(= ' + alias + ')' if alias else '':22} needs {cls.requires:6} multiplicity  "
+        click.echo(f"{ident:30} {'(= ' + alias + ')' if alias else '':30} needs {cls.requires + ' multiplicity':17}  "
                    f"{cls.summary}")
     for name, value in plugin_entry_points():
         shadow = "  (shadowed by the built-in of that name: not used)" if name in builtin else ""

@@ -6,7 +6,9 @@ algorithm, the loop of a non-gathering certificate repeated with its relabelling
 (pass k activates robot ``perm^k(r)`` where the certificate activates r). Where
 the other algorithm's move differs, the same λ is kept when it is legal for that
 move (``|d - q| > σ`` and ``λ |d - q| >= σ``) and the move is whole otherwise.
-Every safety claim is checked at every instant, exactly.
+The safety claims the algorithm is held to (:func:`claims_of`: Algorithm 1's
+lemmas for it, its variants and its repair; closure for every other algorithm)
+are checked at every instant, exactly.
 
 The answer is one of: it gathers at instant k; it follows the certificate's own
 execution (the same loop); it comes back to a configuration similar to an
@@ -20,6 +22,7 @@ from __future__ import annotations
 from fractions import Fraction
 
 from ..algorithms.base import get_algorithm
+from ..algorithms.dieudonne_petit import DieudonnePetit
 from ..claims.certificate import Certificate
 from ..claims.certify import Invalid, check, replay
 from ..claims.replay import step_frames, unrolled
@@ -35,11 +38,20 @@ from .similarity import find_similarity
 EXACT = ExactKernel()
 
 
-def against(cert: dict, algorithm, passes: int = 30, claims=SAFETY) -> dict:
+def claims_of(alg) -> dict:
+    """The safety claims an algorithm is held to: Algorithm 1's lemmas for it and
+    the algorithms built on its rules (its variants, its repair), closure (a
+    gathered configuration stays gathered) for every other algorithm."""
+    return SAFETY if isinstance(alg, DieudonnePetit) else {"closure": SAFETY["closure"]}
+
+
+def against(cert: dict, algorithm, passes: int = 30, claims=None) -> dict:
     """What ``algorithm`` does on the certificate's start and schedule; ``claims``:
-    the safety claims checked at every instant (default: every one)."""
+    the safety claims checked at every instant (default: :func:`claims_of`)."""
     check(cert)  # a certificate that does not hold is not replayed against anything
     alg = get_algorithm(algorithm)
+    if claims is None:
+        claims = claims_of(alg)
     model = cert["model"]
     n = len(cert["initial"])
     sigma = [Fraction(s) for s in model["sigma"]]

@@ -14,8 +14,9 @@ it):
   moves stop uniformly at random beyond σ = 1/20; random starts in the unit disk),
   whose outcomes, median instants and epochs to gather are reported;
 * every certificate found is **replayed against every other algorithm**
-  (:func:`~gatherlab.search.against.against`, closure the only claim checked:
-  the other algorithms are not bound by Algorithm 1's lemmas).
+  (:func:`~gatherlab.search.against.against`, as ``gatherlab certify CERT
+  --against ALG`` does: Algorithm 1's lemmas are checked for Algorithm 1 and its
+  variants, closure only for the others).
 
 A cell's verdict is one of: "fails: certificate" (a loop that never gathers and
 does not shrink, or a broken closure), "converges without gathering:
@@ -71,7 +72,13 @@ class Compare:
         if len({a.name for a in self.algs}) != len(self.algs):
             raise GatherlabError("--algorithms names an algorithm twice")
         self.ns = parse_ns(ns)
-        self.systematic_ns = [n for n in parse_ns(systematic_ns) if n % 2 == 1]
+        try:
+            self.systematic_ns = parse_ns(systematic_ns)
+        except GatherlabError as e:
+            raise GatherlabError(str(e).replace("--n", "--systematic-n", 1)) from None
+        if any(n % 2 == 0 for n in self.systematic_ns):
+            raise GatherlabError(f"--systematic-n takes odd robot counts (for even n the bivalent start defeats "
+                                 f"every algorithm), got {systematic_ns!r}")
         for opt, v in (("--runs", runs), ("--max-states", max_states), ("--max-instants", max_instants),
                        ("--passes", passes)):
             if isinstance(v, bool) or not isinstance(v, int) or v < (0 if opt == "--runs" else 1):
@@ -80,12 +87,30 @@ class Compare:
         self.depth, self.partial_depth = depth, partial_depth
         self.filters = {"scheduler": tuple(schedulers), "movement": tuple(movements), "frames": tuple(frames),
                         "multiplicity": tuple(multiplicities)}
-        for key, allowed in (("scheduler", ("fsync", "round-robin", "ssync")), ("movement", ("rigid", "non-rigid")),
-                             ("frames", ("global", "chirality", "random")), ("multiplicity", ("strong", "weak"))):
+        for key, option, allowed in (("scheduler", "--schedulers", ("fsync", "round-robin", "ssync")),
+                                     ("movement", "--movements", ("rigid", "non-rigid")),
+                                     ("frames", "--frames", ("global", "chirality", "random")),
+                                     ("multiplicity", "--multiplicities", ("strong", "weak"))):
             bad = [v for v in self.filters[key] if v not in allowed]
             if bad or not self.filters[key]:
-                raise GatherlabError(f"--{key} takes {', '.join(allowed)} (comma-separated), got {bad or 'nothing'}")
-        self.out = Path(out) if out else None
+                raise GatherlabError(f"{option} takes {', '.join(allowed)} (comma-separated), "
+                                     f"got {', '.join(map(repr, bad)) if bad else 'nothing'}")
+        for alg in self.algs:
+            if not self.models(alg):
+                raise GatherlabError(f"no model of the lattice is kept for {alg.name} (it needs {alg.requires} "
+                                     f"multiplicity detection): widen --schedulers, --movements, --frames or "
+                                     f"--multiplicities")
+        self.out = Path(out) if out is not None else None
+        if self.out is not None:
+            if str(out) == "":
+                raise GatherlabError("--out: give a folder")
+            try:
+                (self.out / "verdicts").mkdir(parents=True, exist_ok=True)
+                probe = self.out / "verdicts" / ".write-test"
+                probe.write_text("")
+                probe.unlink()
+            except OSError as e:
+                raise GatherlabError(f"--out: cannot write to folder {self.out}: {e.strerror or e}") from None
         self.seed = seed
         self.progress = progress
 
@@ -171,6 +196,7 @@ class Compare:
         replays = self.replays(certs)
         return {"algorithms": [a.name for a in self.algs], "ns": self.ns, "systematic_ns": self.systematic_ns,
                 "runs_per_n": self.runs, "max_states": self.max_states, "max_instants": self.max_instants,
+                "passes": self.passes,
                 "seed": self.seed, "rows": rows, "replays": replays, "seconds": round(time.monotonic() - t0, 1)}
 
     def replays(self, certs) -> list:
@@ -179,7 +205,7 @@ class Compare:
             for other in self.algs:
                 if other.name == row["algorithm"]:
                     continue
-                r = against(cert, other, self.passes, claims={"closure"})
+                r = against(cert, other, self.passes)
                 out.append({"certificate": row["certificate"], "of": row["algorithm"], "model": row["model"],
                             "against": other.name, "outcome": r["outcome"], "instant": r.get("instant")})
         return out
@@ -229,8 +255,14 @@ def markdown(rep: dict, command: str) -> str:
                          f"{b.get('median_epochs') or '—'} |")
     if rep["replays"]:
         lines += ["", "## Certificates across algorithms", "",
-                  "Each certificate's start and schedule played against the other algorithms "
-                  "(`gatherlab certify CERT --against ALG`; closure checked).", "",
+                  "Each certificate's start and schedule played against the other algorithms, as "
+                  "`gatherlab certify CERT --against ALG` plays them (Algorithm 1's lemmas checked for it and its "
+                  "variants, closure for the others; the loop repeated for "
+                  f"{rep.get('passes', 10)} passes). *gathers at k*: it gathers at instant k on that schedule; "
+                  "*same loop*: it makes the certified algorithm's very moves; *similar again*: it comes back to "
+                  "a configuration similar to an earlier one at the same point of the schedule, every robot "
+                  "active in between (a loop candidate, not certified); *claim broken at k*; *undecided*: none of "
+                  "these within the passes played.", "",
                   "| certificate | " + " | ".join(f"`{a}`" for a in algs) + " |",
                   "| --- | " + " | ".join("---" for _ in algs) + " |"]
         by_cert: dict = {}

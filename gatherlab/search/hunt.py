@@ -99,6 +99,8 @@ def parse_ns(text) -> list[int]:
             if "-" in part.strip()[1:]:
                 a, b = part.split("-", 1)
                 lo, hi = int(a), int(b)
+                if hi < lo:
+                    raise GatherlabError(f"--n: the range {part.strip()} is empty (it ends below its start)")
                 if hi - lo + 1 > MAX_NS or hi > MAX_N:
                     raise GatherlabError(f"--n: the hunt takes at most {MAX_NS} robot counts of at most {MAX_N} "
                                          f"robots (exact small starts), got {text!r}")

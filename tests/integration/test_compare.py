@@ -41,8 +41,24 @@ def test_the_verdict_table(run, tmp_path):
 
 def test_compare_refuses_what_it_cannot_do(run, tmp_path):
     for args, message in [(["--algorithms", "nope"], "unknown algorithm"),
-                          (["--algorithms", "gather-r2", "--schedulers", "async"], "--scheduler takes"),
+                          (["--algorithms", "gather-r2", "--schedulers", "async"], "--schedulers takes"),
                           (["--algorithms", "gather-r2", "--runs", "-1"], "--runs must be"),
                           (["--algorithms", "gather-r2,gather-r2"], "twice")]:
         code, text = run("compare", *args, "--out", str(tmp_path / "x"))
         assert code == 2 and message in text and text.count("\n") == 1, text
+
+
+def test_compare_checks_its_options_in_one_line(run, tmp_path):
+    afile = tmp_path / "afile"
+    afile.write_text("x")
+    tiny = ["--algorithms", "gather-r2", "--n", "3", "--runs", "1", "--schedulers", "fsync", "--movements", "rigid",
+            "--frames", "global"]
+    for args, message in [(["--out", str(afile)], "--out: cannot write to folder"),
+                          (["--out", "/proc/nope"], "--out: cannot write to folder"),
+                          (["--out", ""], "--out: give a folder"),
+                          (["--systematic-n", "4", "--out", str(tmp_path / "v")], "--systematic-n takes odd"),
+                          (["--systematic-n", "0", "--out", str(tmp_path / "v")], "--systematic-n: the hunt needs"),
+                          (["--multiplicities", "weak", "--out", str(tmp_path / "v")], "no model of the lattice"),
+                          (["--n", "5-3", "--out", str(tmp_path / "v")], "the range 5-3 is empty")]:
+        code, text = run("compare", *tiny, *args)
+        assert code == 2 and message in text and text.count("\n") == 1, (args, text)

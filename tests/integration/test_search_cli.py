@@ -29,17 +29,31 @@ def test_the_default_hunt_finds_the_n3_loop_from_any_seed(capsys, tmp_path, seed
     assert code == 0 and out.startswith("valid: a fair loop")
 
 
-@pytest.mark.parametrize("algorithm, expected", [
-    ("dp-halfway", "makes the same moves as dieudonne-petit-v1 here: the same loop, from instant 1"),
-    ("centroid", "breaks claim truc at instant 2"),
+@pytest.mark.parametrize("algorithm, expected, outcome", [
+    ("dp-halfway", "makes the same moves as dieudonne-petit-v1 here: the same loop, from instant 1", "same loop"),
+    ("gather-r2", "gathers at instant 3 on this schedule", "gathers"),
+    # held to closure only (not to Algorithm 1's lemmas): it converges on this schedule
+    ("centroid", "neither gathers, nor loops, nor breaks a claim in the 91 instants played", "undecided"),
 ])
-def test_certify_against_another_algorithm(capsys, algorithm, expected):
+def test_certify_against_another_algorithm(capsys, algorithm, expected, outcome):
     cert = str(DOCS / "dieudonne-petit-right-isosceles-n3.json")
     code, out, _ = run(capsys, "certify", cert, "--against", algorithm)
     assert code == 0 and expected in out
     code, out, _ = run(capsys, "certify", cert, "--against", algorithm, "--json")
     ans = json.loads(out)
-    assert ans["algorithm"].startswith(algorithm) and ans["outcome"] in ("same loop", "claim broken")
+    assert ans["algorithm"].startswith(algorithm) and ans["outcome"] == outcome
+
+
+def test_each_algorithm_is_held_to_its_own_claims():
+    from gatherlab.algorithms import get_algorithm
+    from gatherlab.claims.monitors import SAFETY
+    from gatherlab.search.against import against, claims_of
+
+    assert claims_of(get_algorithm("dieudonne-petit-repaired")) == SAFETY == claims_of(get_algorithm("dp-restless"))
+    assert set(claims_of(get_algorithm("gather-r2"))) == {"closure"}
+    # held to Algorithm 1's lemmas, the centroid breaks Lemma truc on the paper's loop
+    cert = json.loads((DOCS / "dieudonne-petit-right-isosceles-n3.json").read_text())
+    assert against(cert, "centroid", claims=SAFETY)["claim"] == "truc"
 
 
 def test_certify_against_says_when_the_other_algorithm_gathers_or_loops_on_its_own(capsys):
