@@ -138,9 +138,10 @@ def install_entry_point(folder, name: str, entry: str) -> None:
 
 def test_entry_point_plugins(tmp_path):
     """An installed package's entry point in the group gatherlab.algorithms."""
-    install_entry_point(tmp_path, "epplug", "centre-of-gravity = epplug:cog")
+    install_entry_point(tmp_path, "epplug", "plugged-centre-of-gravity = epplug:cog")
     code = ("import gatherlab\n"
-            "r = gatherlab.simulate(n=7, seed=1, scheduler='fsync', movement='rigid', algorithm='centre-of-gravity')\n"
+            "r = gatherlab.simulate(n=7, seed=1, scheduler='fsync', movement='rigid', "
+            "algorithm='plugged-centre-of-gravity')\n"
             "print(r.outcome, r.parameters['algorithm'])\n")
     env = {"PYTHONPATH": str(tmp_path), "PATH": str(Path(sys.executable).parent)}
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env, timeout=120)
@@ -148,7 +149,7 @@ def test_entry_point_plugins(tmp_path):
     assert out.stdout.strip() == "gathered epplug:cog", out.stderr
     listing = subprocess.run([str(Path(sys.executable).parent / "gatherlab"), "algorithms"], capture_output=True,
                              text=True, env=env, timeout=120)
-    assert any(line.startswith("centre-of-gravity") and "(plugin)" in line and "epplug:cog" in line
+    assert any(line.startswith("plugged-centre-of-gravity") and "(plugin)" in line and "epplug:cog" in line
                for line in listing.stdout.splitlines()), listing.stdout
 
 
@@ -245,3 +246,17 @@ def test_an_entry_point_certificate_certifies(tmp_path):
     out = subprocess.run([exe, "certify", "h/bivalent-n4.json"], cwd=tmp_path, env=env, capture_output=True,
                          text=True, timeout=120)
     assert out.returncode == 0 and out.stdout.startswith("valid"), out.stderr
+
+
+def test_an_entry_point_never_shadows_a_built_in(tmp_path):
+    install_entry_point(tmp_path, "epplug", "centre-of-gravity = epplug:cog")
+    env = {"PYTHONPATH": str(tmp_path), "PATH": str(Path(sys.executable).parent)}
+    code = ("import gatherlab\n"
+            "r = gatherlab.simulate(n=7, seed=1, scheduler='fsync', movement='rigid', algorithm='centre-of-gravity')\n"
+            "print(r.parameters['algorithm'])\n")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env, timeout=120)
+    assert out.stdout.strip() == "centre-of-gravity-v1", out.stderr
+    listing = subprocess.run([str(Path(sys.executable).parent / "gatherlab"), "algorithms"], capture_output=True,
+                             text=True, env=env, timeout=120)
+    assert any(line.startswith("centre-of-gravity") and "shadowed by the built-in" in line
+               for line in listing.stdout.splitlines()), listing.stdout

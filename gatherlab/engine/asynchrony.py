@@ -1,0 +1,273 @@
+"""The asynchronous model, ASYNC (CORDA), and k-ASYNC: Look, Compute and Move as
+separate events (SPEC §8).
+
+A robot's cycle is a **Look** (it takes a snapshot of every robot's *current*
+position — robots under way are seen mid-path — and computes at once: the
+result is fixed by the snapshot, however long the robot then waits) followed by
+**Move** events: each advances it along the straight segment from where it was
+at its Look to its destination, to a fraction λ of it that only grows; the move
+ends (and the cycle with it) at λ = 1, or earlier where a non-rigid move may stop
+(``λ |d - q| >= σ``, and only when ``|d - q| > σ``). Other robots may Look between
+two Move events of a robot: they see it where it is.
+
+The state of an execution is the configuration (each robot where it is now) and
+each robot's phase: idle, or moving with its origin, destination, the fraction
+travelled, and the decision of its Look. :func:`look` and :func:`move` are the
+two events, pure functions of the state; a scheduler (``RandomAsync``,
+``RoundRobinAsync``, ``ReplayAsync``) chooses which event comes next, and
+:class:`KBound` keeps it k-ASYNC: while one robot completes one cycle, no other
+starts more than k.
+
+SSYNC is the special case in which the Looks of an instant all precede its Moves
+and every move ends in one event: :func:`ssync_instant` plays one SSYNC instant
+as events, and the tests check that it is the SSYNC transition.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, replace
+
+from ..algorithms.base import Decision
+from ..errors import GatherlabError
+from ..model.configuration import Configuration
+from .transition import decide
+
+Point = tuple
+
+IDLE, MOVING = "idle", "moving"
+
+
+@dataclass(frozen=True)
+class Phase:
+    """One robot's place in its cycle."""
+
+    phase: str = IDLE
+    origin: Point | None = None       # where it was at its Look
+    target: Point | None = None       # its destination, global, fixed at its Look
+    done: object = 0                  # the fraction of [origin, target] travelled
+    decision: Decision | None = None
+    cycles: int = 0                   # cycles completed
+
+    @property
+    def moving(self) -> bool:
+        return self.phase == MOVING
+
+
+@dataclass(frozen=True)
+class AsyncState:
+    config: Configuration
+    robots: tuple[Phase, ...]
+
+    @classmethod
+    def start(cls, config: Configuration) -> "AsyncState":
+        return cls(config, tuple(Phase() for _ in range(config.n)))
+
+    @property
+    def all_idle(self) -> bool:
+        return not any(p.moving for p in self.robots)
+
+
+def look(state: AsyncState, robot: int, frame, algorithm, kernel, detection: str) -> AsyncState:
+    """Robot ``robot`` (idle) looks at the current configuration and computes."""
+    ph = state.robots[robot]
+    if ph.moving:
+        raise GatherlabError(f"robot {robot} cannot Look: it is under way (its cycle has not ended)")
+    decision, dest = decide(state.config, robot, frame, algorithm, kernel, detection)
+    q = state.config.positions[robot]
+    new = Phase(MOVING, q, dest, kernel.num(0), decision, ph.cycles)
+    return AsyncState(state.config, state.robots[:robot] + (new,) + state.robots[robot + 1:])
+
+
+def may_end(lam, d2, sigma, kernel) -> bool:
+    """Whether a move may end at the fraction ``lam`` of a path of squared length
+    ``d2`` under the floor ``sigma``: at its end, or after at least σ of a path
+    longer than σ."""
+    if lam == 1:
+        return True
+    s2 = sigma * sigma
+    return kernel.compare_sq(d2, s2) > 0 and kernel.compare_sq(lam * lam * d2, s2) >= 0
+
+
+def move(state: AsyncState, robot: int, lam, end: bool, sigma, kernel) -> AsyncState:
+    """Robot ``robot`` (under way) moves on to the fraction ``lam`` of its path;
+    with ``end`` its move, and its cycle, end there."""
+    ph = state.robots[robot]
+    if not ph.moving:
+        raise GatherlabError(f"robot {robot} cannot Move: it has not looked (it is idle)")
+    if not ph.done <= lam <= 1:
+        raise GatherlabError(f"robot {robot}: a move goes forward, to a fraction in [{ph.done}, 1], got {lam}")
+    q, d = ph.origin, ph.target
+    d2 = kernel.sq_dist(q, d)
+    if end and not kernel.same(q, d) and not may_end(lam, d2, sigma, kernel):
+        raise GatherlabError(f"robot {robot}: its move may not end at {lam} of the way (before σ)")
+    p = kernel.interpolate(q, d, lam) if not kernel.same(q, d) else d
+    positions = list(state.config.positions)
+    positions[robot] = p
+    new = Phase(cycles=ph.cycles + 1) if end else replace(ph, done=lam)
+    return AsyncState(state.config.moved(positions), state.robots[:robot] + (new,) + state.robots[robot + 1:])
+
+
+def ssync_instant(state: AsyncState, active, frames, algorithm, kernel, detection: str, stops, sigma):
+    """One SSYNC instant as ASYNC events: every active robot looks (all at the same
+    configuration), then each moves once, to its stop, and ends its cycle."""
+    for r in sorted(active):
+        state = look(state, r, frames[r], algorithm, kernel, detection)
+    for r in sorted(active):
+        q, d = state.robots[r].origin, state.robots[r].target
+        lam = kernel.num(1) if kernel.same(q, d) else stops(r, q, d)
+        state = move(state, r, lam, True, sigma[r], kernel)
+    return state
+
+
+class KBound:
+    """k-ASYNC: while one robot completes one cycle, no other starts more than k.
+
+    ``starts[r][s]`` counts the cycles robot s started since robot r's current
+    cycle began (its Look); a Look by s is allowed when every robot r under way has
+    seen fewer than k starts of s."""
+
+    def __init__(self, n: int, k: int | None):
+        if k is not None and (isinstance(k, bool) or not isinstance(k, int) or k < 1):
+            raise GatherlabError(f"k (k-ASYNC) must be a whole number >= 1, got {k!r}")
+        self.n, self.k = n, k
+        self.starts = [[0] * n for _ in range(n)]
+
+    def may_look(self, state: AsyncState, s: int) -> bool:
+        if self.k is None:
+            return True
+        return all(self.starts[r][s] < self.k for r in range(self.n) if r != s and state.robots[r].moving)
+
+    def looked(self, state: AsyncState, s: int) -> None:
+        self.starts[s] = [0] * self.n
+        for r in range(self.n):
+            if r != s and state.robots[r].moving:
+                self.starts[r][s] += 1
+
+
+class AsyncEpochs:
+    """An epoch: the shortest stretch of events in which every robot completes a
+    whole cycle (its Look and the end of its move inside the stretch)."""
+
+    def __init__(self, n: int):
+        self.n = n
+        self.done = 0
+        self._reset(0)
+
+    def _reset(self, at: int) -> None:
+        self.since = at
+        self.looked_at: dict[int, int] = {}
+        self.pending = set(range(self.n))
+
+    def look(self, r: int, event: int) -> None:
+        self.looked_at[r] = event
+
+    def end(self, r: int, event: int) -> bool:
+        """Robot r ended a cycle at ``event``; True when an epoch ends here."""
+        if self.looked_at.get(r, -1) >= self.since:
+            self.pending.discard(r)
+        if not self.pending:
+            self.done += 1
+            self._reset(event + 1)
+            return True
+        return False
+
+
+# -- schedulers: which event comes next ------------------------------------------------
+class RandomAsync:
+    """A random fair ASYNC scheduler: at every event a robot drawn uniformly among
+    those that may act (under way, or idle and allowed to Look by the k-bound);
+    an idle robot Looks, a robot under way moves on: with probability 1/2 its move
+    ends (at its destination, or non-rigid at a random legal point beyond σ),
+    otherwise it stops at a random point further on its path (rigid moves too: the
+    others may Look while it is under way). A robot left out ``bound`` events in a
+    row acts next, so the schedule is fair."""
+
+    name = "async-random"
+
+    def __init__(self, n: int, rng, *, k: int | None = None, rigid: bool = False, bound: int | None = None):
+        self.n, self.rng, self.rigid = n, rng, rigid
+        self.kbound = KBound(n, k)
+        self.bound = bound or 4 * n
+        self.idle_for = [0] * n
+
+    def next(self, state: AsyncState, sigma, kernel):
+        """The next event: ("look", r) or ("move", r, λ, end)."""
+        able = [r for r in range(self.n) if state.robots[r].moving or self.kbound.may_look(state, r)]
+        due = [r for r in able if self.idle_for[r] >= self.bound]
+        r = due[0] if due else able[int(self.rng.integers(len(able)))]
+        self.idle_for = [0 if s == r else c + 1 for s, c in enumerate(self.idle_for)]
+        ph = state.robots[r]
+        if not ph.moving:
+            self.kbound.looked(state, r)
+            return ("look", r)
+        one = kernel.num(1)
+        q, d = ph.origin, ph.target
+        if kernel.same(q, d):
+            return ("move", r, one, True)
+        grid = 64
+        pick = lambda lo: max(lo, kernel.num(int(self.rng.integers(1, grid + 1))) / grid)  # noqa: E731
+        if self.rng.random() < 0.5:  # the move ends
+            if self.rigid:
+                return ("move", r, one, True)
+            lam = pick(ph.done)
+            return ("move", r, lam, True) if may_end(lam, kernel.sq_dist(q, d), sigma[r], kernel) else (
+                "move", r, one, True)
+        lam = pick(ph.done)
+        return ("move", r, lam, lam == 1)
+
+
+class RoundRobinAsync:
+    """Robots take turns, 0, 1, ..., n - 1, 0, ...; a turn is one event of that
+    robot: its Look if it is idle, else the whole rest of its move. So every robot
+    first looks at the start, then each moves on snapshots as old as n - 1 events."""
+
+    name = "async-round-robin"
+
+    def __init__(self, n: int):
+        self.n = n
+        self.turn = 0
+        self.bound = 2 * n
+
+    def next(self, state: AsyncState, sigma, kernel):
+        r = self.turn
+        self.turn = (self.turn + 1) % self.n
+        if state.robots[r].moving:
+            return ("move", r, kernel.num(1), True)
+        return ("look", r)
+
+
+def run_async(config: Configuration, *, algorithm, scheduler, frames, kernel, detection: str, sigma,
+              max_events: int = 100_000) -> dict:
+    """One ASYNC execution: events until every robot is on one point and stays
+    there for one more whole epoch (``gathered``), or ``max_events``.
+
+    Returns the outcome, the events and epochs it took, the cycles completed by
+    each robot, the final positions and the events played (for a replay)."""
+    state = AsyncState.start(config)
+    epochs = AsyncEpochs(config.n)
+    played: list[tuple] = []
+    gathered_at = None
+    closure_epochs = None
+    outcome = "not gathered within budget"
+    for e in range(max_events):
+        ev = scheduler.next(state, sigma, kernel)
+        played.append(ev)
+        if ev[0] == "look":
+            r = ev[1]
+            state = look(state, r, frames.frame(r, state.config.positions[r], e), algorithm, kernel, detection)
+            epochs.look(r, e)
+            ended = False
+        else:
+            _, r, lam, end = ev
+            state = move(state, r, lam, end, sigma[r], kernel)
+            ended = epochs.end(r, e) if end else False
+        gathered = state.config.is_gathered
+        if gathered_at is None and gathered:
+            gathered_at, closure_epochs = e + 1, epochs.done
+        elif gathered_at is not None and not gathered:
+            gathered_at = None  # it came apart: not gathered after all
+        if gathered_at is not None and ended and epochs.done > closure_epochs:
+            outcome = "gathered"
+            break
+    return {"outcome": outcome, "events": gathered_at if outcome == "gathered" else len(played),
+            "epochs": closure_epochs if outcome == "gathered" else epochs.done,
+            "cycles": [p.cycles for p in state.robots], "final": list(state.config.positions), "played": played}

@@ -1,0 +1,138 @@
+"""The ASYNC events (Look, Move), the k-ASYNC bound, epochs, and SSYNC as the
+special case in which the Looks of an instant all precede its Moves."""
+from fractions import Fraction as F
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from gatherlab.algorithms import get_algorithm
+from gatherlab.engine.asynchrony import (AsyncEpochs, AsyncState, KBound, RandomAsync, RoundRobinAsync, look, move,
+                                         run_async, ssync_instant)
+from gatherlab.engine.transition import transition
+from gatherlab.errors import GatherlabError
+from gatherlab.geometry.kernel import ExactKernel
+from gatherlab.model.configuration import Configuration
+from gatherlab.model.frames import FrameSource
+
+K = ExactKernel()
+small = st.fractions(min_value=-4, max_value=4, max_denominator=4)
+configs = st.lists(st.tuples(small, small), min_size=2, max_size=6).map(lambda ps: Configuration(tuple(ps)))
+
+
+@settings(max_examples=150, deadline=None)
+@given(configs, st.data(), st.sampled_from(["dieudonne-petit", "gather-r2", "weighted-centre-of-gravity",
+                                            "sec-centre", "dieudonne-petit-repaired"]))
+def test_an_ssync_instant_is_a_special_async_schedule(config, data, name):
+    alg = get_algorithm(name)
+    n = config.n
+    active = data.draw(st.sets(st.integers(0, n - 1), min_size=1))
+    lam = data.draw(st.lists(st.sampled_from([F(1), F(1, 2), F(3, 4)]), min_size=n, max_size=n))
+    src = FrameSource("random", K, data.draw(st.integers(0, 10 ** 6)))
+    frames = {r: src.frame(r, config.positions[r], 0) for r in range(n)}
+    sigma = [F(1, 64)] * n
+
+    def stops(r, q, d):
+        d2 = K.sq_dist(q, d)
+        return lam[r] if lam[r] * lam[r] * d2 >= sigma[r] ** 2 and d2 > sigma[r] ** 2 else F(1)
+
+    step = transition(config, active, frames=frames, algorithm=alg, kernel=K, detection="strong", stop=stops)
+    after = ssync_instant(AsyncState.start(config), active, frames, alg, K, "strong", stops, sigma)
+    assert after.config.positions == step.after.positions
+    assert after.all_idle and [p.cycles for p in after.robots] == [int(r in active) for r in range(n)]
+
+
+def test_a_robot_moves_on_an_old_snapshot_and_is_seen_mid_path():
+    alg = get_algorithm("weighted-centre-of-gravity")
+    c = Configuration(((F(0), F(0)), (F(4), F(0)), (F(0), F(4))))
+    src = FrameSource("global", K)
+    s = AsyncState.start(c)
+    s = look(s, 0, src.frame(0, c.positions[0], 0), alg, K, "strong")
+    assert s.robots[0].target == (F(4, 3), F(4, 3))
+    s = move(s, 0, F(1, 2), False, F(1, 64), K)  # half-way: the others see it there
+    assert s.config.positions[0] == (F(2, 3), F(2, 3))
+    s = look(s, 1, src.frame(1, s.config.positions[1], 1), alg, K, "strong")
+    assert s.robots[1].target == ((F(2, 3) + 4) / 3, (F(2, 3) + 4) / 3)
+    # robot 2 moves robot 1 away; robot 1 still goes where its snapshot said
+    s = look(s, 2, src.frame(2, c.positions[2], 2), alg, K, "strong")
+    s = move(s, 2, F(1), True, F(1, 64), K)
+    s = move(s, 1, F(1), True, F(1, 64), K)
+    assert s.config.positions[1] == (F(14, 9), F(14, 9)) and s.robots[1].cycles == 1
+
+
+def test_events_are_checked():
+    alg = get_algorithm("sec-centre")
+    c = Configuration(((F(0), F(0)), (F(4), F(0))))
+    src = FrameSource("global", K)
+    s = AsyncState.start(c)
+    with pytest.raises(GatherlabError, match="has not looked"):
+        move(s, 0, F(1), True, F(1, 64), K)
+    s = look(s, 0, src.frame(0, c.positions[0], 0), alg, K, "strong")
+    with pytest.raises(GatherlabError, match="under way"):
+        look(s, 0, src.frame(0, c.positions[0], 0), alg, K, "strong")
+    with pytest.raises(GatherlabError, match="before σ"):
+        move(s, 0, F(1, 1000), True, F(1, 64), K)  # 1/500 of the way is less than σ = 1/64
+    s = move(s, 0, F(1, 2), False, F(1, 64), K)
+    with pytest.raises(GatherlabError, match="goes forward"):
+        move(s, 0, F(1, 4), False, F(1, 64), K)
+    s = move(s, 0, F(3, 4), True, F(1, 64), K)  # non-rigid: it may end beyond σ
+    assert s.config.positions[0] == (F(3, 2), F(0)) and not s.robots[0].moving
+
+
+def test_the_k_bound():
+    n = 3
+    s = AsyncState.start(Configuration(((F(0), F(0)), (F(1), F(0)), (F(0), F(1)))))
+    kb = KBound(n, 1)
+    alg, src = get_algorithm("sec-centre"), FrameSource("global", K)
+    for r in (0, 1):
+        assert kb.may_look(s, r)
+        kb.looked(s, r)
+        s = look(s, r, src.frame(r, s.config.positions[r], 0), alg, K, "strong")
+    s = move(s, 1, F(1), True, F(1, 64), K)
+    # robot 1 has started one cycle during robot 0's: with k = 1 it may not start another
+    assert not kb.may_look(s, 1) and kb.may_look(s, 2)
+    with pytest.raises(GatherlabError, match="k-ASYNC"):
+        KBound(n, 0)
+
+
+@pytest.mark.parametrize("k", [None, 1, 2])
+def test_random_async_runs_are_fair_and_honour_k(k):
+    for seed in range(4):
+        alg = get_algorithm("gather-r2")
+        rng = np.random.default_rng(seed)
+        c = Configuration(tuple((F(int(x)), F(int(y))) for x, y in rng.integers(-5, 6, size=(5, 2))))
+        sched = RandomAsync(5, np.random.default_rng(seed), k=k, rigid=True)
+        out = run_async(c, algorithm=alg, scheduler=sched, frames=FrameSource("random", K, seed), kernel=K,
+                        detection="strong", sigma=[F(1, 64)] * 5, max_events=3000)
+        if k is not None:  # replay the events: no robot starts more than k cycles during another's
+            kb, s = KBound(5, None), AsyncState.start(c)
+            for ev in out["played"]:
+                if ev[0] == "look":
+                    assert all(kb.starts[r][ev[1]] < k for r in range(5) if r != ev[1] and s.robots[r].moving)
+                    kb.looked(s, ev[1])
+                    s = AsyncState(s.config, s.robots[:ev[1]] + (s.robots[ev[1]].__class__(phase="moving"),)
+                                   + s.robots[ev[1] + 1:])
+                else:
+                    if ev[3]:
+                        s = AsyncState(s.config, s.robots[:ev[1]] + (s.robots[ev[1]].__class__(),)
+                                       + s.robots[ev[1] + 1:])
+        # fair: every robot completes cycles; the answer is one of the two a run can give here
+        assert min(out["cycles"]) >= 1 and out["outcome"] in ("gathered", "not gathered within budget")
+        if out["outcome"] == "gathered":
+            assert len({tuple(p) for p in out["final"]}) == 1
+
+
+def test_round_robin_by_event_and_epochs():
+    # two robots to their midpoint: both look at the start, then each moves: they meet
+    c = Configuration(((F(0), F(0)), (F(2), F(0))))
+    out = run_async(c, algorithm=get_algorithm("weighted-centre-of-gravity"), scheduler=RoundRobinAsync(2),
+                    frames=FrameSource("random", K, 1), kernel=K, detection="strong", sigma=[F(1, 64)] * 2,
+                    max_events=100)
+    assert out["played"][:4] == [("look", 0), ("look", 1), ("move", 0, 1, True), ("move", 1, 1, True)]
+    assert out["outcome"] == "gathered" and out["events"] == 4 and out["epochs"] == 1
+    ep = AsyncEpochs(2)
+    ep.look(0, 0)
+    assert not ep.end(0, 1)
+    ep.look(1, 2)
+    assert ep.end(1, 3) and ep.done == 1
