@@ -187,7 +187,13 @@ def _check_output(path, suffixes, option: str, needs_matplotlib: bool) -> None:
 @click.option("--movement", default=None, help=f"{' | '.join(STOP_POLICIES)} (default {DEFAULTS['movement']}).")
 @click.option("--sigma", default=None,
               help=f"Non-rigid moves: σ, one number or one per robot separated by commas (default {DEFAULTS['sigma']}).")
-@click.option("--max-instants", type=INT, default=None, help=f"Budget of instants (default {DEFAULTS['max_instants']}).")
+@click.option("--max-instants", type=INT, default=None,
+              help=f"Budget of instants (of events with --timing async; default {DEFAULTS['max_instants']}).")
+@click.option("--timing", default=None,
+              help="ssync (default: an instant's Looks precede its Moves; fsync is a scheduler) | async (CORDA: "
+                   "Look and Move are separate events; --scheduler random or round-robin, --arithmetic exact).")
+@click.option("--k", "k_async", type=INT, default=None,
+              help="--timing async, random scheduler: k-ASYNC (no robot starts more than k cycles during another's).")
 @click.option("--max-bits", type=INT, default=None,
               help=f"Exact mode: stop when a numerator or denominator exceeds this many bits (default {DEFAULTS['max_bits']}).")
 @click.option("--check-claims", is_flag=True, default=None, help="Monitor every checkable claim of the paper on every instant.")
@@ -203,8 +209,8 @@ def _check_output(path, suffixes, option: str, needs_matplotlib: bool) -> None:
 @_model_options
 @_limit_options
 def run(spec_file, n, init, multiplicities, config_file, scheduler, p, fairness_bound, replay, movement, sigma,
-        max_instants, max_bits, check_claims, engine, plot_file, fail_on, progress, algorithm, arithmetic, tolerance,
-        frames, multiplicity, force, seed, as_json):
+        max_instants, timing, k_async, max_bits, check_claims, engine, plot_file, fail_on, progress, algorithm,
+        arithmetic, tolerance, frames, multiplicity, force, seed, as_json):
     """Run one execution and report its outcome.
 
     Exit status: 0 done, 1 a monitored claim failed, 2 bad input, 3 an outcome
@@ -213,8 +219,8 @@ def run(spec_file, n, init, multiplicities, config_file, scheduler, p, fairness_
     failing = _fail_on(fail_on)
     given = dict(n=n, init=init, multiplicities=_parse_multiplicities(multiplicities), scheduler=scheduler, p=p,
                  fairness_bound=fairness_bound, replay=replay, movement=movement, sigma=sigma,
-                 max_instants=max_instants, max_bits=max_bits, check_claims=check_claims, engine=engine,
-                 algorithm=algorithm, arithmetic=arithmetic, tolerance=tolerance, frames=frames,
+                 max_instants=max_instants, timing=timing, k=k_async, max_bits=max_bits, check_claims=check_claims,
+                 engine=engine, algorithm=algorithm, arithmetic=arithmetic, tolerance=tolerance, frames=frames,
                  multiplicity=multiplicity, force=force, seed=seed)
     given = {k: v for k, v in given.items() if v is not None}
     if spec_file is not None:
@@ -290,14 +296,15 @@ def summary(r, plot_file=None) -> str:
         f"{p['algorithm']}: n = {r.n} ({p['init']}), {sched}, {move}, {p['arithmetic']} arithmetic, "
         f"{p['frames']} frames, {p['multiplicity']} multiplicity, seed {r.seed}",
     ]
+    unit = "event" if p.get("timing") == "async" else "instant"
     if r.gathered:
-        lines.append(f"outcome: gathered at instant {r.instants} (epoch {r.epochs}), "
+        lines.append(f"outcome: gathered at {unit} {r.instants} (epoch {r.epochs}), "
                      f"at ({_num(r.point[0])}, {_num(r.point[1])})")
     elif r.cycle:
         lines.append(f"outcome: cycle detected ({r.cycle['kind']}, from instant {r.cycle['start']}, "
                      f"length {r.cycle['length']}) after {r.instants} instants")
     else:
-        lines.append(f"outcome: {r.outcome} ({r.instants} instants, {r.epochs} epochs)")
+        lines.append(f"outcome: {r.outcome} ({r.instants} {unit}s, {r.epochs} epochs)")
     if r.cases:
         lines.append("cases: " + " -> ".join(r.cases))
     lines.append(f"distance travelled: {r.distance:.6g}; activations: {r.activations}; "

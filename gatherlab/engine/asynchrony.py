@@ -24,11 +24,13 @@ as events, and the tests check that it is the SSYNC transition.
 """
 from __future__ import annotations
 
+import time
 from dataclasses import dataclass, replace
 
 from ..algorithms.base import Decision
 from ..errors import GatherlabError
 from ..model.configuration import Configuration
+from .outcome import Outcome, RunResult
 from .transition import decide
 
 Point = tuple
@@ -271,3 +273,88 @@ def run_async(config: Configuration, *, algorithm, scheduler, frames, kernel, de
     return {"outcome": outcome, "events": gathered_at if outcome == "gathered" else len(played),
             "epochs": closure_epochs if outcome == "gathered" else epochs.done,
             "cycles": [p.cycles for p in state.robots], "final": list(state.config.positions), "played": played}
+
+
+class AsyncSimulation:
+    """An ASYNC run for :func:`gatherlab.simulate` and ``gatherlab run``: the
+    events of :func:`run_async`, reported as a :class:`~gatherlab.engine.RunResult`
+    (``instants`` counts events; ``activations`` counts Looks, one per cycle
+    started; the fairness bound is in events)."""
+
+    def __init__(self, initial: Configuration, *, algorithm, scheduler, frames, kernel, detection: str, sigma,
+                 max_events: int, max_bits: int, parameters: dict, spec: dict | None, seed):
+        self.initial, self.algorithm, self.scheduler, self.frames = initial, algorithm, scheduler, frames
+        self.kernel, self.detection, self.sigma = kernel, detection, sigma
+        self.max_events, self.max_bits = max_events, max_bits
+        self.parameters, self.spec, self.seed = parameters, spec, seed
+
+    def run(self) -> RunResult:
+        wall = time.perf_counter()
+        k = self.kernel
+        state = AsyncState.start(self.initial)
+        epochs = AsyncEpochs(self.initial.n)
+        cases: list[str] = []
+        case_counts: dict[str, int] = {}
+        distance = 0.0
+        looks = 0
+        idle = [0] * self.initial.n
+        max_idle = 0
+        gathered_at = closure_epochs = None
+        outcome: Outcome | None = None
+        biggest = 0
+        e = 0
+        if state.config.is_gathered:
+            gathered_at, closure_epochs = 0, 0
+        while outcome is None:
+            if e >= self.max_events:
+                outcome = Outcome.BUDGET
+                break
+            ev = self.scheduler.next(state, self.sigma, k)
+            r = ev[1]
+            idle = [0 if s == r else c + 1 for s, c in enumerate(idle)]
+            max_idle = max(max_idle, max(idle))
+            ended = False
+            if ev[0] == "look":
+                state = look(state, r, self.frames.frame(r, state.config.positions[r], e), self.algorithm, k,
+                             self.detection)
+                epochs.look(r, e)
+                looks += 1
+                case = state.robots[r].decision.case
+                if gathered_at is None:
+                    if not cases or cases[-1] != case:
+                        cases.append(case)
+                    case_counts[case] = case_counts.get(case, 0) + 1
+            else:
+                before = state.config.positions[r]
+                state = move(state, r, ev[2], ev[3], self.sigma[r], k)
+                after = state.config.positions[r]
+                distance += float(k.sq_dist(before, after)) ** 0.5
+                if ev[3]:
+                    ended = epochs.end(r, e)
+                if k.exact:
+                    biggest = max(biggest, *(max(x.numerator.bit_length(), x.denominator.bit_length())
+                                             for x in after))
+                    if biggest > self.max_bits:
+                        e += 1
+                        outcome = Outcome.TOO_LARGE
+                        break
+            e += 1
+            gathered = state.config.is_gathered
+            if gathered_at is None and gathered:
+                gathered_at, closure_epochs = e, epochs.done
+            elif gathered_at is not None and not gathered:
+                gathered_at = closure_epochs = None  # it came apart: not gathered after all
+            if gathered_at is not None and ended and epochs.done > closure_epochs:
+                outcome = Outcome.GATHERED
+        done = outcome == Outcome.GATHERED
+        out = k.to_output
+        final = state.config.positions
+        return RunResult(
+            outcome=outcome, gathered=done, instants=gathered_at if done else e,
+            epochs=closure_epochs if done else epochs.done,
+            point=[out(final[0][0]), out(final[0][1])] if done else None, n=self.initial.n, seed=self.seed,
+            cases=cases, case_instants=case_counts, distance=distance, activations=looks, violations=[],
+            cycle=None, fairness={"bound": self.scheduler.bound, "max_idle": max_idle},
+            max_bits=biggest if k.exact else None, parameters=self.parameters, engine="async",
+            wall_seconds=round(time.perf_counter() - wall, 6), final=[[out(x), out(y)] for x, y in final],
+            spec=self.spec)

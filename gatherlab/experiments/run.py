@@ -7,6 +7,7 @@ from typing import Sequence
 
 from .._random import streams
 from ..claims.monitors import ClaimMonitor
+from ..engine.asynchrony import AsyncSimulation, RandomAsync, RoundRobinAsync
 from ..engine.backends import choose_engine
 from ..engine.loop import Observer, Simulation, check_record
 from ..engine.outcome import RunResult
@@ -14,7 +15,7 @@ from ..errors import GatherlabError, ModelWarning
 from ..geometry.kernel import make_kernel
 from ..model.configuration import Configuration
 from ..model.frames import FrameSource
-from ..policies.movement import make_stop_policy
+from ..policies.movement import expand_sigma, make_stop_policy
 from ..policies.schedulers import SCHEDULERS, make_scheduler
 from .generators import generate, generate_array
 from .runspec import RunSpec
@@ -43,7 +44,8 @@ def to_configuration(points, kernel) -> Configuration:
     return Configuration(tuple(out))
 
 
-def build(spec: RunSpec, *, record: bool = False, observers: Sequence[Observer] = ()) -> Simulation:
+def build(spec: RunSpec, *, record: bool = False,
+          observers: Sequence[Observer] = ()) -> Simulation | AsyncSimulation:
     """The simulation of ``spec`` (its seed drawn if it has none)."""
     spec = spec.resolved()
     st = streams(spec.seed)
@@ -56,7 +58,9 @@ def build(spec: RunSpec, *, record: bool = False, observers: Sequence[Observer] 
         check_record(n)  # before the start is generated
     if spec.check_claims:
         observers.append(ClaimMonitor(kernel, spec.multiplicity, n))
-    engine = choose_engine(spec.engine, alg, spec.multiplicity, needs_steps=any(o.needs_steps for o in observers))
+    timing = spec.value("timing")
+    engine = "faithful" if timing == "async" else choose_engine(
+        spec.engine, alg, spec.multiplicity, needs_steps=any(o.needs_steps for o in observers))
     start = None
     if spec.config is not None:
         start = to_configuration(spec.config, kernel)
@@ -68,6 +72,8 @@ def build(spec: RunSpec, *, record: bool = False, observers: Sequence[Observer] 
             start = to_configuration(generate(init, n, st.init, multiplicities=spec.multiplicities), kernel)
     if n % 2 == 0 and getattr(alg, "odd_n_only", False):
         warnings.warn(f"n = {n} is even: the theorem gives no guarantee of gathering", ModelWarning, stacklevel=3)
+    if timing == "async":
+        return _build_async(spec, st, alg, kernel, start, observers, record)
     options = {o: spec.value(o) for o in getattr(SCHEDULERS[spec.scheduler], "options", ())}
     if spec.replay is not None:
         options["replay"] = _Sets(spec.replay, spec._replay_source)
@@ -93,6 +99,39 @@ def build(spec: RunSpec, *, record: bool = False, observers: Sequence[Observer] 
                       detection=spec.multiplicity, max_instants=spec.value("max_instants"),
                       max_bits=spec.value("max_bits") or 0, record=record, parameters=parameters,
                       spec=spec_dict, seed=spec.seed, observers=observers, engine=engine)
+
+
+def _build_async(spec: RunSpec, st, alg, kernel, start, observers, record) -> AsyncSimulation:
+    """An ASYNC run (``timing="async"``): the random or round-robin event scheduler."""
+    if observers or record:
+        raise GatherlabError("timing async records no trajectory and takes no observer yet (no --plot, no "
+                             "progress line)")
+    n = spec.robots
+    rigid = spec.movement == "rigid"
+    k = spec.value("k")
+    if spec.scheduler == "random":
+        sched = RandomAsync(n, st.scheduler, k=k, rigid=rigid, bound=spec.value("fairness_bound"))
+    else:
+        if k is not None:
+            raise GatherlabError("k does not apply to the round-robin ASYNC scheduler (each robot's turn is one "
+                                 "event: it is 1-ASYNC already)")
+        sched = RoundRobinAsync(n)
+    sigma = [kernel.num(1)] * n if rigid else [kernel.num(s) for s in expand_sigma(spec.value("sigma"), n)]
+    frames = FrameSource(spec.frames, kernel, st.frames_key)
+    out = kernel.to_output
+    parameters = {
+        "algorithm": alg.name, "n": n, "init": spec.value("init") if spec.config is None else "file",
+        "timing": "async", "scheduler": sched.name, **({"k": k} if k is not None else {}),
+        "fairness_bound": sched.bound, "movement": "rigid" if rigid else "non-rigid",
+        **({} if rigid else {"sigma": [out(s) for s in sigma]}), "arithmetic": kernel.name,
+        "frames": spec.frames, "multiplicity": spec.multiplicity, "max_instants": spec.max_instants,
+        "max_bits": spec.value("max_bits"), "seed": spec.seed,
+        "initial": [[out(x), out(y)] for x, y in start.positions], "engine": "async",
+    }
+    return AsyncSimulation(start, algorithm=alg, scheduler=sched, frames=frames, kernel=kernel,
+                           detection=spec.multiplicity, sigma=sigma, max_events=spec.value("max_instants"),
+                           max_bits=spec.value("max_bits") or 0, parameters=parameters, spec=spec.to_dict(),
+                           seed=spec.seed)
 
 
 def run(spec: RunSpec, *, record: bool = False, observers: Sequence[Observer] = ()) -> RunResult:

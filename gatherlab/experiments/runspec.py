@@ -46,8 +46,14 @@ DEFAULTS: dict[str, Any] = {
     "algorithm": "dieudonne-petit", "n": 11, "init": "disk", "scheduler": "random", "p": 0.5,
     "movement": "random", "sigma": "0.05", "frames": "random", "multiplicity": "strong",
     "arithmetic": "float", "tolerance": 1e-9, "max_bits": 4096, "max_instants": 100_000,
-    "engine": "auto",
+    "engine": "auto", "timing": "ssync",
 }
+
+#: The timing models: SSYNC (its schedulers include fsync) and ASYNC (CORDA).
+TIMINGS = {"ssync": "semi-synchronous: an instant's Looks all precede its Moves (fsync is one of its schedulers)",
+           "async": "asynchronous (CORDA): Look and Move are separate events; k-ASYNC with k"}
+#: ASYNC's schedulers, by the SSYNC name a user gives
+ASYNC_SCHEDULERS = ("random", "round-robin")
 
 
 _FLOAT_ONLY, _EXACT_ONLY = ("tolerance",), ("max_bits",)
@@ -84,6 +90,8 @@ class RunSpec:
     seed: int | None = None
     check_claims: bool = False
     engine: str = DEFAULTS["engine"]
+    timing: str | None = None
+    k: int | None = None
     _alg: Any = field(default=None, repr=False, compare=False)
     _replay_source: str = field(default="<list>", repr=False, compare=False)
     _applicable: frozenset | None = field(default=None, repr=False, compare=False, init=False)
@@ -135,9 +143,34 @@ class RunSpec:
                 raise GatherlabError(f"{flag} is true or false, got {getattr(self, flag)!r}")
         if self.engine not in ENGINES:
             raise GatherlabError(f"unknown engine {suggest(str(self.engine), ENGINES)}")
-        choose_engine(self.engine, alg, self.multiplicity, needs_steps=self.check_claims)
+        self._check_timing()
+        if self.value("timing") == "ssync":
+            choose_engine(self.engine, alg, self.multiplicity, needs_steps=self.check_claims)
         # validated: which options belong to this model is fixed from here on
         set_("_applicable", frozenset(f.name for f in fields(self) if self._applies(f.name)))
+
+    def _check_timing(self) -> None:
+        timing = self.value("timing")
+        if timing not in TIMINGS:
+            raise GatherlabError(f"unknown timing {suggest(str(timing), TIMINGS)}")
+        if timing == "ssync":
+            if self.k is not None:
+                raise GatherlabError("k does not apply to timing ssync (it is an option of: async)")
+            return
+        _whole("k", self.k, 1)
+        if self.scheduler not in ASYNC_SCHEDULERS:
+            raise GatherlabError(f"timing async takes the scheduler {' or '.join(ASYNC_SCHEDULERS)}, "
+                                 f"got {self.scheduler!r} (fsync and replay are SSYNC's)")
+        if self.p is not None:
+            raise GatherlabError("p does not apply to timing async (every event is one robot's)")
+        if self.arithmetic != "exact":
+            raise GatherlabError("timing async runs in exact arithmetic only, for now (float runs would need the "
+                                 "SSYNC engine's snapping of nearby points, not done for ASYNC yet)")
+        if self.check_claims:
+            raise GatherlabError("check_claims does not apply to timing async (the monitors read SSYNC instants)")
+        if self.engine == "fast":
+            raise GatherlabError("engine fast does not apply to timing async (ASYNC has one engine, the faithful "
+                                 "one)")
 
     def _check_start(self, set_) -> None:
         if self.config is not None:
@@ -201,10 +234,14 @@ class RunSpec:
             return self.config is None
         if name == "multiplicities":
             return self.config is None and self.value("init") == "clusters"
+        if name == "p" and self.value("timing") == "async":
+            return False  # every ASYNC event is one robot's
         if name in _options(SCHEDULERS):
             return name in getattr(SCHEDULERS[self.scheduler], "options", ())
         if name in _options(STOP_POLICIES):
             return name in getattr(STOP_POLICIES[self.movement], "options", ())
+        if name == "k":
+            return self.value("timing") == "async"
         if name in _FLOAT_ONLY:
             return self.arithmetic == "float"
         if name in _EXACT_ONLY:
@@ -242,8 +279,10 @@ class RunSpec:
             if f.name.startswith("_") or not self.applies(f.name):
                 continue
             v = self.value(f.name)
-            if v is None and f.name in ("multiplicities", "config", "replay", "fairness_bound", "seed"):
+            if v is None and f.name in ("multiplicities", "config", "replay", "fairness_bound", "seed", "k"):
                 continue
+            if f.name == "timing" and v == "ssync":
+                continue  # the default model: specs written before ASYNC read the same
             if isinstance(v, tuple):
                 v = [list(x) if isinstance(x, tuple) else x for x in v]
             out[f.name] = v

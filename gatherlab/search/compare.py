@@ -21,8 +21,10 @@ it):
 A cell's verdict is one of: "fails: certificate" (a loop that never gathers and
 does not shrink, or a broken closure), "converges without gathering:
 certificate" (a loop whose similarity shrinks the configuration: it converges to
-a point it never reaches), or "gathers on everything tried" with the volume
-searched. Nothing is claimed beyond that volume.
+a point it never reaches), "gathers on everything tried" with the volume
+searched, or "not searched beyond the starts" when the state budget ended before
+a first instant was expanded from every start. Nothing is claimed beyond the
+volume stated.
 """
 from __future__ import annotations
 
@@ -127,13 +129,17 @@ class Compare:
             for stops in (["full"] if movement == "rigid" else ["full", "all"]):
                 adv = Adversary(scheduler=sched, stops=stops, movement=movement, frames=frames, multiplicity=mult)
                 depth = self.partial_depth if stops == "all" else (self.depth or default_depth(n))
-                sy = Systematic(alg, n, adv, box=None if stops == "full" else 1, depth=depth,
+                # an algorithm that does not declare frame_invariant has its starts taken as they are
+                # (every multiset, not one per class): the box of [-1, 1]², or they fill the state budget
+                box = None if stops == "full" and getattr(alg, "frame_invariant", False) else 1
+                sy = Systematic(alg, n, adv, box=box, depth=depth,
                                 max_states=self.max_states, seed=self.seed, until={"non-gathering", "closure"})
                 rep = sy.run()
                 v = rep["volume"]
                 reach = ("every depth" if v["closed"] else f"depth {v['complete_depth']}"
                          + ("" if v["complete_depth"] == v["depth"] else f" of {v['depth']}"))
-                searches.append({"words": rep["words"], "short": f"n = {n}, {'whole moves' if stops == 'full' else 'every stop'}: "
+                kind = "whole moves" if stops == "full" else "every stop"
+                searches.append({"words": rep["words"], "depth": v["complete_depth"], "short": f"n = {n}, {kind}: "
                                  f"{v['start_classes']} starts, {reach}, {v['states']:,} states"})
                 for claim in ("closure", "non-gathering"):
                     if claim in rep["found"] and claim not in found:
@@ -182,7 +188,8 @@ class Compare:
                 closure, loop = sy["found"].get("closure"), sy["found"].get("non-gathering")
                 cert = closure or loop
                 if cert is None:
-                    row["verdict"] = "gathers on everything tried"
+                    row["verdict"] = ("gathers on everything tried" if any(s["depth"] >= 1 for s in sy["searches"])
+                                      else "not searched beyond the starts")
                 else:
                     row["verdict"] = ("converges without gathering" if cert is loop and _shrinks(cert) else "fails")
                     name = f"{alg.name}--{_tag(model)}-n{cert['n']}.json"
@@ -212,7 +219,7 @@ class Compare:
 
 
 def _cell(row) -> str:
-    if row["verdict"] == "gathers on everything tried":
+    if row["verdict"] in ("gathers on everything tried", "not searched beyond the starts"):
         return "gathers on everything tried (" + "; ".join(s["short"] for s in row["searches"]) + ")"
     return f"{row['verdict']}: [certificate]({row['certificate']})"
 
@@ -235,7 +242,8 @@ def markdown(rep: dict, command: str) -> str:
              "| --- | --- | --- | ---: |"]
     for a in algs:
         rows = [r for r in rep["rows"] if r["algorithm"] == a]
-        bad = [r for r in rows if r["verdict"] != "gathers on everything tried"]
+        bad = [r for r in rows if r["verdict"] not in ("gathers on everything tried",
+                                                        "not searched beyond the starts")]
         if bad:
             lines.append(f"| `{a}` | {bad[0]['model']} | {_cell(bad[0])} | {len(rows) - len(bad)} of {len(rows)} |")
         elif not rows:

@@ -136,3 +136,49 @@ def test_round_robin_by_event_and_epochs():
     assert not ep.end(0, 1)
     ep.look(1, 2)
     assert ep.end(1, 3) and ep.done == 1
+
+
+# -- through RunSpec, simulate and the CLI ---------------------------------------------
+@pytest.mark.parametrize("options, message", [
+    ({"timing": "sometimes"}, "unknown timing"),
+    ({"timing": "async"}, "exact arithmetic only"),
+    ({"timing": "async", "arithmetic": "exact", "scheduler": "fsync"}, "takes the scheduler random or round-robin"),
+    ({"timing": "async", "arithmetic": "exact", "p": 0.5}, "p does not apply to timing async"),
+    ({"timing": "async", "arithmetic": "exact", "check_claims": True}, "check_claims does not apply"),
+    ({"timing": "async", "arithmetic": "exact", "engine": "fast"}, "engine fast does not apply"),
+    ({"timing": "async", "arithmetic": "exact", "k": 0}, "k must be a whole number >= 1"),
+    ({"k": 2}, "k does not apply to timing ssync"),
+    ({"timing": "async", "arithmetic": "exact", "scheduler": "round-robin", "k": 2}, "k does not apply to the round"),
+])
+def test_bad_async_combinations_are_refused(options, message):
+    import gatherlab
+
+    with pytest.raises(GatherlabError, match=message):
+        gatherlab.simulate(n=5, seed=0, **options)
+
+
+def test_an_async_run_through_the_api_reproduces_itself():
+    import gatherlab
+    from gatherlab.experiments.runspec import RunSpec
+
+    kw = dict(n=5, init="grid", seed=3, algorithm="gather-r2", timing="async", arithmetic="exact", k=2)
+    a = gatherlab.simulate(**kw)
+    assert a.engine == "async" and a.parameters["k"] == 2 and a.spec["timing"] == "async"
+    b = gatherlab.simulate(spec=RunSpec.from_dict(a.spec))
+    assert (a.outcome, a.instants, a.final) == (b.outcome, b.instants, b.final)
+    # an SSYNC spec does not name its timing: specs written before ASYNC read the same
+    assert "timing" not in gatherlab.simulate(n=5, seed=1).spec
+
+
+def test_the_cli_runs_async(capsys):
+    from gatherlab.cli import main
+
+    with pytest.raises(SystemExit) as e:
+        main(["run", "--n", "2", "--init", "bivalent", "--algorithm", "weighted-centre-of-gravity", "--timing",
+              "async", "--scheduler", "round-robin", "--arithmetic", "exact", "--movement", "rigid", "--seed", "1"])
+    out = capsys.readouterr().out
+    assert e.value.code == 0 and "outcome: gathered at event 4 (epoch 1), at (" in out
+    with pytest.raises(SystemExit) as e:
+        main(["run", "--n", "5", "--timing", "async", "--arithmetic", "exact", "--p", "0.3"])
+    err = capsys.readouterr().err
+    assert e.value.code == 2 and err.count("\n") == 1 and "--p does not apply to timing async" in err
