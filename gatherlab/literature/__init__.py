@@ -82,17 +82,15 @@ def _runs(case):
     opts = dict(case.get("options", {}))
     for seed in case.get("seeds", [0]):
         if "configuration" in case:
-            yield seed, simulate(case["configuration"], algorithm=case["algorithm"], seed=seed, record=
-                                           case["check"] == "converges", **opts)
+            yield seed, simulate(case["configuration"], algorithm=case["algorithm"], seed=seed, **opts)
         else:
-            yield seed, simulate(n=case["n"], algorithm=case["algorithm"], seed=seed,
-                                           record=case["check"] == "converges", **opts)
+            yield seed, simulate(n=case["n"], algorithm=case["algorithm"], seed=seed, **opts)
 
 
-def _diameter(points) -> float:
-    pts = [(float(Fraction(x)), float(Fraction(y))) if isinstance(x, str) else (float(x), float(y))
-           for x, y in points]
-    return max(math.dist(p, q) for p in pts for q in pts)
+def _diameter2(points) -> Fraction:
+    """The squared diameter, exactly (exact coordinates are strings such as "3/4")."""
+    pts = [(Fraction(x), Fraction(y)) for x, y in points]
+    return max((p[0] - q[0]) ** 2 + (p[1] - q[1]) ** 2 for p in pts for q in pts)
 
 
 def _run(case) -> tuple[bool, str, str]:
@@ -114,8 +112,7 @@ def _converges(case) -> tuple[bool, str, str]:
     shrink = case["expect"]["shrink"]
     ratios, gathered = [], 0
     for _, r in _runs(case):
-        traj = r.trajectory
-        ratios.append(_diameter(r.final) / _diameter(traj[0].positions))
+        ratios.append(math.sqrt(_diameter2(r.final) / _diameter2(r.parameters["initial"])))
         gathered += r.gathered
     ok = max(ratios) <= shrink and not (case["expect"].get("not_gathered") and gathered)
     obs = f"{len(ratios)} runs: final diameter / start's at most {max(ratios):.3g}; {gathered} gathered"
