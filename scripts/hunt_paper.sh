@@ -16,7 +16,7 @@ mkdir -p "$OUT"
 sys() {  # name, then hunt options: a systematic search with no time limit
   local name=$1; shift
   # shellcheck disable=SC2086
-  $G hunt --algorithm dieudonne-petit --systematic --budget 86400 --jobs "$JOBS" --out "$OUT/$name" --json "$@" \
+  $G hunt --algorithm "${ALGORITHM:-dieudonne-petit}" --systematic --budget 86400 --jobs "$JOBS" --out "$OUT/$name" --json "$@" \
     $SYSTEMATIC_OPTIONS > "$OUT/$name.json"
   echo "$name done" >&2
 }
@@ -40,4 +40,14 @@ for a in dp-careless-maxp1 dp-careless-maxp2 dp-ignore-closest dp-restless dp-al
   $G hunt --algorithm "$a" --n 3-9 --search random --seed 7 --episodes "$VARIANT_EPISODES" --budget 86400 \
     --jobs "$JOBS" --out "$OUT/$a" --json > "$OUT/$a.json"
 done
+# The repaired algorithm (docs/findings.md, "A repaired Algorithm 1"): the same searches.
+R=dieudonne-petit-repaired
+# shellcheck disable=SC2086
+$G hunt --algorithm $R --n 3 --lattice --search systematic --budget 86400 --jobs "$JOBS" --out "$OUT/$R-lattice" \
+  --json $SYSTEMATIC_OPTIONS > "$OUT/$R-lattice.json"
+ALGORITHM=$R sys $R-n3-deep --n 3 --depth 16 --max-states 400000
+ALGORITHM=$R sys $R-n5-7 --n 5,7
+ALGORITHM=$R sys $R-circle --n 3,5 --starts circle
+$G hunt --algorithm $R --n 3-11 --search random --seed 7 --episodes "$VARIANT_EPISODES" --budget 86400 \
+  --jobs "$JOBS" --out "$OUT/$R" --json > "$OUT/$R.json"
 echo "results in $OUT/"
