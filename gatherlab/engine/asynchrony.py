@@ -26,6 +26,7 @@ from __future__ import annotations
 
 import time
 from dataclasses import dataclass, replace
+from fractions import Fraction
 
 from ..algorithms.base import Decision
 from ..errors import GatherlabError
@@ -252,6 +253,8 @@ def run_async(config: Configuration, *, algorithm, scheduler, frames, kernel, de
     outcome = "not gathered within budget"
     for e in range(max_events):
         ev = scheduler.next(state, sigma, kernel)
+        if ev is None:  # a replay ran out
+            break
         played.append(ev)
         if ev[0] == "look":
             r = ev[1]
@@ -310,6 +313,9 @@ class AsyncSimulation:
                 outcome = Outcome.BUDGET
                 break
             ev = self.scheduler.next(state, self.sigma, k)
+            if ev is None:  # a replay ran out
+                outcome = Outcome.BUDGET
+                break
             r = ev[1]
             idle = [0 if s == r else c + 1 for s, c in enumerate(idle)]
             max_idle = max(max_idle, max(idle))
@@ -358,3 +364,40 @@ class AsyncSimulation:
             max_bits=biggest if k.exact else None, parameters=self.parameters, engine="async",
             wall_seconds=round(time.perf_counter() - wall, 6), final=[[out(x), out(y)] for x, y in final],
             spec=self.spec)
+
+
+class ReplayAsync:
+    """A given list of events, played in order: ``("look", r)`` and
+    ``("move", r, λ, end)`` (λ a number or a string such as "1/2"). Each is checked
+    when it is played (a Look while under way, a Move before a Look, a move that
+    goes back or ends before σ are errors naming the event); when the list runs
+    out the run ends (``not gathered within budget``)."""
+
+    name = "async-replay"
+
+    def __init__(self, n: int, events, kernel):
+        self.n = n
+        self.events = []
+        for i, ev in enumerate(events):
+            ok = isinstance(ev, (list, tuple)) and len(ev) >= 2 and isinstance(ev[1], int) \
+                and not isinstance(ev[1], bool) and 0 <= ev[1] < n
+            if ok and ev[0] == "look" and len(ev) == 2:
+                self.events.append(("look", ev[1]))
+            elif ok and ev[0] == "move" and len(ev) == 4 and isinstance(ev[3], bool):
+                try:
+                    lam = kernel.num(Fraction(str(ev[2])))
+                except (ValueError, ZeroDivisionError):
+                    raise GatherlabError(f"event {i}: the fraction of a move must be a number, got {ev[2]!r}") from None
+                self.events.append(("move", ev[1], lam, ev[3]))
+            else:
+                raise GatherlabError(f"event {i} must be ['look', robot] or ['move', robot, fraction, end] with "
+                                     f"a robot from 0 to {n - 1}, got {ev!r}")
+        self.i = 0
+        self.bound = len(self.events) + 1
+
+    def next(self, state: AsyncState, sigma, kernel):
+        if self.i >= len(self.events):
+            return None
+        ev = self.events[self.i]
+        self.i += 1
+        return ev

@@ -182,3 +182,24 @@ def test_the_cli_runs_async(capsys):
         main(["run", "--n", "5", "--timing", "async", "--arithmetic", "exact", "--p", "0.3"])
     err = capsys.readouterr().err
     assert e.value.code == 2 and err.count("\n") == 1 and "--p does not apply to timing async" in err
+
+
+def test_a_replay_of_events():
+    from gatherlab.engine.asynchrony import ReplayAsync
+
+    c = Configuration(((F(0), F(0)), (F(4), F(0)), (F(0), F(4))))
+    alg = get_algorithm("weighted-centre-of-gravity")
+    # robot 0 looks, moves half-way; robot 1 looks (sees it there) and arrives; robot 0 ends its move
+    events = [["look", 0], ["move", 0, "1/2", False], ["look", 1], ["move", 1, 1, True], ["move", 0, 1, True]]
+    out = run_async(c, algorithm=alg, scheduler=ReplayAsync(3, events, K), frames=FrameSource("global", K),
+                    kernel=K, detection="strong", sigma=[F(1, 64)] * 3)
+    assert out["outcome"] == "not gathered within budget" and out["events"] == 5
+    assert out["final"][0] == (F(4, 3), F(4, 3)) and out["final"][1] == (F(14, 9), F(14, 9))
+    assert out["cycles"] == [1, 1, 0]
+    for bad, message in [([["jump", 0]], "event 0 must be"), ([["look", 3]], "a robot from 0 to 2"),
+                         ([["move", 0, "x", True]], "must be a number"), ([["move", 0, 1, "yes"]], "event 0 must be")]:
+        with pytest.raises(GatherlabError, match=message):
+            ReplayAsync(3, bad, K)
+    with pytest.raises(GatherlabError, match="has not looked"):  # checked when played
+        run_async(c, algorithm=alg, scheduler=ReplayAsync(3, [["move", 2, 1, True]], K),
+                  frames=FrameSource("global", K), kernel=K, detection="strong", sigma=[F(1, 64)] * 3)
