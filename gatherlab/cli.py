@@ -191,7 +191,7 @@ def _check_output(path, suffixes, option: str, needs_matplotlib: bool) -> None:
               help=f"Budget of instants (of events with --timing async; default {DEFAULTS['max_instants']}).")
 @click.option("--timing", default=None,
               help="ssync (default: an instant's Looks precede its Moves; fsync is a scheduler) | async (CORDA: "
-                   "Look and Move are separate events; --scheduler random or round-robin, --arithmetic exact).")
+                   "Look and Move are separate events; --scheduler random or round-robin).")
 @click.option("--k", "k_async", type=INT, default=None,
               help="--timing async, random scheduler: k-ASYNC (no robot starts more than k cycles during another's).")
 @click.option("--max-bits", type=INT, default=None,

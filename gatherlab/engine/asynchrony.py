@@ -31,8 +31,9 @@ from fractions import Fraction
 from ..algorithms.base import Decision
 from ..errors import GatherlabError
 from ..model.configuration import Configuration
+from .loop import float_verdict
 from .outcome import Outcome, RunResult
-from .transition import decide
+from .transition import _Snap, decide
 
 Point = tuple
 
@@ -69,12 +70,26 @@ class AsyncState:
         return not any(p.moving for p in self.robots)
 
 
+def _snap(state: AsyncState, kernel, point):
+    """Float mode: a point within eps of an occupied point or of a destination
+    under way is that very point (so that robots that meet share coordinates and
+    multiplicities form as in the model; the SSYNC engine snaps alike)."""
+    if kernel.exact:
+        return point
+    sn = _Snap(kernel.scaled(state.config.points), state.config.points)
+    for p in state.robots:
+        if p.moving:
+            sn.add(p.target)
+    return sn.snap(point)
+
+
 def look(state: AsyncState, robot: int, frame, algorithm, kernel, detection: str) -> AsyncState:
     """Robot ``robot`` (idle) looks at the current configuration and computes."""
     ph = state.robots[robot]
     if ph.moving:
         raise GatherlabError(f"robot {robot} cannot Look: it is under way (its cycle has not ended)")
     decision, dest = decide(state.config, robot, frame, algorithm, kernel, detection)
+    dest = _snap(state, kernel, dest)
     q = state.config.positions[robot]
     new = Phase(MOVING, q, dest, kernel.num(0), decision, ph.cycles)
     return AsyncState(state.config, state.robots[:robot] + (new,) + state.robots[robot + 1:])
@@ -103,6 +118,8 @@ def move(state: AsyncState, robot: int, lam, end: bool, sigma, kernel) -> AsyncS
     if end and not kernel.same(q, d) and not may_end(lam, d2, sigma, kernel):
         raise GatherlabError(f"robot {robot}: its move may not end at {lam} of the way (before σ)")
     p = kernel.interpolate(q, d, lam) if not kernel.same(q, d) else d
+    if lam != 1:
+        p = _snap(state, kernel, p)
     positions = list(state.config.positions)
     positions[robot] = p
     new = Phase(cycles=ph.cycles + 1) if end else replace(ph, done=lam)
@@ -282,7 +299,11 @@ class AsyncSimulation:
     """An ASYNC run for :func:`gatherlab.simulate` and ``gatherlab run``: the
     events of :func:`run_async`, reported as a :class:`~gatherlab.engine.RunResult`
     (``instants`` counts events; ``activations`` counts Looks, one per cycle
-    started; the fairness bound is in events)."""
+    started; the fairness bound is in events). A gathered configuration that comes
+    apart (a robot moving on an older snapshot) is a closure violation. In floats,
+    destinations and stops within eps of an occupied point or of a destination
+    under way are snapped to it, and the run stops with ``float precision
+    exhausted`` where the SSYNC engine would."""
 
     def __init__(self, initial: Configuration, *, algorithm, scheduler, frames, kernel, detection: str, sigma,
                  max_events: int, max_bits: int, parameters: dict, spec: dict | None, seed):
@@ -304,10 +325,13 @@ class AsyncSimulation:
         max_idle = 0
         gathered_at = closure_epochs = None
         outcome: Outcome | None = None
+        violations: list[dict] = []
         biggest = 0
         e = 0
         if state.config.is_gathered:
             gathered_at, closure_epochs = 0, 0
+        elif not k.exact:
+            outcome = float_verdict(state.config.positions, k.rel_tol)
         while outcome is None:
             if e >= self.max_events:
                 outcome = Outcome.BUDGET
@@ -346,10 +370,18 @@ class AsyncSimulation:
                         break
             e += 1
             gathered = state.config.is_gathered
+            if not k.exact:
+                # float: no deciding by round-off (the same guard as the SSYNC engine's)
+                outcome = float_verdict(state.config.positions, k.rel_tol, gathered)
+                if outcome is not None:
+                    break
             if gathered_at is None and gathered:
                 gathered_at, closure_epochs = e, epochs.done
             elif gathered_at is not None and not gathered:
-                gathered_at = closure_epochs = None  # it came apart: not gathered after all
+                # it came apart (a robot moved on an older snapshot): closure broken
+                violations.append({"claim": "closure", "instant": e, "detail": f"robot {r} left the gathering "
+                                   f"point at event {e}, on the snapshot of its Look"})
+                gathered_at = closure_epochs = None
             if gathered_at is not None and ended and epochs.done > closure_epochs:
                 outcome = Outcome.GATHERED
         done = outcome == Outcome.GATHERED
@@ -359,7 +391,7 @@ class AsyncSimulation:
             outcome=outcome, gathered=done, instants=gathered_at if done else e,
             epochs=closure_epochs if done else epochs.done,
             point=[out(final[0][0]), out(final[0][1])] if done else None, n=self.initial.n, seed=self.seed,
-            cases=cases, case_instants=case_counts, distance=distance, activations=looks, violations=[],
+            cases=cases, case_instants=case_counts, distance=distance, activations=looks, violations=violations,
             cycle=None, fairness={"bound": self.scheduler.bound, "max_idle": max_idle},
             max_bits=biggest if k.exact else None, parameters=self.parameters, engine="async",
             wall_seconds=round(time.perf_counter() - wall, 6), final=[[out(x), out(y)] for x, y in final],

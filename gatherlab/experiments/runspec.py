@@ -163,9 +163,6 @@ class RunSpec:
                                  f"got {self.scheduler!r} (fsync and replay are SSYNC's)")
         if self.p is not None:
             raise GatherlabError("p does not apply to timing async (every event is one robot's)")
-        if self.arithmetic != "exact":
-            raise GatherlabError("timing async runs in exact arithmetic only, for now (float runs would need the "
-                                 "SSYNC engine's snapping of nearby points, not done for ASYNC yet)")
         if self.check_claims:
             raise GatherlabError("check_claims does not apply to timing async (the monitors read SSYNC instants)")
         if self.engine == "fast":

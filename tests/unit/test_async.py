@@ -141,7 +141,6 @@ def test_round_robin_by_event_and_epochs():
 # -- through RunSpec, simulate and the CLI ---------------------------------------------
 @pytest.mark.parametrize("options, message", [
     ({"timing": "sometimes"}, "unknown timing"),
-    ({"timing": "async"}, "exact arithmetic only"),
     ({"timing": "async", "arithmetic": "exact", "scheduler": "fsync"}, "takes the scheduler random or round-robin"),
     ({"timing": "async", "arithmetic": "exact", "p": 0.5}, "p does not apply to timing async"),
     ({"timing": "async", "arithmetic": "exact", "check_claims": True}, "check_claims does not apply"),
@@ -170,6 +169,28 @@ def test_an_async_run_through_the_api_reproduces_itself():
     assert "timing" not in gatherlab.simulate(n=5, seed=1).spec
 
 
+@pytest.mark.parametrize("algorithm", ["gather-r2", "dieudonne-petit", "dieudonne-petit-repaired"])
+def test_float_async_follows_exact_async(algorithm):
+    import gatherlab
+
+    for seed in range(4):
+        kw = dict(n=7, init="grid", seed=seed, algorithm=algorithm, timing="async", max_instants=3000)
+        a, b = gatherlab.simulate(arithmetic="exact", **kw), gatherlab.simulate(**kw)
+        assert (a.outcome, a.instants, a.epochs, a.cases) == (b.outcome, b.instants, b.epochs, b.cases)
+        assert all(abs(float(F(x)) - u) <= 1e-9 and abs(float(F(y)) - v) <= 1e-9
+                   for (x, y), (u, v) in zip(a.final, b.final))
+
+
+def test_float_async_never_gathers_by_round_off():
+    import gatherlab
+
+    # the centre of gravity converges without gathering: in floats the run stops where
+    # the tolerance no longer covers the rounding, as the SSYNC engine does
+    r = gatherlab.simulate(n=5, init="grid", seed=1, algorithm="centre-of-gravity", timing="async",
+                           max_instants=5000)
+    assert r.outcome == "float precision exhausted" and not r.gathered
+
+
 def test_the_cli_runs_async(capsys):
     from gatherlab.cli import main
 
@@ -179,7 +200,7 @@ def test_the_cli_runs_async(capsys):
     out = capsys.readouterr().out
     assert e.value.code == 0 and "outcome: gathered at event 4 (epoch 1), at (" in out
     with pytest.raises(SystemExit) as e:
-        main(["run", "--n", "5", "--timing", "async", "--arithmetic", "exact", "--p", "0.3"])
+        main(["run", "--n", "5", "--timing", "async", "--p", "0.3"])
     err = capsys.readouterr().err
     assert e.value.code == 2 and err.count("\n") == 1 and "--p does not apply to timing async" in err
 
