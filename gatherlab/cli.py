@@ -21,7 +21,7 @@ from .algorithms.check import check_algorithm
 from .api import decide_all
 from .claims.artefact import check_artefact
 from .claims.certificate import Certificate
-from .claims.certify import certify_file
+from .claims.certify_async import certify_any
 from .engine.loop import Progress
 from .engine.outcome import Outcome
 from .errors import GatherlabError, suggest
@@ -35,7 +35,8 @@ from .policies.schedulers import SCHEDULERS
 from .search import Hunt, format_report
 from .search.against import against_file
 from .search.compare import Compare, markdown
-from .search.hunt import Interrupted
+from .search.async_hunt import AsyncHunt
+from .search.hunt import Interrupted, parse_ns
 from .viz.plot import plot_certificate, plot_run
 
 
@@ -395,12 +396,26 @@ def _pt(p) -> str:
 @click.option("--lattice", is_flag=True,
               help="Walk the models from the weakest adversary to the strongest and report, for each claim, "
                    "the first that breaks it (systematic search in each).")
+@click.option("--timing", default="ssync", show_default=True,
+              help="ssync, or async: random ASYNC episodes looking for a broken closure (with --episodes, --seed, "
+                   "--k, --frames, --movement, --out).")
+@click.option("--k", "k_async", type=INT, default=None, help="--timing async: k-ASYNC.")
 @click.option("--json", "as_json", is_flag=True, help="Print the final table as one JSON object.")
 def hunt(algorithm, ns, movement, sigma, frames, multiplicity, force, fairness_bound, seed, budget,
          episodes, max_steps, out_dir, overwrite, search, systematic_only, box, start_kind, depth, partial_depth,
          max_states,
-         stops, lookahead, jobs, executor, address, seed_from, lattice, as_json):
+         stops, lookahead, jobs, executor, address, seed_from, lattice, timing, k_async, as_json):
     """Search adversarially for executions that break a claim or never gather."""
+    if timing not in ("ssync", "async"):
+        raise GatherlabError(f"--timing is ssync or async, got {timing!r}")
+    if timing == "async":
+        return _hunt_async(algorithm, ns, movement, frames, seed, episodes, out_dir, k_async, as_json,
+                           refused={"--systematic": systematic_only, "--lattice": lattice, "--from": seed_from,
+                                    "--box": box, "--depth": depth, "--search": search != "auto",
+                                    "--stops": stops != "full", "--sigma": sigma, "--fairness-bound": fairness_bound,
+                                    "--executor": executor != "process", "--address": address})
+    if k_async is not None:
+        raise GatherlabError("--k applies to --timing async only")
     if fairness_bound is not None and fairness_bound < 1:
         raise GatherlabError(f"--fairness-bound must be >= 1, got {fairness_bound}")
     if max_steps < 1:
@@ -432,6 +447,29 @@ def hunt(algorithm, ns, movement, sigma, frames, multiplicity, force, fairness_b
         sys.exit(rep["interrupted"])
 
 
+def _hunt_async(algorithm, ns, movement, frames, seed, episodes, out_dir, k, as_json, refused) -> None:
+    """``hunt --timing async``: random ASYNC episodes (closure), their certificates in OUT."""
+    bad = [name for name, given in refused.items() if given]
+    if bad:
+        raise GatherlabError(f"{bad[0]} does not apply to --timing async (its hunt is random episodes only, for now)")
+    rep = AsyncHunt(algorithm, parse_ns(ns), episodes=200 if episodes is None else episodes,
+                    seed=0 if seed is None else seed, k=k, frames=frames, movement=movement).run()
+    out = Path(out_dir)
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+        for n, cert in rep["found"].items():
+            (out / f"async-closure-n{n}.json").write_text(json.dumps(cert, indent=1) + "\n")
+    except OSError as e:
+        raise GatherlabError(f"--out: cannot write to folder {out}: {e.strerror or e}") from None
+    if as_json:
+        click.echo(json.dumps({k_: v for k_, v in rep.items() if k_ != "found"}
+                              | {"certificates": {n: str(out / f"async-closure-n{n}.json") for n in rep["found"]}}))
+    else:
+        click.echo("\n".join(rep["words"]))
+        for n in rep["found"]:
+            click.echo(f"certificate: {out / f'async-closure-n{n}.json'}")
+
+
 @cli.command()
 @click.argument("file", type=click.Path(dir_okay=False))
 @click.option("--plot", "plot_file", type=click.Path(dir_okay=False), default=None,
@@ -457,7 +495,9 @@ def certify(file, plot_file, other, passes, as_json):
     if as_json:
         raise GatherlabError("--json goes with --against")
     _check_output(plot_file, (".png",), "--plot", True)
-    ok, message = certify_file(file)
+    ok, message = certify_any(file)
+    if plot_file and message.startswith("valid") and "ASYNC" in message:
+        raise GatherlabError("--plot does not draw ASYNC certificates yet")
     click.echo(message)
     if ok and plot_file:
         plot_certificate(Certificate.load(file).to_dict(), plot_file)

@@ -69,6 +69,15 @@ class AsyncState:
     def all_idle(self) -> bool:
         return not any(p.moving for p in self.robots)
 
+    def gathered(self, kernel) -> bool:
+        """A gathered state: every robot on one point, and every robot under way
+        headed there (robots that merely cross one point on their way elsewhere
+        are not gathered)."""
+        if not self.config.is_gathered:
+            return False
+        p = self.config.positions[0]
+        return all(kernel.same(ph.target, p) for ph in self.robots if ph.moving)
+
 
 def _snap(state: AsyncState, kernel, point):
     """Float mode: a point within eps of an occupied point or of a destination
@@ -282,7 +291,7 @@ def run_async(config: Configuration, *, algorithm, scheduler, frames, kernel, de
             _, r, lam, end = ev
             state = move(state, r, lam, end, sigma[r], kernel)
             ended = epochs.end(r, e) if end else False
-        gathered = state.config.is_gathered
+        gathered = state.gathered(kernel)
         if gathered_at is None and gathered:
             gathered_at, closure_epochs = e + 1, epochs.done
         elif gathered_at is not None and not gathered:
@@ -300,7 +309,8 @@ class AsyncSimulation:
     events of :func:`run_async`, reported as a :class:`~gatherlab.engine.RunResult`
     (``instants`` counts events; ``activations`` counts Looks, one per cycle
     started; the fairness bound is in events). A gathered configuration that comes
-    apart (a robot moving on an older snapshot) is a closure violation. In floats,
+    apart is a closure violation (a gathered state: every robot on one point, the
+    robots under way headed there; one that only crosses it is not). In floats,
     destinations and stops within eps of an occupied point or of a destination
     under way are snapped to it, and the run stops with ``float precision
     exhausted`` where the SSYNC engine would."""
@@ -328,7 +338,7 @@ class AsyncSimulation:
         violations: list[dict] = []
         biggest = 0
         e = 0
-        if state.config.is_gathered:
+        if state.gathered(k):
             gathered_at, closure_epochs = 0, 0
         elif not k.exact:
             outcome = float_verdict(state.config.positions, k.rel_tol)
@@ -347,6 +357,10 @@ class AsyncSimulation:
             if ev[0] == "look":
                 state = look(state, r, self.frames.frame(r, state.config.positions[r], e), self.algorithm, k,
                              self.detection)
+                if gathered_at is not None and not state.gathered(k):
+                    violations.append({"claim": "closure", "instant": e, "detail": f"robot {r} looked at the "
+                                       f"gathered robots and heads away"})
+                    gathered_at = closure_epochs = None
                 epochs.look(r, e)
                 looks += 1
                 case = state.robots[r].decision.case
@@ -369,18 +383,18 @@ class AsyncSimulation:
                         outcome = Outcome.TOO_LARGE
                         break
             e += 1
-            gathered = state.config.is_gathered
+            gathered = state.gathered(k)
             if not k.exact:
                 # float: no deciding by round-off (the same guard as the SSYNC engine's)
-                outcome = float_verdict(state.config.positions, k.rel_tol, gathered)
+                outcome = float_verdict(state.config.positions, k.rel_tol, state.config.is_gathered)
                 if outcome is not None:
                     break
             if gathered_at is None and gathered:
                 gathered_at, closure_epochs = e, epochs.done
             elif gathered_at is not None and not gathered:
-                # it came apart (a robot moved on an older snapshot): closure broken
+                # a gathered state came apart: closure broken
                 violations.append({"claim": "closure", "instant": e, "detail": f"robot {r} left the gathering "
-                                   f"point at event {e}, on the snapshot of its Look"})
+                                   f"point at event {e}"})
                 gathered_at = closure_epochs = None
             if gathered_at is not None and ended and epochs.done > closure_epochs:
                 outcome = Outcome.GATHERED

@@ -1,0 +1,165 @@
+"""The hunt in ASYNC: an adversary that chooses the order of events and where moves
+are cut, looking for a broken closure (a gathered state — every robot on one
+point, every robot under way headed there — that comes apart).
+
+Each episode starts from one of the hunt's exact start shapes
+(:mod:`gatherlab.search.starts`) and plays events (:mod:`gatherlab.engine.asynchrony`)
+until every robot is on one point with none under way and 3n more events have
+kept them there, or ``max_events``. At
+every event a robot is drawn among those that may act (the k-bound honoured):
+an idle robot Looks, through a frame of the model's frame policy; a robot under
+way moves on, and the adversary prefers to cut its move exactly where its path
+crosses an occupied point (so that it stands on a gathering point with a
+destination elsewhere), else ends it at its destination, at the σ floor, or at
+a random point. A closure break becomes a certificate
+(:mod:`gatherlab.claims.certify_async`), checked by the certifier's own replay
+before it is kept. Episodes have their own random streams: the same seed and
+episode count give the same findings.
+
+Its answer states its volume: "n = 5: 200 random ASYNC episodes of at most 400
+events from the hunt's start shapes: no closure break" claims nothing beyond
+those episodes.
+"""
+from __future__ import annotations
+
+from fractions import Fraction
+
+import numpy as np
+
+from ..algorithms.base import get_algorithm
+from ..claims.certify import Invalid
+from ..claims.certify_async import FORMAT_ASYNC, check_async
+from ..engine.asynchrony import AsyncState, KBound, look, may_end, move
+from ..errors import GatherlabError
+from ..geometry.kernel import ExactKernel, exact_str
+from ..model.configuration import Configuration
+from .adversary import make_frame, palette
+from .starts import SHAPES, hunt_start
+
+K = ExactKernel()
+
+
+def _on_path(state: AsyncState, r: int):
+    """The fractions of robot r's remaining path at which it would stand on
+    another occupied point."""
+    ph = state.robots[r]
+    q, d = ph.origin, ph.target
+    d2 = K.sq_dist(q, d)
+    out = []
+    if d2 == 0:
+        return out
+    for i, p in enumerate(state.config.positions):
+        if i == r or p == state.config.positions[r] or not K.on_segment(p, q, d):
+            continue
+        lam = ((p[0] - q[0]) * (d[0] - q[0]) + (p[1] - q[1]) * (d[1] - q[1])) / d2
+        if ph.done < lam < 1:
+            out.append(lam)
+    return sorted(set(out))
+
+
+def episode(alg, n: int, rng, *, frames: str = "random", rigid: bool = False, sigma=Fraction(1, 64),
+            k: int | None = None, detection: str = "strong", max_events: int = 400) -> tuple[dict | None, int]:
+    """One episode: (a certificate of a closure break, or None; the events played)."""
+    shape = sorted(SHAPES)[int(rng.integers(len(SHAPES)))]
+    start = hunt_start(shape, n, rng)
+    state = AsyncState.start(Configuration(tuple(start)))
+    kb = KBound(n, k)
+    frames_of = palette(frames)
+    fixed: dict = {}
+    events: list[dict] = []
+    one = Fraction(1)
+    window = None  # once gathered with nobody under way: 3n more events, closure's test
+    for _ in range(max_events):
+        if window is None and state.gathered(K) and state.all_idle:
+            window = 3 * n
+        if window is not None:
+            if window == 0:
+                return None, len(events)
+            window -= 1
+        able = [r for r in range(n) if state.robots[r].moving or kb.may_look(state, r)]
+        r = able[int(rng.integers(len(able)))]
+        gathered = state.gathered(K)
+        if not state.robots[r].moving:
+            spec = fixed.setdefault(r, frames_of[int(rng.integers(len(frames_of)))]) if frames == "fixed" else \
+                frames_of[int(rng.integers(len(frames_of)))]
+            kb.looked(state, r)
+            state = look(state, r, make_frame(state.config.positions[r], spec), alg, K, detection)
+            events.append({"look": r, "frame": {"cos": str(spec[0]), "sin": str(spec[1]), "scale": "1",
+                                                "mirror": bool(spec[2])}})
+            if gathered and not state.gathered(K):
+                return _certificate(alg, n, k, rigid, sigma, detection, frames, shape, start, events, r), len(events)
+            continue
+        ph = state.robots[r]
+        d2 = K.sq_dist(ph.origin, ph.target)
+        crossing = _on_path(state, r)
+        u = rng.random()
+        if crossing and u < 0.6:
+            lam, end = crossing[int(rng.integers(len(crossing)))], False
+        elif u < 0.8 or rigid or d2 <= sigma * sigma:
+            lam, end = one, True
+        else:
+            lam = max(ph.done, Fraction(int(rng.integers(1, 65)), 64))
+            end = may_end(lam, d2, sigma, K) and rng.random() < 0.5
+            if lam == 1:
+                end = True
+        state = move(state, r, lam, end, sigma, K)
+        events.append({"move": r, "to": exact_str(lam), "end": bool(end)})
+        if gathered and not state.gathered(K):
+            return _certificate(alg, n, k, rigid, sigma, detection, frames, shape, start, events, r), len(events)
+    return None, len(events)
+
+
+def _certificate(alg, n, k, rigid, sigma, detection, frames, shape, start, events, r) -> dict:
+    last = "looks and heads away from" if "look" in events[-1] else "leaves"
+    return {"format": FORMAT_ASYNC, "kind": "safety", "claim": "closure", "algorithm": alg.name, "n": n,
+            "model": {"timing": "async", "k": k, "movement": "rigid" if rigid else "non-rigid",
+                      "sigma": [exact_str(sigma)] * n, "multiplicity": detection, "frames": frames},
+            "start_shape": shape, "initial": [[exact_str(x), exact_str(y)] for x, y in start],
+            "events": events, "instant": len(events) - 1, "detail": f"robot {r} {last} the gathering point"}
+
+
+class AsyncHunt:
+    """Random ASYNC episodes for each n; see the module docstring."""
+
+    def __init__(self, algorithm, ns, *, episodes: int = 200, seed: int = 0, k: int | None = None,
+                 frames: str = "random", movement: str = "non-rigid", max_events: int = 400):
+        self.alg = get_algorithm(algorithm)
+        self.ns = list(ns)
+        if movement not in ("rigid", "non-rigid"):
+            raise GatherlabError(f"--movement for the hunt is non-rigid or rigid, got {movement!r}")
+        if frames not in ("random", "chirality", "global", "fixed"):
+            raise GatherlabError(f"unknown frame policy {frames!r}")
+        for name, v, low in (("--episodes", episodes, 1), ("--max-events", max_events, 1)):
+            if isinstance(v, bool) or not isinstance(v, int) or v < low:
+                raise GatherlabError(f"{name} must be a whole number >= {low}, got {v!r}")
+        KBound(2, k)  # checks k
+        self.episodes, self.seed, self.k, self.frames = episodes, seed, k, frames
+        self.rigid, self.max_events = movement == "rigid", max_events
+
+    def run(self) -> dict:
+        found: dict = {}
+        volume = []
+        for n in self.ns:
+            events = 0
+            for ep in range(self.episodes):
+                rng = np.random.default_rng(np.random.SeedSequence(self.seed, spawn_key=(n, ep)))
+                cert, played = episode(self.alg, n, rng, frames=self.frames, rigid=self.rigid, k=self.k,
+                                       max_events=self.max_events)
+                events += played
+                if cert is not None and n not in found:
+                    try:
+                        cert["verdict"] = check_async(cert)
+                    except Invalid as e:  # the search's own replay and the certifier's disagree: a bug
+                        raise RuntimeError(f"the ASYNC hunt wrote a certificate the certifier rejects: {e}") from e
+                    cert["episode"] = ep
+                    found[n] = cert
+            volume.append({"n": n, "episodes": self.episodes, "events": events, "max_events": self.max_events,
+                           "found": n in found})
+        words = [f"n = {v['n']}: {v['episodes']} random ASYNC episodes of at most {v['max_events']} events "
+                 f"({v['events']} in all) from the hunt's start shapes, "
+                 f"{'k = ' + str(self.k) + ', ' if self.k else ''}{'rigid' if self.rigid else 'non-rigid'} moves, "
+                 f"{self.frames} frames: " + ("closure broken (certificate)" if v["found"] else
+                                              "no closure break (nothing is claimed beyond these episodes)")
+                 for v in volume]
+        return {"algorithm": self.alg.name, "timing": "async", "seed": self.seed, "volume": volume,
+                "words": words, "found": found}
