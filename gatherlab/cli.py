@@ -457,17 +457,17 @@ def _hunt_async(algorithm, ns, movement, frames, seed, episodes, out_dir, k, as_
     out = Path(out_dir)
     try:
         out.mkdir(parents=True, exist_ok=True)
-        for n, cert in rep["found"].items():
-            (out / f"async-closure-n{n}.json").write_text(json.dumps(cert, indent=1) + "\n")
+        for tag, cert in rep["found"].items():
+            (out / f"async-{tag}.json").write_text(json.dumps(cert, indent=1) + "\n")
     except OSError as e:
         raise GatherlabError(f"--out: cannot write to folder {out}: {e.strerror or e}") from None
     if as_json:
         click.echo(json.dumps({k_: v for k_, v in rep.items() if k_ != "found"}
-                              | {"certificates": {n: str(out / f"async-closure-n{n}.json") for n in rep["found"]}}))
+                              | {"certificates": {t: str(out / f"async-{t}.json") for t in rep["found"]}}))
     else:
         click.echo("\n".join(rep["words"]))
-        for n in rep["found"]:
-            click.echo(f"certificate: {out / f'async-closure-n{n}.json'}")
+        for tag in rep["found"]:
+            click.echo(f"certificate: {out / f'async-{tag}.json'}")
 
 
 @cli.command()

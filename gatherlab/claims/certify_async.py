@@ -5,7 +5,9 @@ An ASYNC certificate (``format`` ``gatherlab-async-certificate-1``, ``kind``
 ``{"move": r, "to": λ, "end": bool}`` — after the last of which a claim is broken
 (``closure``: before it the robots were in a gathered state — every robot on one
 point, every robot under way headed there — and after it they are not: a robot
-looked and heads elsewhere, or moved away). The
+looked and heads elsewhere, or moved away; ``cas1``, Algorithm 1's Lemma cas1:
+before it one point held more robots than any other, after it that is no longer
+so). The
 check replays the events with the certifier's plain rational arithmetic (its own
 views, frames and σ checks; the algorithm's ``compute`` is the only code shared
 with the engine): a Look only by an idle robot, through a frame the model's
@@ -26,7 +28,10 @@ from ..inputs import check_robots, integral, plain, read_json
 from .certify import Invalid, _frame, _frame_allowed, _q, _to_global, _view, certify_file
 
 FORMAT_ASYNC = "gatherlab-async-certificate-1"
-ASYNC_CLAIMS = {"closure": "closure: a gathered configuration stays gathered (in ASYNC, robots under way included)"}
+ASYNC_CLAIMS = {
+    "closure": "closure: a gathered state (every robot on one point, every robot under way headed there) stays so",
+    "cas1": "Lemma cas1: once |MaxP| = 1, the maximal point stays unique and fixed",
+}
 
 
 def is_async(cert) -> bool:
@@ -126,6 +131,14 @@ def check_async(cert: dict) -> str:
             phase[r] = None if end else (q, t, lam)
         else:
             raise Invalid(f"event {i} is neither a look nor a move")
+    if cert["claim"] == "cas1":
+        mb, ma = _maxp(before), _maxp(pos)
+        if len(mb) != 1 or ma == mb:
+            raise Invalid(f"Lemma cas1 is not broken by event {len(events) - 1}: "
+                          + ("|MaxP| is not 1 before it" if len(mb) != 1 else "the maximal point stays"))
+        return (f"valid: {len(events)} ASYNC events from the start; event {len(events) - 1} turns the unique "
+                f"maximal point {_pt(next(iter(mb)))} into {len(ma)} maximal point(s): Lemma cas1 broken; "
+                f"{alg.name}, n = {n}")
     gathered_before = _gathered(before, phase_before)
     gathered_after = _gathered(pos, phase)
     if not (gathered_before and not gathered_after):
@@ -135,6 +148,18 @@ def check_async(cert: dict) -> str:
                          "robot under way headed there), so there is nothing to break"))
     return (f"valid: {len(events)} ASYNC events from the start; event {len(events) - 1} takes the robots out of "
             f"a gathered state: closure broken; {alg.name}, n = {n}")
+
+
+def _maxp(positions) -> set:
+    counts: dict = {}
+    for p in positions:
+        counts[p] = counts.get(p, 0) + 1
+    m = max(counts.values())
+    return {p for p, c in counts.items() if c == m}
+
+
+def _pt(p) -> str:
+    return f"({p[0]}, {p[1]})"
 
 
 def _gathered(positions, phase) -> bool:

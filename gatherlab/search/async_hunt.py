@@ -34,6 +34,7 @@ from ..errors import GatherlabError
 from ..geometry.kernel import ExactKernel, exact_str
 from ..model.configuration import Configuration
 from .adversary import make_frame, palette
+from .against import claims_of
 from .starts import SHAPES, hunt_start
 
 K = ExactKernel()
@@ -57,9 +58,15 @@ def _on_path(state: AsyncState, r: int):
     return sorted(set(out))
 
 
+def _maxp(config) -> set:
+    m = config.max_multiplicity
+    return {p for p, c in config.counts.items() if c == m}
+
+
 def episode(alg, n: int, rng, *, frames: str = "random", rigid: bool = False, sigma=Fraction(1, 64),
-            k: int | None = None, detection: str = "strong", max_events: int = 400) -> tuple[dict | None, int]:
-    """One episode: (a certificate of a closure break, or None; the events played)."""
+            k: int | None = None, detection: str = "strong", max_events: int = 400,
+            claims=("closure",)) -> tuple[dict | None, int]:
+    """One episode: (a certificate of a broken claim, or None; the events played)."""
     shape = sorted(SHAPES)[int(rng.integers(len(SHAPES)))]
     start = hunt_start(shape, n, rng)
     state = AsyncState.start(Configuration(tuple(start)))
@@ -87,7 +94,8 @@ def episode(alg, n: int, rng, *, frames: str = "random", rigid: bool = False, si
             events.append({"look": r, "frame": {"cos": str(spec[0]), "sin": str(spec[1]), "scale": "1",
                                                 "mirror": bool(spec[2])}})
             if gathered and not state.gathered(K):
-                return _certificate(alg, n, k, rigid, sigma, detection, frames, shape, start, events, r), len(events)
+                return _certificate(alg, n, k, rigid, sigma, detection, frames, shape, start, events, r,
+                                "closure"), len(events)
             continue
         ph = state.robots[r]
         d2 = K.sq_dist(ph.origin, ph.target)
@@ -102,20 +110,30 @@ def episode(alg, n: int, rng, *, frames: str = "random", rigid: bool = False, si
             end = may_end(lam, d2, sigma, K) and rng.random() < 0.5
             if lam == 1:
                 end = True
+        before = state.config
         state = move(state, r, lam, end, sigma, K)
         events.append({"move": r, "to": exact_str(lam), "end": bool(end)})
         if gathered and not state.gathered(K):
-            return _certificate(alg, n, k, rigid, sigma, detection, frames, shape, start, events, r), len(events)
+            return _certificate(alg, n, k, rigid, sigma, detection, frames, shape, start, events, r,
+                                "closure"), len(events)
+        if "cas1" in claims:
+            mb = _maxp(before)
+            if len(mb) == 1 and _maxp(state.config) != mb:
+                return _certificate(alg, n, k, rigid, sigma, detection, frames, shape, start, events, r,
+                                    "cas1"), len(events)
     return None, len(events)
 
 
-def _certificate(alg, n, k, rigid, sigma, detection, frames, shape, start, events, r) -> dict:
-    last = "looks and heads away from" if "look" in events[-1] else "leaves"
-    return {"format": FORMAT_ASYNC, "kind": "safety", "claim": "closure", "algorithm": alg.name, "n": n,
+def _certificate(alg, n, k, rigid, sigma, detection, frames, shape, start, events, r, claim) -> dict:
+    if claim == "cas1":
+        detail = f"robot {r}'s move, on the snapshot of its Look, ends the unique maximal point"
+    else:
+        detail = f"robot {r} {'looks and heads away from' if 'look' in events[-1] else 'leaves'} the gathering point"
+    return {"format": FORMAT_ASYNC, "kind": "safety", "claim": claim, "algorithm": alg.name, "n": n,
             "model": {"timing": "async", "k": k, "movement": "rigid" if rigid else "non-rigid",
                       "sigma": [exact_str(sigma)] * n, "multiplicity": detection, "frames": frames},
             "start_shape": shape, "initial": [[exact_str(x), exact_str(y)] for x, y in start],
-            "events": events, "instant": len(events) - 1, "detail": f"robot {r} {last} the gathering point"}
+            "events": events, "instant": len(events) - 1, "detail": detail}
 
 
 class AsyncHunt:
@@ -133,6 +151,8 @@ class AsyncHunt:
             if isinstance(v, bool) or not isinstance(v, int) or v < low:
                 raise GatherlabError(f"{name} must be a whole number >= {low}, got {v!r}")
         KBound(2, k)  # checks k
+        # Algorithm 1's Lemma cas1 for it and the algorithms on its rules; closure for all
+        self.claims = ("closure", "cas1") if "cas1" in claims_of(self.alg) else ("closure",)
         self.episodes, self.seed, self.k, self.frames = episodes, seed, k, frames
         self.rigid, self.max_events = movement == "rigid", max_events
 
@@ -144,22 +164,24 @@ class AsyncHunt:
             for ep in range(self.episodes):
                 rng = np.random.default_rng(np.random.SeedSequence(self.seed, spawn_key=(n, ep)))
                 cert, played = episode(self.alg, n, rng, frames=self.frames, rigid=self.rigid, k=self.k,
-                                       max_events=self.max_events)
+                                       max_events=self.max_events, claims=self.claims)
                 events += played
-                if cert is not None and n not in found:
+                if cert is not None and (cert["claim"], n) not in found:
                     try:
                         cert["verdict"] = check_async(cert)
                     except Invalid as e:  # the search's own replay and the certifier's disagree: a bug
                         raise RuntimeError(f"the ASYNC hunt wrote a certificate the certifier rejects: {e}") from e
                     cert["episode"] = ep
-                    found[n] = cert
+                    found[(cert["claim"], n)] = cert
             volume.append({"n": n, "episodes": self.episodes, "events": events, "max_events": self.max_events,
-                           "found": n in found})
+                           "found": sorted(c for c, m in found if m == n)})
+        watched = " and ".join("closure" if c == "closure" else "Lemma cas1" for c in self.claims)
         words = [f"n = {v['n']}: {v['episodes']} random ASYNC episodes of at most {v['max_events']} events "
                  f"({v['events']} in all) from the hunt's start shapes, "
                  f"{'k = ' + str(self.k) + ', ' if self.k else ''}{'rigid' if self.rigid else 'non-rigid'} moves, "
-                 f"{self.frames} frames: " + ("closure broken (certificate)" if v["found"] else
-                                              "no closure break (nothing is claimed beyond these episodes)")
+                 f"{self.frames} frames, {watched} watched: "
+                 + (", ".join(f"{c} broken (certificate)" for c in v["found"]) if v["found"] else
+                    "nothing broken (nothing is claimed beyond these episodes)")
                  for v in volume]
-        return {"algorithm": self.alg.name, "timing": "async", "seed": self.seed, "volume": volume,
-                "words": words, "found": found}
+        return {"algorithm": self.alg.name, "timing": "async", "seed": self.seed, "claims": list(self.claims),
+                "volume": volume, "words": words, "found": {f"{c}-n{n}": cert for (c, n), cert in found.items()}}

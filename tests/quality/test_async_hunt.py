@@ -17,10 +17,10 @@ def restless():
 
 
 def test_the_hunt_finds_a_broken_closure(restless):
-    assert set(restless["found"]) == {3, 4}
-    cert = restless["found"][3]
+    assert {"closure-n3", "closure-n4"} <= set(restless["found"])
+    cert = restless["found"]["closure-n3"]
     assert check_async(cert).startswith("valid") and cert["claim"] == "closure"
-    assert all(v["found"] for v in restless["volume"])
+    assert all("closure" in v["found"] for v in restless["volume"])
     # the same seed and episode count: the same certificates
     again = AsyncHunt("dp-restless", [3, 4], episodes=40, seed=1).run()
     assert json.dumps(again["found"], sort_keys=True) == json.dumps(restless["found"], sort_keys=True)
@@ -28,9 +28,22 @@ def test_the_hunt_finds_a_broken_closure(restless):
 
 def test_a_negative_answer_states_its_volume():
     rep = AsyncHunt("gather-r2", [3], episodes=20, seed=2).run()
-    assert not rep["found"]
+    assert not rep["found"] and rep["claims"] == ["closure"]
     assert rep["words"][0].startswith("n = 3: 20 random ASYNC episodes of at most 400 events")
-    assert rep["words"][0].endswith("no closure break (nothing is claimed beyond these episodes)")
+    assert rep["words"][0].endswith("closure watched: nothing broken (nothing is claimed beyond these episodes)")
+
+
+def test_what_holds_in_ssync_breaks_in_async():
+    """Algorithm 1's Lemma cas1 holds in the SSYNC search, every start of [-1, 1]² for
+    n = 3, every activation set, to depth 3; in ASYNC a robot that looked before
+    its point became the unique maximal one leaves it on its old snapshot."""
+    from gatherlab.search.systematic import Adversary, Systematic
+
+    ssync = Systematic("dieudonne-petit", 3, Adversary(stops="full"), box=1, depth=3).run()
+    assert "cas1" not in ssync["found"] and ssync["volume"]["complete_depth"] == 3
+    rep = AsyncHunt("dieudonne-petit", [3], episodes=100, seed=1).run()
+    cert = rep["found"]["cas1-n3"]
+    assert check_async(cert).startswith("valid") and "Lemma cas1 broken" in check_async(cert)
 
 
 def _tampered(cert, how):
@@ -62,7 +75,7 @@ def _tampered(cert, how):
                                           ("instant", "index of the last event")])
 def test_tampered_certificates_are_rejected(restless, how, message):
     with pytest.raises(Invalid, match=message):
-        check_async(_tampered(restless["found"][3], how))
+        check_async(_tampered(restless["found"]["closure-n3"], how))
 
 
 def test_the_commands(restless, tmp_path, capsys):
@@ -76,10 +89,10 @@ def test_the_commands(restless, tmp_path, capsys):
 
     code, out, _ = go("hunt", "--timing", "async", "--algorithm", "dp-restless", "--n", "3", "--episodes", "40",
                       "--seed", "1", "--out", str(tmp_path / "h"))
-    assert code == 0 and "closure broken (certificate)" in out
+    assert code == 0 and "closure broken (certificate)" in out and "Lemma cas1 watched" in out
     code, out, _ = go("certify", str(tmp_path / "h" / "async-closure-n3.json"))
     assert code == 0 and out.startswith("valid: ") and "closure broken" in out
-    bad = _tampered(restless["found"][3], "chirality")
+    bad = _tampered(restless["found"]["closure-n3"], "chirality")
     (tmp_path / "bad.json").write_text(json.dumps(bad))
     code, out, _ = go("certify", str(tmp_path / "bad.json"))
     assert code == 1 and out.startswith("invalid: ")
