@@ -36,6 +36,7 @@ from ..geometry.kernel import ExactKernel, exact_str, parse_number
 from ..model.configuration import Configuration
 from ..model.view import detection_at_least
 from .adversary import choose_active, choose_stops, make_frame, palette, step_record
+from .async_hunt import AsyncHunt
 from .bivalent import bivalent_certificate
 from ..claims.replay import compare_float
 from .canonical import canonical_form
@@ -639,6 +640,33 @@ class Hunt:
                 self._record((claim, n), len(cert["steps"]), lambda cert=cert: cert)
             self.systematic.append({**rep["volume"], "words": rep["words"], "model": name,
                                     "found": sorted(set(broken)), "seconds": round(sy.elapsed, 2)})
+        self.run_async_rungs(ns)
+
+    #: the ASYNC rungs of the lattice: random ASYNC episodes per odd n
+    ASYNC_EPISODES = 100
+
+    def run_async_rungs(self, ns) -> None:
+        """The lattice beyond SSYNC: 1-ASYNC, then ASYNC (non-rigid moves, any
+        frames; the ASYNC hunt's random episodes, their volume stated)."""
+        for n in ns:
+            for k in (1, None):
+                if time.time() > self.deadline:
+                    return
+                t0 = time.monotonic()
+                rep = AsyncHunt(self.alg, [n], episodes=self.ASYNC_EPISODES, seed=self.seed or 0, k=k).run()
+                name = f"{'1-ASYNC' if k == 1 else 'ASYNC'}, non-rigid moves, any frames, strong multiplicity"
+                for tag, cert in rep["found"].items():
+                    if (cert["claim"], n) not in self.first_failure:
+                        file = None
+                        if self.store:
+                            key = f"lattice-async-{tag}-{'k1' if k == 1 else 'async'}"
+                            self.store.put(key, key, cert)
+                            file = self.store.path(key)
+                        self.first_failure[(cert["claim"], n)] = {"model": name, "certificate": file,
+                                                                  "instants": len(cert["events"]), "unit": "events"}
+                self.systematic.append({"n": n, "model": name, "words": rep["words"][0],
+                                        "found": sorted(c["claim"] for c in rep["found"].values()),
+                                        "seconds": round(time.monotonic() - t0, 2)})
 
     def _systematic_progress(self, line: str) -> None:
         if self.progress and time.monotonic() - getattr(self, "_last", 0) >= 2:
@@ -838,10 +866,11 @@ def format_report(rep: dict) -> str:
                 lines.append(f"  {c:18} none of the models searched (volumes above)")
             for n, v in by_n.items():
                 where = f" -> {v['certificate']}" if v.get("certificate") else ""
-                lines.append(f"  {c:18} n = {n}: {v['model']} ({v['instants']} instants){where}")
+                lines.append(f"  {c:18} n = {n}: {v['model']} ({v['instants']} {v.get('unit', 'instants')}){where}")
         lines.append("  (an execution of a weaker model is one of every stronger model too: round-robin and "
-                     "FSYNC are SSYNC schedules, a whole move is a legal non-rigid move, global frames are "
-                     "frames a disoriented robot may have)")
+                     "FSYNC are SSYNC schedules, SSYNC ones are ASYNC schedules, a whole move is a legal "
+                     "non-rigid move, global frames are frames a disoriented robot may have; the claims below "
+                     "are for the hunt's own model)")
     lines += ["", f"{'claim':18} status"]
     for c, v in rep["claims"].items():
         if v["status"] == "broken":

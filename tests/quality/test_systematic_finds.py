@@ -86,8 +86,14 @@ def test_the_paper_s_weakest_breaking_model(tmp_path):
     cert = json.loads(open(first["certificate"]).read())
     assert check(cert).startswith("valid") and cert["model"]["scheduler"] == "round-robin"
     # FSYNC: every model point before it was searched and found nothing
-    fsync = [v for v in rep["systematic"] if v["scheduler"] == "fsync"]
+    fsync = [v for v in rep["systematic"] if v.get("scheduler") == "fsync"]
     assert fsync and all(not v["found"] for v in fsync)
+    # Lemma cas1 holds in every SSYNC model searched and breaks first on an ASYNC rung
+    cas1 = rep["lattice"]["cas1"]["3"]
+    assert cas1["model"].endswith("ASYNC, non-rigid moves, any frames, strong multiplicity")
+    from gatherlab.claims.certify_async import check_async
+
+    assert check_async(json.loads(open(cas1["certificate"]).read())).startswith("valid")
 
 
 def _findings(rep_hunt):
