@@ -538,7 +538,8 @@ def check_algorithm_cmd(name, seed):
 @click.option("--runs", type=INT, default=10, show_default=True, help="Random executions per n and model.")
 @click.option("--max-states", type=INT, default=3000, show_default=True, help="States per systematic search.")
 @click.option("--max-instants", type=INT, default=2000, show_default=True, help="Instants per random execution.")
-@click.option("--schedulers", default="fsync,round-robin,ssync", show_default=True, help="The lattice's schedulers kept.")
+@click.option("--schedulers", default="fsync,round-robin,ssync,1-async,async", show_default=True,
+              help="The lattice's schedulers kept (1-async and async: its ASYNC rungs).")
 @click.option("--movements", default="rigid,non-rigid", show_default=True, help="The lattice's movements kept.")
 @click.option("--frames", default="global,chirality,random", show_default=True, help="The lattice's frames kept.")
 @click.option("--multiplicities", default="strong,weak", show_default=True,

@@ -39,10 +39,19 @@ from ..errors import GatherlabError
 from ..experiments.run import run as run_spec
 from ..experiments.runspec import RunSpec
 from .against import against
+from .async_hunt import AsyncHunt
 from .hunt import lattice_models, model_name, parse_ns
 from .systematic import Adversary, Systematic, default_depth
 
 SCHEDULERS = {"fsync": "fsync", "round-robin": "round-robin", "ssync": "random"}
+ASYNC_RUNGS = {"1-async": 1, "async": None}  # the lattice beyond SSYNC: k of k-ASYNC
+ASYNC_EPISODES = 200
+
+
+def _name(model) -> str:
+    if model[0] in ASYNC_RUNGS:
+        return f"{'1-ASYNC' if model[0] == '1-async' else 'ASYNC'}, non-rigid moves, any frames, strong multiplicity"
+    return model_name(*model)
 
 
 def _tag(model) -> str:
@@ -64,7 +73,7 @@ def _median(xs):
 
 class Compare:
     def __init__(self, algorithms, ns="3-11", *, systematic_ns="3", runs=10, max_states=3000, depth=None,
-                 partial_depth=1, max_instants=2000, schedulers=("fsync", "round-robin", "ssync"),
+                 partial_depth=1, max_instants=2000, schedulers=("fsync", "round-robin", "ssync", "1-async", "async"),
                  movements=("rigid", "non-rigid"), frames=("global", "chirality", "random"),
                  multiplicities=("strong", "weak"), out=None, passes=10, seed=0, progress=None):
         names = [a for a in (algorithms.split(",") if isinstance(algorithms, str) else algorithms) if a]
@@ -89,7 +98,8 @@ class Compare:
         self.depth, self.partial_depth = depth, partial_depth
         self.filters = {"scheduler": tuple(schedulers), "movement": tuple(movements), "frames": tuple(frames),
                         "multiplicity": tuple(multiplicities)}
-        for key, option, allowed in (("scheduler", "--schedulers", ("fsync", "round-robin", "ssync")),
+        for key, option, allowed in (("scheduler", "--schedulers", ("fsync", "round-robin", "ssync", "1-async",
+                                                                    "async")),
                                      ("movement", "--movements", ("rigid", "non-rigid")),
                                      ("frames", "--frames", ("global", "chirality", "random")),
                                      ("multiplicity", "--multiplicities", ("strong", "weak"))):
@@ -118,11 +128,25 @@ class Compare:
 
     def models(self, alg) -> list[tuple]:
         f = self.filters
-        return [m for m in lattice_models(alg) if m[0] in f["scheduler"] and m[1] in f["movement"]
+        rungs = [(s, "non-rigid", "random", "strong") for s in ASYNC_RUNGS]
+        return [m for m in lattice_models(alg) + rungs if m[0] in f["scheduler"] and m[1] in f["movement"]
                 and m[2] in f["frames"] and m[3] in f["multiplicity"]]
+
+    def async_search(self, alg, model) -> dict:
+        """An ASYNC rung: the ASYNC hunt's random episodes for each odd n searched."""
+        k = ASYNC_RUNGS[model[0]]
+        rep = AsyncHunt(alg, self.systematic_ns, episodes=ASYNC_EPISODES, seed=self.seed, k=k).run()
+        searches = [{"words": w, "depth": 1, "short": f"n = {v['n']}: {v['episodes']} ASYNC episodes, "
+                     f"{v['events']:,} events"} for w, v in zip(rep["words"], rep["volume"])]
+        found: dict = {}
+        for cert in rep["found"].values():
+            found.setdefault(cert["claim"], cert)
+        return {"searches": searches, "found": found}
 
     # -- one algorithm, one model -----------------------------------------------------
     def systematic(self, alg, model) -> dict:
+        if model[0] in ASYNC_RUNGS:
+            return self.async_search(alg, model)
         sched, movement, frames, mult = model
         searches, found = [], {}
         for n in self.systematic_ns:
@@ -155,8 +179,11 @@ class Compare:
         for n in self.ns:
             for k in range(self.runs):
                 kw = dict(n=n, init="disk", seed=self.seed * 100_003 + 1000 * n + k, algorithm=alg,
-                          scheduler=SCHEDULERS[sched], movement="rigid" if movement == "rigid" else "random",
+                          scheduler=SCHEDULERS.get(sched, "random"),
+                          movement="rigid" if movement == "rigid" else "random",
                           frames=frames, multiplicity=mult, max_instants=self.max_instants)
+                if sched in ASYNC_RUNGS:  # events, not instants: a budget that grows with n
+                    kw.update(timing="async", k=ASYNC_RUNGS[sched], max_instants=100 * n)
                 if movement != "rigid":
                     kw["sigma"] = "1/20"
                 r = run_spec(RunSpec(**kw))
@@ -183,15 +210,17 @@ class Compare:
                     warnings.simplefilter("ignore")
                     sy = self.systematic(alg, model)
                     ba = self.batch(alg, model) if self.runs else None
-                row = {"algorithm": alg.name, "model": model_name(*model), "tag": _tag(model),
+                row = {"algorithm": alg.name, "model": _name(model), "tag": _tag(model),
                        "searches": sy["searches"], "batch": ba}
                 closure, loop = sy["found"].get("closure"), sy["found"].get("non-gathering")
-                cert = closure or loop
+                cert = closure or loop or sy["found"].get("cas1")
                 if cert is None:
                     row["verdict"] = ("gathers on everything tried" if any(s["depth"] >= 1 for s in sy["searches"])
                                       else "not searched beyond the starts")
                 else:
                     row["verdict"] = ("converges without gathering" if cert is loop and _shrinks(cert) else "fails")
+                    if cert is not loop:
+                        row["broken"] = "Lemma cas1" if cert.get("claim") == "cas1" else "closure"
                     name = f"{alg.name}--{_tag(model)}-n{cert['n']}.json"
                     row["certificate"] = f"verdicts/{name}"
                     if cert_dir:
@@ -209,6 +238,8 @@ class Compare:
     def replays(self, certs) -> list:
         out = []
         for row, cert in certs:
+            if cert.get("format") == "gatherlab-async-certificate-1":
+                continue  # certify --against replays SSYNC schedules only
             for other in self.algs:
                 if other.name == row["algorithm"]:
                     continue
@@ -221,7 +252,8 @@ class Compare:
 def _cell(row) -> str:
     if row["verdict"] in ("gathers on everything tried", "not searched beyond the starts"):
         return "gathers on everything tried (" + "; ".join(s["short"] for s in row["searches"]) + ")"
-    return f"{row['verdict']}: [certificate]({row['certificate']})"
+    broken = f" ({row['broken']})" if row.get("broken") else ""
+    return f"{row['verdict']}{broken}: [certificate]({row['certificate']})"
 
 
 def markdown(rep: dict, command: str) -> str:
@@ -236,7 +268,11 @@ def markdown(rep: dict, command: str) -> str:
              f"models, every stop kind to depth 1; at most {rep['max_states']:,} states per search; each search's "
              f"volume in the JSON), and {rep['runs_per_n']} random executions for each n of "
              f"{rep['ns'][0]}..{rep['ns'][-1]} (random starts in the unit disk, at most {rep['max_instants']} "
-             "instants each). \"gathers on everything tried\" claims nothing beyond that volume.", "",
+             "instants each). Beyond SSYNC, two ASYNC rungs (1-ASYNC, then ASYNC: non-rigid moves, any frames): "
+             f"the ASYNC hunt's {ASYNC_EPISODES} random episodes for each n searched (closure watched, and "
+             "Algorithm 1's Lemma cas1 for it and the algorithms on its rules), and the random executions with "
+             "the random ASYNC scheduler, at most 100 n events each. \"gathers on everything tried\" claims "
+             "nothing beyond that volume.", "",
              "## Headline: the weakest model that defeats each algorithm", "",
              "| algorithm | weakest model with a certificate | verdict there | models without one |",
              "| --- | --- | --- | ---: |"]

@@ -39,9 +39,23 @@ def test_the_verdict_table(run, tmp_path):
     assert "gatherlab compare --algorithms dieudonne-petit,gather-r2" in md
 
 
+def test_the_async_rungs(run, tmp_path):
+    from gatherlab.claims.certify_async import check_async
+
+    out = tmp_path / "a"
+    code, text = run("compare", "--algorithms", "dieudonne-petit", "--n", "3", "--runs", "1", "--schedulers",
+                     "1-async", "--seed", "1", "--out", str(out))
+    assert code == 0, text
+    (row,) = json.loads((out / "verdicts.json").read_text())["rows"]
+    assert row["model"] == "1-ASYNC, non-rigid moves, any frames, strong multiplicity"
+    assert row["verdict"] == "fails" and row["broken"] == "Lemma cas1"
+    assert check_async(json.loads((out / row["certificate"]).read_text())).startswith("valid")
+    assert "fails (Lemma cas1): [certificate]" in (out / "verdicts.md").read_text()
+
+
 def test_compare_refuses_what_it_cannot_do(run, tmp_path):
     for args, message in [(["--algorithms", "nope"], "unknown algorithm"),
-                          (["--algorithms", "gather-r2", "--schedulers", "async"], "--schedulers takes"),
+                          (["--algorithms", "gather-r2", "--schedulers", "asynchronous"], "--schedulers takes"),
                           (["--algorithms", "gather-r2", "--runs", "-1"], "--runs must be"),
                           (["--algorithms", "gather-r2,gather-r2"], "twice")]:
         code, text = run("compare", *args, "--out", str(tmp_path / "x"))

@@ -80,7 +80,7 @@ def test_each_variant_s_break(pool, variant, n, box, depth, stops, claim):
 
 def test_the_paper_s_weakest_breaking_model(tmp_path):
     rep = Hunt("dieudonne-petit", "3", lattice=True, episodes=1, out=tmp_path, depth=4, partial_depth=1,
-               jobs=2).run()
+               jobs=2, seed=1).run()
     first = rep["lattice"]["theorem"]["3"]
     assert first["model"] == "round-robin, rigid moves, global frames, strong multiplicity"
     cert = json.loads(open(first["certificate"]).read())
