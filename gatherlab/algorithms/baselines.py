@@ -4,6 +4,7 @@ from __future__ import annotations
 from ..geometry.sec import smallest_enclosing_circle
 from .base import Decision, register
 from .global_paths import CentreOfGravityPath, SecCentrePath
+from .gravity import _Gravity
 
 
 @register("sec-centre")
@@ -29,23 +30,18 @@ class SecCentre:
 
 
 @register("centroid")
-class Centroid:
+class Centroid(_Gravity):
     """Every robot moves to the centre of gravity of all robots (with multiplicity).
 
     The classic convergence algorithm: robots approach each other but need not
-    meet at one point in finite time.
+    meet at one point in finite time. The same rule as ``weighted-centre-of-gravity``
+    under its older name, kept for the runs and certificates that name it.
     """
 
     requires = "strong"
     summary = "every robot moves to the centre of gravity (baseline: converges, need not gather)"
-    cases = ("centroid",)
-    frame_invariant = True
+    weighted = True
+    case = "centroid"
+    action = "move-to-centroid"
+    cases = (case,)
     vectorized = CentreOfGravityPath(True, "centroid", action="move-to-centroid")
-
-    def compute(self, view, kernel) -> Decision:
-        total = sum(view.counts)
-        sx = sum(k * p[0] for p, k in zip(view.points, view.counts))
-        sy = sum(k * p[1] for p, k in zip(view.points, view.counts))
-        if len(view.points) == 1:
-            return Decision(view.me, "centroid", "at-centre")
-        return Decision((sx / total, sy / total), "centroid", "move-to-centroid")

@@ -266,42 +266,16 @@ class RoundRobinAsync:
 
 def run_async(config: Configuration, *, algorithm, scheduler, frames, kernel, detection: str, sigma,
               max_events: int = 100_000) -> dict:
-    """One ASYNC execution: events until every robot is on one point and stays
-    there for one more whole epoch (``gathered``), or ``max_events``.
-
-    Returns the outcome, the events and epochs it took, the cycles completed by
-    each robot, the final positions and the events played (for a replay)."""
-    state = AsyncState.start(config)
-    epochs = AsyncEpochs(config.n)
-    played: list[tuple] = []
-    gathered_at = None
-    closure_epochs = None
-    outcome = "not gathered within budget"
-    for e in range(max_events):
-        ev = scheduler.next(state, sigma, kernel)
-        if ev is None:  # a replay ran out
-            break
-        played.append(ev)
-        if ev[0] == "look":
-            r = ev[1]
-            state = look(state, r, frames.frame(r, state.config.positions[r], e), algorithm, kernel, detection)
-            epochs.look(r, e)
-            ended = False
-        else:
-            _, r, lam, end = ev
-            state = move(state, r, lam, end, sigma[r], kernel)
-            ended = epochs.end(r, e) if end else False
-        gathered = state.gathered(kernel)
-        if gathered_at is None and gathered:
-            gathered_at, closure_epochs = e + 1, epochs.done
-        elif gathered_at is not None and not gathered:
-            gathered_at = None  # it came apart: not gathered after all
-        if gathered_at is not None and ended and epochs.done > closure_epochs:
-            outcome = "gathered"
-            break
-    return {"outcome": outcome, "events": gathered_at if outcome == "gathered" else len(played),
-            "epochs": closure_epochs if outcome == "gathered" else epochs.done,
-            "cycles": [p.cycles for p in state.robots], "final": list(state.config.positions), "played": played}
+    """One ASYNC execution (:class:`AsyncSimulation`) as a plain dict: the outcome,
+    the events and epochs it took, the cycles completed by each robot, the final
+    positions and the events played (for a replay)."""
+    sim = AsyncSimulation(config, algorithm=algorithm, scheduler=scheduler, frames=frames, kernel=kernel,
+                          detection=detection, sigma=sigma, max_events=max_events, max_bits=10 ** 9,
+                          parameters={}, spec=None, seed=None)
+    r = sim.run()
+    return {"outcome": str(r.outcome), "events": r.instants, "epochs": r.epochs,
+            "cycles": [p.cycles for p in sim.state.robots], "final": list(sim.state.config.positions),
+            "played": sim.played, "violations": r.violations}
 
 
 class AsyncSimulation:
@@ -334,6 +308,7 @@ class AsyncSimulation:
         idle = [0] * self.initial.n
         max_idle = 0
         gathered_at = closure_epochs = None
+        self.played: list[tuple] = []
         outcome: Outcome | None = None
         violations: list[dict] = []
         biggest = 0
@@ -350,6 +325,7 @@ class AsyncSimulation:
             if ev is None:  # a replay ran out
                 outcome = Outcome.BUDGET
                 break
+            self.played.append(ev)
             r = ev[1]
             idle = [0 if s == r else c + 1 for s, c in enumerate(idle)]
             max_idle = max(max_idle, max(idle))
@@ -399,6 +375,7 @@ class AsyncSimulation:
             if gathered_at is not None and ended and epochs.done > closure_epochs:
                 outcome = Outcome.GATHERED
         done = outcome == Outcome.GATHERED
+        self.state = state
         out = k.to_output
         final = state.config.positions
         return RunResult(

@@ -31,6 +31,7 @@ from __future__ import annotations
 import json
 import statistics
 import time
+import warnings
 from fractions import Fraction
 from pathlib import Path
 
@@ -196,8 +197,6 @@ class Compare:
 
     # -- the whole table ------------------------------------------------------------------
     def run(self) -> dict:
-        import warnings
-
         t0 = time.monotonic()
         rows = []
         certs = []
