@@ -11,9 +11,9 @@ from .algorithms.check import check_algorithm
 from .engine import Outcome, RunResult, Simulation, transition
 from .experiments import RunSpec
 from .claims.certificate import Certificate
-from .api import simulate, decide_all
+from .api import simulate, simulate_many, decide_all
 
 __version__ = "0.1.0"
-__all__ = ["simulate", "decide_all", "RunSpec", "Outcome", "Configuration", "Simulation", "RunResult",
+__all__ = ["simulate", "simulate_many", "decide_all", "RunSpec", "Outcome", "Configuration", "Simulation", "RunResult",
            "transition", "get_algorithm", "algorithm_names", "check_algorithm", "Certificate",
            "GatherlabError", "ModelWarning", "__version__"]

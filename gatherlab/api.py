@@ -13,13 +13,14 @@ from .engine.outcome import Outcome
 from .engine.outcome import RunResult
 from .engine.transition import decide
 from .errors import GatherlabError, ModelWarning, suggest
+from .experiments.batch import run_many
 from .experiments.run import initial_colours, run, to_configuration
 from .experiments.runspec import DEFAULTS, RunSpec
 from .geometry.kernel import make_kernel
 from .model.configuration import Configuration
 from .model.frames import FrameSource
 
-__all__ = ["simulate", "decide_all", "ModelWarning", "RunSpec"]
+__all__ = ["simulate", "simulate_many", "decide_all", "ModelWarning", "RunSpec"]
 
 
 #: The options ``simulate`` takes: the public fields of RunSpec but the start
@@ -61,6 +62,40 @@ def simulate(config: Sequence | None = None, *, spec: RunSpec | None = None, rec
     if not isinstance(record, bool):
         raise GatherlabError(f"record must be True or False, got {record!r}")
     return run(spec, record=record, observers=_observers(observers))
+
+
+def simulate_many(seeds: Sequence[int], *, config: Sequence | None = None, batched: bool = True,
+                  **options: Any) -> list[RunResult]:
+    """One run per seed of the same options, one :class:`~gatherlab.engine.RunResult`
+    per seed, in seed order: each is the run ``simulate(config, seed=s, **options)``
+    gives (``config``, as for :func:`simulate`, a start shared by every run).
+
+    Where the options allow it (the rules of Dieudonné and Petit, float
+    arithmetic, the random scheduler, strong multiplicity, at most 64 robots; see
+    ``docs/sweep.md``), the runs go through the batched engine, which advances
+    them together as arrays; each result says ``engine="batched"``. A run the
+    batched engine is not sure to decide as the single engine would (a quantity
+    within a factor 16 of the tolerance, a tie) is run alone, as are all runs of
+    other options. ``batched=False`` runs every one alone.
+
+    >>> rs = simulate_many(range(3), n=11, movement="rigid")
+    >>> [r.outcome for r in rs], [r.seed for r in rs], rs[0].engine
+    (['gathered', 'gathered', 'gathered'], [0, 1, 2], 'batched')
+    >>> rs[1].instants == simulate(n=11, movement="rigid", seed=1).instants
+    True
+    """
+    for k in options:
+        if k not in _OPTIONS or k == "seed":
+            raise GatherlabError(f"simulate_many() has no option {suggest(str(k), _OPTIONS - {'seed'})}"
+                                 + (" (give the seeds as its first argument)" if k == "seed" else ""))
+    if isinstance(seeds, (str, bytes, dict)) or not hasattr(seeds, "__iter__"):
+        raise GatherlabError(f"seeds must be a list of whole numbers >= 0, got {type(seeds).__name__}")
+    if not isinstance(batched, bool):
+        raise GatherlabError(f"batched must be True or False, got {batched!r}")
+    seeds = list(seeds)
+    given: Any = config  # any sequence of points: RunSpec checks and converts it
+    spec = RunSpec(config=given, seed=seeds[0] if seeds else 0, **options)
+    return run_many(spec, seeds, batch=batched)
 
 
 def _observers(observers) -> list:

@@ -78,7 +78,9 @@ class Algorithm(Protocol):
     ``vectorized`` (optional, default None) is a second implementation that
     decides for all active robots at once (see :class:`VectorizedPath`); the
     engine takes it because the algorithm provides it, never because of a name,
-    and a subclass never inherits it (:func:`register` clears it).
+    and a subclass never inherits it (:func:`register` clears it). ``batched``
+    (optional, default None) is a third, for the batched engine: B runs at once
+    (see :class:`BatchedPath`); it is never inherited either.
     """
 
     name: str
@@ -88,6 +90,22 @@ class Algorithm(Protocol):
     frame_invariant: bool  # decisions commute with similarities (ties excepted)
 
     def compute(self, view: View, kernel: Any) -> Decision: ...
+
+
+class BatchedPath(Protocol):
+    """An algorithm's optional many-runs-at-once implementation (float arrays).
+
+    ``decide(P, rel_tol)`` on the positions (B, n, 2) of B runs, none gathered,
+    returns ``(destinations (B, n, 2), case codes (B,), unsure (B,), eps (B,))``:
+    every robot's destination (one snapshot per instant), the case of each run as
+    an index into ``CASES``, whether the instant is one where it cannot be sure
+    to decide as the single-run engine would (the run is then handed back), and
+    the instant's tolerance. See :mod:`gatherlab.algorithms.dieudonne_petit_batch`.
+    """
+
+    CASES: tuple[str, ...]
+
+    def decide(self, P: Any, rel_tol: float) -> Any: ...
 
 
 class VectorizedPath(Protocol):
@@ -123,8 +141,9 @@ def register(name: str, version: int = 1) -> Callable[[type], type]:
         if ident in _REGISTRY:
             raise ValueError(f"algorithm {ident!r} registered twice")
         cls.name = ident
-        if "vectorized" not in cls.__dict__:
-            cls.vectorized = None  # a second implementation is never inherited
+        for path in ("vectorized", "batched"):
+            if path not in cls.__dict__:
+                setattr(cls, path, None)  # a second implementation is never inherited
         _REGISTRY[ident] = cls
         latest = _ALIASES.get(name)
         if latest is None or _version(latest) < version:
@@ -330,6 +349,7 @@ class Plugin:
     """
 
     vectorized = None
+    batched = None  # a plugin's batched path is not taken (the batched engine is for the built-in rules)
 
     def __init__(self, obj, ref: str):
         self.obj = obj

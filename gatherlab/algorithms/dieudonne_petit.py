@@ -32,6 +32,7 @@ from __future__ import annotations
 
 from ..geometry.sec import smallest_enclosing_circle
 from .base import Decision, register
+from .dieudonne_petit_batch import DieudonnePetitBatch
 from .dieudonne_petit_fast import DieudonnePetitPath
 
 CASES = ("maxp1", "maxp2", "sec-inside-at-centre", "sec-inside-off-centre", "sec-no-inside")
@@ -96,6 +97,8 @@ class DieudonnePetit:
     odd_n_only = True  # the theorem is claimed for odd n (a warning for even n)
     # the second implementation, all robots at once (checked against this one)
     vectorized = DieudonnePetitPath(analyse)
+    # the third, B runs at once (the batched engine; checked against the single runs)
+    batched = DieudonnePetitBatch()
 
     def compute(self, view, kernel) -> Decision:
         kernel = kernel.scaled(view.points)

@@ -15,6 +15,7 @@ import numpy as np
 from ..errors import GatherlabError, suggest
 
 _STEP = 1024
+DISK_STEP = _STEP  # the disk generator's grid: coordinates k / DISK_STEP
 
 GENERATORS = {
     "disk": "uniform in the unit disk (grid 1/1024)",

@@ -49,6 +49,7 @@ from pathlib import Path
 from typing import Any, Callable
 
 from ..errors import GatherlabError, suggest
+from .batch import batch_unavailable, run_many
 from .run import run as run_spec
 from .runspec import RunSpec
 
@@ -62,7 +63,7 @@ METRICS = ("key", "outcome", "gathered", "instants", "epochs", "activations", "d
            "violated_claims", "engine", "wall_seconds", "cpu_seconds", "version", "spec", "error")
 CHUNK_ROWS = 2000      # rows per file at most
 CHUNK_SECONDS = 10.0   # and a file at least this often while runs come in
-TASK_RUNS = 200        # runs per task sent to a worker at most (and 8 tasks per worker at least)
+TASK_RUNS = 1000       # runs per task sent to a worker at most (and 8 tasks per worker at least)
 MAX_RUNS = 10_000_000
 try:
     __version__ = version("gatherlab")
@@ -230,11 +231,29 @@ def _column(name: str, value):
     return value if isinstance(value, str) else json.dumps(value, separators=(",", ":"))
 
 
-def one_run(key: str, checked: dict, seed: int) -> dict:
-    """One run (its checked spec and seed) as one row; a failure is a row with its error."""
+def _row(key: str, checked: dict, seed: int) -> dict[str, Any]:
     row: dict[str, Any] = {f: _column(f, checked.get(f)) for f in FIELDS}
     row.update({m: None for m in METRICS})
     row.update(key=key, seed=seed, version=__version__)
+    return row
+
+
+def _fill(row: dict, r) -> None:
+    """A run's result into its row."""
+    resolved = r.spec
+    for f in FIELDS:
+        if f in resolved:
+            row[f] = _column(f, resolved[f])
+    row.update(outcome=str(r.outcome), gathered=bool(r.gathered), instants=int(r.instants),
+               epochs=int(r.epochs), activations=int(r.activations), distance=float(r.distance),
+               cases=",".join(r.cases), violations=len(r.violations),
+               violated_claims=",".join(sorted({v["claim"] for v in r.violations})), engine=str(r.engine),
+               spec=json.dumps(resolved, sort_keys=True))
+
+
+def one_run(key: str, checked: dict, seed: int) -> dict:
+    """One run (its checked spec and seed) as one row; a failure is a row with its error."""
+    row = _row(key, checked, seed)
     t0, c0 = time.perf_counter(), time.process_time()
     try:
         spec = RunSpec.from_dict({**checked, "seed": seed})
@@ -244,23 +263,43 @@ def one_run(key: str, checked: dict, seed: int) -> dict:
     except Exception as e:  # a bug, kept as a row: a sweep never dies of one run
         row.update(outcome="error", error=f"{type(e).__name__}: {e}"[:500])
     else:
-        resolved = r.spec
-        for f in FIELDS:
-            if f in resolved:
-                row[f] = _column(f, resolved[f])
-        row.update(outcome=str(r.outcome), gathered=bool(r.gathered), instants=int(r.instants),
-                   epochs=int(r.epochs), activations=int(r.activations), distance=float(r.distance),
-                   cases=",".join(r.cases), violations=len(r.violations),
-                   violated_claims=",".join(sorted({v["claim"] for v in r.violations})), engine=str(r.engine),
-                   spec=json.dumps(resolved, sort_keys=True))
+        _fill(row, r)
     row["wall_seconds"] = time.perf_counter() - t0
     row["cpu_seconds"] = time.process_time() - c0
     return row
 
 
+def batch_rows(runs: list) -> list[dict]:
+    """Runs of one point, ``(key, checked spec, seed)`` each, on the batched
+    engine (:func:`~gatherlab.experiments.batch.run_many`); each row's wall and
+    CPU time is its share of the batch's. Where the point has no batched run,
+    or the batch fails, every run is run alone (a failure is then its own row)."""
+    checked = runs[0][1]
+    t0, c0 = time.perf_counter(), time.process_time()
+    try:
+        spec = RunSpec.from_dict({**checked, "seed": runs[0][2]})
+        if batch_unavailable(spec) is not None:
+            return [one_run(*t) for t in runs]
+        results = run_many(spec, [seed for _, _, seed in runs])
+    except Exception:  # an error of one run: each run alone, each failure its own row
+        return [one_run(*t) for t in runs]
+    wall, cpu = (time.perf_counter() - t0) / len(runs), (time.process_time() - c0) / len(runs)
+    rows = []
+    for (key, _, seed), r in zip(runs, results):
+        row = _row(key, checked, seed)
+        _fill(row, r)
+        row["wall_seconds"], row["cpu_seconds"] = wall, cpu
+        rows.append(row)
+    return rows
+
+
 def run_task(task: list) -> list[dict]:
-    """A worker's task: a list of ``(key, checked spec, seed)``."""
-    return [one_run(*t) for t in task]
+    """A worker's task: a list of ``(key, checked spec, seed)``; consecutive runs
+    of one point go to the batched engine together."""
+    rows: list[dict] = []
+    for _, group in itertools.groupby(task, key=lambda t: id(t[1])):
+        rows.extend(batch_rows(list(group)))
+    return rows
 
 
 def _schema():

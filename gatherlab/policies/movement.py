@@ -22,7 +22,7 @@ from fractions import Fraction
 
 import numpy as np
 
-from .._random import Slot, uniform_int
+from .._random import Slot, draws_many, uniform_int
 from ..errors import GatherlabError, suggest
 from .registry import registrar
 from ..geometry.kernel import parse_number
@@ -106,6 +106,15 @@ class StopPolicy:
         """λ for every active robot at once (floats), ``dist`` = |d - q| > 0 or 0."""
         raise NotImplementedError
 
+    #: :meth:`lambdas_many` is written for this policy (the batched engine may use it)
+    batched = False
+
+    def lambdas_many(self, keys: np.ndarray, t: int, dist: np.ndarray) -> np.ndarray:
+        """λ for every robot of L runs at once (the batched engine): ``dist`` (L, n),
+        ``keys`` (L,) each run's stop key; row i is what :meth:`lambdas` gives for
+        run i with every robot active."""
+        raise NotImplementedError
+
     def _floor(self, active, dist):
         """The σ floor, vectorized: (λ_σ, partial mask)."""
         sig = self._sigma_array[active]
@@ -135,6 +144,11 @@ class Rigid(StopPolicy):
     def lambdas(self, t, active, dist):
         return np.ones(len(active))
 
+    batched = True
+
+    def lambdas_many(self, keys, t, dist):
+        return np.ones(dist.shape)
+
 
 @stop_policy("sigma")
 class SigmaFloor(StopPolicy):
@@ -145,6 +159,11 @@ class SigmaFloor(StopPolicy):
 
     def lambdas(self, t, active, dist):
         return self._floor(active, dist)[0]
+
+    batched = True
+
+    def lambdas_many(self, keys, t, dist):
+        return self._floor(slice(None), dist)[0]
 
 
 @stop_policy("random")
@@ -169,6 +188,16 @@ class RandomStop(StopPolicy):
         if partial.any():
             u = self.u(t, active[partial]) / _U_GRID
             lam[partial] = lam[partial] + u * (1 - lam[partial])
+        return lam
+
+    batched = True
+
+    def lambdas_many(self, keys, t, dist):
+        lam, partial = self._floor(slice(None), dist)
+        if partial.any():
+            k = (draws_many(keys, t, np.arange(dist.shape[1]), Slot.STOP_FRACTION) % np.uint64(_U_GRID + 1))
+            u = k.astype(np.int64) / _U_GRID
+            lam = np.where(partial, lam + u * (1 - lam), lam)
         return lam
 
 

@@ -120,6 +120,31 @@ class RandomFair:
         return {"scheduler": self.name, "p": self.p, "fairness_bound": self.bound}
 
 
+class RandomFairMany:
+    """The random scheduler of L independent runs at once, for the batched engine:
+    run i activates exactly the robots :class:`RandomFair` would on its own
+    generator, here lane i of a :class:`~gatherlab._random.Lanes` (the same
+    generators, stepped as arrays). An empty draw takes one robot with that
+    lane's ``integers(n)``, as :class:`RandomFair` does."""
+
+    def __init__(self, n: int, p: float, lanes, bound: int | None = None):
+        one = RandomFair(n, p, None, bound)  # the checks and the default bound
+        self.n, self.p, self.bound, self.lanes = n, one.p, one.bound, lanes
+        self.idle = np.zeros((len(lanes.hi), n), dtype=np.int64)
+
+    def active(self, t: int, lanes: np.ndarray) -> np.ndarray:
+        """The active robots at instant t of the runs ``lanes``, as a mask
+        (len(lanes), n). Every run must be asked at every instant from 0 until it ends."""
+        idle = self.idle[lanes]
+        mask = (self.lanes.doubles(lanes, self.n) < self.p) | (idle >= self.bound - 1)
+        for j in np.flatnonzero(~mask.any(axis=1)):
+            mask[j, self.lanes.integer(int(lanes[j]), self.n)] = True
+        idle += 1
+        idle[mask] = 0
+        self.idle[lanes] = idle
+        return mask
+
+
 @scheduler("replay")
 class Replay:
     """Activation sets read from a file, repeated from the start when exhausted.

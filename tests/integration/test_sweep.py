@@ -17,7 +17,7 @@ pytest.importorskip("pyarrow")
 pd = pytest.importorskip("pandas")
 
 from gatherlab.experiments import sweep as sweep_mod  # noqa: E402
-from gatherlab.experiments.sweep import Sweep, read, sweep  # noqa: E402
+from gatherlab.experiments.sweep import Sweep, one_run, read, run_task, sweep  # noqa: E402
 
 ISSUE_SPEC = """# sweep.toml: 3 × 2 × 50 = 300 runs
 seeds = 50
@@ -101,11 +101,19 @@ def test_killed_with_sigkill_and_resumed_nothing_lost_nothing_doubled(tmp_path):
 def test_a_failing_run_is_a_row(tmp_path, monkeypatch):
     real = sweep_mod.run_spec
 
+    real_many = sweep_mod.run_many
+
     def flaky(spec):
         if spec.seed == 3:
             raise RuntimeError("planted failure")
         return real(spec)
+
+    def flaky_many(spec, seeds):  # a batch with the failing run: each run of it alone
+        if 3 in seeds:
+            raise RuntimeError("planted failure")
+        return real_many(spec, seeds)
     monkeypatch.setattr(sweep_mod, "run_spec", flaky)
+    monkeypatch.setattr(sweep_mod, "run_many", flaky_many)
     rep = sweep(Sweep.load(_write(tmp_path, ISSUE_SPEC.replace("seeds = 50", "seeds = 5"))), tmp_path / "o",
                 jobs=1, quiet=True)
     assert rep["failures"] == 6
@@ -228,3 +236,15 @@ def test_files_that_are_not_the_sweeps_are_not_read(tmp_path):
     (tmp_path / "o" / "data" / "junk.parquet").write_text("not parquet")
     out = subprocess.run(GATHERLAB + ["report", str(tmp_path / "o")], capture_output=True, text=True)
     assert out.returncode == 2 and "cannot be read" in out.stderr and len(out.stderr.strip().splitlines()) == 1
+
+
+def test_batched_rows_are_the_rows_of_single_runs():
+    sw = Sweep({"seeds": 40, "fixed": {"movement": "rigid"}, "grid": {"n": [3, 11]}})
+    runs = list(sw.runs())
+    batched = run_task(runs)
+    alone = [one_run(*t) for t in runs]
+    assert {r["engine"] for r in batched} >= {"batched"} and {r["engine"] for r in alone} == {"fast"}
+    for a, b in zip(batched, alone):
+        for k in ("wall_seconds", "cpu_seconds", "engine", "distance"):
+            a.pop(k), b.pop(k)
+        assert a == b

@@ -1,0 +1,212 @@
+"""Dieudonné and Petit's Algorithm 1 for B independent executions at once.
+
+A third implementation of the rules (after the per-robot reference and the
+``vectorized`` path of :mod:`~gatherlab.algorithms.dieudonne_petit_fast`), for the
+batched engine (:mod:`gatherlab.engine.batched`): the positions of B runs of n
+robots are one array ``(B, n, 2)``, and one instant of every run is a fixed
+number of numpy operations on it — no Python loop over runs or robots.
+
+It decides what the vectorized path decides, with the same tolerance
+``eps = rel_tol * extent`` (extent: the largest distance from the centroid of the
+occupied points), but computes some things another way, for arrays of fixed
+shape:
+
+* multiplicities from the n × n table of equal positions (not a sort);
+* the SEC as the largest of the smallest enclosing circles of all triples of
+  robots (the SEC of a set is the SEC of two or three of its points, and no
+  subset has a larger one), not Welzl's algorithm;
+* the careful move's blocking pair by pair, with cross and dot products: robot
+  i is blocked when another occupied point j (not the target) lies on its ray
+  from the target, within eps, and nearer (the vectorized path sorts the angles
+  and groups them into runs).
+
+Both agree wherever no quantity the rules compare with eps lies near eps. A run
+is **unsure** at an instant when one does: a distance to the SEC's circle or
+centre, a ray test or a difference of the two distances of ``maxp2`` between
+eps/16 and 16·eps; a second circle of all but the same radius and another
+centre (near-cocircular points, where Welzl with a tolerance may pick either);
+a robot within 16·eps of its target; a tie of ``maxp2`` (which is decided in
+the robot's own frame). The engine hands an unsure run to the single-run
+engine, from its start, so that every answer it gives is the single engine's.
+The centres of circles are computed by other formulas than Welzl's, so
+positions agree with the single engine to rounding, not bit for bit.
+"""
+from __future__ import annotations
+
+from functools import lru_cache
+
+import numpy as np
+
+#: The cases, in the order of their codes in :func:`decide` (as ``CASES`` of the rules).
+CASES = ("maxp1", "maxp2", "sec-no-inside", "sec-inside-at-centre", "sec-inside-off-centre")
+MAXP1, MAXP2, NO_INSIDE, AT_CENTRE, OFF_CENTRE = range(5)
+#: A compared quantity within [eps / BAND, eps * BAND] makes the instant unsure.
+BAND = 16.0
+#: Two circles whose radii differ by less than BAND·eps are one circle if their
+#: centres are closer than eps * SAME_CENTRE (else the SEC is near-degenerate).
+SAME_CENTRE = 1e-3
+
+
+@lru_cache(maxsize=None)
+def _triples(n: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    i, j, k = np.array([(a, b, c) for a in range(n) for b in range(a + 1, n) for c in range(b + 1, n)],
+                       dtype=np.intp).reshape(-1, 3).T
+    return i, j, k
+
+
+def _band(x: np.ndarray, eps: np.ndarray) -> np.ndarray:
+    return (x > eps / BAND) & (x < eps * BAND)
+
+
+def blocked(P: np.ndarray, T: np.ndarray, at: np.ndarray, eps: np.ndarray):
+    """``move_to_carefully(T)`` for every robot of L runs: (blocked (L, n), unsure (L,)).
+
+    ``P`` (L, n, 2), ``T`` (L, 2) the targets, ``at`` (L, n) the robots on the
+    target, ``eps`` (L,). Two robots off the target are on one ray from it when
+    the angle between their offsets is below 90° and the nearer is within eps of
+    the farther's ray: ``min(ρi, ρj) |sin θ| = |vi × vj| / max(ρi, ρj) <= eps``."""
+    vx, vy = P[..., 0] - T[:, None, 0], P[..., 1] - T[:, None, 1]
+    rho = np.hypot(vx, vy)
+    cross = np.abs(vx[:, :, None] * vy[:, None, :] - vy[:, :, None] * vx[:, None, :])
+    dot = vx[:, :, None] * vx[:, None, :] + vy[:, :, None] * vy[:, None, :]
+    far = np.maximum(rho[:, :, None], rho[:, None, :])
+    away = ~at
+    pair = (dot > 0) & away[:, :, None] & away[:, None, :]
+    x = cross / np.where(pair, far, 1.0)
+    e = eps[:, None, None]
+    on_ray = pair & (x <= e)
+    out = (on_ray & (rho[:, None, :] < rho[:, :, None])).any(axis=2)
+    unsure = (pair & _band(x, e)).any(axis=(1, 2)) | (away & (rho <= BAND * eps[:, None])).any(axis=1)
+    return out, unsure
+
+
+def sec(P: np.ndarray, eps: np.ndarray):
+    """The SEC of each of L runs: (centre (L, 2), radius (L,), unsure (L,)).
+
+    The circle of every triple of robots: on its longest side where an angle is
+    90° or more (collinear and repeated points included), else its circumcircle;
+    the SEC is the largest."""
+    n = P.shape[1]
+    i, j, k = _triples(n)
+    X, Y = np.ascontiguousarray(P[..., 0]), np.ascontiguousarray(P[..., 1])
+    ax, ay = X[:, i], Y[:, i]
+    bx, by = X[:, j] - ax, Y[:, j] - ay    # b - a
+    cx, cy = X[:, k] - ax, Y[:, k] - ay    # c - a
+    ab2, ca2 = bx * bx + by * by, cx * cx + cy * cy
+    dx, dy = cx - bx, cy - by              # c - b
+    bc2 = dx * dx + dy * dy
+    at_a, at_b, at_c = ab2 + ca2 <= bc2, ab2 + bc2 <= ca2, bc2 + ca2 <= ab2
+    acute = ~(at_a | at_b | at_c)
+    d = 2 * (bx * cy - by * cx)
+    d = np.where(acute, d, 1.0)
+    ux, uy = (cy * ab2 - by * ca2) / d, (bx * ca2 - cx * ab2) / d
+    r2 = np.where(acute, ux * ux + uy * uy, np.where(at_a, bc2, np.where(at_b, ca2, ab2)) / 4)
+    best = np.argmax(r2, axis=1)
+    rows = np.arange(len(P))
+
+    def centres(rs, ts):
+        """The centres of triples ``ts`` of runs ``rs``."""
+        a = np.stack([ax[rs, ts], ay[rs, ts]], axis=-1)
+        b, c = a + np.stack([bx[rs, ts], by[rs, ts]], axis=-1), a + np.stack([cx[rs, ts], cy[rs, ts]], axis=-1)
+        circum = a + np.stack([ux[rs, ts], uy[rs, ts]], axis=-1)
+        return np.where(acute[rs, ts, None], circum, np.where(at_a[rs, ts, None], (b + c) / 2,
+                                                              np.where(at_b[rs, ts, None], (c + a) / 2, (a + b) / 2)))
+
+    cen, r = centres(rows, best), np.sqrt(r2[rows, best])
+    # another circle of all but the same radius (near-cocircular points)
+    low = np.maximum(r - BAND * eps, 0.0)
+    rs, ts = np.nonzero(r2 >= (low * low)[:, None])
+    other = np.hypot(*(centres(rs, ts) - cen[rs]).T) > eps[rs] * SAME_CENTRE
+    unsure = np.zeros(len(P), dtype=bool)
+    unsure[rs[other]] = True
+    return cen, r, unsure
+
+
+def decide(P: np.ndarray, rel_tol: float):
+    """One Compute of every robot of B runs (positions ``P`` (B, n, 2), none gathered).
+
+    Returns (destinations (B, n, 2), case codes (B,), unsure (B,), eps (B,)).
+    A robot's decision does not depend on who else is active (one snapshot per
+    instant), so every robot's destination is given; the engine moves the active ones.
+    """
+    B, n, _ = P.shape
+    x, y = P[..., 0], P[..., 1]
+    eq = (x[:, :, None] == x[:, None, :]) & (y[:, :, None] == y[:, None, :])
+    cnt = eq.sum(axis=2)
+    first = ~np.tril(eq, -1).any(axis=2)  # the first robot of each occupied point
+    m = first.sum(axis=1)
+    cen = (P * first[..., None]).sum(axis=1) / m[:, None]
+    ext = np.where(first, np.hypot(x - cen[:, None, 0], y - cen[:, None, 1]), 0.0).max(axis=1)
+    eps = np.where(m >= 2, rel_tol * ext, 0.0)
+    top = cnt.max(axis=1)
+    ismax = cnt == top[:, None]
+    kmax = ismax.sum(axis=1) // top
+    case = np.where(kmax == 1, MAXP1, np.where(kmax == 2, MAXP2, OFF_CENTRE))
+    dest = P.copy()
+    unsure = np.zeros(B, dtype=bool)
+
+    one = np.flatnonzero(kmax == 1)
+    if len(one):
+        Pl, el = P[one], eps[one]
+        t = np.argmax(ismax[one], axis=1)
+        T = Pl[np.arange(len(one)), t]
+        at = eq[one, t]
+        blk, uns = blocked(Pl, T, at, el)
+        go = ~at & ~blk
+        dest[one] = np.where(go[..., None], T[:, None, :], Pl)
+        unsure[one] |= uns
+
+    two = np.flatnonzero(kmax == 2)
+    if len(two):
+        Pl, el, ml = P[two], eps[two], ismax[two]
+        r = np.arange(len(two))
+        t1 = np.argmax(ml, axis=1)
+        at1 = eq[two, t1]
+        t2 = np.argmax(ml & ~at1, axis=1)
+        at2 = eq[two, t2]
+        T1, T2 = Pl[r, t1], Pl[r, t2]
+        d1 = np.hypot(*(Pl - T1[:, None, :]).transpose(2, 0, 1))
+        d2 = np.hypot(*(Pl - T2[:, None, :]).transpose(2, 0, 1))
+        at_max = at1 | at2
+        b1, u1 = blocked(Pl, T1, at1, el)
+        b2, u2 = blocked(Pl, T2, at2, el)
+        to1 = d1 < d2
+        go = ~at_max & np.where(to1, ~b1, ~b2)
+        dest[two] = np.where(go[..., None], np.where(to1[..., None], T1[:, None, :], T2[:, None, :]), Pl)
+        # a tie (decided in the robot's own frame) or all but one
+        even = (~at_max & (np.abs(d1 - d2) < BAND * el[:, None])).any(axis=1)
+        unsure[two] |= u1 | u2 | even
+
+    many = np.flatnonzero(kmax >= 3)
+    if len(many):
+        Pl, el = P[many], eps[many]
+        c, r, uns = sec(Pl, el)
+        dc = np.hypot(Pl[..., 0] - c[:, None, 0], Pl[..., 1] - c[:, None, 1])
+        gap = np.abs(dc - r[:, None])
+        e = el[:, None]
+        on = gap <= e
+        inside = ~on
+        none_inside = ~inside.any(axis=1)
+        at_centre = ~none_inside & ~(inside & (dc > e)).any(axis=1)
+        code = np.where(none_inside, NO_INSIDE, np.where(at_centre, AT_CENTRE, OFF_CENTRE))
+        # a centre within eps of an occupied point is that point (as the engine snaps)
+        j = np.argmin(dc, axis=1)
+        rl = np.arange(len(many))
+        snap = dc[rl, j] <= el
+        c = np.where(snap[:, None], Pl[rl, j], c)
+        move = np.where((code == NO_INSIDE)[:, None], True,
+                        np.where((code == AT_CENTRE)[:, None], on & ismax[many], inside))
+        dest[many] = np.where(move[..., None], c[:, None, :], Pl)
+        case[many] = code
+        unsure[many] |= uns | _band(gap, e).any(axis=1) | _band(dc, e).any(axis=1)
+    return dest, case, unsure, eps
+
+
+class DieudonnePetitBatch:
+    """The ``batched`` path of :class:`~gatherlab.algorithms.dieudonne_petit.DieudonnePetit`."""
+
+    CASES = CASES
+
+    @staticmethod
+    def decide(P: np.ndarray, rel_tol: float):
+        return decide(P, rel_tol)

@@ -1,0 +1,272 @@
+"""The batched engine: its streams are numpy's, its runs are the single engine's.
+
+Every result of ``simulate_many`` on the batched engine is compared field by
+field with the single run of the same seed; positions and the distance to
+rounding (the SEC is computed by another formula, see
+gatherlab/algorithms/dieudonne_petit_batch.py). The tests also check that the
+batched engine really ran most of them (a test of agreement that handed every
+run back would prove nothing).
+"""
+from __future__ import annotations
+
+import dataclasses
+import math
+import warnings
+
+import numpy as np
+import pytest
+from hypothesis import given, settings, strategies as st
+
+import gatherlab
+from gatherlab import GatherlabError
+from gatherlab._random import Lanes, draws, draws_many, seed_states
+from gatherlab.algorithms.dieudonne_petit import DieudonnePetit
+from gatherlab.algorithms.dieudonne_petit_batch import CASES, decide
+from gatherlab.algorithms.dieudonne_petit_fast import analyse_float
+from gatherlab.engine.batched import CYCLE, GATHERED, run_batch
+from gatherlab.experiments.batch import batch_unavailable, run_many
+from gatherlab.experiments.run import run
+from gatherlab.experiments.runspec import RunSpec
+from gatherlab.geometry.kernel import make_kernel
+from gatherlab.model.frames import FrameSource
+from gatherlab.policies.movement import make_stop_policy
+from gatherlab.policies.schedulers import RandomFair, RandomFairMany
+
+SEEDS = st.integers(min_value=0, max_value=2**128 - 1)
+
+
+# --- the streams -------------------------------------------------------------------------------------------
+
+
+@settings(max_examples=200, deadline=None)
+@given(st.lists(SEEDS, min_size=1, max_size=8), st.integers(0, 3))
+def test_lanes_are_numpy_generators(seeds, spawn):
+    hi, lo, inc_hi, inc_lo = seed_states(np.array(seeds, dtype=object), spawn)
+    lanes = Lanes(np.array(seeds, dtype=object), spawn)
+    doubles = lanes.doubles(np.arange(len(seeds)), 7)
+    for i, s in enumerate(seeds):
+        g = np.random.default_rng(np.random.SeedSequence(s, spawn_key=(spawn,)))
+        state = g.bit_generator.state["state"]
+        assert (int(hi[i]) << 64 | int(lo[i])) == state["state"]
+        assert (int(inc_hi[i]) << 64 | int(inc_lo[i])) == state["inc"]
+        assert np.array_equal(g.random(7), doubles[i])
+
+
+@settings(max_examples=100, deadline=None)
+@given(st.lists(SEEDS, min_size=1, max_size=6), st.integers(1, 40), st.integers(1, 5000))
+def test_bounded_and_integer_draws_are_numpy(seeds, k, span):
+    arr = np.array(seeds, dtype=object)
+    values, exact = Lanes(arr, 0).bounded(np.arange(len(seeds)), k, -span, span)
+    one = Lanes(arr, 2)
+    for i, s in enumerate(seeds):
+        g = np.random.default_rng(np.random.SeedSequence(s, spawn_key=(0,)))
+        if exact[i]:
+            assert np.array_equal(g.integers(-span, span + 1, size=k), values[i])
+        h = np.random.default_rng(np.random.SeedSequence(s, spawn_key=(2,)))
+        for m in (span, 1, 3, span + 7):  # a buffered 32-bit half is used by the next draw
+            assert one.integer(i, m) == int(h.integers(m))
+        assert np.array_equal(one.doubles(np.array([i]), 2)[0], h.random(2))
+
+
+@settings(max_examples=100, deadline=None)
+@given(st.lists(st.integers(0, 2**63 - 1), min_size=1, max_size=5), st.integers(0, 10**6), st.integers(0, 7))
+def test_draws_many_is_draws(keys, t, slot):
+    robots = np.arange(9)
+    many = draws_many(np.array(keys, dtype=np.uint64), t, robots, slot)
+    for i, key in enumerate(keys):
+        assert np.array_equal(many[i], draws(key, t, robots, slot))
+
+
+@pytest.mark.parametrize("n,p", [(1, 0.5), (2, 0.5), (3, 0.2), (5, 0.05), (11, 0.5)])
+def test_random_scheduler_of_many_runs_is_the_random_scheduler(n, p):
+    seeds = list(range(40))
+    lanes = Lanes(seeds, 1)
+    drawn = []
+    integer = lanes.integer
+    lanes.integer = lambda lane, m: drawn.append(lane) or integer(lane, m)  # count the empty draws
+    many = RandomFairMany(n, p, lanes)
+    singles = [RandomFair(n, p, np.random.default_rng(np.random.SeedSequence(s, spawn_key=(1,)))) for s in seeds]
+    live = np.arange(len(seeds))
+    for t in range(120):
+        if t and t % 30 == 0:
+            live = live[::2]  # runs that ended leave; the others go on
+        mask = many.active(t, live)
+        for row, lane in zip(mask, live):
+            assert np.array_equal(np.flatnonzero(row), singles[lane].active(t))
+    assert many.bound == singles[0].bound
+    if p < 0.5:
+        assert len(drawn) > 20  # the empty draws, and the integer draw each makes, were compared
+
+
+@pytest.mark.parametrize("movement", ["rigid", "sigma", "random"])
+def test_lambdas_of_many_runs_are_the_policy_lambdas(movement):
+    kernel = make_kernel("float", tolerance=1e-9)
+    rng = np.random.default_rng(3)
+    keys = rng.integers(0, 2**63, size=6).astype(np.uint64)
+    dist = rng.random((6, 9)) * rng.choice([0.0, 0.05, 1.0], size=(6, 9))
+    ref = make_stop_policy(movement, 0.3 if movement != "rigid" else None, 9, kernel, 0)
+    for t in (0, 5):
+        many = ref.lambdas_many(keys, t, dist)
+        for i, key in enumerate(keys):
+            one = make_stop_policy(movement, 0.3 if movement != "rigid" else None, 9, kernel, int(key))
+            assert np.array_equal(many[i], one.lambdas(t, np.arange(9), dist[i]))
+
+
+# --- one Compute of many runs --------------------------------------------------------------------------------
+
+
+def _configs(rng, count, n):
+    out = []
+    while len(out) < count:
+        kind = rng.integers(5)
+        if kind == 0:
+            P = rng.integers(-1024, 1025, size=(n, 2)) / 1024
+        elif kind == 1:
+            P = rng.integers(-4, 5, size=(n, 2)) / 4  # co-located and collinear points
+        elif kind == 2:
+            P = rng.integers(-1024, 1025, size=(n, 2)) / 1024
+            idx = rng.integers(0, n, size=rng.integers(2, 6))
+            P[idx] = P[idx[0]]
+        else:
+            a = rng.permutation(12)[:n] * np.pi / 6  # co-circular
+            P = np.c_[np.cos(a), np.sin(a)]
+            if kind == 4:
+                P[0] = 0.0  # and one robot at the centre
+        if not (P == P[0]).all():
+            out.append(P)
+    return np.array(out)
+
+
+@pytest.mark.parametrize("n", [3, 5, 11])
+def test_batched_compute_is_the_vectorized_path_where_sure(n):
+    rng = np.random.default_rng(n)
+    P = _configs(rng, 1500, n)
+    dest, case, unsure, _ = decide(P, 1e-9)
+    frames = FrameSource("global", make_kernel("float", tolerance=1e-9), 0)
+    path = DieudonnePetit.vectorized
+    seen = set()
+    for b in np.flatnonzero(~unsure):
+        a = analyse_float(P[b], 1e-9)
+        d, tie = path._destinations(P[b], 0, np.arange(n), a, frames)
+        assert CASES[case[b]] == a["case"] and not tie
+        np.testing.assert_allclose(dest[b], d, rtol=0, atol=1e-12)
+        seen.add(a["case"])
+    assert unsure.mean() < 0.1  # most are decided here: the comparison is not empty
+    assert seen == (set(CASES) if n > 3 else set(CASES) - {"maxp2"})
+
+
+def test_quantities_near_the_tolerance_are_unsure():
+    eps_rel = 1e-6
+    # a robot 3·eps inside the circle of a right triangle's hypotenuse: not within eps, not far from it
+    base = np.array([[-1.0, 0.0], [1.0, 0.0], [0.0, 1.0], [0.3, 0.2], [-0.5, 0.1]])
+    P = base.copy()
+    ext = np.hypot(*(base - base.mean(axis=0)).T).max()
+    P[2] = [0.0, 1.0 - 3 * eps_rel * ext]
+    assert not decide(base[None], eps_rel)[2][0]
+    assert decide(P[None], eps_rel)[2][0]
+    # two maximal points at equal distances: the tie is decided in the robot's own frame
+    tie = np.array([[0.0, 0.0], [0.0, 0.0], [2.0, 0.0], [2.0, 0.0], [1.0, 1.0]])
+    assert decide(tie[None], 1e-9)[2][0]
+
+
+# --- whole runs ---------------------------------------------------------------------------------------------
+
+
+def _compare(spec, seeds):
+    many = run_many(spec, seeds)
+    batched = 0
+    for a in many:
+        b = run(dataclasses.replace(spec, seed=a.seed))
+        da, db = a.to_dict(), b.to_dict()
+        for k in ("engine", "wall_seconds", "distance", "final", "point", "parameters"):
+            da.pop(k), db.pop(k)
+        assert da == db, a.seed
+        assert {**a.parameters, "engine": "-"} == {**b.parameters, "engine": "-"}
+        assert math.isclose(a.distance, b.distance, rel_tol=1e-9, abs_tol=1e-12)
+        np.testing.assert_allclose(a.final, b.final, rtol=0, atol=1e-12)
+        if a.point is not None:
+            np.testing.assert_allclose(a.point, b.point, rtol=0, atol=1e-12)
+        batched += a.engine == "batched"
+    return batched, many
+
+
+@pytest.mark.parametrize("n,movement,init", [
+    (11, "rigid", "disk"), (3, "rigid", "disk"), (2, "random", "disk"), (5, "random", "disk"),
+    (7, "sigma", "disk"), (11, "random", "clusters"), (9, "rigid", "polygon"), (11, "rigid", "collinear"),
+    (11, "rigid", "grid"), (4, "rigid", "bivalent"), (6, "random", "gathered"), (21, "rigid", "disk"),
+])
+def test_runs_agree_with_single_runs(n, movement, init):
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", gatherlab.ModelWarning)
+        spec = RunSpec(n=n, movement=movement, init=init, seed=0)
+        batched, many = _compare(spec, list(range(60)))
+    assert [r.seed for r in many] == list(range(60))
+    assert batched >= 45  # handed back only where unsure
+
+
+def test_outcomes_beyond_gathering_agree():
+    # a budget that runs out, a bivalent start, a start given as points, seeds beyond the fast streams
+    _compare(RunSpec(n=11, movement="sigma", sigma="1/1000", max_instants=3, seed=0), list(range(30)))
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", gatherlab.ModelWarning)
+        batched, many = _compare(RunSpec(n=6, init="bivalent", seed=0), list(range(10)))
+    assert {r.outcome for r in many} == {"bivalent: impossible"} and batched == 10
+    start = [(0, 0), (1, 0), (0, 1), (3, 3), (2, 5)]
+    _compare(RunSpec(config=start, movement="rigid", seed=0), list(range(20)))
+    big = [2**128, 2**130 + 5]
+    many = run_many(RunSpec(n=5, movement="rigid", seed=0), big + [1])
+    assert [r.seed for r in many] == big + [1] and [r.engine for r in many] == ["fast", "fast", "batched"]
+
+
+def test_the_engine_reports_a_fixed_point_as_the_run_loop_does():
+    # rules under which nobody ever moves: a whole epoch without a move is a cycle
+    def still(P, rel_tol):
+        B = len(P)
+        return P.copy(), np.zeros(B, dtype=np.int8), np.zeros(B, dtype=bool), np.zeros(B)
+
+    seeds = list(range(8))
+    P0 = np.random.default_rng(0).random((8, 5, 2))
+    res = run_batch(P0, decide=still, scheduler=RandomFairMany(5, 0.5, Lanes(seeds, 1)),
+                    movement=make_stop_policy("rigid", None, 5, make_kernel("float"), 0),
+                    stop_keys=np.zeros(8, dtype=np.uint64), rel_tol=1e-9, max_instants=1000)
+    assert (res.outcome == CYCLE).all()
+    for i, s in enumerate(seeds):  # the instant each epoch ends, from the scheduler alone
+        sched = RandomFair(5, 0.5, np.random.default_rng(np.random.SeedSequence(s, spawn_key=(1,))))
+        seen, t = set(), 0
+        while len(seen) < 5:
+            seen |= set(sched.active(t).tolist())
+            t += 1
+        assert res.instants[i] == t and res.epochs[i] == 1
+    gathered = np.zeros((3, 4, 2))
+    res = run_batch(gathered, decide=still, scheduler=RandomFairMany(4, 0.5, Lanes([0, 1, 2], 1)),
+                    movement=make_stop_policy("rigid", None, 4, make_kernel("float"), 0),
+                    stop_keys=np.zeros(3, dtype=np.uint64), rel_tol=1e-9, max_instants=1000)
+    assert (res.outcome == GATHERED).all() and (res.instants == 0).all() and (res.epochs == 0).all()
+
+
+@pytest.mark.parametrize("options,why", [
+    (dict(arithmetic="exact"), "exact arithmetic"), (dict(scheduler="fsync"), "the fsync scheduler"),
+    (dict(multiplicity="weak", force=True), "weak multiplicity"), (dict(engine="faithful"), "engine faithful"),
+    (dict(algorithm="sec-centre"), "has no batched path"), (dict(check_claims=True), "check_claims"),
+    (dict(timing="async"), "ASYNC"), (dict(n=65), "more than 64 robots"),
+    (dict(tolerance=1e-14), "a tolerance below"),
+])
+def test_other_specs_run_alone(options, why):
+    spec = RunSpec(**{"n": 5, "seed": 0, **options})
+    assert why in batch_unavailable(spec)
+    many = run_many(spec, [3, 4])
+    assert [r.engine for r in many] == [run(dataclasses.replace(spec, seed=3)).engine] * 2
+    assert many[0] == run(dataclasses.replace(spec, seed=3))
+
+
+def test_simulate_many_api():
+    rs = gatherlab.simulate_many([5, 2, 5], n=9, movement="rigid")
+    assert [r.seed for r in rs] == [5, 2, 5] and {r.engine for r in rs} == {"batched"}
+    assert rs[0].instants == rs[2].instants == gatherlab.simulate(n=9, movement="rigid", seed=5).instants
+    alone = gatherlab.simulate_many([5], n=9, movement="rigid", batched=False)[0]
+    assert alone.engine == "fast" and alone.instants == rs[0].instants
+    assert gatherlab.simulate_many(seeds=[], n=9) == []
+    for bad in (dict(seeds=3), dict(seeds=[1, -2]), dict(seeds=[1], seed=2), dict(seeds=[1], nn=3),
+                dict(seeds=[1], batched="yes"), dict(seeds=[1], n=0)):
+        with pytest.raises(GatherlabError):
+            gatherlab.simulate_many(**bad)
