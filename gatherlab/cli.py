@@ -11,6 +11,7 @@ import os
 import re
 import signal
 import sys
+import tempfile
 from pathlib import Path
 import warnings
 
@@ -40,7 +41,9 @@ from .search.against import against_file
 from .search.compare import Compare, markdown
 from .search.async_hunt import AsyncHunt
 from .search.hunt import Interrupted, parse_ns
+from .viz.animate import FORMATS, animate
 from .viz.plot import plot_certificate, plot_run
+from .viz.trace import certificate_trace, check_replay, run_with_trace
 from .viz.report import report as sweep_report
 
 
@@ -221,6 +224,9 @@ def _check_output(path, suffixes, option: str, needs_matplotlib: bool) -> None:
               help="fast (the algorithm's vectorized path) | faithful (every robot in its own frame) | auto (default).")
 @click.option("--plot", "plot_file", type=click.Path(dir_okay=False), default=None,
               help="Write a PNG of the trajectories.")
+@click.option("--trace", "trace_file", type=click.Path(dir_okay=False), default=None,
+              help="Write the whole execution, instant by instant, as JSON Lines (docs/formats.md, Traces): "
+                   "gatherlab replay re-runs it, gatherlab animate draws it.")
 @click.option("--fail-on", "fail_on", multiple=True,
               help="Exit 3 when the outcome is this one (repeatable): gathered, budget, cycle, bivalent, "
                    "too-large, precision, range, or not-gathered (any but gathered).")
@@ -230,12 +236,14 @@ def _check_output(path, suffixes, option: str, needs_matplotlib: bool) -> None:
 @_limit_options
 def run(spec_file, n, init, multiplicities, config_file, scheduler, p, fairness_bound, replay, movement, sigma,
         max_instants, timing, k_async, events_file, crash, visibility, colours, k_fair, max_bits, check_claims, engine,
-        plot_file, fail_on, progress, algorithm, arithmetic, tolerance, frames, multiplicity, force, seed, as_json):
+        plot_file, trace_file, fail_on, progress, algorithm, arithmetic, tolerance, frames, multiplicity, force, seed,
+        as_json):
     """Run one execution and report its outcome.
 
     Exit status: 0 done, 1 a monitored claim failed, 2 bad input, 3 an outcome
     named by --fail-on, 130/143 interrupted (docs/reliability.md)."""
     _check_output(plot_file, (".png",), "--plot", True)
+    _check_output(trace_file, (".jsonl",), "--trace", False)
     failing = _fail_on(fail_on)
     given = dict(n=n, init=init, multiplicities=_parse_multiplicities(multiplicities), scheduler=scheduler, p=p,
                  fairness_bound=fairness_bound, replay=replay, movement=movement, sigma=sigma,
@@ -258,7 +266,10 @@ def run(spec_file, n, init, multiplicities, config_file, scheduler, p, fairness_
             raise GatherlabError(_as_flag(str(e))) from None
     show = sys.stderr.isatty() if progress is None else progress
     observers = [Progress(lambda line: click.echo(line, err=True))] if show else []
-    result = run_spec(spec, record=plot_file is not None, observers=observers)
+    if trace_file:
+        result = run_with_trace(spec, trace_file, observers=observers, record=plot_file is not None)
+    else:
+        result = run_spec(spec, record=plot_file is not None, observers=observers)
     if plot_file:
         plot_run(result, plot_file)
     if as_json:
@@ -353,6 +364,44 @@ def summary(r, plot_file=None) -> str:
     if plot_file:
         lines.append(f"plot: {plot_file}")
     return "\n".join(lines)
+
+
+@cli.command("replay")
+@click.argument("trace_file", type=click.Path(dir_okay=False))
+def replay_cmd(trace_file):
+    """Re-run a trace (``run --trace``, or a certificate's trace) and check that
+    it matches, instant by instant: exit 0 when it does, 1 when it does not."""
+    with tempfile.TemporaryDirectory() as tmp:
+        ok, message = check_replay(trace_file, Path(tmp) / "again.jsonl")
+    click.echo(f"{trace_file}: {message}")
+    if not ok:
+        sys.exit(EXIT_CLAIM_FAILED)
+
+
+@cli.command("animate")
+@click.argument("source", type=click.Path(dir_okay=False))
+@click.option("--out", "out_file", type=click.Path(dir_okay=False), required=True,
+              help="The animation: .gif, .mp4 (needs ffmpeg) or .html (a self-contained player).")
+@click.option("--passes", type=INT, default=6, show_default=True,
+              help="A non-gathering certificate: play its loop this many more times.")
+@click.option("--frames", type=INT, default=300, show_default=True,
+              help="At most this many frames, taken evenly from a longer execution (first and last kept).")
+@click.option("--fps", type=FLOAT, default=4.0, show_default=True, help=".gif and .mp4: frames per second.")
+@click.option("--trace", "trace_out", type=click.Path(dir_okay=False), default=None,
+              help="A certificate: also write its trace (JSON Lines) here.")
+@click.option("--quiet", is_flag=True, help="No progress.")
+def animate_cmd(source, out_file, passes, frames, fps, trace_out, quiet):
+    """Draw an execution: a trace (run --trace), a certificate or an artefact,
+    as a GIF, an MP4 or an HTML player with play, step, scrub and speed."""
+    _check_output(out_file, FORMATS, "--out", not out_file.lower().endswith(".html"))
+    if trace_out:
+        _check_output(trace_out, (".jsonl",), "--trace", False)
+        if Path(source).suffix == ".jsonl":
+            raise GatherlabError("--trace writes the trace of a certificate; SOURCE is a trace already")
+        certificate_trace(Certificate.load(source).to_dict(), passes, trace_out)
+    rep = animate(source, out_file, passes=passes, frames=frames, fps=fps, quiet=quiet)
+    click.echo(f"{rep['out']}: {rep['frames']} frames" + (f", {rep['panels']} panels" if rep["panels"] > 1 else "")
+               + f" of {rep['n']} robots" + (f"; trace {trace_out}" if trace_out else ""))
 
 
 @cli.command()

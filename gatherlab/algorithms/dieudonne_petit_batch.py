@@ -15,18 +15,18 @@ shape:
 * the SEC as the largest of the smallest enclosing circles of all triples of
   robots (the SEC of a set is the SEC of two or three of its points, and no
   subset has a larger one), not Welzl's algorithm;
-* the careful move's blocking pair by pair, with cross and dot products: robot
-  i is blocked when another occupied point j (not the target) lies on its ray
-  from the target, within eps, and nearer (the vectorized path sorts the angles
-  and groups them into runs).
+* the careful move's blocking for every pair of robots at once, the per-robot
+  rules' ``on_segment`` test with cross and dot products (the vectorized path
+  tests only the pairs the angles leave possible, for large n).
 
 Both agree wherever no quantity the rules compare with eps lies near eps. A run
 is **unsure** at an instant when one does: a distance to the SEC's circle or
-centre, a ray test or a difference of the two distances of ``maxp2`` between
-eps/16 and 16·eps; a second circle of all but the same radius and another
-centre (near-cocircular points, where Welzl with a tolerance may pick either);
-a robot within 16·eps of its target; a tie of ``maxp2`` (which is decided in
-the robot's own frame). The engine hands an unsure run to the single-run
+centre, a bound of the segment test or a difference of the two distances of
+``maxp2`` between eps/16 and 16·eps; another circle through two or three robots
+that holds every robot within 16·eps and has another centre (near-cocircular
+points, or a robot just outside a diameter's circle, where Welzl with a
+tolerance may stop at either); a robot within 16·eps of its target; a tie of
+``maxp2`` (which is decided in the robot's own frame). The engine hands an unsure run to the single-run
 engine, from its start, so that every answer it gives is the single engine's.
 The centres of circles are computed by other formulas than Welzl's, so
 positions agree with the single engine to rounding, not bit for bit.
@@ -42,9 +42,9 @@ CASES = ("maxp1", "maxp2", "sec-no-inside", "sec-inside-at-centre", "sec-inside-
 MAXP1, MAXP2, NO_INSIDE, AT_CENTRE, OFF_CENTRE = range(5)
 #: A compared quantity within [eps / BAND, eps * BAND] makes the instant unsure.
 BAND = 16.0
-#: Two circles whose radii differ by less than BAND·eps are one circle if their
-#: centres are closer than eps * SAME_CENTRE (else the SEC is near-degenerate).
-SAME_CENTRE = 1e-3
+#: Two circles are one circle if their centres are closer than SAME_CENTRE times
+#: the extent (rounding apart; else the SEC is near-degenerate).
+SAME_CENTRE = 1e-12
 
 
 @lru_cache(maxsize=None)
@@ -54,34 +54,47 @@ def _triples(n: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     return i, j, k
 
 
+@lru_cache(maxsize=None)
+def _pairs(n: int) -> tuple[np.ndarray, np.ndarray]:
+    i, j = np.triu_indices(n, 1)
+    return i.astype(np.intp), j.astype(np.intp)
+
+
 def _band(x: np.ndarray, eps: np.ndarray) -> np.ndarray:
     return (x > eps / BAND) & (x < eps * BAND)
 
 
-def blocked(P: np.ndarray, T: np.ndarray, at: np.ndarray, eps: np.ndarray):
+def blocked(P: np.ndarray, T: np.ndarray, at: np.ndarray, eps: np.ndarray, same: np.ndarray):
     """``move_to_carefully(T)`` for every robot of L runs: (blocked (L, n), unsure (L,)).
 
     ``P`` (L, n, 2), ``T`` (L, 2) the targets, ``at`` (L, n) the robots on the
-    target, ``eps`` (L,). Two robots off the target are on one ray from it when
-    the angle between their offsets is below 90° and the nearer is within eps of
-    the farther's ray: ``min(ρi, ρj) |sin θ| = |vi × vj| / max(ρi, ρj) <= eps``."""
+    target, ``eps`` (L,), ``same`` (L, n, n) the pairs of robots on one point. Robot i is blocked when another occupied point j (not
+    the target) is on its segment to the target, as the per-robot rules'
+    ``on_segment`` tests it (see :func:`~gatherlab.algorithms.dieudonne_petit_fast.on_segments`):
+    ``|vi × vj| <= eps ρi`` and ``-eps ρi <= vi·vj <= ρi² + eps ρi``, v the
+    offsets from the target. Unsure: one of these within a factor 16 of its
+    bound, or a robot within 16 eps of the target."""
     vx, vy = P[..., 0] - T[:, None, 0], P[..., 1] - T[:, None, 1]
     rho = np.hypot(vx, vy)
     cross = np.abs(vx[:, :, None] * vy[:, None, :] - vy[:, :, None] * vx[:, None, :])
-    dot = vx[:, :, None] * vx[:, None, :] + vy[:, :, None] * vy[:, None, :]
-    far = np.maximum(rho[:, :, None], rho[:, None, :])
     away = ~at
-    pair = (dot > 0) & away[:, :, None] & away[:, None, :]
-    x = cross / np.where(pair, far, 1.0)
-    e = eps[:, None, None]
-    on_ray = pair & (x <= e)
-    out = (on_ray & (rho[:, None, :] < rho[:, :, None])).any(axis=2)
-    unsure = (pair & _band(x, e)).any(axis=(1, 2)) | (away & (rho <= BAND * eps[:, None])).any(axis=1)
+    e = eps[:, None] * rho                            # eps |vi|, per robot i
+    # j near i's line (and both off the target, j not at i's point): only these can block or be unsure
+    run, i, j = np.nonzero((cross < BAND * e[:, :, None]) & away[:, :, None] & away[:, None, :] & ~same)
+    ei, ri, c = e[run, i], rho[run, i], cross[run, i, j]
+    dot = vx[run, i] * vx[run, j] + vy[run, i] * vy[run, j]
+    on = (c <= ei) & (dot >= -ei) & (dot <= ri * ri + ei)
+    out = np.zeros(at.shape, dtype=bool)
+    out[run[on], i[on]] = True
+    unsure = np.zeros(len(P), dtype=bool)
+    unsure[run[(c > ei / BAND) | (np.abs(dot) < BAND * ei) | (np.abs(dot - ri * ri) < BAND * ei)]] = True
+    unsure |= (away & (rho <= BAND * eps[:, None])).any(axis=1)
     return out, unsure
 
 
-def sec(P: np.ndarray, eps: np.ndarray):
-    """The SEC of each of L runs: (centre (L, 2), radius (L,), unsure (L,)).
+def sec(P: np.ndarray, eps: np.ndarray, ext: np.ndarray):
+    """The SEC of each of L runs: (centre (L, 2), radius (L,), unsure (L,));
+    ``ext`` the extent of each run (the scale of the tolerance).
 
     The circle of every triple of robots: on its longest side where an angle is
     90° or more (collinear and repeated points included), else its circumcircle;
@@ -113,12 +126,25 @@ def sec(P: np.ndarray, eps: np.ndarray):
                                                               np.where(at_b[rs, ts, None], (c + a) / 2, (a + b) / 2)))
 
     cen, r = centres(rows, best), np.sqrt(r2[rows, best])
-    # another circle of all but the same radius (near-cocircular points)
+    # Welzl with a tolerance may stop at any circle through two or three robots that
+    # holds every robot within eps: another such circle, of another centre, is unsure
     low = np.maximum(r - BAND * eps, 0.0)
+    same = np.maximum(ext * SAME_CENTRE, 0.0)
     rs, ts = np.nonzero(r2 >= (low * low)[:, None])
-    other = np.hypot(*(centres(rs, ts) - cen[rs]).T) > eps[rs] * SAME_CENTRE
+    cands = [(rs, centres(rs, ts), np.sqrt(r2[rs, ts]))]
+    pi, pj = _pairs(n)
+    half = ((X[:, pi] - X[:, pj]) ** 2 + (Y[:, pi] - Y[:, pj]) ** 2) / 4
+    rs2, ps = np.nonzero(half >= (low * low)[:, None])
+    mids = np.stack([(X[rs2, pi[ps]] + X[rs2, pj[ps]]) / 2, (Y[rs2, pi[ps]] + Y[rs2, pj[ps]]) / 2], axis=-1)
+    cands.append((rs2, mids, np.sqrt(half[rs2, ps])))
     unsure = np.zeros(len(P), dtype=bool)
-    unsure[rs[other]] = True
+    for rr, cc, rad in cands:
+        other = np.hypot(*(cc - cen[rr]).T) > same[rr]
+        if not other.any():
+            continue
+        rr, cc, rad = rr[other], cc[other], rad[other]
+        reach = np.hypot(X[rr] - cc[:, None, 0], Y[rr] - cc[:, None, 1]).max(axis=1) - rad
+        unsure[rr[reach <= BAND * eps[rr]]] = True
     return cen, r, unsure
 
 
@@ -151,7 +177,7 @@ def decide(P: np.ndarray, rel_tol: float):
         t = np.argmax(ismax[one], axis=1)
         T = Pl[np.arange(len(one)), t]
         at = eq[one, t]
-        blk, uns = blocked(Pl, T, at, el)
+        blk, uns = blocked(Pl, T, at, el, eq[one])
         go = ~at & ~blk
         dest[one] = np.where(go[..., None], T[:, None, :], Pl)
         unsure[one] |= uns
@@ -168,8 +194,8 @@ def decide(P: np.ndarray, rel_tol: float):
         d1 = np.hypot(*(Pl - T1[:, None, :]).transpose(2, 0, 1))
         d2 = np.hypot(*(Pl - T2[:, None, :]).transpose(2, 0, 1))
         at_max = at1 | at2
-        b1, u1 = blocked(Pl, T1, at1, el)
-        b2, u2 = blocked(Pl, T2, at2, el)
+        b1, u1 = blocked(Pl, T1, at1, el, eq[two])
+        b2, u2 = blocked(Pl, T2, at2, el, eq[two])
         to1 = d1 < d2
         go = ~at_max & np.where(to1, ~b1, ~b2)
         dest[two] = np.where(go[..., None], np.where(to1[..., None], T1[:, None, :], T2[:, None, :]), Pl)
@@ -180,7 +206,7 @@ def decide(P: np.ndarray, rel_tol: float):
     many = np.flatnonzero(kmax >= 3)
     if len(many):
         Pl, el = P[many], eps[many]
-        c, r, uns = sec(Pl, el)
+        c, r, uns = sec(Pl, el, ext[many])
         dc = np.hypot(Pl[..., 0] - c[:, None, 0], Pl[..., 1] - c[:, None, 1])
         gap = np.abs(dc - r[:, None])
         e = el[:, None]

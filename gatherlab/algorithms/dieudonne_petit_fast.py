@@ -11,9 +11,10 @@ Float arrays (``float_decide``), per instant with m occupied points:
 * the SEC: Welzl's algorithm on the occupied points that are not strictly inside
   the polygon of the extreme points in 64 directions (all hull vertices survive,
   few others do), then Boundary/Inside for every point at once;
-* ``move_to_carefully``: the occupied points are sorted by angle around the
-  target; points on one ray (within the tolerance) form a run, and only the
-  nearest of a run is free to move;
+* ``move_to_carefully``: the per-robot rules' ``on_segment`` test for pairs of
+  occupied points, written with dot and cross products of their offsets from
+  the target (:func:`on_segments`); every pair up to 2,048 points, beyond that
+  only the pairs the angles about the target leave possible;
 * the frame-dependent tie of ``choose_closest_position`` is decided, for the
   robots at a tie point only, in each robot's own frame (the same frame the
   per-robot engine draws, see :mod:`gatherlab.model.frames`).
@@ -84,9 +85,31 @@ def hull_candidates(pts: np.ndarray, eps: float) -> np.ndarray:
     return idx
 
 
+#: up to this many occupied points the careful move tests every pair; beyond, only
+#: the pairs that the angles around the target leave possible
+PAIRWISE = 2048
+
+
+def on_segments(vi: np.ndarray, ri: np.ndarray, vj: np.ndarray, rj: np.ndarray, eps: float) -> np.ndarray:
+    """The per-robot rules' ``on_segment(r_j, q_i, target)`` (FloatKernel, within
+    eps) for pairs given by their offsets from the target: ``vi``/``vj`` (k, 2)
+    and their lengths. With ``vi·vj`` and ``vi × vj``: r_j is within eps of the
+    line (|vi × vj| <= eps |vi|) and between the ends (-eps |vi| <= vi·vj <=
+    |vi|² + eps |vi|); a q_i within eps of the target is on a segment of one point."""
+    cross = np.abs(vi[:, 0] * vj[:, 1] - vi[:, 1] * vj[:, 0])
+    dot = vi[:, 0] * vj[:, 0] + vi[:, 1] * vj[:, 1]
+    e = eps * ri
+    on = (cross <= e) & (dot >= -e) & (dot <= ri * ri + e)
+    short = ri <= eps
+    if short.any():
+        on = np.where(short, np.hypot(vj[:, 0] - vi[:, 0], vj[:, 1] - vi[:, 1]) <= eps, on)
+    return on
+
+
 def free_toward(pts: np.ndarray, target: int, eps: float) -> np.ndarray:
     """For every occupied point, whether ``move_to_carefully(target)`` moves it:
-    no other occupied point lies on its segment to the target."""
+    no other occupied point (the target aside) lies on its segment to the target,
+    within eps, as :func:`on_segments` tests."""
     m = len(pts)
     free = np.ones(m, dtype=bool)
     others = np.flatnonzero(np.arange(m) != target)
@@ -94,20 +117,56 @@ def free_toward(pts: np.ndarray, target: int, eps: float) -> np.ndarray:
         return free
     v = pts[others] - pts[target]
     rho = np.hypot(v[:, 0], v[:, 1])
-    th = np.arctan2(v[:, 1], v[:, 0])
-    order = np.lexsort((rho, th))
-    rho, th = rho[order], th[order]
-    near = np.minimum(rho[:-1], rho[1:])
-    dth = np.diff(th)
-    same = (dth < np.pi / 2) & (near * np.abs(np.sin(dth)) <= eps)
-    group = np.concatenate([[0], np.cumsum(~same)])
-    wrap = th[0] + 2 * np.pi - th[-1]
-    if group[-1] != 0 and wrap < np.pi / 2 and min(rho[0], rho[-1]) * abs(math.sin(wrap)) <= eps:
-        group[group == group[-1]] = 0  # the run straddles the angle ±π
-    nearest = np.full(int(group.max()) + 1, np.inf)  # (after the merge, group[-1] is 0)
-    np.minimum.at(nearest, group, rho)
-    free[others[order]] = rho <= nearest[group]
+    blocked = np.zeros(len(others), dtype=bool)
+    for i, j in _pairs(v, rho, eps):
+        hit = on_segments(v[i], rho[i], v[j], rho[j], eps)
+        blocked[i[hit]] = True
+    free[others] = ~blocked
     return free
+
+
+def _pairs(v: np.ndarray, rho: np.ndarray, eps: float, chunk: int = 1 << 22):
+    """Chunks (i, j) of ordered pairs, i != j, among which are all pairs where
+    point j may lie on point i's segment: every pair up to :data:`PAIRWISE`
+    points; beyond, the pairs with a point j within 4 eps of the target and the
+    pairs whose angles about the target differ by at most asin(eps / |vj|) (with
+    a margin for rounding), found in the sorted angles."""
+    k = len(v)
+    if k <= PAIRWISE:
+        rows = max(1, chunk // k)
+        for a in range(0, k, rows):
+            i = np.repeat(np.arange(a, min(k, a + rows)), k)
+            j = np.tile(np.arange(k), min(k, a + rows) - a)
+            keep = i != j
+            yield i[keep], j[keep]
+        return
+    near = np.flatnonzero(rho <= 4 * eps)
+    for a in range(0, len(near), max(1, chunk // k)):
+        j = np.repeat(near[a:a + max(1, chunk // k)], k)
+        i = np.tile(np.arange(k), len(j) // k)
+        keep = i != j
+        yield i[keep], j[keep]
+    th = np.arctan2(v[:, 1], v[:, 0])
+    order = np.argsort(th, kind="stable")
+    ts = th[order]
+    ext = np.concatenate([ts - 2 * np.pi, ts, ts + 2 * np.pi])  # windows across ±π
+    idx = np.concatenate([order, order, order])
+    far = order[rho[order] > 4 * eps]  # in angle order: the searches below read ext in order
+    w = np.arcsin(np.minimum(1.0, eps / rho[far])) * 1.01 + 1e-12
+    lo = np.searchsorted(ext, th[far] - w, side="left")
+    hi = np.searchsorted(ext, th[far] + w, side="right")
+    counts = hi - lo
+    ends = np.cumsum(counts)
+    cuts = [0, *np.searchsorted(ends, np.arange(chunk, int(ends[-1]) if len(ends) else 0, chunk)).tolist(), len(far)]
+    for start, stop in zip(cuts[:-1], cuts[1:]):
+        if stop <= start:
+            continue
+        c = counts[start:stop]
+        j = np.repeat(far[start:stop], c)
+        offs = np.arange(c.sum()) - np.repeat(np.cumsum(c) - c, c)
+        i = idx[np.repeat(lo[start:stop], c) + offs]
+        keep = i != j
+        yield i[keep], j[keep]
 
 
 def analyse_float(P: np.ndarray, rel_tol: float) -> dict:

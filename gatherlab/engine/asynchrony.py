@@ -28,6 +28,7 @@ from __future__ import annotations
 import time
 from dataclasses import dataclass, replace
 from fractions import Fraction
+from typing import Callable
 
 import numpy as np
 
@@ -670,6 +671,9 @@ class AsyncSimulation:
         #: crash faults: event -> the robots that crash before it (they never act again, are still seen)
         self.crashes = {int(e): sorted(rs) for e, rs in (crashes or {}).items()}
         self.crashed: set = set()
+        #: called after every event with (event index, the event, the state before, the state after,
+        #: the events backend): a trace's writer (:mod:`gatherlab.viz.trace`)
+        self.on_event: Callable | None = None
 
     def _gathered(self, state) -> bool:
         """A gathered state; with crash faults, of the correct robots only (every
@@ -731,6 +735,7 @@ class AsyncSimulation:
                 outcome = Outcome.BUDGET
                 break
             self.played.append(ev)
+            state_before = state
             group = ev[1] if ev[0] == "looks" else (ev[1],)
             r = group[0]
             idle += 1
@@ -766,6 +771,8 @@ class AsyncSimulation:
                         e += 1
                         outcome = Outcome.TOO_LARGE
                         break
+            if self.on_event is not None:
+                self.on_event(e, ev, state_before, state, ev_)
             e += 1
             gathered = self._gathered(state)
             if not k.exact:

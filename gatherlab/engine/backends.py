@@ -53,6 +53,7 @@ class InstantReport:
     tie: bool = False
     size: int | None = None   # exact mode: the largest size (bits) of a new stop
     step: Step | None = None  # the per-robot record (faithful backends only)
+    destinations: Any = None  # the vectorized float path: the active robots' destinations (k, 2)
 
 
 class Backend(Protocol):
@@ -189,7 +190,7 @@ class VectorBackend:
             if dest is None:  # every active robot stays
                 return P, InstantReport(active, False, 0.0, case, tie)
             new, distance, moved = self.move(P, t, active, dest, eps)
-        return new, InstantReport(active, moved, distance, case, tie)
+        return new, InstantReport(active, moved, distance, case, tie, destinations=dest)
 
     def move(self, P, t, active, dest, eps):
         q = P[active]

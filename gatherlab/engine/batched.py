@@ -143,8 +143,14 @@ def run_batch(P0: np.ndarray, *, decide: Callable, scheduler, movement, stop_key
                 dist = np.hypot(delta[..., 0], delta[..., 1])
                 lam = movement.lambdas_many(stop_keys[live], t, dist)
                 stop = np.where((lam == 1)[..., None], dest, Pl + lam[..., None] * delta)
-                close = (lam != 1) & (np.hypot(*(stop - dest).transpose(2, 0, 1)) <= eps[:, None])
-                stop = np.where(close[..., None], dest, stop)
+                partial = lam != 1
+                if partial.any():
+                    gap = np.hypot(*(stop - dest).transpose(2, 0, 1))
+                    close = partial & (gap <= eps[:, None])
+                    stop = np.where(close[..., None], dest, stop)
+                    # a stop near eps of its destination: the single engine's eps, equal to rounding, may snap
+                    # otherwise
+                    unsure |= (mask & partial & (gap > eps[:, None] / 16) & (gap < 16 * eps[:, None])).any(axis=1)
                 new = np.where(mask[..., None], stop, Pl)
                 travelled = np.where(mask, np.hypot(*(new - Pl).transpose(2, 0, 1)), 0.0).sum(axis=1)
             except FloatingPointError:

@@ -45,6 +45,13 @@ def to_configuration(points, kernel) -> Configuration:
     return Configuration(tuple(out))
 
 
+def uses_events(spec: RunSpec) -> bool:
+    """Whether ``spec`` runs on the event engine: ASYNC timing, lights, limited
+    visibility or crash faults (SSYNC then as its instants)."""
+    return (spec.value("timing") == "async" or getattr(spec.algorithm_object, "luminous", False)
+            or spec.visibility is not None or spec.crash is not None)
+
+
 def build(spec: RunSpec, *, record: bool = False,
           observers: Sequence[Observer] = ()) -> Simulation | AsyncSimulation:
     """The simulation of ``spec`` (its seed drawn if it has none)."""
@@ -59,9 +66,7 @@ def build(spec: RunSpec, *, record: bool = False,
         check_record(n)  # before the start is generated
     if spec.check_claims:
         observers.append(ClaimMonitor(kernel, spec.multiplicity, n))
-    timing = spec.value("timing")
-    events = timing == "async" or getattr(alg, "luminous", False) or spec.visibility is not None \
-        or spec.crash is not None
+    events = uses_events(spec)
     engine = async_engine(spec.engine, alg, kernel.exact, spec.multiplicity,
                           limited=spec.visibility is not None or spec.crash is not None) \
         if events else choose_engine(spec.engine, alg, spec.multiplicity,

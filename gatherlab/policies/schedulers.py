@@ -98,7 +98,11 @@ class RandomFair:
             raise GatherlabError(f"--p must be in (0, 1], got {p!r}")
         self.n, self.p, self.rng = n, float(p), rng
         if bound is None:
-            bound = 1 if p == 1 else 1 + math.ceil(math.log(1e-6) / math.log1p(-p))
+            k = 0.0 if p == 1 else math.log(1e-6) / math.log1p(-p)
+            if not k <= 1e18:  # p so small that no fair bound of the usual form fits
+                raise GatherlabError(f"--p {p!r} is so small that the default fairness bound is beyond 10^18 "
+                                     f"instants: give --fairness-bound")
+            bound = 1 if p == 1 else 1 + math.ceil(k)
         if int(bound) < 1:
             raise GatherlabError(f"--fairness-bound must be >= 1, got {bound!r}")
         self.bound = int(bound)

@@ -270,3 +270,47 @@ def test_simulate_many_api():
                 dict(seeds=[1], batched="yes"), dict(seeds=[1], n=0)):
         with pytest.raises(GatherlabError):
             gatherlab.simulate_many(**bad)
+
+
+# --- found by an independent review: each a case the batched engine once decided otherwise ---------------
+
+
+def test_a_robot_between_two_on_one_ray_does_not_break_the_careful_move():
+    # (5e-8, 0) is within eps of the segments of both robots on the unit circle: both are blocked, as the
+    # per-robot rules say; the robot between them in angle is no reason to let the second one go
+    cfg = [(0, 0), (0, 0), (5e-8, 0), (math.cos(2.5e-4), math.sin(2.5e-4)), (math.cos(5e-4), math.sin(5e-4))]
+    for movement in ("rigid", "random"):
+        faithful = [gatherlab.simulate(cfg, seed=s, movement=movement, engine="faithful") for s in range(6)]
+        fast = [gatherlab.simulate(cfg, seed=s, movement=movement, engine="fast") for s in range(6)]
+        many = gatherlab.simulate_many(range(6), config=cfg, movement=movement)
+        for a, b, c in zip(faithful, fast, many):
+            assert (a.instants, a.activations, a.case_instants) == (b.instants, b.activations, b.case_instants) \
+                == (c.instants, c.activations, c.case_instants)
+
+
+def test_a_robot_just_outside_a_diameters_circle_is_unsure():
+    # Welzl with a tolerance may keep the diameter's circle; the circle of all three is another centre
+    rng = np.random.default_rng(1)
+    for _ in range(40):
+        th, s = rng.uniform(0.2, 2.9), 1 + rng.choice([5e-10, -5e-10, 2e-9, 0.0])
+        cfg = [(-1, 0), (1, 0), (math.cos(th) * s, math.sin(th) * s)]
+        spec = RunSpec(config=cfg, movement="rigid", seed=0)
+        _compare(spec, list(range(4)))
+    spec = RunSpec(config=[(-1, 0), (1, 0), (0.9994125026543226, 0.03427318175584523)], movement="rigid", seed=0)
+    _compare(spec, list(range(10)))
+
+
+def test_positions_agree_to_rounding_at_a_large_tolerance():
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", gatherlab.ModelWarning)
+        _compare(RunSpec(n=4, init="polygon", tolerance=1e-3, seed=0), list(range(30)))
+        _compare(RunSpec(n=7, tolerance=1e-3, seed=0), list(range(30)))
+
+
+def test_a_tiny_p_is_refused_in_one_line():
+    for p in (5e-324, 1e-300):
+        with pytest.raises(GatherlabError, match="fairness bound"):
+            gatherlab.simulate_many([0], n=5, p=p)
+        with pytest.raises(GatherlabError, match="fairness bound"):
+            gatherlab.simulate(n=5, p=p, seed=0)
+    assert gatherlab.simulate(n=5, p=1e-300, fairness_bound=3, seed=0, max_instants=5).instants == 5

@@ -1,0 +1,284 @@
+"""``gatherlab animate``: a trace, a certificate or an artefact as a GIF, an MP4
+or a self-contained HTML player.
+
+Everything goes through a **film**: per frame, the positions, the active robots
+and their destinations, the case, the multiplicities and the flagged claims,
+in the coordinates of that frame's SEC (centre at 0, radius 1). The view so
+follows the configuration however far it shrinks: the right-isosceles loop,
+smaller by 1/√2 at every move, stays the same size on screen pass after pass,
+and the frame says its scale. An artefact is a film of two panels, the exact
+and the float replay of the same certificate, with the instant where they part.
+
+A long run is thinned to ``frames`` frames taken evenly (the first and the last
+included), and the player keeps at most :data:`POSITION_BUDGET` positions in
+all, so that a run of 10,000 robots stays a file a browser opens at once.
+"""
+from __future__ import annotations
+
+import base64
+import json
+import math
+import sys
+import time
+from fractions import Fraction
+from importlib import resources
+from pathlib import Path
+from typing import Callable
+
+import numpy as np
+
+from ..claims import artefact as artefact_mod
+from ..claims.certificate import Certificate
+from ..claims.certify_async import certify_any
+from ..errors import GatherlabError
+from ..geometry.kernel import FloatKernel
+from ..inputs import integral, plain, read_json
+from .trace import async_certificate_trace, certificate_trace, read
+
+FORMATS = (".gif", ".mp4", ".html")
+#: the player holds at most this many positions (robots × frames)
+POSITION_BUDGET = 4_000_000
+
+
+def _float(v) -> float:
+    if isinstance(v, str):
+        f = Fraction(v)
+        try:
+            return f.numerator / f.denominator
+        except OverflowError:
+            return math.inf if f > 0 else -math.inf
+    return float(v)
+
+
+def _pts(rows) -> np.ndarray:
+    return np.array([[_float(x), _float(y)] for x, y in rows], dtype=np.float64).reshape(-1, 2)
+
+
+def _frames(lines: list[dict], violations: list[dict]) -> list[dict]:
+    """Film frames (float, in each frame's own SEC coordinates) of trace instant lines."""
+    flagged: dict[int, list[str]] = {}
+    for v in violations:
+        if isinstance(v, dict) and isinstance(v.get("instant"), int):
+            flagged.setdefault(v["instant"], []).append(str(v.get("claim")))
+    out = []
+    last_r = 1.0
+    for line in lines:
+        P = _pts(line["positions"])
+        sec = line["sec"]
+        cx, cy = (_float(c) for c in sec["centre"])
+        r = float(sec["radius"])
+        if not r > 0 or not math.isfinite(r):
+            r = last_r  # gathered: keep the last scale
+        last_r = r
+        if "under_way" in line:  # an event: every robot under way, to its destination
+            arrows = [int(u[0]) for u in line["under_way"]]
+            D = _pts([u[1:] for u in line["under_way"]])
+        else:  # an instant: every active robot that moves, to its destination
+            moving = [i for i, a in enumerate(line["actions"]) if str(a).startswith("move")]
+            arrows = [int(line["active"][i]) for i in moving]
+            D = _pts([line["destinations"][i] for i in moving])
+        with np.errstate(all="ignore"):
+            pos = (P - [cx, cy]) / r
+            dest = (D - [cx, cy]) / r
+        event = line.get("event")
+        who = ", ".join(map(str, line["active"]))
+        case = str(line["case"]) + (f" · {event} by robot{'s' if len(line['active']) > 1 else ''} {who}"
+                                    if event else "")
+        out.append({"t": int(line["t"]), "cx": cx, "cy": cy, "r": r, "pos": pos, "dest": dest,
+                    "active": [int(a) for a in line["active"]], "arrows": arrows, "case": case,
+                    "crashed": [int(c) for c in line.get("crashed", [])],
+                    "mult": [[(_float(x) - cx) / r, (_float(y) - cy) / r, int(k)] for x, y, k in line["multiplicities"]],
+                    "violations": flagged.get(int(line["t"]), [])})
+    return out
+
+
+def film_of(path, passes: int = 6) -> dict:
+    """The film of a trace (``.jsonl``), a certificate or an artefact (``.json``)."""
+    path = Path(path)
+    if path.suffix == ".jsonl":
+        header, lines, end = read(path)
+        src = header.get("spec", {}) or {}
+        title = f"{header.get('algorithm')}, n = {header['n']}" + (
+            f", {src.get('scheduler')} scheduler, seed {src.get('seed')}" if header["source"] == "run" else "")
+        return {"title": title, "n": header["n"], "panels": [{"label": "", "frames": _frames(
+            lines, (end or {}).get("violations", []))}], "parting": None,
+            "end": (end or {}).get("outcome", "the trace was cut short"),
+            "unit": "event" if header.get("timing") == "events" else "instant"}
+    data = read_json(path, "certificate or artefact")
+    if isinstance(data, dict) and data.get("kind") == "artefact":
+        cert, diffs, tol = artefact_mod.load(path)
+        exact = certificate_trace(cert, passes)
+        flo = certificate_trace(cert, passes, kernel=FloatKernel(tol))
+        part = min((v["instant"] for v in diffs.values() if isinstance(v, dict) and "instant" in v), default=None)
+        if part is None:
+            part = next((a["t"] for a, b in zip(exact, flo) if "t" in a and a.get("case") != b.get("case")), None)
+        title = f"{cert['algorithm']}, n = {cert['n']}: exact and float replays of one certificate"
+        return {"title": title, "n": cert["n"], "parting": part, "end": "artefact", "unit": "instant",
+                "panels": [{"label": "exact", "frames": _frames(exact[:-1], [])},
+                           {"label": f"float (tolerance {tol:g})", "frames": _frames(flo[:-1], [])}]}
+    if isinstance(data, dict) and ("events" in data or (isinstance(data.get("model"), dict)
+                                                        and data["model"].get("timing") == "async")):
+        valid, why = certify_any(path)  # checked before it is played: a bad file is one line, not a traceback
+        if not valid:
+            raise GatherlabError(f"{path}: {why} (an ASYNC certificate is animated once it certifies)")
+        cert = plain(data, integral)
+        lines, unit = async_certificate_trace(cert, passes), "event"
+    else:
+        cert = Certificate.load(path).to_dict()
+        lines, unit = certificate_trace(cert, passes), "instant"
+    kind = cert.get("kind", "")
+    title = f"{cert['algorithm']}, n = {cert['n']}: {kind} certificate" + (
+        f", the loop played {passes + 1} times" if kind == "non-gathering" else "")
+    return {"title": title, "n": cert["n"], "panels": [{"label": "", "frames": _frames(lines[:-1], [])}],
+            "parting": None, "end": kind, "unit": unit}
+
+
+def thin(film: dict, frames: int) -> dict:
+    """The film with at most ``frames`` frames per panel (evenly spaced, the
+    first and the last kept) and within the position budget."""
+    if not isinstance(frames, int) or isinstance(frames, bool) or not 1 <= frames <= 100_000:
+        raise GatherlabError(f"--frames must be a whole number from 1 to 100000, got {frames!r}")
+    cap = max(1, min(frames, POSITION_BUDGET // max(1, film["n"] * len(film["panels"]))))
+    panels = []
+    for p in film["panels"]:
+        fr = p["frames"]
+        if len(fr) > cap:
+            idx = np.unique(np.linspace(0, len(fr) - 1, cap).round().astype(int))
+            fr = [fr[i] for i in idx]
+        panels.append({**p, "frames": fr})
+    return {**film, "panels": panels}
+
+
+def _b64(a: np.ndarray) -> str:
+    return base64.b64encode(np.ascontiguousarray(a, dtype="<f4").tobytes()).decode("ascii")
+
+
+def html(film: dict) -> str:
+    """The self-contained player (no network: its script and data are inline)."""
+    data = {"title": film["title"], "n": film["n"], "parting": film["parting"], "end": film["end"],
+            "unit": film["unit"],
+            "panels": [{"label": p["label"], "frames": [
+                {"t": f["t"], "cx": f["cx"], "cy": f["cy"], "r": f["r"], "case": f["case"], "active": f["active"],
+                 "arrows": f["arrows"], "crashed": f["crashed"], "mult": f["mult"], "violations": f["violations"],
+                 "pos": _b64(np.nan_to_num(f["pos"], nan=0.0, posinf=9.0, neginf=-9.0)),
+                 "dest": _b64(np.nan_to_num(f["dest"], nan=0.0, posinf=9.0, neginf=-9.0))}
+                for f in p["frames"]]} for p in film["panels"]]}
+    template = resources.files("gatherlab.viz").joinpath("player.html").read_text(encoding="utf-8")
+    blob = json.dumps(data, separators=(",", ":")).replace("</", "<\\/")
+    return template.replace("{{title}}", _escape(film["title"])).replace("/*FILM*/null", blob)
+
+
+def _escape(s: str) -> str:
+    return s.replace("&", "&amp;").replace("<", "&lt;").replace(">", "&gt;")
+
+
+def _progress(total: int, quiet: bool) -> Callable[[int], None]:
+    """A progress report on stderr: a tqdm bar on a terminal, else a line every 5 s."""
+    if quiet:
+        return lambda i: None
+    if sys.stderr.isatty():
+        try:
+            from tqdm import tqdm
+        except ImportError:
+            pass
+        else:
+            bar = tqdm(total=total, unit="frame", file=sys.stderr)
+            return lambda i: (bar.update(1), bar.close() if i + 1 >= total else None) and None
+    last = [time.monotonic()]
+
+    def tick(i: int) -> None:
+        if time.monotonic() - last[0] >= 5 or i + 1 == total:
+            print(f"animate: frame {i + 1}/{total}", file=sys.stderr)
+            last[0] = time.monotonic()
+    return tick
+
+
+def movie(film: dict, out: Path, fps: float, quiet: bool = True) -> int:
+    """Write a GIF or an MP4 (matplotlib); the number of frames written."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    from matplotlib import animation
+    if out.suffix == ".mp4" and not animation.writers.is_available("ffmpeg"):
+        raise GatherlabError("writing .mp4 needs ffmpeg, which is not installed (Debian: apt-get install ffmpeg); "
+                             ".gif and .html need nothing more")
+    panels = film["panels"]
+    count = max(len(p["frames"]) for p in panels)
+    fig, axes = plt.subplots(1, len(panels), figsize=(5.2 * len(panels), 5.6), squeeze=False)
+    fig.suptitle(film["title"], fontsize=9)
+    tick = _progress(count, quiet)
+
+    def draw(i: int):
+        for ax, p in zip(axes[0], panels):
+            ax.clear()
+            ax.set_xlim(-1.25, 1.25)
+            ax.set_ylim(-1.25, 1.25)
+            ax.set_aspect("equal")
+            ax.set_xticks([])
+            ax.set_yticks([])
+            fr = p["frames"][min(i, len(p["frames"]) - 1)]
+            ax.add_patch(plt.Circle((0, 0), 1.0, fill=False, color="0.6", ls="--", lw=0.8))
+            ax.plot([0], [0], marker="+", color="0.4", ms=8)
+            pos = fr["pos"]
+            small = film["n"] > 500
+            ax.plot(pos[:, 0], pos[:, 1], ls="none", marker="o", ms=1.5 if small else 7, color="tab:blue")
+            act = np.array(fr["active"], dtype=int)
+            if len(act):
+                ax.plot(pos[act, 0], pos[act, 1], ls="none", marker="o", ms=2 if small else 9, mfc="none",
+                        mec="tab:orange", mew=1.5)
+            if fr["crashed"]:
+                cr = np.array(fr["crashed"], dtype=int)
+                ax.plot(pos[cr, 0], pos[cr, 1], ls="none", marker="x", ms=9, color="0.3")
+            arrows = np.array(fr["arrows"], dtype=int)
+            if len(arrows) and not small:
+                src, dst = pos[arrows], fr["dest"]
+                ax.quiver(src[:, 0], src[:, 1], dst[:, 0] - src[:, 0], dst[:, 1] - src[:, 1], angles="xy",
+                          scale_units="xy", scale=1, color="tab:orange", width=0.006)
+            for x, y, k in fr["mult"]:
+                ax.annotate(str(k), (x, y), xytext=(6, 6), textcoords="offset points", fontsize=9, color="tab:red")
+            label = f"{p['label']}  " if p["label"] else ""
+            parted = film["parting"] is not None and fr["t"] >= film["parting"]
+            ax.set_title(f"{label}{film['unit']} {fr['t']} · {fr['case']} · SEC radius {fr['r']:.3g}"
+                         + (f"\nparted at instant {film['parting']}" if parted else ""), fontsize=8,
+                         color="tab:red" if parted else "black")
+            if fr["violations"]:
+                ax.text(0, -1.18, "claim failed: " + ", ".join(fr["violations"]), ha="center", color="tab:red",
+                        fontsize=9)
+        tick(i)
+        return []
+
+    anim = animation.FuncAnimation(fig, draw, frames=count, interval=1000 / fps, blit=False)
+    try:
+        if out.suffix == ".gif":
+            anim.save(str(out), writer=animation.PillowWriter(fps=fps))
+        else:
+            anim.save(str(out), writer=animation.FFMpegWriter(fps=fps))
+    except OSError as e:
+        raise GatherlabError(f"cannot write {out}: {e.strerror or e}") from None
+    finally:
+        plt.close(fig)
+    return count
+
+
+def animate(source, out, *, passes: int = 6, frames: int = 300, fps: float = 4.0, quiet: bool = True) -> dict:
+    """Write the animation of ``source`` (a trace, a certificate or an artefact)
+    to ``out`` (.gif, .mp4 or .html); a summary dict."""
+    out = Path(out)
+    if out.suffix not in FORMATS:
+        raise GatherlabError(f"--out must end in {', '.join(FORMATS)}, got {out.name!r}")
+    if not (isinstance(fps, (int, float)) and 0.1 <= fps <= 60):
+        raise GatherlabError(f"--fps must be from 0.1 to 60, got {fps!r}")
+    film = thin(film_of(source, passes), frames)
+    count = max(len(p["frames"]) for p in film["panels"])
+    if out.suffix == ".html":
+        text = html(film)
+        try:
+            out.write_text(text, encoding="utf-8")
+        except OSError as e:
+            raise GatherlabError(f"cannot write {out}: {e.strerror or e}") from None
+    else:
+        count = movie(film, out, fps, quiet)
+    return {"out": str(out), "frames": count, "panels": len(film["panels"]), "n": film["n"]}
+
+
+__all__ = ["animate", "film_of", "thin", "html", "movie", "FORMATS"]

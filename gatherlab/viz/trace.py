@@ -1,0 +1,436 @@
+"""Traces: a whole SSYNC execution, instant by instant, as JSON Lines.
+
+Format ``gatherlab-trace-1`` (docs/formats.md, "Traces"). One JSON object per
+line:
+
+* the **header** (first line): ``format``, ``source`` (``run``, ``certificate``
+  or ``artefact``), ``algorithm``, ``n``, ``arithmetic`` (``exact`` or
+  ``float``), and what re-creates the execution: ``spec`` (a run's whole
+  RunSpec, seed included) or ``certificate`` and ``passes``;
+* one line per **instant** t: ``t``; ``positions``, the configuration at the
+  start of the instant; ``active``; and, per active robot in the same order,
+  ``cases``, ``actions``, ``destinations`` and ``stops`` (where it ended);
+  the instant's ``case``; ``sec`` (``centre``, ``radius`` as a float and, in
+  exact arithmetic, ``r2`` exactly) and ``multiplicities`` (``[x, y, count]`` of
+  every point holding more than one robot) of the configuration at its start;
+* the **end** (last line): ``{"end": {...}}`` with the outcome, the instants,
+  the final positions and the claim violations (each with its instant).
+
+Coordinates are the arithmetic's own output: exact numbers as strings
+(``"-3/4"``), floats as JSON numbers. :class:`TraceWriter` writes one while a run
+goes (it is an observer of the run loop); :func:`certificate_trace` writes the
+same for a certificate unrolled for a number of passes; :func:`read` reads and
+checks one; :func:`check_replay` re-runs one and says whether it matches.
+"""
+from __future__ import annotations
+
+import json
+import math
+from collections import Counter
+from fractions import Fraction
+from pathlib import Path
+from typing import Any, Iterator
+
+import numpy as np
+
+from ..algorithms import get_algorithm
+from ..claims.certificate import Certificate
+from ..claims.certify import resolve_algorithm
+from ..claims.replay import step_frames, unrolled
+from ..engine.asynchrony import AsyncSimulation, AsyncState, Phase, look, look_together, move
+from ..engine.transition import transition
+from ..geometry.frames import Frame
+from ..errors import GatherlabError
+from ..experiments.run import build, uses_events
+from ..experiments.runspec import RunSpec
+from ..geometry.kernel import ExactKernel, make_kernel
+from ..geometry.sec import smallest_enclosing_circle
+from ..model.configuration import Configuration
+
+FORMAT = "gatherlab-trace-1"
+SOURCES = ("run", "certificate", "artefact")
+#: the keys of an instant line (``cases`` ... ``stops`` hold one entry per active robot)
+INSTANT_KEYS = ("t", "positions", "active", "cases", "actions", "destinations", "stops", "case", "sec",
+                "multiplicities")
+
+
+def _out(kernel):
+    return kernel.to_output
+
+
+def describe(points, kernel) -> dict:
+    """The SEC and the multiplicities of a configuration (kernel numbers)."""
+    counts = Counter(points)
+    out = _out(kernel)
+    occupied = list(counts)
+    if kernel.exact:
+        circle = smallest_enclosing_circle(occupied, kernel)
+        sec: dict[str, Any] = {"centre": [out(circle.centre[0]), out(circle.centre[1])],
+                               "radius": math.sqrt(float(circle.r2)), "r2": out(circle.r2)}
+    else:
+        pts = [(float(x), float(y)) for x, y in occupied]
+        circle = smallest_enclosing_circle(pts, kernel.scaled(pts))
+        sec = {"centre": [float(circle.centre[0]), float(circle.centre[1])],
+               "radius": math.sqrt(max(float(circle.r2), 0.0))}
+    multi = [[out(p[0]), out(p[1]), k] for p, k in counts.items() if k > 1]
+    return {"sec": sec, "multiplicities": multi}
+
+
+class _Writer:
+    """A trace file: its header first, lines as they come, the end line last."""
+
+    file: Any = None
+
+    def _write(self, obj: dict) -> None:
+        self.file.write(json.dumps(obj, separators=(",", ":")) + "\n")
+
+    def open(self) -> None:
+        try:
+            self.file = open(self.path, "w", encoding="utf-8")
+        except OSError as e:
+            raise GatherlabError(f"cannot write the trace {self.path}: {e.strerror or e}") from None
+        self._write(self.header)
+
+    def close(self, result) -> None:
+        """Write the end line (the run's outcome and violations) and close the file."""
+        if self.file is None:
+            return
+        self._write({"end": {"outcome": str(result.outcome), "instants": result.instants,
+                             "epochs": result.epochs, "final": result.final,
+                             "violations": [{"claim": v["claim"], "instant": v["instant"],
+                                             "detail": v["detail"]} for v in result.violations]}})
+        self.file.close()
+        self.file = None
+
+
+class TraceWriter(_Writer):
+    """An observer of the run loop that writes the trace of the run to ``path``.
+
+    ``header`` is written first (``spec``: the run's resolved spec); call
+    :meth:`close` with the run's result to write the end line. It needs no
+    per-robot record: with the fast float engine the destinations come from the
+    vectorized path, the robots' case is the instant's and their action
+    ``move`` or ``stay``."""
+
+    needs_steps = False
+
+    def __init__(self, path, header: dict, kernel):
+        self.path = Path(path)
+        self.header = {"format": FORMAT, **header}
+        self.kernel = kernel
+
+    def start(self, state, backend) -> list:
+        self.backend = backend
+        self.open()
+        return []
+
+    def _point(self, p) -> list:
+        out = _out(self.kernel)
+        return [out(p[0]), out(p[1])]
+
+    def step(self, t: int, before, after, report) -> list:
+        be = self.backend
+        positions = be.positions(before)
+        stops = be.positions(after)
+        active = [int(r) for r in report.active]
+        line: dict[str, Any] = {"t": t, "positions": [self._point(p) for p in positions], "active": active}
+        if report.step is not None:
+            steps = {s.robot: s for s in report.step.steps}
+            line.update(cases=[steps[r].case for r in active], actions=[steps[r].action for r in active],
+                        destinations=[self._point(steps[r].destination) for r in active],
+                        stops=[self._point(steps[r].stop) for r in active])
+        else:
+            dest = report.destinations
+            dests = [positions[r] for r in active] if dest is None else [tuple(d) for d in np.asarray(dest).tolist()]
+            line.update(cases=[report.case] * len(active),
+                        actions=["stay" if tuple(d) == tuple(positions[r]) else "move" for r, d in zip(active, dests)],
+                        destinations=[self._point(d) for d in dests], stops=[self._point(stops[r]) for r in active])
+        line["case"] = report.case
+        line.update(describe([tuple(p) for p in positions], self.kernel))
+        self._write(line)
+        return []
+
+    def finish(self, outcome, t, cycle, cases) -> list:
+        self.final = (str(outcome), t)
+        return []
+
+    def rescaled(self, state, backend) -> None:
+        self._write({"rescaled": True, "note": "the coordinates from here on are scaled by a power of two"})
+
+
+def run_with_trace(spec, path, *, observers=(), record: bool = False):
+    """Run ``spec`` (a RunSpec) and write its trace to ``path``; the RunResult.
+    An SSYNC run is traced instant by instant; a run on the event engine (ASYNC,
+    lights, limited visibility, crash faults) event by event."""
+    spec = spec.resolved()
+    kernel = make_kernel(spec.arithmetic, tolerance=spec.value("tolerance") if spec.arithmetic != "exact" else 0.0)
+    header = {"source": "run", "algorithm": spec.algorithm_object.name, "n": spec.robots, "arithmetic": kernel.name,
+              "spec": spec.to_dict()}
+    writer = TraceWriter(path, header, kernel)
+    sim = build(spec, record=record, observers=list(observers) if uses_events(spec) else [*observers, writer])
+    if isinstance(sim, AsyncSimulation):
+        events = EventWriter(path, {**header, "timing": "events"}, kernel)
+        events.open()
+        events.crashed = sim.crashed  # the run's own set, as it grows
+        sim.on_event = events.event
+        result = sim.run()
+        events.close(result)
+        return result
+    result = sim.run()
+    writer.close(result)
+    return result
+
+
+class EventWriter(_Writer):
+    """The trace of a run on the event engine: one line per event (``t`` is the
+    event's index; ``event`` is ``look``, ``looks`` or ``move``; ``under_way``
+    gives every robot under way after it with its destination)."""
+
+    def __init__(self, path, header: dict, kernel):
+        self.path, self.header, self.kernel = Path(path), {"format": FORMAT, **header}, kernel
+        self.crashed: set = set()
+
+    def event(self, e: int, ev: tuple, before, after, events) -> None:
+        self._write(event_line(e, ev, before, after, [tuple(p) for p in _positions(events, before)],
+                               [tuple(p) for p in _positions(events, after)], self.kernel, self.crashed))
+
+
+def _positions(events, state) -> list:
+    return [tuple(float(c) if isinstance(c, np.floating) else c for c in events.position(state, i))
+            for i in range(len(state.robots))]
+
+
+def event_line(e: int, ev: tuple, before, after, pos_before: list, pos_after: list, kernel,
+               crashed=()) -> dict:
+    """The trace line of one event (``before``/``after``: the states around it;
+    ``crashed``: the robots crashed so far)."""
+    out = _out(kernel)
+
+    def pt(p):
+        return [out(p[0]), out(p[1])]
+    kind = ev[0]
+    group = [int(r) for r in (ev[1] if kind == "looks" else (ev[1],))]
+    cases, actions, dests, stops = [], [], [], []
+    for r in group:
+        ph = after.robots[r] if kind in ("look", "looks") else before.robots[r]
+        cases.append(ph.decision.case if ph.decision is not None else "")
+        dests.append(pt(ph.target if ph.target is not None else pos_before[r]))
+        stops.append(pt(pos_after[r]))
+        actions.append({"look": "look", "looks": "look", "crash": "crash"}.get(kind) or (
+            "move, ends" if ev[3] else "move"))
+    under = [[r, *pt(ph.target)] for r, ph in enumerate(after.robots) if ph.moving and ph.target is not None]
+    return {"t": e, "event": kind, "positions": [pt(p) for p in pos_before], "active": group, "cases": cases,
+            "actions": actions, "destinations": dests, "stops": stops, "case": cases[0], "under_way": under,
+            **({"crashed": sorted(crashed)} if crashed else {}), **describe(pos_before, kernel)}
+
+
+def async_certificate_trace(cert: dict, passes: int, path=None) -> list[dict]:
+    """The event lines of an ASYNC certificate, its loop unrolled ``passes`` more
+    times (robot i's events played by ``permutation[i]`` in the next pass), in
+    exact arithmetic; written as a trace to ``path`` when given."""
+    k = ExactKernel()
+    alg = get_algorithm(resolve_algorithm(cert["algorithm"], cert.get("format")))
+    model = cert.get("model", {})
+    detection = model.get("multiplicity", "strong")
+    n = len(cert["initial"])
+    sig = model.get("sigma", [1] * n)
+    sigma = [k.num(Fraction(str(x))) for x in (sig if isinstance(sig, list) else [sig] * n)]
+    vis = k.num(Fraction(str(model["visibility"]))) if "visibility" in model else None
+    events = list(cert["events"])
+    if cert.get("kind") == "non-gathering" and passes:
+        loop, perm = events[cert["loop_start"]:], cert["permutation"]
+        relabel = list(range(n))
+        for _ in range(passes):
+            relabel = [perm[relabel[i]] for i in range(n)]
+            for ev in loop:
+                events.append(_relabel(ev, relabel))
+    config = Configuration(tuple((k.num(Fraction(x)), k.num(Fraction(y))) for x, y in cert["initial"]))
+    colours = cert.get("colours")
+    state = AsyncState.start(config, colours)
+    lines = []
+    crashed: set = set()
+
+    def frame(spec, q):
+        f = spec or {}
+        return Frame(q, k.num(Fraction(str(f.get("cos", 1)))), k.num(Fraction(str(f.get("sin", 0)))),
+                     k.num(Fraction(str(f.get("scale", 1)))), bool(f.get("mirror", False)))
+    for ev in events:
+        before = state
+        if "crash" in ev:  # a robot crashed under way stays where it is, and never acts again
+            r = int(ev["crash"])
+            crashed.add(r)
+            state = AsyncState(state.config, state.robots[:r] + (Phase(),) + state.robots[r + 1:], state.colours)
+            t: tuple = ("crash", r)
+        elif "look" in ev:
+            r = int(ev["look"])
+            state = look(state, r, frame(ev.get("frame"), state.config.positions[r]), alg, k, detection, vis)
+            t = ("look", r)
+        elif "looks" in ev:
+            group = [int(r) for r in ev["looks"]]
+            frames = [frame(ev.get("frames", {}).get(str(r)), state.config.positions[r]) for r in group]
+            state = look_together(state, group, frames, alg, k, detection, vis)
+            t = ("looks", tuple(group))
+        else:
+            r = int(ev["move"])
+            state = move(state, r, k.num(Fraction(str(ev["to"]))), bool(ev.get("end", False)), sigma[r], k)
+            t = ("move", r, None, bool(ev.get("end", False)))
+        lines.append(event_line(len(lines), t, before, state, list(before.config.positions),
+                                list(state.config.positions), k, crashed))
+    out = _out(k)
+    end = {"outcome": cert.get("kind", ""), "instants": len(lines),
+           "final": [[out(x), out(y)] for x, y in state.config.positions], "violations": []}
+    if path is not None:
+        header = {"format": FORMAT, "source": "certificate", "algorithm": alg.name, "n": n, "arithmetic": k.name,
+                  "timing": "events", "passes": passes, "certificate": cert}
+        _write_lines(path, [header, *lines, {"end": end}])
+    return lines + [{"end": end}]
+
+
+def _relabel(ev: dict, relabel: list) -> dict:
+    out = dict(ev)
+    for key in ("look", "move", "crash"):
+        if key in ev:
+            out[key] = relabel[int(ev[key])]
+    if "looks" in ev:
+        out["looks"] = [relabel[int(r)] for r in ev["looks"]]
+        out["frames"] = {str(relabel[int(r)]): f for r, f in ev.get("frames", {}).items()}
+    return out
+
+
+def certificate_trace(cert: dict, passes: int, path=None, *, source: str = "certificate",
+                      kernel=None) -> list[dict]:
+    """The instant lines of an SSYNC certificate, its loop unrolled ``passes``
+    more times (non-gathering certificates), replayed with ``kernel`` (exact by
+    default); written as a trace to ``path`` when given."""
+    if "events" in cert or cert.get("model", {}).get("timing") == "async":
+        raise GatherlabError("an ASYNC certificate has events, not instants: it has no SSYNC trace")
+    if not isinstance(passes, int) or isinstance(passes, bool) or not 0 <= passes <= 10_000:
+        raise GatherlabError(f"--passes must be a whole number from 0 to 10000, got {passes!r}")
+    k = kernel or ExactKernel()
+    alg = get_algorithm(resolve_algorithm(cert["algorithm"], cert.get("format")))
+    detection = cert.get("model", {}).get("multiplicity", "strong")
+    long = unrolled(cert, passes) if cert.get("kind") == "non-gathering" and passes else cert
+    config = Configuration(tuple((k.num(Fraction(x)), k.num(Fraction(y))) for x, y in cert["initial"]))
+    out = _out(k)
+    lines = []
+    for t, step in enumerate(long["steps"]):
+        lam = {int(r): k.num(Fraction(v)) for r, v in step["stops"].items()}
+        s = transition(config, set(step["active"]), frames=step_frames(step, config, k), algorithm=alg, kernel=k,
+                       detection=detection, stop=lambda r, q, d, lam=lam: lam.get(r, k.num(1)))
+        steps = {rs.robot: rs for rs in s.steps}
+        active = sorted(steps)
+        line = {"t": t, "positions": [[out(x), out(y)] for x, y in config.positions], "active": active,
+                "cases": [steps[r].case for r in active], "actions": [steps[r].action for r in active],
+                "destinations": [[out(steps[r].destination[0]), out(steps[r].destination[1])] for r in active],
+                "stops": [[out(steps[r].stop[0]), out(steps[r].stop[1])] for r in active], "case": s.case,
+                **describe(config.positions, k)}
+        lines.append(line)
+        config = s.after
+    end = {"outcome": cert.get("kind", ""), "instants": len(lines),
+           "final": [[out(x), out(y)] for x, y in config.positions], "violations": []}
+    if path is not None:
+        header = {"format": FORMAT, "source": source, "algorithm": alg.name, "n": len(cert["initial"]),
+                  "arithmetic": k.name, "passes": passes, "certificate": cert}
+        _write_lines(path, [header, *lines, {"end": end}])
+    return lines + [{"end": end}]
+
+
+def _write_lines(path, objs) -> None:
+    try:
+        with open(path, "w", encoding="utf-8") as f:
+            for o in objs:
+                f.write(json.dumps(o, separators=(",", ":")) + "\n")
+    except OSError as e:
+        raise GatherlabError(f"cannot write the trace {path}: {e.strerror or e}") from None
+
+
+def _lines(path) -> Iterator[tuple[int, Any]]:
+    try:
+        f = open(path, encoding="utf-8")
+    except OSError as e:
+        raise GatherlabError(f"cannot read the trace {path}: {e.strerror or e}") from None
+    with f:
+        for i, raw in enumerate(f, 1):
+            if not raw.strip():
+                continue
+            try:
+                yield i, json.loads(raw)
+            except (json.JSONDecodeError, RecursionError):
+                raise GatherlabError(f"{path}, line {i}: not JSON (a trace has one JSON object per line)") from None
+            except UnicodeDecodeError:
+                raise GatherlabError(f"{path}: not UTF-8 text") from None
+
+
+def read(path) -> tuple[dict, list[dict], dict | None]:
+    """(header, instant lines, end or None) of a trace file, checked."""
+    header, instants, end = None, [], None
+    for i, obj in _lines(path):
+        if not isinstance(obj, dict):
+            raise GatherlabError(f"{path}, line {i}: a trace line is a JSON object")
+        if header is None:
+            if obj.get("format") != FORMAT:
+                raise GatherlabError(f"{path}: not a gatherlab trace (its first line must have format {FORMAT!r})")
+            if obj.get("source") not in SOURCES:
+                raise GatherlabError(f"{path}: source must be one of {', '.join(SOURCES)}")
+            n = obj.get("n")
+            if not isinstance(n, int) or isinstance(n, bool) or n < 1:
+                raise GatherlabError(f"{path}: n must be a whole number >= 1")
+            header = obj
+            continue
+        if end is not None:
+            raise GatherlabError(f"{path}, line {i}: a line after the end line")
+        if "end" in obj:
+            end = obj["end"] if isinstance(obj["end"], dict) else {}
+            continue
+        if obj.get("rescaled"):
+            continue
+        missing = [k for k in INSTANT_KEYS if k not in obj]
+        if missing:
+            raise GatherlabError(f"{path}, line {i}: an instant line needs {missing[0]!r}")
+        if obj["t"] != len(instants):
+            raise GatherlabError(f"{path}, line {i}: instant {obj['t']!r} out of order (expected {len(instants)})")
+        if not isinstance(obj["positions"], list) or len(obj["positions"]) != header["n"]:
+            raise GatherlabError(f"{path}, line {i}: positions must hold the n = {header['n']} robots")
+        k = len(obj["active"]) if isinstance(obj["active"], list) else -1
+        if k < 0 or any(not isinstance(obj[key], list) or len(obj[key]) != k
+                        for key in ("cases", "actions", "destinations", "stops")):
+            raise GatherlabError(f"{path}, line {i}: active, cases, actions, destinations and stops must be "
+                                 f"lists of one length")
+        instants.append(obj)
+    if header is None:
+        raise GatherlabError(f"{path}: an empty file, not a trace")
+    return header, instants, end
+
+
+def check_replay(path, tmp) -> tuple[bool, str]:
+    """Re-run a trace (its spec, or its certificate unrolled as it was) into
+    ``tmp`` and compare: (True, "matches: ...") or (False, where it differs)."""
+    header, instants, end = read(path)
+    if header["source"] == "run":
+        spec = RunSpec.from_dict(header.get("spec"), f"{path}: spec")
+        result = run_with_trace(spec, tmp)
+        _, again, again_end = read(tmp)
+        what = f"{len(again)} instants, outcome {result.outcome}"
+    else:
+        cert = header.get("certificate")
+        if not isinstance(cert, dict):
+            raise GatherlabError(f"{path}: a {header['source']} trace must hold its certificate")
+        if "events" in cert:
+            lines = async_certificate_trace(cert, header.get("passes", 0), tmp)
+        else:
+            cert = Certificate.from_dict(cert, f"{path}: certificate").to_dict()
+            lines = certificate_trace(cert, header.get("passes", 0), tmp)
+        again, again_end = lines[:-1], lines[-1]["end"]
+        what = f"{len(again)} instants of the certificate ({header.get('passes', 0)} passes)"
+    for a, b in zip(instants, again):
+        for key in INSTANT_KEYS:
+            if a.get(key) != b.get(key):
+                return False, f"differs at instant {a['t']}: {key}"
+    if len(instants) != len(again):
+        return False, f"differs in length: {len(instants)} instants recorded, {len(again)} replayed"
+    if end is None:
+        return False, "the trace has no end line (the run that wrote it was cut short)"
+    if {k: end.get(k) for k in ("outcome", "instants", "final")} != \
+            {k: again_end.get(k) for k in ("outcome", "instants", "final")}:
+        return False, "differs at the end: outcome, instants or final positions"
+    return True, f"matches: {what}"
