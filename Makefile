@@ -20,6 +20,7 @@ run: $(STAMP)
 	$(BIN)/gatherlab run --seed 1
 
 test: $(STAMP)
+	scripts/system-deps
 	$(BIN)/ruff check gatherlab tests scripts benchmarks
 	$(BIN)/mypy
 	$(BIN)/python -m pytest

@@ -5,6 +5,7 @@ from fractions import Fraction
 
 import dataclasses
 import math
+import os
 from typing import Any, Sequence
 
 from ._random import streams
@@ -19,6 +20,7 @@ from .experiments.runspec import DEFAULTS, RunSpec
 from .geometry.kernel import make_kernel
 from .model.configuration import Configuration
 from .model.frames import FrameSource
+from .viz.trace import run_with_trace
 
 __all__ = ["simulate", "simulate_many", "decide_all", "ModelWarning", "RunSpec"]
 
@@ -28,7 +30,7 @@ _OPTIONS = frozenset(f.name for f in dataclasses.fields(RunSpec) if not f.name.s
 
 
 def simulate(config: Sequence | None = None, *, spec: RunSpec | None = None, record: bool = False,
-             observers: Sequence[Observer] = (), **options: Any) -> RunResult:
+             observers: Sequence[Observer] = (), trace: str | os.PathLike | None = None, **options: Any) -> RunResult:
     """Run one execution and return its :class:`~gatherlab.engine.RunResult`.
 
     ``options`` are the fields of :class:`~gatherlab.experiments.RunSpec`
@@ -40,6 +42,9 @@ def simulate(config: Sequence | None = None, *, spec: RunSpec | None = None, rec
     ``record=True`` keeps the configurations in ``result.trajectory``: every one
     while robots × configurations stays within 20 million, past that every k-th
     (k a power of two; the start and the last always), at most 10,000 robots.
+    ``trace="run.jsonl"`` writes the whole execution, instant by instant (event
+    by event on the event engine), as ``gatherlab run --trace`` does
+    (docs/formats.md, "Traces").
 
     >>> r = simulate(n=7, init="clusters", seed=3, scheduler="fsync", movement="rigid")
     >>> r.outcome, r.gathered, r.spec["algorithm"]
@@ -61,6 +66,10 @@ def simulate(config: Sequence | None = None, *, spec: RunSpec | None = None, rec
         raise GatherlabError("give a spec or options, not both")
     if not isinstance(record, bool):
         raise GatherlabError(f"record must be True or False, got {record!r}")
+    if trace is not None:
+        if not isinstance(trace, (str, os.PathLike)) or not str(trace).endswith(".jsonl"):
+            raise GatherlabError(f"trace must be the name of a .jsonl file, got {trace!r}")
+        return run_with_trace(spec, trace, observers=_observers(observers), record=record)
     return run(spec, record=record, observers=_observers(observers))
 
 

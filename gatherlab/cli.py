@@ -43,7 +43,7 @@ from .search.async_hunt import AsyncHunt
 from .search.hunt import Interrupted, parse_ns
 from .viz.animate import FORMATS, animate
 from .viz.plot import plot_certificate, plot_run
-from .viz.trace import certificate_trace, check_replay, run_with_trace
+from .viz.trace import check_replay, run_with_trace, source_trace
 from .viz.report import report as sweep_report
 
 
@@ -398,7 +398,7 @@ def animate_cmd(source, out_file, passes, frames, fps, trace_out, quiet):
         _check_output(trace_out, (".jsonl",), "--trace", False)
         if Path(source).suffix == ".jsonl":
             raise GatherlabError("--trace writes the trace of a certificate; SOURCE is a trace already")
-        certificate_trace(Certificate.load(source).to_dict(), passes, trace_out)
+        source_trace(source, passes, trace_out)
     rep = animate(source, out_file, passes=passes, frames=frames, fps=fps, quiet=quiet)
     click.echo(f"{rep['out']}: {rep['frames']} frames" + (f", {rep['panels']} panels" if rep["panels"] > 1 else "")
                + f" of {rep['n']} robots" + (f"; trace {trace_out}" if trace_out else ""))

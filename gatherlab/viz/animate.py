@@ -28,12 +28,9 @@ from typing import Callable
 import numpy as np
 
 from ..claims import artefact as artefact_mod
-from ..claims.certificate import Certificate
-from ..claims.certify_async import certify_any
 from ..errors import GatherlabError
 from ..geometry.kernel import FloatKernel
-from ..inputs import integral, plain, read_json
-from .trace import async_certificate_trace, certificate_trace, read
+from .trace import async_certificate_trace, certificate_trace, load_certificate, read
 
 FORMATS = (".gif", ".mp4", ".html")
 #: the player holds at most this many positions (robots × frames)
@@ -104,9 +101,9 @@ def film_of(path, passes: int = 6) -> dict:
             lines, (end or {}).get("violations", []))}], "parting": None,
             "end": (end or {}).get("outcome", "the trace was cut short"),
             "unit": "event" if header.get("timing") == "events" else "instant"}
-    data = read_json(path, "certificate or artefact")
-    if isinstance(data, dict) and data.get("kind") == "artefact":
-        cert, diffs, tol = artefact_mod.load(path)
+    cert, source = load_certificate(path)
+    if source == "artefact":
+        _, diffs, tol = artefact_mod.load(path)
         exact = certificate_trace(cert, passes)
         flo = certificate_trace(cert, passes, kernel=FloatKernel(tol))
         part = min((v["instant"] for v in diffs.values() if isinstance(v, dict) and "instant" in v), default=None)
@@ -116,15 +113,9 @@ def film_of(path, passes: int = 6) -> dict:
         return {"title": title, "n": cert["n"], "parting": part, "end": "artefact", "unit": "instant",
                 "panels": [{"label": "exact", "frames": _frames(exact[:-1], [])},
                            {"label": f"float (tolerance {tol:g})", "frames": _frames(flo[:-1], [])}]}
-    if isinstance(data, dict) and ("events" in data or (isinstance(data.get("model"), dict)
-                                                        and data["model"].get("timing") == "async")):
-        valid, why = certify_any(path)  # checked before it is played: a bad file is one line, not a traceback
-        if not valid:
-            raise GatherlabError(f"{path}: {why} (an ASYNC certificate is animated once it certifies)")
-        cert = plain(data, integral)
+    if source == "async":
         lines, unit = async_certificate_trace(cert, passes), "event"
     else:
-        cert = Certificate.load(path).to_dict()
         lines, unit = certificate_trace(cert, passes), "instant"
     kind = cert.get("kind", "")
     title = f"{cert['algorithm']}, n = {cert['n']}: {kind} certificate" + (

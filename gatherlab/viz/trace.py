@@ -34,7 +34,9 @@ from typing import Any, Iterator
 import numpy as np
 
 from ..algorithms import get_algorithm
+from ..claims import artefact as artefact_mod
 from ..claims.certificate import Certificate
+from ..claims.certify_async import certify_any
 from ..claims.certify import resolve_algorithm
 from ..claims.replay import step_frames, unrolled
 from ..engine.asynchrony import AsyncSimulation, AsyncState, Phase, look, look_together, move
@@ -45,6 +47,7 @@ from ..experiments.run import build, uses_events
 from ..experiments.runspec import RunSpec
 from ..geometry.kernel import ExactKernel, make_kernel
 from ..geometry.sec import smallest_enclosing_circle
+from ..inputs import integral, plain, read_json
 from ..model.configuration import Configuration
 
 FORMAT = "gatherlab-trace-1"
@@ -333,6 +336,32 @@ def certificate_trace(cert: dict, passes: int, path=None, *, source: str = "cert
                   "arithmetic": k.name, "passes": passes, "certificate": cert}
         _write_lines(path, [header, *lines, {"end": end}])
     return lines + [{"end": end}]
+
+
+def load_certificate(path) -> tuple[dict, str]:
+    """(certificate, kind) of a file: kind ``ssync``, ``async`` (checked first: an
+    ASYNC certificate is played once it certifies) or ``artefact`` (its exact
+    certificate); a malformed file is a one-line error."""
+    data = read_json(path, "certificate or artefact")
+    if isinstance(data, dict) and data.get("kind") == "artefact":
+        cert, _, _ = artefact_mod.load(path)
+        return cert, "artefact"
+    if isinstance(data, dict) and ("events" in data or (isinstance(data.get("model"), dict)
+                                                        and data["model"].get("timing") == "async")):
+        valid, why = certify_any(path)
+        if not valid:
+            raise GatherlabError(f"{path}: {why} (an ASYNC certificate is played once it certifies)")
+        return plain(data, integral), "async"
+    return Certificate.load(path).to_dict(), "ssync"
+
+
+def source_trace(path, passes: int, out) -> None:
+    """Write the trace of a certificate or an artefact's certificate to ``out``."""
+    cert, kind = load_certificate(path)
+    if kind == "async":
+        async_certificate_trace(cert, passes, out)
+    else:
+        certificate_trace(cert, passes, out)
 
 
 def _write_lines(path, objs) -> None:
