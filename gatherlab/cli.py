@@ -278,7 +278,14 @@ def run(spec_file, n, init, multiplicities, config_file, scheduler, p, fairness_
             d["parameters"] = {**d["parameters"], "config": config_file}
         click.echo(json.dumps(d))
     else:
-        click.echo(summary(result, plot_file))
+        text = summary(result, plot_file)
+        if trace_file:
+            with open(trace_file, encoding="utf-8") as f:
+                lines = sum(1 for _ in f) - 2  # the header and the end aside
+            text += (f"\ntrace: {trace_file} ({lines} "
+                     f"{'events' if result.parameters.get('engine', '').startswith('async') else 'instants'}; "
+                     f"gatherlab animate {trace_file} --out {Path(trace_file).with_suffix('.html')} draws it)")
+        click.echo(text)
     if result.violations:
         sys.exit(EXIT_CLAIM_FAILED)
     if result.outcome in failing:

@@ -30,7 +30,7 @@ import numpy as np
 from ..claims import artefact as artefact_mod
 from ..errors import GatherlabError
 from ..geometry.kernel import FloatKernel
-from .trace import async_certificate_trace, certificate_trace, load_certificate, read
+from .trace import async_certificate_trace, certificate_trace, describe, load_certificate, read
 
 FORMATS = (".gif", ".mp4", ".html")
 #: the player holds at most this many positions (robots × frames)
@@ -51,12 +51,21 @@ def _pts(rows) -> np.ndarray:
     return np.array([[_float(x), _float(y)] for x, y in rows], dtype=np.float64).reshape(-1, 2)
 
 
-def _frames(lines: list[dict], violations: list[dict]) -> list[dict]:
-    """Film frames (float, in each frame's own SEC coordinates) of trace instant lines."""
+def _frames(lines: list[dict], end: dict | None, violations: list[dict], broken: str | None = None) -> list[dict]:
+    """Film frames (float, in each frame's own SEC coordinates) of trace instant
+    lines, and a last one of the configuration they end in (``end["final"]``),
+    where ``broken`` (a certificate's claim) is flagged."""
     flagged: dict[int, list[str]] = {}
     for v in violations:
         if isinstance(v, dict) and isinstance(v.get("instant"), int):
             flagged.setdefault(v["instant"], []).append(str(v.get("claim")))
+    if end and isinstance(end.get("final"), list) and len(end["final"]) == len(lines[0]["positions"] if lines else []):
+        final = [(_float(x), _float(y)) for x, y in end["final"]]
+        t = lines[-1]["t"] + 1
+        lines = [*lines, {"t": t, "positions": end["final"], "active": [], "actions": [], "destinations": [],
+                          "case": f"the end ({end.get('outcome', '')})", **describe(final, FloatKernel(1e-9))}]
+        if broken:
+            flagged.setdefault(t, []).append(broken)
     out = []
     last_r = 1.0
     for line in lines:
@@ -90,7 +99,9 @@ def _frames(lines: list[dict], violations: list[dict]) -> list[dict]:
 
 
 def film_of(path, passes: int = 6) -> dict:
-    """The film of a trace (``.jsonl``), a certificate or an artefact (``.json``)."""
+    """The film of a trace (``.jsonl``), a certificate or an artefact (``.json``);
+    a non-gathering certificate's loop is played ``passes`` more times (an
+    artefact's, at least until a few instants after the float replay parts)."""
     path = Path(path)
     if path.suffix == ".jsonl":
         header, lines, end = read(path)
@@ -98,29 +109,36 @@ def film_of(path, passes: int = 6) -> dict:
         title = f"{header.get('algorithm')}, n = {header['n']}" + (
             f", {src.get('scheduler')} scheduler, seed {src.get('seed')}" if header["source"] == "run" else "")
         return {"title": title, "n": header["n"], "panels": [{"label": "", "frames": _frames(
-            lines, (end or {}).get("violations", []))}], "parting": None,
+            lines, end, (end or {}).get("violations", []))}], "parting": None,
             "end": (end or {}).get("outcome", "the trace was cut short"),
             "unit": "event" if header.get("timing") == "events" else "instant"}
     cert, source = load_certificate(path)
     if source == "artefact":
         _, diffs, tol = artefact_mod.load(path)
+        stated = [v["instant"] for v in diffs.values() if isinstance(v, dict) and isinstance(v.get("instant"), int)]
+        if cert.get("kind") == "non-gathering" and stated:  # enough passes to show where they part, and after
+            loop = max(1, len(cert["steps"]) - cert["loop_start"])
+            passes = max(passes, -(-(min(stated) + 6 - len(cert["steps"])) // loop))
         exact = certificate_trace(cert, passes)
         flo = certificate_trace(cert, passes, kernel=FloatKernel(tol))
-        part = min((v["instant"] for v in diffs.values() if isinstance(v, dict) and "instant" in v), default=None)
+        part = min(stated, default=None)
         if part is None:
             part = next((a["t"] for a, b in zip(exact, flo) if "t" in a and a.get("case") != b.get("case")), None)
         title = f"{cert['algorithm']}, n = {cert['n']}: exact and float replays of one certificate"
         return {"title": title, "n": cert["n"], "parting": part, "end": "artefact", "unit": "instant",
-                "panels": [{"label": "exact", "frames": _frames(exact[:-1], [])},
-                           {"label": f"float (tolerance {tol:g})", "frames": _frames(flo[:-1], [])}]}
+                "panels": [{"label": "exact", "frames": _frames(exact[:-1], exact[-1]["end"], [])},
+                           {"label": f"float (tolerance {tol:g})", "frames": _frames(flo[:-1], flo[-1]["end"], [])}]}
     if source == "async":
         lines, unit = async_certificate_trace(cert, passes), "event"
     else:
         lines, unit = certificate_trace(cert, passes), "instant"
     kind = cert.get("kind", "")
     title = f"{cert['algorithm']}, n = {cert['n']}: {kind} certificate" + (
+        f" ({cert['claim']} broken at the end)" if "claim" in cert else "") + (
         f", the loop played {passes + 1} times" if kind == "non-gathering" else "")
-    return {"title": title, "n": cert["n"], "panels": [{"label": "", "frames": _frames(lines[:-1], [])}],
+    broken = None if kind in ("non-gathering", "bivalent") else str(cert.get("claim", kind))
+    return {"title": title, "n": cert["n"], "panels": [{"label": "", "frames": _frames(lines[:-1], lines[-1]["end"], [],
+                                                                                   broken)}],
             "parting": None, "end": kind, "unit": unit}
 
 

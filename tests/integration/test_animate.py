@@ -116,7 +116,7 @@ def test_a_gif_has_the_frames_asked_for(tmp_path):
     im.seek(9)
     assert len({tuple(p) for p in np.asarray(im.convert("RGB")).reshape(-1, 3)[::7].tolist()}) > 3  # not blank
     few = gl("animate", LOOP, "--out", tmp_path / "few.gif", "--passes", 0, "--frames", 50, "--quiet")
-    assert few.returncode == 0 and Image.open(tmp_path / "few.gif").n_frames == 4  # the whole certificate
+    assert few.returncode == 0 and Image.open(tmp_path / "few.gif").n_frames == 5  # the certificate and its end
 
 
 def test_an_mp4_is_written_with_ffmpeg(tmp_path):
@@ -186,7 +186,7 @@ def test_the_player_steps_through_the_right_isosceles_loop(browser, tmp_path):
     out = tmp_path / "loop.html"
     assert gl("animate", LOOP, "--out", out, "--passes", 10).returncode == 0
     browser.get(out.as_uri())
-    assert _text(browser, "instant") == "instant 0" and _text(browser, "frame") == "frame 1 / 34"
+    assert _text(browser, "instant") == "instant 0" and _text(browser, "frame") == "frame 1 / 35"  # and the end
     canvas = browser.find_element("css selector", "canvas.view")
     assert canvas.get_attribute("data-discs") == "3"
     for _ in range(4):
@@ -197,8 +197,9 @@ def test_the_player_steps_through_the_right_isosceles_loop(browser, tmp_path):
     browser.find_element("id", "back").click()
     assert _text(browser, "instant") == "instant 3"
     # scrub to the last frame: the loop is still in view (the zoom follows), nine passes smaller
-    browser.execute_script("const s = document.getElementById('scrub'); s.value = 33; s.dispatchEvent(new Event('input'))")
-    assert _text(browser, "instant") == "instant 33" and canvas.get_attribute("data-discs") == "3"
+    browser.execute_script("const s = document.getElementById('scrub'); s.value = 34; s.dispatchEvent(new Event('input'))")
+    assert _text(browser, "instant") == "instant 34" and canvas.get_attribute("data-discs") == "3"
+    assert "the end (non-gathering)" in _text(browser, "case")
     assert float(_text(browser, "scale").split()[-1]) < r4 / 20
     _not_blank(canvas.screenshot_as_png)
     _not_blank(browser.get_screenshot_as_png())
@@ -208,7 +209,7 @@ def test_the_player_steps_through_the_right_isosceles_loop(browser, tmp_path):
     assert browser.find_element("id", "play").text == "pause"
     time.sleep(1.3)
     browser.find_element("id", "play").click()
-    assert 1 <= browser.execute_script("return window.player.state.frame") < 33
+    assert 1 <= browser.execute_script("return window.player.state.frame") < 34
     assert browser.find_element("id", "play").text == "play"
 
 
@@ -244,9 +245,17 @@ def test_the_player_draws_ten_thousand_robots(browser, tmp_path):
     frames = browser.execute_script("return window.player.count")
     for _ in range(frames - 1):
         browser.find_element("id", "step").click()
-    assert _text(browser, "instant") == f"instant {instants[-1]['t']}"  # the closure window included
+    assert _text(browser, "instant") == f"instant {instants[-1]['t'] + 1}"  # the closure window and the end
     assert int(canvas.get_attribute("data-discs")) < 10_000  # robots have met
     _not_blank(canvas.screenshot_as_png)
+
+
+def test_the_player_flags_the_claim_a_certificate_breaks(browser):
+    page = ROOT / "docs" / "players" / "dp-restless--cas1-n3.html"
+    browser.get(page.as_uri())
+    assert _text(browser, "violations") == ""
+    browser.execute_script("window.player.show(window.player.count - 1)")
+    assert _text(browser, "violations") == "claim failed: cas1"
 
 
 def test_the_player_shows_the_events_of_an_async_certificate(browser, tmp_path):
