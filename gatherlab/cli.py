@@ -281,7 +281,7 @@ def run(spec_file, n, init, multiplicities, config_file, scheduler, p, fairness_
         text = summary(result, plot_file)
         if trace_file:
             with open(trace_file, encoding="utf-8") as f:
-                lines = sum(1 for _ in f) - 2  # the header and the end aside
+                lines = sum(1 for line in f if line.startswith('{"t":'))  # instants or events
             text += (f"\ntrace: {trace_file} ({lines} "
                      f"{'events' if result.parameters.get('engine', '').startswith('async') else 'instants'}; "
                      f"gatherlab animate {trace_file} --out {Path(trace_file).with_suffix('.html')} draws it)")

@@ -768,6 +768,8 @@ class AsyncSimulation:
                     biggest = max(biggest, *(max(x.numerator.bit_length(), x.denominator.bit_length())
                                              for x in after))
                     if biggest > self.max_bits:
+                        if self.on_event is not None:  # the event that outgrew the bound is in a trace too
+                            self.on_event(e, ev, state_before, state, ev_)
                         e += 1
                         outcome = Outcome.TOO_LARGE
                         break

@@ -27,6 +27,7 @@ from __future__ import annotations
 import json
 import math
 from collections import Counter
+from decimal import Decimal, localcontext
 from fractions import Fraction
 from pathlib import Path
 from typing import Any, Iterator
@@ -35,9 +36,10 @@ import numpy as np
 
 from ..algorithms import get_algorithm
 from ..claims import artefact as artefact_mod
+from ..claims.artefact import check_artefact
 from ..claims.certificate import Certificate
-from ..claims.certify_async import certify_any
-from ..claims.certify import resolve_algorithm
+from ..claims.certify_async import certify_any, check_async
+from ..claims.certify import Invalid, check, resolve_algorithm
 from ..claims.replay import step_frames, unrolled
 from ..engine.asynchrony import AsyncSimulation, AsyncState, Phase, look, look_together, move
 from ..engine.transition import transition
@@ -51,6 +53,8 @@ from ..inputs import integral, plain, read_json
 from ..model.configuration import Configuration
 
 FORMAT = "gatherlab-trace-1"
+#: a certificate's trace holds at most this many instants (or events) once unrolled
+MAX_UNROLLED = 5_000
 SOURCES = ("run", "certificate", "artefact")
 #: the keys of an instant line (``cases`` ... ``stops`` hold one entry per active robot)
 INSTANT_KEYS = ("t", "positions", "active", "cases", "actions", "destinations", "stops", "case", "sec",
@@ -61,6 +65,22 @@ def _out(kernel):
     return kernel.to_output
 
 
+def exact_sqrt(q) -> Decimal:
+    """√q of a rational q >= 0, to 20 digits, at any exponent."""
+    q = Fraction(q)
+    with localcontext() as ctx:
+        ctx.prec, ctx.Emax, ctx.Emin = 24, 10**9, -10**9
+        return (Decimal(q.numerator) / Decimal(q.denominator)).sqrt()
+
+
+def float_of(d: Decimal) -> float:
+    """A Decimal as a float: 0 below the float range, inf above it."""
+    try:
+        return float(d)
+    except OverflowError:
+        return math.inf
+
+
 def describe(points, kernel) -> dict:
     """The SEC and the multiplicities of a configuration (kernel numbers)."""
     counts = Counter(points)
@@ -69,7 +89,7 @@ def describe(points, kernel) -> dict:
     if kernel.exact:
         circle = smallest_enclosing_circle(occupied, kernel)
         sec: dict[str, Any] = {"centre": [out(circle.centre[0]), out(circle.centre[1])],
-                               "radius": math.sqrt(float(circle.r2)), "r2": out(circle.r2)}
+                               "radius": float_of(exact_sqrt(circle.r2)), "r2": out(circle.r2)}
     else:
         pts = [(float(x), float(y)) for x, y in occupied]
         circle = smallest_enclosing_circle(pts, kernel.scaled(pts))
@@ -221,10 +241,13 @@ def event_line(e: int, ev: tuple, before, after, pos_before: list, pos_after: li
         stops.append(pt(pos_after[r]))
         actions.append({"look": "look", "looks": "look", "crash": "crash"}.get(kind) or (
             "move, ends" if ev[3] else "move"))
-    under = [[r, *pt(ph.target)] for r, ph in enumerate(after.robots) if ph.moving and ph.target is not None]
+    under = [[r, *pt(ph.target)] for r, ph in enumerate(after.robots)
+             if ph.moving and ph.target is not None and r not in crashed]
     return {"t": e, "event": kind, "positions": [pt(p) for p in pos_before], "active": group, "cases": cases,
             "actions": actions, "destinations": dests, "stops": stops, "case": cases[0], "under_way": under,
-            **({"crashed": sorted(crashed)} if crashed else {}), **describe(pos_before, kernel)}
+            **({"crashed": sorted(crashed)} if crashed else {}),
+            **({"colours": list(before.colours)} if getattr(before, "colours", None) is not None else {}),
+            **describe(pos_before, kernel)}
 
 
 def async_certificate_trace(cert: dict, passes: int, path=None) -> list[dict]:
@@ -232,7 +255,9 @@ def async_certificate_trace(cert: dict, passes: int, path=None) -> list[dict]:
     times (robot i's events played by ``permutation[i]`` in the next pass), in
     exact arithmetic; written as a trace to ``path`` when given."""
     k = ExactKernel()
-    alg = get_algorithm(resolve_algorithm(cert["algorithm"], cert.get("format")))
+    _check_passes(passes, len(cert["events"]), len(cert["events"]) - cert.get("loop_start", 0)
+                  if cert.get("kind") == "non-gathering" else 0)
+    alg = _algorithm(cert["algorithm"], cert.get("format"))
     model = cert.get("model", {})
     detection = model.get("multiplicity", "strong")
     n = len(cert["initial"])
@@ -289,6 +314,24 @@ def async_certificate_trace(cert: dict, passes: int, path=None) -> list[dict]:
     return lines + [{"end": end}]
 
 
+def _check_passes(passes, length: int, loop: int) -> None:
+    if not isinstance(passes, int) or isinstance(passes, bool) or passes < 0:
+        raise GatherlabError(f"--passes must be a whole number >= 0, got {passes!r}")
+    if length + passes * loop > MAX_UNROLLED:
+        raise GatherlabError(f"--passes {passes} unrolls the certificate to {length + passes * loop:,} instants; a "
+                             f"trace or an animation holds at most {MAX_UNROLLED:,}")
+
+
+def _algorithm(name, fmt=None):
+    """A registered algorithm named by a file: a trace or a certificate that names a
+    plugin (module:attr, file.py:attr) is not run by replay or animate, which
+    would run code the file names."""
+    if not isinstance(name, str) or ":" in name:
+        raise GatherlabError(f"the file names the algorithm {str(name)[:80]!r}, a plugin: replay and animate run "
+                             f"only registered algorithms (gatherlab run --spec runs a plugin you trust)")
+    return get_algorithm(resolve_algorithm(name, fmt))
+
+
 def _relabel(ev: dict, relabel: list) -> dict:
     out = dict(ev)
     for key in ("look", "move", "crash"):
@@ -307,10 +350,10 @@ def certificate_trace(cert: dict, passes: int, path=None, *, source: str = "cert
     default); written as a trace to ``path`` when given."""
     if "events" in cert or cert.get("model", {}).get("timing") == "async":
         raise GatherlabError("an ASYNC certificate has events, not instants: it has no SSYNC trace")
-    if not isinstance(passes, int) or isinstance(passes, bool) or not 0 <= passes <= 10_000:
-        raise GatherlabError(f"--passes must be a whole number from 0 to 10000, got {passes!r}")
+    _check_passes(passes, len(cert["steps"]), len(cert["steps"]) - cert.get("loop_start", 0)
+                  if cert.get("kind") == "non-gathering" else 0)
     k = kernel or ExactKernel()
-    alg = get_algorithm(resolve_algorithm(cert["algorithm"], cert.get("format")))
+    alg = _algorithm(cert["algorithm"], cert.get("format"))
     detection = cert.get("model", {}).get("multiplicity", "strong")
     long = unrolled(cert, passes) if cert.get("kind") == "non-gathering" and passes else cert
     config = Configuration(tuple((k.num(Fraction(x)), k.num(Fraction(y))) for x, y in cert["initial"]))
@@ -345,14 +388,24 @@ def load_certificate(path) -> tuple[dict, str]:
     data = read_json(path, "certificate or artefact")
     if isinstance(data, dict) and data.get("kind") == "artefact":
         cert, _, _ = artefact_mod.load(path)
+        _algorithm(cert.get("algorithm"), cert.get("format"))
+        valid, why = check_artefact(path)
+        if not valid:
+            raise GatherlabError(f"{path}: {why} (an artefact is played once it is reproduced)")
         return cert, "artefact"
     if isinstance(data, dict) and ("events" in data or (isinstance(data.get("model"), dict)
                                                         and data["model"].get("timing") == "async")):
+        _algorithm(data.get("algorithm"))
         valid, why = certify_any(path)
         if not valid:
             raise GatherlabError(f"{path}: {why} (an ASYNC certificate is played once it certifies)")
         return plain(data, integral), "async"
-    return Certificate.load(path).to_dict(), "ssync"
+    cert = Certificate.load(path).to_dict()
+    _algorithm(cert.get("algorithm"), cert.get("format"))
+    valid, why = certify_any(path)
+    if not valid:
+        raise GatherlabError(f"{path}: {why} (a certificate is played once it certifies)")
+    return cert, "ssync"
 
 
 def source_trace(path, passes: int, out) -> None:
@@ -378,20 +431,86 @@ def _lines(path) -> Iterator[tuple[int, Any]]:
         f = open(path, encoding="utf-8")
     except OSError as e:
         raise GatherlabError(f"cannot read the trace {path}: {e.strerror or e}") from None
-    with f:
-        for i, raw in enumerate(f, 1):
+    try:
+        i = 0
+        while True:
+            try:
+                raw = f.readline()
+            except UnicodeDecodeError:
+                raise GatherlabError(f"{path}: not UTF-8 text (a trace is JSON Lines)") from None
+            if not raw:
+                return
+            i += 1
             if not raw.strip():
                 continue
             try:
-                yield i, json.loads(raw)
-            except (json.JSONDecodeError, RecursionError):
+                obj = json.loads(raw)
+            except (json.JSONDecodeError, RecursionError, ValueError):
                 raise GatherlabError(f"{path}, line {i}: not JSON (a trace has one JSON object per line)") from None
-            except UnicodeDecodeError:
-                raise GatherlabError(f"{path}: not UTF-8 text") from None
+            yield i, obj
+    finally:
+        f.close()
+
+
+def _is_num(v) -> bool:
+    if isinstance(v, bool):
+        return False
+    if isinstance(v, (int, float)):
+        return math.isfinite(v)
+    if isinstance(v, str) and len(v) <= 100_000:
+        try:
+            Fraction(v)
+        except (ValueError, ZeroDivisionError):
+            return False
+        return True
+    return False
+
+
+def _is_point(p) -> bool:
+    return isinstance(p, list) and len(p) == 2 and _is_num(p[0]) and _is_num(p[1])
+
+
+def _robot(r, n: int) -> bool:
+    return isinstance(r, int) and not isinstance(r, bool) and 0 <= r < n
+
+
+def _check_line(obj: dict, n: int, where: str) -> None:
+    """The types of an instant (or event) line; a wrong one is a one-line error."""
+    def bad(what):
+        raise GatherlabError(f"{where}: {what}")
+    if not isinstance(obj["positions"], list) or len(obj["positions"]) != n \
+            or not all(_is_point(p) for p in obj["positions"]):
+        bad(f"positions must be the n = {n} robots' points [x, y] (numbers, or exact numbers as strings)")
+    active = obj["active"]
+    if not isinstance(active, list) or not all(_robot(r, n) for r in active):
+        bad(f"active must be a list of robots from 0 to {n - 1}")
+    if any(not isinstance(obj[key], list) or len(obj[key]) != len(active)
+           for key in ("cases", "actions", "destinations", "stops")):
+        bad("active, cases, actions, destinations and stops must be lists of one length")
+    if not all(_is_point(p) for p in obj["destinations"] + obj["stops"]):
+        bad("destinations and stops must be points [x, y]")
+    if not all(isinstance(c, str) for c in obj["cases"] + obj["actions"]) or not isinstance(obj["case"], str):
+        bad("cases, actions and case must be text")
+    sec = obj["sec"]
+    if not isinstance(sec, dict) or not _is_point(sec.get("centre")) or isinstance(sec.get("radius"), bool) \
+            or not isinstance(sec.get("radius"), (int, float)) or not sec["radius"] >= 0 \
+            or ("r2" in sec and not _is_num(sec["r2"])):
+        bad("sec must be {centre: [x, y], radius: a number >= 0 (and r2 in exact arithmetic)}")
+    mult = obj["multiplicities"]
+    if not isinstance(mult, list) or not all(isinstance(m, list) and len(m) == 3 and _is_point(m[:2])
+                                             and _robot(m[2], n + 1) and m[2] > 1 for m in mult):
+        bad("multiplicities must be a list of [x, y, count > 1]")
+    under = obj.get("under_way", [])
+    if not isinstance(under, list) or not all(isinstance(u, list) and len(u) == 3 and _robot(u[0], n)
+                                              and _is_point(u[1:]) for u in under):
+        bad("under_way must be a list of [robot, x, y]")
+    if not isinstance(obj.get("crashed", []), list) or not all(_robot(r, n) for r in obj.get("crashed", [])):
+        bad("crashed must be a list of robots")
 
 
 def read(path) -> tuple[dict, list[dict], dict | None]:
-    """(header, instant lines, end or None) of a trace file, checked."""
+    """(header, instant lines, end or None) of a trace file, checked: a line of a
+    wrong shape or type is a one-line error naming it."""
     header, instants, end = None, [], None
     for i, obj in _lines(path):
         if not isinstance(obj, dict):
@@ -402,14 +521,25 @@ def read(path) -> tuple[dict, list[dict], dict | None]:
             if obj.get("source") not in SOURCES:
                 raise GatherlabError(f"{path}: source must be one of {', '.join(SOURCES)}")
             n = obj.get("n")
-            if not isinstance(n, int) or isinstance(n, bool) or n < 1:
-                raise GatherlabError(f"{path}: n must be a whole number >= 1")
+            if not isinstance(n, int) or isinstance(n, bool) or not 1 <= n <= 10**7:
+                raise GatherlabError(f"{path}: n must be a whole number from 1 to 10^7")
+            for key in ("spec", "certificate"):
+                if key in obj and not isinstance(obj[key], dict):
+                    raise GatherlabError(f"{path}: the header's {key} must be a JSON object")
+            if not isinstance(obj.get("passes", 0), int) or isinstance(obj.get("passes", 0), bool):
+                raise GatherlabError(f"{path}: the header's passes must be a whole number")
             header = obj
             continue
         if end is not None:
             raise GatherlabError(f"{path}, line {i}: a line after the end line")
         if "end" in obj:
             end = obj["end"] if isinstance(obj["end"], dict) else {}
+            final, viol = end.get("final"), end.get("violations", [])
+            if final is not None and (not isinstance(final, list) or len(final) != header["n"]
+                                      or not all(_is_point(p) for p in final)):
+                raise GatherlabError(f"{path}, line {i}: the end's final must be the n robots' points")
+            if not isinstance(viol, list) or not all(isinstance(v, dict) for v in viol):
+                raise GatherlabError(f"{path}, line {i}: the end's violations must be a list of objects")
             continue
         if obj.get("rescaled"):
             continue
@@ -417,49 +547,69 @@ def read(path) -> tuple[dict, list[dict], dict | None]:
         if missing:
             raise GatherlabError(f"{path}, line {i}: an instant line needs {missing[0]!r}")
         if obj["t"] != len(instants):
-            raise GatherlabError(f"{path}, line {i}: instant {obj['t']!r} out of order (expected {len(instants)})")
-        if not isinstance(obj["positions"], list) or len(obj["positions"]) != header["n"]:
-            raise GatherlabError(f"{path}, line {i}: positions must hold the n = {header['n']} robots")
-        k = len(obj["active"]) if isinstance(obj["active"], list) else -1
-        if k < 0 or any(not isinstance(obj[key], list) or len(obj[key]) != k
-                        for key in ("cases", "actions", "destinations", "stops")):
-            raise GatherlabError(f"{path}, line {i}: active, cases, actions, destinations and stops must be "
-                                 f"lists of one length")
+            raise GatherlabError(f"{path}, line {i}: instant {str(obj['t'])[:20]!r} out of order (expected "
+                                 f"{len(instants)})")
+        _check_line(obj, header["n"], f"{path}, line {i}")
         instants.append(obj)
     if header is None:
         raise GatherlabError(f"{path}: an empty file, not a trace")
     return header, instants, end
 
 
+def _all_lines(path) -> list:
+    return [obj for _, obj in _lines(path)]
+
+
 def check_replay(path, tmp) -> tuple[bool, str]:
     """Re-run a trace (its spec, or its certificate unrolled as it was) into
-    ``tmp`` and compare: (True, "matches: ...") or (False, where it differs)."""
+    ``tmp`` and compare every line, header and end included: (True, "matches:
+    ...") or (False, where it differs)."""
     header, instants, end = read(path)
+    unit = "events" if header.get("timing") == "events" else "instants"
     if header["source"] == "run":
-        spec = RunSpec.from_dict(header.get("spec"), f"{path}: spec")
+        given = header.get("spec")
+        if not isinstance(given, dict):
+            raise GatherlabError(f"{path}: a run's trace must hold its spec")
+        _algorithm(given.get("algorithm", "dieudonne-petit"))  # before the spec loads anything
+        spec = RunSpec.from_dict(given, f"{path}: spec")
         result = run_with_trace(spec, tmp)
-        _, again, again_end = read(tmp)
-        what = f"{len(again)} instants, outcome {result.outcome}"
+        what = f"outcome {result.outcome}"
     else:
         cert = header.get("certificate")
         if not isinstance(cert, dict):
             raise GatherlabError(f"{path}: a {header['source']} trace must hold its certificate")
+        passes = header.get("passes", 0)
         if "events" in cert:
-            lines = async_certificate_trace(cert, header.get("passes", 0), tmp)
+            try:
+                check_async(plain(cert, integral))
+            except Invalid as e:
+                raise GatherlabError(f"{path}: its certificate does not certify: {e}") from None
+            async_certificate_trace(plain(cert, integral), passes, tmp)
         else:
             cert = Certificate.from_dict(cert, f"{path}: certificate").to_dict()
-            lines = certificate_trace(cert, header.get("passes", 0), tmp)
-        again, again_end = lines[:-1], lines[-1]["end"]
-        what = f"{len(again)} instants of the certificate ({header.get('passes', 0)} passes)"
-    for a, b in zip(instants, again):
-        for key in INSTANT_KEYS:
-            if a.get(key) != b.get(key):
-                return False, f"differs at instant {a['t']}: {key}"
-    if len(instants) != len(again):
-        return False, f"differs in length: {len(instants)} instants recorded, {len(again)} replayed"
+            try:
+                check(cert)
+            except Invalid as e:
+                raise GatherlabError(f"{path}: its certificate does not certify: {e}") from None
+            certificate_trace(cert, passes, tmp, source=header["source"])
+        what = f"the certificate's, {passes} passes"
     if end is None:
         return False, "the trace has no end line (the run that wrote it was cut short)"
-    if {k: end.get(k) for k in ("outcome", "instants", "final")} != \
-            {k: again_end.get(k) for k in ("outcome", "instants", "final")}:
-        return False, "differs at the end: outcome, instants or final positions"
-    return True, f"matches: {what}"
+    recorded, again = _all_lines(path), _all_lines(tmp)
+    if recorded[0] != again[0]:
+        key = next((k for k in set(recorded[0]) | set(again[0]) if recorded[0].get(k) != again[0].get(k)), "?")
+        return False, f"differs in the header: {key}"
+    for a, b in zip(recorded[1:], again[1:]):
+        if a != b:
+            if "end" in a or "end" in b:
+                break
+            t = a.get("t", "?")
+            key = next((k for k in sorted(set(a) | set(b)) if a.get(k) != b.get(k)), "?")
+            return False, f"differs at {unit[:-1]} {t}: {key}"
+    if len(recorded) != len(again):
+        return False, f"differs in length: {len(recorded) - 2} lines recorded, {len(again) - 2} replayed"
+    if recorded[-1] != again[-1]:
+        key = next((k for k in sorted(set(recorded[-1]["end"]) | set(again[-1]["end"]))
+                    if recorded[-1]["end"].get(k) != again[-1]["end"].get(k)), "?")
+        return False, f"differs at the end: {key}"
+    return True, f"matches: {len(instants)} {unit}, {what}"

@@ -11,6 +11,7 @@ import shutil
 import subprocess
 import sys
 import time
+from fractions import Fraction
 from pathlib import Path
 
 import numpy as np
@@ -266,3 +267,93 @@ def test_the_player_shows_the_events_of_an_async_certificate(browser, tmp_path):
     for _ in range(3):
         browser.find_element("id", "step").click()
     assert _text(browser, "instant") == "event 3" and "by robot" in _text(browser, "case")
+
+
+# --- found by an independent review ---------------------------------------------------------------------
+
+
+def test_the_loop_keeps_its_shape_however_small(tmp_path):
+    from gatherlab.viz.animate import film_of
+    frames = film_of(LOOP, passes=40)["panels"][0]["frames"]
+
+    def sides(f):
+        p = f["pos"]
+        return sorted(float(np.hypot(*(p[i] - p[j]))) for i, j in ((0, 1), (1, 2), (0, 2)))
+    first = sides(frames[1])
+    for f in frames[1:-1:3]:  # every pass starts on a right isosceles triangle again, turned and smaller
+        assert np.allclose(sides(f), first, atol=1e-9), f["t"]
+    assert frames[-2]["r"] < 1e-17
+
+
+def test_tiny_and_huge_exact_configurations_are_traced_and_drawn(tmp_path):
+    for scale in (Fraction(1, 10 ** 320), Fraction(10 ** 320)):
+        cfg = [[str(Fraction(a) * scale) for a in p] for p in ([0, 0], [3, 1], [1, 4], [5, 2], [2, 2])]
+        (tmp_path / "c.json").write_text(json.dumps({"robots": cfg}))
+        trace = tmp_path / "c.jsonl"
+        r = gl("run", "--config", tmp_path / "c.json", "--arithmetic", "exact", "--seed", 2, "--trace", trace)
+        assert r.returncode == 0, r.stderr
+        from gatherlab.viz.animate import film_of
+        first = film_of(trace)["panels"][0]["frames"][0]
+        assert len({tuple(p) for p in first["pos"].round(6).tolist()}) == 5  # five points, not one
+        assert gl("replay", trace).returncode == 0
+
+
+def test_replay_compares_every_field(tmp_path):
+    trace = tmp_path / "a.jsonl"
+    gatherlab.simulate(n=5, seed=5, timing="async", crash=1, trace=trace)
+    lines = [json.loads(x) for x in trace.read_text().splitlines()]
+    for name, change in (("under_way", lambda L: L[4].__setitem__("under_way", [])),
+                         ("event", lambda L: L[4].__setitem__("event", "looks")),
+                         ("header", lambda L: L[0].__setitem__("arithmetic", "exact")),
+                         ("end", lambda L: L[-1]["end"].__setitem__("epochs", 99))):
+        changed = json.loads(json.dumps(lines))
+        change(changed)
+        (tmp_path / "b.jsonl").write_text("".join(json.dumps(x) + "\n" for x in changed))
+        r = gl("replay", tmp_path / "b.jsonl")
+        assert r.returncode == 1 and "differs" in r.stdout, (name, r.stdout, r.stderr)
+
+
+def test_replay_and_animate_run_no_code_a_file_names(tmp_path):
+    marker = tmp_path / "ran"
+    (tmp_path / "evil.py").write_text(f"open({str(marker)!r}, 'w').write('x')\ndef x(view, kernel):\n    pass\n")
+    trace = tmp_path / "t.jsonl"
+    gatherlab.simulate(n=3, seed=1, movement="rigid", trace=trace)
+    lines = [json.loads(x) for x in trace.read_text().splitlines()]
+    lines[0]["spec"]["algorithm"] = f"{tmp_path / 'evil.py'}:x"
+    trace.write_text("".join(json.dumps(x) + "\n" for x in lines))
+    r = gl("replay", trace)
+    assert r.returncode == 2 and "plugin" in r.stderr and not marker.exists()
+
+
+def test_bad_bytes_and_invalid_certificates_are_refused(tmp_path):
+    (tmp_path / "b.jsonl").write_bytes(b"\xff\xfe\n")
+    for cmd in (("replay", tmp_path / "b.jsonl"), ("animate", tmp_path / "b.jsonl", "--out", tmp_path / "b.html")):
+        r = gl(*cmd)
+        assert r.returncode == 2 and "UTF-8" in r.stderr, r.stderr
+    cert = json.loads(LOOP.read_text())
+    cert["permutation"] = [1, 1, 1]
+    (tmp_path / "bad.json").write_text(json.dumps(cert))
+    r = gl("animate", tmp_path / "bad.json", "--out", tmp_path / "bad.html")
+    assert r.returncode == 2 and "certif" in r.stderr and r.stderr.count("\n") == 1
+
+
+def test_thinning_keeps_every_flagged_instant(tmp_path):
+    trace = tmp_path / "v.jsonl"
+    r = gatherlab.simulate(n=5, algorithm="dp-restless", check_claims=True, arithmetic="exact", seed=1,
+                           max_instants=300, trace=trace)
+    flagged = {v["instant"] for v in r.violations}
+    assert len(flagged) > 10
+    from gatherlab.viz.animate import film_of, thin
+    film = thin(film_of(trace), 30)
+    frames = film["panels"][0]["frames"]
+    assert len(frames) == 30 and flagged <= {f["t"] for f in frames if f["violations"]}
+
+
+def test_a_title_cannot_break_the_player(browser, tmp_path):
+    from gatherlab.viz.animate import film_of, html
+    film = film_of(LOOP, passes=1)
+    film["title"] = 'x<!--<script>"/*FILM*/null{{title}}</script>'
+    (tmp_path / "t.html").write_text(html(film))
+    browser.get((tmp_path / "t.html").as_uri())
+    assert browser.execute_script("return window.player.count") == len(film["panels"][0]["frames"])
+    assert _text(browser, "title") == film["title"]

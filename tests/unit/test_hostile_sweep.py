@@ -261,4 +261,8 @@ def test_the_fast_engine_with_an_angle_group_across_pi():
     """free_toward sized its table after merging the group that straddles ±π: IndexError."""
     start = [(1, 0), (1e-200, 0), (2e-200, 2e-200), (0.5, 0.3), (0.1, -0.2)]
     r = gatherlab.simulate(start, scheduler="round-robin", movement="rigid", seed=1, engine="fast")
-    assert r.outcome == "gathered"
+    # two robots 1e-200 apart, well within eps of each other, each on the other's way to the maximal point:
+    # the per-robot rules block both for ever (the careful move's on_segment includes its ends), a repeat
+    assert r.outcome == "cycle detected"
+    rules = gatherlab.decide_all(r.final, frames="global")["robots"]
+    assert {x["action"] for x in rules} == {"at-pmax", "blocked"}
