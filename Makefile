@@ -3,6 +3,8 @@ PYTHON ?= python3
 VENV   ?= .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed
+# the test suite on every core (pytest-xdist; each test file stays on one worker)
+JOBS   ?= $(shell nproc 2>/dev/null || echo 2)
 
 .PHONY: run test setup clean
 
@@ -23,7 +25,7 @@ test: $(STAMP)
 	scripts/system-deps
 	$(BIN)/ruff check gatherlab tests scripts benchmarks
 	$(BIN)/mypy
-	$(BIN)/python -m pytest
+	$(BIN)/python -m pytest -n $(JOBS) --dist loadfile
 
 clean:
 	rm -rf $(VENV) build *.egg-info .pytest_cache .hypothesis
