@@ -13,7 +13,7 @@ Float arrays (``float_decide``), per instant with m occupied points:
   few others do), then Boundary/Inside for every point at once;
 * ``move_to_carefully``: the per-robot rules' ``on_segment`` test for pairs of
   occupied points, written with dot and cross products of their offsets from
-  the target (:func:`on_segments`); every pair up to 2,048 points, beyond that
+  the target (:func:`on_segments`); every pair up to 32 points, beyond that
   only the pairs the angles about the target leave possible;
 * the frame-dependent tie of ``choose_closest_position`` is decided, for the
   robots at a tie point only, in each robot's own frame (the same frame the
@@ -86,8 +86,9 @@ def hull_candidates(pts: np.ndarray, eps: float) -> np.ndarray:
 
 
 #: up to this many occupied points the careful move tests every pair; beyond, only
-#: the pairs that the angles around the target leave possible
-PAIRWISE = 2048
+#: the pairs that the angles around the target leave possible (faster from about
+#: 30 points on: 0.25 ms against 110 ms at 1,000)
+PAIRWISE = 32
 
 
 def on_segments(vi: np.ndarray, ri: np.ndarray, vj: np.ndarray, rj: np.ndarray, eps: float) -> np.ndarray:

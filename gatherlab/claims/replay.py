@@ -20,15 +20,24 @@ def step_frames(step, config, kernel):
     return out
 
 
+def transitions(cert: dict, alg, detection: str, kernel):
+    """The transitions (:class:`~gatherlab.engine.transition.Step`) of a
+    certificate's steps under ``kernel``, one per step, in order."""
+    config = Configuration(tuple((kernel.num(Fraction(x)), kernel.num(Fraction(y))) for x, y in cert["initial"]))
+    for step in cert["steps"]:
+        lam = {int(r): kernel.num(Fraction(v)) for r, v in step["stops"].items()}
+        s = transition(config, set(step["active"]), frames=step_frames(step, config, kernel), algorithm=alg,
+                       kernel=kernel, detection=detection, stop=lambda r, q, d, lam=lam: lam.get(r, kernel.num(1)))
+        yield s
+        config = s.after
+
+
 def replay(cert: dict, alg, detection: str, kernel):
     """The configurations, cases and claim failures of a certificate's steps under ``kernel``."""
     config = Configuration(tuple((kernel.num(Fraction(x)), kernel.num(Fraction(y))) for x, y in cert["initial"]))
     configs, cases, fails = [config], [], []
     an = Analysis(config, kernel)
-    for t, step in enumerate(cert["steps"]):
-        lam = {int(r): kernel.num(Fraction(v)) for r, v in step["stops"].items()}
-        s = transition(config, set(step["active"]), frames=step_frames(step, config, kernel), algorithm=alg,
-                       kernel=kernel, detection=detection, stop=lambda r, q, d, lam=lam: lam.get(r, kernel.num(1)))
+    for t, s in enumerate(transitions(cert, alg, detection, kernel)):
         after = Analysis(s.after, kernel)
         fails.extend((f.claim, f.instant) for f in check_transition(s, t, kernel, before=an, after=after))
         config, an = s.after, after

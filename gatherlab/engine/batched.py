@@ -103,7 +103,8 @@ def run_batch(P0: np.ndarray, *, decide: Callable, scheduler, movement, stop_key
     two_points = ((cnt == cnt[:, :1]) & (2 * cnt[:, :1] == n)).all(axis=1) & (n % 2 == 0)
     if random_scheduler:
         outcome[(outcome == RUNNING) & two_points] = BIVALENT
-    start_gathered = (outcome == RUNNING) & _gathered(P)
+    now_gathered = _gathered(P)  # per run, of its current configuration (kept up to date below)
+    start_gathered = (outcome == RUNNING) & now_gathered
     at[start_gathered] = 0
     cl_pending[start_gathered] = True
     cl_left[start_gathered] = n
@@ -129,7 +130,7 @@ def run_batch(P0: np.ndarray, *, decide: Callable, scheduler, movement, stop_key
         eps = np.zeros(len(live))
         unsure = np.zeros(len(live), dtype=bool)
         failed = np.zeros(len(live), dtype=bool)
-        go = ~_gathered(Pl)
+        go = ~now_gathered[live]
         with np.errstate(over="raise", invalid="raise", divide="raise", under="ignore"):
             if go.any():
                 try:
@@ -194,6 +195,7 @@ def run_batch(P0: np.ndarray, *, decide: Callable, scheduler, movement, stop_key
         pending[live], left[live] = pend, lft
         # the closure window
         gathered = _gathered(new)
+        now_gathered[live] = gathered
         broken = open_ & ~gathered
         if broken.any():
             hand_back(live[broken], "a gathered configuration broke up (a closure violation)")

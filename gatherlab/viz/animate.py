@@ -41,13 +41,8 @@ POSITION_BUDGET = 4_000_000
 
 
 def _float(v) -> float:
-    if isinstance(v, str):
-        f = Fraction(v)
-        try:
-            return f.numerator / f.denominator
-        except OverflowError:
-            return math.inf if f > 0 else -math.inf
-    return float(v)
+    """A trace's number (a float, or an exact one as a string) as a float, ±inf beyond the range."""
+    return _fl(Fraction(v)) if isinstance(v, str) else float(v)
 
 
 def _pts(rows) -> np.ndarray:

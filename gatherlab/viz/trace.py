@@ -40,9 +40,8 @@ from ..claims.artefact import check_artefact
 from ..claims.certificate import Certificate
 from ..claims.certify_async import certify_any, check_async
 from ..claims.certify import Invalid, check, resolve_algorithm
-from ..claims.replay import step_frames, unrolled
+from ..claims.replay import transitions, unrolled
 from ..engine.asynchrony import AsyncSimulation, AsyncState, Phase, look, look_together, move
-from ..engine.transition import transition
 from ..geometry.frames import Frame
 from ..errors import GatherlabError
 from ..experiments.run import build, uses_events
@@ -189,9 +188,9 @@ def run_with_trace(spec, path, *, observers=(), record: bool = False):
     kernel = make_kernel(spec.arithmetic, tolerance=spec.value("tolerance") if spec.arithmetic != "exact" else 0.0)
     header = {"source": "run", "algorithm": spec.algorithm_object.name, "n": spec.robots, "arithmetic": kernel.name,
               "spec": spec.to_dict()}
-    writer = TraceWriter(path, header, kernel)
-    sim = build(spec, record=record, observers=list(observers) if uses_events(spec) else [*observers, writer])
-    if isinstance(sim, AsyncSimulation):
+    if uses_events(spec):
+        sim = build(spec, record=record, observers=list(observers))
+        assert isinstance(sim, AsyncSimulation)
         events = EventWriter(path, {**header, "timing": "events"}, kernel)
         events.open()
         events.crashed = sim.crashed  # the run's own set, as it grows
@@ -199,7 +198,8 @@ def run_with_trace(spec, path, *, observers=(), record: bool = False):
         result = sim.run()
         events.close(result)
         return result
-    result = sim.run()
+    writer = TraceWriter(path, header, kernel)
+    result = build(spec, record=record, observers=[*observers, writer]).run()
     writer.close(result)
     return result
 
@@ -359,10 +359,7 @@ def certificate_trace(cert: dict, passes: int, path=None, *, source: str = "cert
     config = Configuration(tuple((k.num(Fraction(x)), k.num(Fraction(y))) for x, y in cert["initial"]))
     out = _out(k)
     lines = []
-    for t, step in enumerate(long["steps"]):
-        lam = {int(r): k.num(Fraction(v)) for r, v in step["stops"].items()}
-        s = transition(config, set(step["active"]), frames=step_frames(step, config, k), algorithm=alg, kernel=k,
-                       detection=detection, stop=lambda r, q, d, lam=lam: lam.get(r, k.num(1)))
+    for t, s in enumerate(transitions(long, alg, detection, k)):
         steps = {rs.robot: rs for rs in s.steps}
         active = sorted(steps)
         line = {"t": t, "positions": [[out(x), out(y)] for x, y in config.positions], "active": active,
