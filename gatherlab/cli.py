@@ -388,11 +388,15 @@ def summary(r, plot_file=None, held=None) -> str:
         more = f" and {len(r.rescaled) - 3} more times" if len(r.rescaled) > 3 else ""
         lines.append(f"float range: the coordinates were rescaled {said}{more} (exactly; reported in true units)")
     for v in r.violations:
-        lines.append(f"claim failed: {v['claim']} at instant {v['instant']}: {v['detail']}")
+        lines.append(f"claim failed: {v['claim']} at {unit} {v['instant']}: {v['detail']}")
     if p.get("check_claims") and not r.violations:
-        lines.append("claims: every monitored claim held on this execution"
-                     + (f" ({', '.join(held)}: the claims {r.spec['algorithm'] if r.spec else 'the algorithm'} "
-                        f"is held to)" if held else ""))
+        who = r.spec['algorithm'] if r.spec else 'the algorithm'
+        if "claims_watched" in p:  # the event loop checks the claims that have a meaning for one event
+            lines.append(f"claims: every monitored claim held on this execution ({', '.join(p['claims_watched'])} "
+                         f"after every event, of the claims {who} is held to: {', '.join(held or ())})")
+        else:
+            lines.append("claims: every monitored claim held on this execution"
+                         + (f" ({', '.join(held)}: the claims {who} is held to)" if held else ""))
     if plot_file:
         lines.append(f"plot: {plot_file}")
     return "\n".join(lines)

@@ -104,10 +104,8 @@ def check_transition(step, t: int, kernel, *, claims=SAFETY, before: Analysis | 
     cb, ca = step.before, step.after
     if "closure" in claims and cb.is_gathered and not ca.is_gathered:
         out.append(Failure("closure", t + 1, "gathered at t, not at t+1"))
-    if "cas1" in claims and len(A.max_points) == 1:
-        if len(B.max_points) != 1 or B.max_points[0] != A.max_points[0]:
-            out.append(Failure("cas1", t + 1, f"MaxP was {{{_pt(A.max_points[0], kernel)}}}, became "
-                               f"{len(B.max_points)} point(s): {', '.join(_pt(p, kernel) for p in B.max_points[:4])}"))
+    if "cas1" in claims:
+        out.extend(_cas1(A, B, t + 1, kernel))
     if "cas2" in claims and len(A.max_points) == 2:
         if len(B.max_points) >= 3:
             out.append(Failure("cas2", t + 1, f"|MaxP| went from 2 to {len(B.max_points)}"))
@@ -143,6 +141,31 @@ def check_transition(step, t: int, kernel, *, claims=SAFETY, before: Analysis | 
             out.append(Failure("triv", t + 1, "every SEC point was pushed inside, yet the SEC did not shrink"))
     if "sechull" in claims:
         out.extend(check_configuration(step.after, t + 1, kernel, analysis=B))
+    return out
+
+
+def _cas1(A: Analysis, B: Analysis, t: int, kernel) -> list[Failure]:
+    """Lemma cas1 from A to B: a unique maximal point stays unique and where it is."""
+    if len(A.max_points) != 1 or (len(B.max_points) == 1 and B.max_points[0] == A.max_points[0]):
+        return []
+    return [Failure("cas1", t, f"MaxP was {{{_pt(A.max_points[0], kernel)}}}, became "
+                    f"{len(B.max_points)} point(s): {', '.join(_pt(p, kernel) for p in B.max_points[:4])}")]
+
+
+#: The safety claims an event of the event loop is checked against (:func:`check_event`):
+#: the configuration's property and Lemma cas1, which the ASYNC hunt watches too. The
+#: other lemmas are statements about SSYNC instants (a robot on the SEC moved towards
+#: its centre, every SEC point pushed in), with no meaning for one robot's event.
+EVENT_SAFETY = ("cas1", "sechull")
+
+
+def check_event(before: Analysis, after: Analysis, t: int, kernel, claims=EVENT_SAFETY) -> list[Failure]:
+    """The claims of :data:`EVENT_SAFETY` in ``claims`` on one event of the event
+    loop (``before`` -> ``after``, every robot where it is, robots under way
+    mid-path); ``t`` is the event's index (as the certifier names it)."""
+    out = _cas1(before, after, t, kernel) if "cas1" in claims else []
+    if "sechull" in claims:
+        out.extend(check_configuration(after.config, t, kernel, analysis=after))
     return out
 
 
@@ -198,25 +221,36 @@ class ClaimMonitor:
     cycle, as an observer of the run loop (``run --check-claims``): the claims
     the algorithm is held to (its :class:`~gatherlab.algorithms.base.Capabilities`;
     Algorithm 1's lemmas only for Dieudonné–Petit and the algorithms on its rules).
+    On the event loop (ASYNC, lights, limited visibility, crash faults) the claims
+    of :data:`EVENT_SAFETY` are checked after every event (``events=True``; Lemma
+    cas1 not with limited visibility or crash faults, where it is not claimed).
 
     Closure is left to the loop's own closure window, which the outcome rests on.
     """
 
     needs_steps = True
 
-    def __init__(self, kernel, detection: str, n: int, held=tuple(CLAIMS)):
+    def __init__(self, kernel, detection: str, n: int, held=tuple(CLAIMS), *, events: bool = False,
+                 faults: bool = False):
         self.kernel, self.detection, self.n = kernel, detection, n
         self.held = tuple(held)
-        self.claims = {c: SAFETY[c] for c in SAFETY if c != "closure" and c in self.held}
+        self.claims = {c: SAFETY[c] for c in SAFETY if c != "closure" and c in self.held
+                       and (not events or c in EVENT_SAFETY) and not (faults and c == "cas1")}
+        self.events = events
         # the lemmas read Algorithm 1's analysis of each configuration; without them nothing is computed
-        self.needs_analysis = bool(self.claims) or any(c in self.held for c in PROGRESS)
+        self.needs_analysis = bool(self.claims) or (not events and any(c in self.held for c in PROGRESS))
         self.analysis: Analysis | None = None
+
+    @property
+    def watched(self) -> tuple:
+        """The claims this monitor checks (with closure, which the loop watches)."""
+        return ("closure", *self.claims)
 
     def start(self, state, backend) -> list[dict]:
         if not self.needs_analysis:
             return []
         self.analysis = Analysis(state, self.kernel)
-        if "sechull" not in self.held:
+        if "sechull" not in self.claims:
             return []
         return [f.to_dict() for f in check_configuration(state, 0, self.kernel, analysis=self.analysis)]
 
@@ -228,8 +262,16 @@ class ClaimMonitor:
     def step(self, t: int, before, after, report) -> list[dict]:
         if not self.claims:
             return []
-        new = Analysis(report.step.after, self.kernel)
-        failures = check_transition(report.step, t, self.kernel, claims=self.claims, before=self.analysis, after=new)
+        if report.step is None:  # an event of the event loop
+            if not report.moved:
+                return []
+            new = Analysis(after, self.kernel)
+            assert self.analysis is not None  # start() made it
+            failures = check_event(self.analysis, new, t, self.kernel, self.claims)
+        else:
+            new = Analysis(report.step.after, self.kernel)
+            failures = check_transition(report.step, t, self.kernel, claims=self.claims, before=self.analysis,
+                                        after=new)
         self.analysis = new
         return [f.to_dict() for f in failures]
 

@@ -28,7 +28,7 @@ from __future__ import annotations
 import time
 from dataclasses import dataclass, replace
 from fractions import Fraction
-from typing import Callable
+from typing import Callable, Sequence
 
 import numpy as np
 
@@ -38,7 +38,7 @@ from ..model.configuration import Configuration
 from ..model.visibility import components
 from ..geometry.arrays import extent, occupied
 from .backends import fast_unavailable
-from .loop import float_verdict
+from .loop import FairnessCheck, Observer, Trajectory, check_record, float_verdict
 from .outcome import Outcome, RunResult
 from .transition import _Snap, decide
 
@@ -497,6 +497,11 @@ class FaithfulEvents:
         return state.config.positions
 
     @staticmethod
+    def configuration(state: AsyncState) -> Configuration:
+        """Every robot where it is (under way: where its last move left it)."""
+        return state.config
+
+    @staticmethod
     def on_one_point(state: AsyncState) -> bool:
         return state.config.is_gathered
 
@@ -646,6 +651,11 @@ class VectorEvents:
         return st.P
 
     @staticmethod
+    def configuration(st: ArrayState) -> Configuration:
+        """Every robot where it is, as a :class:`Configuration` of floats."""
+        return Configuration(tuple((float(x), float(y)) for x, y in st.P))
+
+    @staticmethod
     def on_one_point(st: ArrayState) -> bool:
         return bool((st.P == st.P[0]).all())
 
@@ -660,11 +670,13 @@ def async_events(engine: str, **parts):
 
 
 def async_engine(engine: str, algorithm, kernel_exact: bool, detection: str, limited: bool = False,
-                 timing: Timing = LC_ATOMIC) -> str:
+                 timing: Timing = LC_ATOMIC, needs_steps: bool = False) -> str:
     """``auto``: the array events where the algorithm has a vectorized path that
-    supports the model and the arithmetic is float; the faithful ones elsewhere.
+    supports the model and the arithmetic is float; the faithful ones elsewhere
+    (and where an observer, the claim monitor, reads the exact configurations).
     ``fast`` where that is not so is an error saying why."""
     why = fast_unavailable(algorithm, detection) or (
+        "the claims are checked on the faithful events (--check-claims)" if needs_steps else None) or (
         "the ASYNC array events are float only (exact ASYNC runs are faithful)" if kernel_exact else
         "the vectorized paths see every robot (limited visibility runs on the faithful events)" if limited else
         f"the ASYNC array events are lc-atomic (ASYNC model {timing.model} runs on the faithful events)"
@@ -842,6 +854,29 @@ class InstantEvents:
         return ("move", ev[1], lam, True)
 
 
+@dataclass(frozen=True)
+class EventReport:
+    """What observers learn of one event, the event loop's
+    :class:`~gatherlab.engine.backends.InstantReport`: the event as played, its
+    kind (``look``, ``compute`` or ``move``), the robots acting, whether it moved
+    one and how far, and the case of the last Look's decision. Observers are
+    handed the configurations before and after it: every robot where it is,
+    robots under way mid-path (with SSYNC as instants, only the configurations
+    between instants: a state with part of an instant's moves made is none of the
+    execution's, and ``before`` is the one the instant started from)."""
+
+    unit = "event"
+
+    event: tuple
+    kind: str
+    robots: tuple
+    moved: bool
+    distance: float
+    case: str
+    step: None = None  # no per-robot Step of an SSYNC instant
+    tie: bool = False
+
+
 def run_async(config: Configuration, *, algorithm, scheduler, frames, kernel, detection: str, sigma,
               max_events: int = 100_000) -> dict:
     """One ASYNC execution (:class:`AsyncSimulation`) as a plain dict: the outcome,
@@ -869,8 +904,12 @@ class AsyncSimulation:
 
     def __init__(self, initial: Configuration, *, algorithm, scheduler, frames, kernel, detection: str, sigma,
                  max_events: int, max_bits: int, parameters: dict, spec: dict | None, seed, engine: str = "faithful",
-                 colours=None, visibility=None, crashes=None, timing: Timing = LC_ATOMIC):
+                 colours=None, visibility=None, crashes=None, timing: Timing = LC_ATOMIC,
+                 observers: "Sequence[Observer]" = (), record: bool = False):
         self.initial, self.algorithm, self.scheduler, self.frames = initial, algorithm, scheduler, frames
+        self.observers, self.record = list(observers), record
+        if record:
+            check_record(initial.n)
         self.kernel, self.detection, self.sigma = kernel, detection, sigma
         self.max_events, self.max_bits = max_events, max_bits
         self.parameters, self.spec, self.seed = parameters, spec, seed
@@ -917,8 +956,8 @@ class AsyncSimulation:
         case_counts: dict[str, int] = {}
         distance = 0.0
         looks = 0
-        idle = np.zeros(self.initial.n, dtype=np.int64)
-        max_idle = 0
+        fairness = FairnessCheck(self.initial.n, self.scheduler.bound, self.scheduler.name, enforce=False)
+        last_case = ""  # the case of the last Look's decision
         gathered_at = closure_epochs = None
         self.played: list[tuple] = []
         outcome: Outcome | None = None
@@ -926,6 +965,10 @@ class AsyncSimulation:
         biggest = 0
         e = 0
         graph = [[0, components(ev_.positions(state), self.visibility)]] if self.visibility is not None else None
+        watched = ev_.configuration(state) if self.observers or self.record else None  # the last one observed
+        for o in self.observers:
+            violations.extend(o.start(watched, ev_))
+        trajectory = Trajectory(self.initial.n, watched) if self.record else None
         if self._gathered(state):
             gathered_at, closure_epochs = 0, 0
         elif not k.exact:
@@ -959,10 +1002,9 @@ class AsyncSimulation:
             state_before = state
             group = ev[1] if ev[0] == "looks" else (ev[1],)
             r = group[0]
-            idle += 1
-            idle[list(group) + sorted(self.crashed)] = 0  # a crashed robot is not owed a turn
-            max_idle = max(max_idle, int(idle.max()))
+            fairness.tick(list(group) + sorted(self.crashed))  # a crashed robot is not owed a turn
             ended = False
+            moved = 0.0
             if ev[0] == "compute":  # split models: the end of a Compute (its new light shown)
                 state = self._event(ev_.compute, e, state, r, e)
             elif ev[0] in ("look", "looks"):
@@ -975,7 +1017,7 @@ class AsyncSimulation:
                 for r in group:
                     epochs.look(r, e)
                     looks += 1
-                    case = ev_.case(state, r)
+                    case = last_case = ev_.case(state, r)
                     if gathered_at is None:
                         if not cases or cases[-1] != case:
                             cases.append(case)
@@ -984,7 +1026,8 @@ class AsyncSimulation:
                 before = ev_.position(state, r)
                 state = self._event(ev_.move, e, state, r, ev[2], ev[3], self.sigma[r])
                 after = ev_.position(state, r)
-                distance += float(k.sq_dist(before, after)) ** 0.5
+                moved = float(k.sq_dist(before, after)) ** 0.5
+                distance += moved
                 if ev[3]:
                     ended = epochs.end(r, e)
                 if k.exact:
@@ -999,6 +1042,15 @@ class AsyncSimulation:
             if self.on_event is not None:
                 self.on_event(e, ev, state_before, state, ev_)
             e += 1
+            if watched is not None and not (isinstance(self.scheduler, InstantEvents) and self.scheduler.queue):
+                now_at = ev_.configuration(state)
+                report = EventReport(ev, "looks" if ev[0] == "looks" else ev[0], tuple(group), moved > 0, moved,
+                                     last_case)
+                for o in self.observers:
+                    violations.extend(o.step(e - 1, watched, now_at, report))
+                watched = now_at
+                if trajectory is not None and ev[0] == "move" and trajectory.keeps(e):
+                    trajectory.add(e, now_at)
             gathered = self._gathered(state)
             if not k.exact:
                 # float: no deciding by round-off (the same guard as the SSYNC engine's)
@@ -1012,19 +1064,21 @@ class AsyncSimulation:
                 now = components(ev_.positions(state), self.visibility)
                 if now != graph[-1][1]:
                     if graph[-1][1] == 1 and capabilities(self.algorithm).keeps_connectivity:
-                        violations.append({"claim": "connectivity", "instant": e, "detail": f"robot {r}'s move "
+                        violations.append({"claim": "connectivity", "instant": e - 1, "detail": f"robot {r}'s move "
                                            f"splits the connected visibility graph into {now} components"})
                     graph.append([e, now])
             if gathered_at is None and gathered:
                 gathered_at, closure_epochs = e, epochs.done
             elif gathered_at is not None and not gathered:
                 # a gathered state came apart: closure broken
-                violations.append({"claim": "closure", "instant": e, "detail": f"robot {r} left the gathering "
-                                   f"point at event {e}"})
+                violations.append({"claim": "closure", "instant": e - 1, "detail": f"robot {r} left the gathering "
+                                   f"point at event {e - 1}"})
                 gathered_at = closure_epochs = None
             if gathered_at is not None and (ended or crash_ended) and epochs.done > closure_epochs:
                 outcome = Outcome.GATHERED
         done = outcome == Outcome.GATHERED
+        for o in self.observers:
+            violations.extend(o.finish(outcome, e, None, list(case_counts)))
         self.state = state
         out = k.to_output
         final = [ev_.position(state, i) for i in range(self.initial.n)]
@@ -1035,11 +1089,12 @@ class AsyncSimulation:
             epochs=closure_epochs if done else epochs.done,
             point=[out(final[first][0]), out(final[first][1])] if done else None, n=self.initial.n, seed=self.seed,
             cases=cases, case_instants=case_counts, distance=distance, activations=looks, violations=violations,
-            cycle=None, fairness={"bound": self.scheduler.bound, "max_idle": max_idle},
+            cycle=None, fairness={"bound": fairness.bound, "max_idle": fairness.max_idle},
             max_bits=biggest if k.exact else None, parameters=self.parameters, engine=ev_.name,
             wall_seconds=round(time.perf_counter() - wall, 6), final=[[out(x), out(y)] for x, y in final],
             spec=self.spec, colours=colours,
-            visibility=None if graph is None else {"V": out(self.visibility), "components": graph})
+            visibility=None if graph is None else {"V": out(self.visibility), "components": graph},
+            trajectory=None if trajectory is None else trajectory.finish(ev_.configuration(state), e))
 
 
 class ReplayAsync:

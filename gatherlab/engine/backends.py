@@ -46,6 +46,8 @@ def _length(a, b) -> float:
 class InstantReport:
     """What the run loop needs to know of one instant, from any backend."""
 
+    unit = "instant"  # what observers count (the event loop's reports count events)
+
     active: np.ndarray
     moved: bool
     distance: float

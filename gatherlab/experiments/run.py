@@ -65,12 +65,14 @@ def build(spec: RunSpec, *, record: bool = False,
     n = spec.robots
     if record:
         check_record(n)  # before the start is generated
-    if spec.check_claims:
-        observers.append(ClaimMonitor(kernel, spec.multiplicity, n, capabilities(alg).claims))
     events = uses_events(spec)
-    engine = async_engine(spec.engine, alg, kernel.exact, spec.multiplicity,
-                          limited=spec.visibility is not None or spec.crash is not None,
-                          timing=Timing(spec.value("async_model") or "lc-atomic", spec.value("reads") or "atomic")) \
+    limited = spec.visibility is not None or spec.crash is not None
+    if spec.check_claims:
+        observers.append(ClaimMonitor(kernel, spec.multiplicity, n, capabilities(alg).claims, events=events,
+                                      faults=limited))
+    engine = async_engine(spec.engine, alg, kernel.exact, spec.multiplicity, limited=limited,
+                          timing=Timing(spec.value("async_model") or "lc-atomic", spec.value("reads") or "atomic"),
+                          needs_steps=any(o.needs_steps for o in observers)) \
         if events else choose_engine(spec.engine, alg, spec.multiplicity,
                                      needs_steps=any(o.needs_steps for o in observers))
     start = None
@@ -140,9 +142,6 @@ def initial_colours(alg: Any, given, n: int, rng) -> list | None:
 def _build_async(spec: RunSpec, st, alg, kernel, start, observers, record, engine: str) -> AsyncSimulation:
     """An ASYNC run (``timing="async"``): the random, round-robin or replay event scheduler, on
     the faithful events or (``engine`` fast) the algorithm's vectorized path."""
-    if observers or record:
-        raise GatherlabError("timing async records no trajectory and takes no observer yet (no --plot, no "
-                             "progress line)")
     n = spec.robots
     rigid = spec.movement == "rigid"
     k, k_fair = spec.value("k"), spec.value("k_fair")
@@ -176,6 +175,11 @@ def _build_async(spec: RunSpec, st, alg, kernel, start, observers, record, engin
         **({} if rigid else {"sigma": [out(s) for s in sigma]}), "arithmetic": kernel.name,
         "frames": spec.frames, "multiplicity": spec.multiplicity, "max_instants": spec.max_instants,
         "max_bits": spec.value("max_bits"), "seed": spec.seed,
+        # the claims checked after every event (those of the event loop: closure, cas1, sechull)
+        **({"check_claims": True, "claims_watched": [*next(o.watched for o in observers if isinstance(o, ClaimMonitor)),
+                                                     *(["connectivity"] if spec.visibility is not None and
+                                                       capabilities(alg).keeps_connectivity else [])]}
+           if spec.check_claims else {}),
         "initial": [[out(x), out(y)] for x, y in start.positions],
         "engine": "async-fast" if engine == "fast" else "async",
     }
@@ -184,7 +188,7 @@ def _build_async(spec: RunSpec, st, alg, kernel, start, observers, record, engin
                            max_bits=spec.value("max_bits") or 0, parameters=parameters, spec=spec.to_dict(),
                            seed=spec.seed, engine=engine, colours=colours,
                            visibility=None if spec.visibility is None else kernel.num(Fraction(spec.visibility)),
-                           crashes=crashes, timing=timing)
+                           crashes=crashes, timing=timing, observers=observers, record=record)
 
 
 def run(spec: RunSpec, *, record: bool = False, observers: Sequence[Observer] = ()) -> RunResult:

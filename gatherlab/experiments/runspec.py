@@ -189,22 +189,18 @@ class RunSpec:
             raise GatherlabError(f"{alg.name} computes square roots: it runs in float arithmetic, not exact")
         if self.crash is not None:
             set_("crash", _crash(self.crash, self.robots))
-            if self.engine == "fast" or self.check_claims:
-                raise GatherlabError(f"{'engine fast' if self.engine == 'fast' else 'check_claims'} does not apply "
-                                     f"to crash faults (they run on the faithful event engine)")
+            if self.engine == "fast":
+                raise GatherlabError("engine fast does not apply to crash faults (they run on the faithful event "
+                                     "engine)")
         if self.visibility is not None:
             set_("visibility", exact_str(check_visibility(self.visibility, self.arithmetic == "exact")))
-            for name, bad in (("engine fast", self.engine == "fast"), ("check_claims", self.check_claims)):
-                if bad:
-                    raise GatherlabError(f"{name} does not apply to limited visibility (it runs on the faithful "
-                                         f"event engine; the monitors read whole views)")
+            if self.engine == "fast":
+                raise GatherlabError("engine fast does not apply to limited visibility (it runs on the faithful "
+                                     "event engine)")
         if capabilities(alg).luminous:
             if self.engine == "fast":
                 raise GatherlabError("engine fast does not apply to luminous robots (their lights run on the "
                                      "faithful event engine)")
-            if self.check_claims:
-                raise GatherlabError("check_claims does not apply to luminous robots (the monitors read SSYNC "
-                                     "instants without lights)")
         elif self.value("timing") == "ssync" and self.visibility is None:
             choose_engine(self.engine, alg, self.multiplicity, needs_steps=self.check_claims)
         else:
@@ -247,8 +243,6 @@ class RunSpec:
                 raise GatherlabError(f"{name} does not apply to the {self.scheduler} ASYNC scheduler (" + (
                     "each robot's turn is one event: it is 1-ASYNC and 1-fair already)" if self.scheduler ==
                     "round-robin" else "the events are given)"))
-        if self.check_claims:
-            raise GatherlabError("check_claims does not apply to timing async (the monitors read SSYNC instants)")
 
     def _check_colours(self, set_, alg) -> None:
         """Lights: the initial colours of luminous robots — one name for every

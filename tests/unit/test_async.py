@@ -170,7 +170,6 @@ def test_round_robin_by_event_and_epochs():
     ({"timing": "sometimes"}, "unknown timing"),
     ({"timing": "async", "arithmetic": "exact", "scheduler": "fsync"}, "takes the scheduler random or round-robin"),
     ({"timing": "async", "arithmetic": "exact", "p": 0.5}, "p does not apply to timing async"),
-    ({"timing": "async", "arithmetic": "exact", "check_claims": True}, "check_claims does not apply"),
     ({"timing": "async", "arithmetic": "exact", "engine": "fast"}, "array events are float only"),
     ({"timing": "async", "algorithm": "dp-restless", "engine": "fast"}, "no vectorized path|no fast engine"),
     ({"timing": "async", "arithmetic": "exact", "k": 0}, "k must be a whole number >= 1"),

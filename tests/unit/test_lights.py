@@ -125,7 +125,6 @@ def test_runs_with_lights_through_the_api():
     ({"algorithm": "viglietta-2", "colours": ("white",) * 3}, "one per robot"),
     ({"algorithm": "viglietta-2", "colours": 7}, "colours must be"),
     ({"algorithm": "viglietta-2", "engine": "fast"}, "engine fast does not apply to luminous robots"),
-    ({"algorithm": "viglietta-2", "check_claims": True}, "check_claims does not apply to luminous robots"),
 ])
 def test_bad_light_options_are_refused(options, message):
     with pytest.raises(GatherlabError, match=message):

@@ -142,7 +142,6 @@ def test_the_report_and_the_cli(tmp_path, capsys):
     ({"visibility": "-1/2"}, "visibility must be a positive number"),
     ({"visibility": "x"}, "visibility must be a positive number"),
     ({"visibility": "1", "engine": "fast"}, "engine fast does not apply to limited visibility"),
-    ({"visibility": "1", "check_claims": True}, "check_claims does not apply to limited visibility"),
 ])
 def test_bad_visibility_options_are_refused(options, message):
     with pytest.raises(GatherlabError, match=message):

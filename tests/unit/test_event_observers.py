@@ -1,0 +1,137 @@
+"""The event loop (ASYNC, lights, limited visibility, crash faults) runs the run
+loop's observers, claim monitors, trajectories and progress lines, as the SSYNC
+loop does."""
+import re
+from fractions import Fraction as F
+
+import pytest
+
+import gatherlab
+from gatherlab.claims.monitors import EVENT_SAFETY, ClaimMonitor
+from gatherlab.engine.asynchrony import EventReport
+from gatherlab.engine.loop import Progress
+from gatherlab.errors import GatherlabError
+from gatherlab.geometry.kernel import ExactKernel
+
+CARELESS = [(0, 0), (0, 0), (0, 0), (1, 0), (1, 0), (2, 0)]  # |MaxP| = 1; (2,0) heads for (0,0) through (1,0)
+STOP_ON_IT = [("look", 5), ("move", 5, "1/2", True)]
+
+
+class Recorder:
+    needs_steps = False
+
+    def __init__(self):
+        self.calls = []
+
+    def start(self, state, backend):
+        self.calls.append(("start", state))
+        return []
+
+    def step(self, t, before, after, report):
+        self.calls.append(("step", t, before, after, report))
+        return []
+
+    def finish(self, outcome, t, cycle, cases_seen):
+        self.calls.append(("finish", outcome, t, cycle, list(cases_seen)))
+        return []
+
+
+@pytest.mark.filterwarnings("ignore:n = 6 is even")
+def test_check_claims_finds_cas1_on_one_asynchronous_move():
+    r = gatherlab.simulate(CARELESS, algorithm="dp-careless-maxp1", timing="async", scheduler="replay",
+                           events=STOP_ON_IT, arithmetic="exact", frames="global", seed=0, check_claims=True)
+    assert [v["claim"] for v in r.violations] == ["cas1"]
+    assert r.violations[0]["instant"] == 1 and "became 2 point(s)" in r.violations[0]["detail"]
+    # the paper's algorithm, on the same events: the robot is blocked by (1,0) and the lemma holds
+    ok = gatherlab.simulate(CARELESS, algorithm="dieudonne-petit", timing="async", scheduler="replay",
+                            events=STOP_ON_IT[:1] + [("move", 5, "1", True)], arithmetic="exact",
+                            frames="global", seed=0, check_claims=True)
+    assert ok.violations == [] and ok.parameters["claims_watched"] == ["closure", "cas1", "sechull"]
+
+
+def test_the_claims_of_an_event_are_those_with_a_meaning_for_one_event():
+    k = ExactKernel()
+    m = ClaimMonitor(k, "strong", 5, ("closure", "cas1", "cas2", "tam", "truc", "triv", "sechull"), events=True)
+    assert m.watched == ("closure", *EVENT_SAFETY)
+    faults = ClaimMonitor(k, "strong", 5, ("closure", "cas1", "sechull"), events=True, faults=True)
+    assert faults.watched == ("closure", "sechull")  # Lemma cas1 is not claimed under crashes or limited sight
+    plain = ClaimMonitor(k, "strong", 5, ("closure", "gathering"), events=True)
+    assert plain.watched == ("closure",) and not plain.needs_analysis
+
+
+def test_observers_see_every_event_of_an_asynchronous_run():
+    rec = Recorder()
+    r = gatherlab.simulate(n=5, seed=3, timing="async", arithmetic="exact", observers=[rec])
+    steps = [c for c in rec.calls if c[0] == "step"]
+    assert rec.calls[0][0] == "start" and rec.calls[-1][0] == "finish"
+    # one step per event played: up to the gathering and through the epoch that confirms it
+    assert [c[1] for c in steps] == list(range(len(steps))) and len(steps) > r.instants
+    assert rec.calls[-1][1:3] == (r.outcome, len(steps))
+    # the configurations chain: each event starts from the one the last ended at
+    assert rec.calls[0][1] == steps[0][2]
+    assert all(a[3] == b[2] for a, b in zip(steps, steps[1:]))
+    assert all(isinstance(c[4], EventReport) and c[4].unit == "event" for c in steps)
+    assert {c[4].kind for c in steps} == {"look", "move"}
+    moved = [c for c in steps if c[4].moved]
+    assert moved and all(c[2] != c[3] for c in moved) and all(c[2] == c[3] for c in steps if not c[4].moved)
+    final = [tuple(F(x) for x in p) for p in r.final]
+    assert list(steps[-1][3].positions) == final
+
+
+def test_an_asynchronous_run_records_its_trajectory_mid_path_included():
+    r = gatherlab.simulate([(0, 0), (10, 0), (0, 7)], timing="async", scheduler="replay", arithmetic="exact",
+                           frames="global", seed=0, algorithm="sec-centre", record=True,
+                           events=[("look", 0), ("move", 0, "1/2", False), ("move", 0, "1", True)])
+    traj = [list(c.positions) for c in r.trajectory]
+    assert traj[0][0] == (0, 0) and traj[-1][0] == (5, F(7, 2))
+    assert (F(5, 2), F(7, 4)) in [c[0] for c in traj]  # half way there
+    assert len(traj) == 3  # the start and one configuration per move
+
+
+def test_ssync_instants_on_the_event_loop_are_observed_between_instants():
+    rec = Recorder()
+    r = gatherlab.simulate([(0, 0), (1, 0)], algorithm="viglietta-2", movement="rigid", seed=1, observers=[rec],
+                           record=True, max_instants=400)
+    steps = [c for c in rec.calls if c[0] == "step"]
+    looks = [c for c in steps if c[4].kind in ("look", "looks")]
+    # one look event per instant, and every observed configuration one of the execution:
+    # the instant's moves all made (the last robot's move ends the instant)
+    assert steps and not looks or len(steps) > len(looks)
+    assert all(c[4].kind == "move" for c in steps[1:]) or len(steps) == 1
+    assert len(r.trajectory) == 1 + sum(1 for c in steps if c[4].kind == "move")
+
+
+def test_progress_lines_count_events():
+    lines = []
+    p = Progress(lines.append, every=0.0)
+    gatherlab.simulate(n=3, seed=0, timing="async", arithmetic="exact", observers=[p])
+    assert lines and all(re.search(r"\] event \d+, case ", x) for x in lines)
+
+
+def test_check_claims_runs_on_the_faithful_events():
+    r = gatherlab.simulate(n=7, seed=0, timing="async", check_claims=True)
+    assert r.engine == "async"  # auto: the claims read exact configurations of the faithful events
+    with pytest.raises(GatherlabError, match="claims are checked on the faithful events"):
+        gatherlab.simulate(n=7, seed=0, timing="async", check_claims=True, engine="fast")
+
+
+def test_cli_run_async_with_claims_and_a_plot(tmp_path, capsys):
+    from gatherlab.cli import main
+
+    png = tmp_path / "run.png"
+    with pytest.raises(SystemExit) as e:
+        main(["run", "--n", "5", "--seed", "2", "--timing", "async", "--arithmetic", "exact", "--check-claims",
+              "--plot", str(png)])
+    out = capsys.readouterr().out
+    assert e.value.code == 0, out
+    assert "claims: every monitored claim held on this execution (closure, cas1, sechull after every event" in out
+    assert png.stat().st_size > 1000
+
+
+def test_the_run_monitor_and_the_certifier_name_the_same_event():
+    import json
+
+    cert = json.load(open("docs/certificates/async/dieudonne-petit-cas1-n3.json"))
+    r = gatherlab.simulate(cert["initial"], timing="async", scheduler="replay", events=cert["events"],
+                           arithmetic="exact", sigma="1/64", seed=1, check_claims=True)
+    assert [(v["claim"], v["instant"]) for v in r.violations] == [(cert["claim"], cert["instant"])]
