@@ -301,7 +301,8 @@ def run(spec_file, n, init, multiplicities, config_file, scheduler, p, fairness_
             d["parameters"] = {**d["parameters"], "config": config_file}
         click.echo(json.dumps(d))
     else:
-        text = summary(result, plot_file, held=capabilities(spec.algorithm_object).claims)
+        caps = capabilities(spec.algorithm_object)
+        text = summary(result, plot_file, held=caps.claims + tuple(inv.claim for inv in caps.invariants))
         if trace_file:
             with open(trace_file, encoding="utf-8") as f:
                 lines = sum(1 for line in f if line.startswith('{"t":'))  # instants or events

@@ -34,6 +34,7 @@ import contextvars
 import importlib
 import importlib.metadata
 import importlib.util
+import inspect
 import math
 import os
 import re
@@ -42,6 +43,8 @@ from dataclasses import dataclass
 from fractions import Fraction
 from pathlib import Path
 from typing import Any, Callable, Protocol, cast, runtime_checkable
+
+import numpy as np
 
 from ..errors import GatherlabError, suggest
 from ..model.view import DETECTION, View, detection_at_least
@@ -86,6 +89,71 @@ DIEUDONNE_PETIT_CLAIMS = ("closure", "cas1", "cas2", "tam", "truc", "triv", "sec
                           "cas2-convergence", "tyty", "der", "theorem")
 
 
+#: The name of an invariant a plugin declares: its claim is ``invariant-NAME``.
+INVARIANT_NAME = re.compile(r"[a-z][a-z0-9-]{0,39}")
+
+
+@dataclass(frozen=True)
+class Invariant:
+    """A safety property an algorithm declares of its own executions, watched by
+    ``run --check-claims``, the hunts and the certifiers as the paper's lemmas
+    are. ``check`` is ``f(after)`` (a property of every configuration, the start
+    included) or ``f(before, after)`` (of every transition: an SSYNC instant, an
+    ASYNC event); either is handed
+    :class:`~gatherlab.model.configuration.Configuration` values in global
+    coordinates and returns whether the property holds."""
+
+    name: str
+    label: str
+    check: Callable
+    arity: int
+
+    @property
+    def claim(self) -> str:
+        """Its claim id in violations and certificates."""
+        return f"invariant-{self.name}"
+
+    def holds(self, before, after) -> bool:
+        """Whether it holds from ``before`` (None: the start) to ``after``; a
+        transition property holds on the start. The user's code raising, or
+        returning something else than True or False, is a one-line error."""
+        if self.arity == 2 and before is None:
+            return True
+        try:
+            out = self.check(after) if self.arity == 1 else self.check(before, after)
+        except (Exception, SystemExit) as e:  # noqa: BLE001 - the user's code; report, never a traceback
+            raise GatherlabError(f"invariant {self.name} raised {type(e).__name__}: {_one_line(e)}") from None
+        if not isinstance(out, (bool, np.bool_)):
+            raise GatherlabError(f"invariant {self.name} returned {_short(out)}: it must return True or False")
+        return bool(out)
+
+    @classmethod
+    def declared(cls, raw, what: str) -> tuple["Invariant", ...]:
+        """The invariants of a declaration ``invariants = {name: function}``."""
+        if raw is None:
+            return ()
+        if not isinstance(raw, dict):
+            raise GatherlabError(f"algorithm {what} declares invariants={_short(raw)}: a dict of name -> function")
+        out = []
+        for name, fn in raw.items():
+            if not isinstance(name, str) or not INVARIANT_NAME.fullmatch(name):
+                raise GatherlabError(f"algorithm {what} declares the invariant {_short(name)}: a name of lower-case "
+                                     f"letters, digits and hyphens, at most 40, starting with a letter")
+            if not callable(fn):
+                raise GatherlabError(f"algorithm {what}: invariant {name} is {_short(fn)}, not a function")
+            try:
+                params = [q for q in inspect.signature(fn).parameters.values()
+                          if q.kind in (q.POSITIONAL_ONLY, q.POSITIONAL_OR_KEYWORD) and q.default is q.empty]
+            except (TypeError, ValueError):
+                params = []
+            if len(params) not in (1, 2):
+                raise GatherlabError(f"algorithm {what}: invariant {name} takes {len(params)} argument(s): it is "
+                                     f"f(configuration) or f(before, after)")
+            doc = (getattr(fn, "__doc__", None) or "").strip().splitlines()
+            out.append(cls(name, doc[0][:200] if doc else name, fn, len(params)))
+        return tuple(out)
+
+
 @dataclass(frozen=True)
 class Capabilities:
     """What an algorithm needs of its model and what it is held to, declared once.
@@ -111,6 +179,9 @@ class Capabilities:
                         (``claims = ("closure",)``); Algorithm 1's lemmas and
                         theorem for Dieudonné–Petit and the algorithms on its
                         rules; connectivity where ``keeps_connectivity``
+    invariants:         its own safety properties (:class:`Invariant`), each
+                        the claim ``invariant-NAME``; a plugin declares them as
+                        ``invariants = {name: function}``
     """
 
     requires: str = "strong"
@@ -123,6 +194,7 @@ class Capabilities:
     float_only: bool = False
     odd_n_only: bool = False
     claims: tuple[str, ...] = ("closure", "gathering")
+    invariants: tuple[Invariant, ...] = ()
 
     @property
     def palette(self) -> tuple[str, ...] | None:
@@ -180,7 +252,8 @@ class Capabilities:
             claims = tuple(dict.fromkeys(["closure", *raw_claims, *(["connectivity"] if keeps else [])]))
         return cls(requires=req, frame_invariant=flag("frame_invariant"), luminous=luminous, colours=colours,
                    initial=initial, needs_visibility=flag("needs_visibility"), keeps_connectivity=keeps,
-                   float_only=flag("float_only"), odd_n_only=flag("odd_n_only"), claims=claims)
+                   float_only=flag("float_only"), odd_n_only=flag("odd_n_only"), claims=claims,
+                   invariants=Invariant.declared(getattr(obj, "invariants", None), what))
 
 
 def capabilities(alg) -> Capabilities:
@@ -511,7 +584,7 @@ class Plugin:
     Declarations are read from the object once, as :class:`Capabilities`
     (``requires``, ``frame_invariant``, ``luminous`` with ``colours`` and
     ``initial``, ``needs_visibility``, ``keeps_connectivity``, ``float_only``,
-    ``claims``), beside ``summary`` and ``cases``; what is not declared is assumed in the safe direction:
+    ``claims``, ``invariants``), beside ``summary`` and ``cases``; what is not declared is assumed in the safe direction:
     it may read every count (``requires = "strong"``) and its decisions may
     depend on the frame (``frame_invariant = False``, so a repeated
     configuration under random frames is not taken for a cycle). Every result is

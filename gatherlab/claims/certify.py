@@ -24,11 +24,12 @@ from fractions import Fraction
 from itertools import combinations
 from math import lcm
 
-from ..algorithms.base import get_algorithm, is_alias, resolve_id
+from ..algorithms.base import capabilities, get_algorithm, is_alias, resolve_id
 from .certificate import FORMAT_1, FORMAT_2, Certificate, schema_valid
 from ..errors import GatherlabError
 from ..inputs import check_robots, integral, plain, read_json
 from ..geometry.kernel import ExactKernel
+from ..model.configuration import Configuration
 from ..model.view import View
 
 
@@ -495,6 +496,8 @@ def _check_safety(cert, configs, dests) -> str:
         if any(_d2(c, p) == r2 and not _on_hull(p, pts) for p in pts):
             return f"valid: at instant {t} a point on the SEC is not on the convex hull"
         raise Invalid(f"claim sechull holds at instant {t}")
+    if isinstance(claim, str) and claim.startswith("invariant-"):
+        return _check_invariant(cert, claim, configs, t)
     if t == 0:
         raise Invalid("a transition claim needs an instant >= 1")
     before = configs[t - 1]
@@ -528,6 +531,19 @@ def _check_safety(cert, configs, dests) -> str:
     if not broken:
         raise Invalid(f"claim {claim} holds at instant {t}: the trace does not break it")
     return f"valid: claim {claim} fails at instant {t}; {cert['algorithm']}, n = {len(before)}"
+
+
+def _check_invariant(cert, claim: str, configs, t: int) -> str:
+    """An algorithm's own invariant (``invariant-NAME``), evaluated by the
+    algorithm's declared function (the one piece of the user's code a check needs
+    beyond the rule) on the replayed configurations, at ``t``."""
+    alg = get_algorithm(resolve_algorithm(cert["algorithm"], cert.get("format")))
+    inv = next((i for i in capabilities(alg).invariants if i.claim == claim), None)
+    if inv is None:
+        raise Invalid(f"{cert['algorithm']} declares no invariant {claim[len('invariant-'):]!r}")
+    if inv.holds(Configuration(tuple(configs[t - 1])) if t else None, Configuration(tuple(configs[t]))):
+        raise Invalid(f"claim {claim} holds at instant {t}: the trace does not break it")
+    return f"valid: claim {claim} ({inv.label}) fails at instant {t}; {cert['algorithm']}, n = {len(configs[0])}"
 
 
 def certify_file(path) -> tuple[bool, str]:

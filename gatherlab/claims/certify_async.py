@@ -38,6 +38,7 @@ from ..engine.asynchrony import ASYNC_MODELS, READS, SPLIT_MODELS, Timing
 from ..errors import GatherlabError
 from ..geometry.kernel import ExactKernel
 from ..inputs import check_number_text, check_robots, integral, plain, read_json
+from ..model.configuration import Configuration
 from ..model.view import detection_at_least
 from .certificate import _Validator
 from .certify import Invalid, _frame, _frame_allowed, _q, _to_global, _view, certify_file, resolve_algorithm
@@ -142,7 +143,8 @@ def check_async(cert: dict) -> str:
             ("claim", "instant") if kind == "safety" else ("loop_start", "permutation", "similarity")):
         if key not in cert:
             raise Invalid(f"missing field {key!r}")
-    if kind == "safety" and cert["claim"] not in ASYNC_CLAIMS:
+    if kind == "safety" and cert["claim"] not in ASYNC_CLAIMS and not (
+            isinstance(cert["claim"], str) and cert["claim"].startswith("invariant-")):
         raise Invalid(f"claim must be one of {', '.join(ASYNC_CLAIMS)}, got {cert['claim']!r}")
     if kind == "non-gathering" and cert.get("claim", "non-gathering") != "non-gathering":
         raise Invalid(f"a non-gathering certificate's claim is non-gathering, got {cert['claim']!r}")
@@ -244,6 +246,7 @@ def check_async(cert: dict) -> str:
     first_frames: dict = {}
     before = list(pos)
     phase_before: list = list(phase)
+    instant_start = list(pos)
     at_loop = None
     loop_ends: set = set()
     partial_ends: list = []
@@ -258,6 +261,8 @@ def check_async(cert: dict) -> str:
                           f"way headed there)")
         before = list(pos)
         phase_before = list(phase)
+        if isinstance(ev, dict) and "looks" in ev:
+            instant_start = list(pos)  # SSYNC as instants: the configuration this instant started from
         if not isinstance(ev, dict):
             raise Invalid(f"event {i} is not an object")
         if sum(key in ev for key in ("look", "looks", "move", "crash", "compute")) != 1:
@@ -409,6 +414,19 @@ def check_async(cert: dict) -> str:
                              "the visibility graph is still connected after it"))
         return (f"valid: {len(events)} ASYNC events from the start; event {len(events) - 1} splits the connected "
                 f"visibility graph (V = {vis}) into {ca} components: connectivity broken; {alg.name}, n = {n}")
+    if cert["claim"].startswith("invariant-"):
+        # the algorithm's own function decides; with SSYNC as instants, from the instant's start
+        inv = next((x for x in capabilities(alg).invariants if x.claim == cert["claim"]), None)
+        if inv is None:
+            raise Invalid(f"{alg.name} declares no invariant {cert['claim'][len('invariant-'):]!r}")
+        last = len(events) - 1
+        if "move" not in events[last]:
+            raise Invalid(f"an invariant is broken by a move; event {last} is not one")
+        start = instant_start if model.get("instants") else before
+        if inv.holds(Configuration(tuple(map(tuple, start))), Configuration(tuple(map(tuple, pos)))):
+            raise Invalid(f"invariant {inv.name} is not broken by event {last}: it holds after it")
+        return (f"valid: {len(events)} ASYNC events from the start; event {last} breaks the invariant {inv.name} "
+                f"({inv.label}); {alg.name}, n = {n}")
     if cert["claim"] == "cas1":
         mb, ma = _maxp(before), _maxp(pos)
         if len(mb) != 1 or ma == mb:

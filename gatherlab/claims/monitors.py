@@ -60,10 +60,20 @@ class Failure:
     claim: str
     instant: int
     detail: str
+    label: str | None = None  # an algorithm's own invariant: its statement (the paper's claims: CLAIMS)
 
     def to_dict(self) -> dict:
-        return {"claim": self.claim, "label": CLAIMS[self.claim], "instant": self.instant,
+        return {"claim": self.claim, "label": self.label or CLAIMS[self.claim], "instant": self.instant,
                 "detail": self.detail}
+
+
+def check_invariants(invariants, before, after, t: int) -> list[Failure]:
+    """The algorithm's own invariants (:class:`~gatherlab.algorithms.base.Invariant`)
+    from ``before`` (None: ``after`` is the start) to ``after``, at ``t``."""
+    return [Failure(inv.claim, t, f"invariant {inv.name} does not hold"
+                    + ("" if before is None or inv.arity == 1 else " from the configuration before to this one"),
+                    label=inv.label)
+            for inv in invariants if not inv.holds(before, after)]
 
 
 class Analysis:
@@ -94,9 +104,13 @@ def _pt(p, kernel) -> str:
 
 
 def check_transition(step, t: int, kernel, *, claims=SAFETY, before: Analysis | None = None,
-                     after: Analysis | None = None) -> list[Failure]:
+                     after: Analysis | None = None, invariants=()) -> list[Failure]:
     """Every safety claim on the transition of instant ``t`` (``step.before`` ->
-    ``step.after``). Returns the failures (empty when all hold)."""
+    ``step.after``), and the algorithm's own ``invariants``. Returns the failures
+    (empty when all hold)."""
+    own = check_invariants(invariants, step.before, step.after, t + 1)
+    if not claims:
+        return own
     A = before or Analysis(step.before, kernel)
     B = after or Analysis(step.after, kernel)
     k = A.kernel
@@ -141,7 +155,7 @@ def check_transition(step, t: int, kernel, *, claims=SAFETY, before: Analysis | 
             out.append(Failure("triv", t + 1, "every SEC point was pushed inside, yet the SEC did not shrink"))
     if "sechull" in claims:
         out.extend(check_configuration(step.after, t + 1, kernel, analysis=B))
-    return out
+    return out + own
 
 
 def _cas1(A: Analysis, B: Analysis, t: int, kernel) -> list[Failure]:
@@ -231,9 +245,10 @@ class ClaimMonitor:
     needs_steps = True
 
     def __init__(self, kernel, detection: str, n: int, held=tuple(CLAIMS), *, events: bool = False,
-                 faults: bool = False):
+                 faults: bool = False, invariants=()):
         self.kernel, self.detection, self.n = kernel, detection, n
         self.held = tuple(held)
+        self.invariants = tuple(invariants)  # the algorithm's own (Capabilities.invariants)
         self.claims = {c: SAFETY[c] for c in SAFETY if c != "closure" and c in self.held
                        and (not events or c in EVENT_SAFETY) and not (faults and c == "cas1")}
         self.events = events
@@ -244,15 +259,16 @@ class ClaimMonitor:
     @property
     def watched(self) -> tuple:
         """The claims this monitor checks (with closure, which the loop watches)."""
-        return ("closure", *self.claims)
+        return ("closure", *self.claims, *(inv.claim for inv in self.invariants))
 
     def start(self, state, backend) -> list[dict]:
+        own = [f.to_dict() for f in check_invariants(self.invariants, None, state, 0)]
         if not self.needs_analysis:
-            return []
+            return own
         self.analysis = Analysis(state, self.kernel)
         if "sechull" not in self.claims:
-            return []
-        return [f.to_dict() for f in check_configuration(state, 0, self.kernel, analysis=self.analysis)]
+            return own
+        return [f.to_dict() for f in check_configuration(state, 0, self.kernel, analysis=self.analysis)] + own
 
     def rescaled(self, state, backend) -> None:
         """The run was rescaled by a power of two: the next instant starts from ``state``."""
@@ -260,18 +276,23 @@ class ClaimMonitor:
             self.analysis = Analysis(state, self.kernel)
 
     def step(self, t: int, before, after, report) -> list[dict]:
-        if not self.claims:
+        event = report.step is None  # an event of the event loop
+        if event and not report.moved:
             return []
-        if report.step is None:  # an event of the event loop
-            if not report.moved:
-                return []
+        if not self.claims:
+            if event:
+                return [f.to_dict() for f in check_invariants(self.invariants, before, after, t)]
+            return [f.to_dict() for f in check_invariants(self.invariants, report.step.before, report.step.after,
+                                                          t + 1)]
+        if event:
             new = Analysis(after, self.kernel)
             assert self.analysis is not None  # start() made it
-            failures = check_event(self.analysis, new, t, self.kernel, self.claims)
+            failures = check_event(self.analysis, new, t, self.kernel, self.claims) + check_invariants(
+                self.invariants, before, after, t)
         else:
             new = Analysis(report.step.after, self.kernel)
             failures = check_transition(report.step, t, self.kernel, claims=self.claims, before=self.analysis,
-                                        after=new)
+                                        after=new, invariants=self.invariants)
         self.analysis = new
         return [f.to_dict() for f in failures]
 

@@ -69,7 +69,7 @@ def build(spec: RunSpec, *, record: bool = False,
     limited = spec.visibility is not None or spec.crash is not None
     if spec.check_claims:
         observers.append(ClaimMonitor(kernel, spec.multiplicity, n, capabilities(alg).claims, events=events,
-                                      faults=limited))
+                                      faults=limited, invariants=capabilities(alg).invariants))
     engine = async_engine(spec.engine, alg, kernel.exact, spec.multiplicity, limited=limited,
                           timing=Timing(spec.value("async_model") or "lc-atomic", spec.value("reads") or "atomic"),
                           needs_steps=any(o.needs_steps for o in observers)) \

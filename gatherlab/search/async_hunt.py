@@ -125,7 +125,7 @@ def episode(alg, n: int, rng, *, frames: str = "random", rigid: bool = False, si
             k: int | None = None, detection: str = "strong", max_events: int = 400,
             claims=("closure",), k_fair: int | None = None, instants: bool = False,
             visibility: Fraction | None = None, crash: int | None = None,
-            timing: Timing = LC_ATOMIC) -> tuple[dict | None, int, bool]:
+            timing: Timing = LC_ATOMIC, invariants=()) -> tuple[dict | None, int, bool]:
     """One episode: (a certificate of a broken claim, or None; the events played;
     whether it stopped because its numbers grew past :data:`MAX_BITS`).
 
@@ -141,7 +141,10 @@ def episode(alg, n: int, rng, *, frames: str = "random", rigid: bool = False, si
     the split models a Look leaves the robot computing, and a later event ends
     its Compute and shows its new light (cm-atomic: with its whole move); Looks
     read a light being changed as the model's reads allow (the adversary's
-    choice, drawn at random); in cm-atomic and move-atomic every move is one event."""
+    choice, drawn at random); in cm-atomic and move-atomic every move is one event.
+    ``invariants``: the algorithm's own (:class:`~gatherlab.algorithms.base.Invariant`),
+    checked after every move (with SSYNC as instants, after every instant, from
+    the instant's start)."""
     shape = sorted(SHAPES)[int(rng.integers(len(SHAPES)))]
     start = hunt_start(shape, n, rng)
     if visibility is not None:
@@ -191,6 +194,7 @@ def episode(alg, n: int, rng, *, frames: str = "random", rigid: bool = False, si
     partial: list = []       # events at which a move ended part-way
     gathered_at: list = []   # events before which the state was gathered
     crash_events: list = []  # events that crashed a robot
+    watched = state.config   # the configuration the invariants were last checked on
     for _ in range(max_events):
         while crash_at and crash_at[0][0] <= len(events) and not (instants and queue):  # a crash, between instants
             r = crash_at.pop(0)[1]
@@ -311,6 +315,11 @@ def episode(alg, n: int, rng, *, frames: str = "random", rigid: bool = False, si
             if len(mb) == 1 and _maxp(state.config) != mb:
                 return _certificate(ctx, events, r,
                                     "cas1"), len(events), False
+        if invariants and not (instants and queue):
+            for inv in invariants:
+                if not inv.holds(watched, state.config):
+                    return _certificate(ctx, events, r, inv.claim), len(events), False
+            watched = state.config
     return None, len(events), False
 
 
@@ -365,6 +374,8 @@ def _certificate_body(alg, n, bounds, rigid, sigma, detection, frames, shape, st
         detail = f"robot {r}'s move, on the snapshot of its Look, ends the unique maximal point"
     elif claim == "connectivity":
         detail = f"robot {r}'s move splits the connected visibility graph"
+    elif claim.startswith("invariant-"):
+        detail = f"robot {r}'s move breaks the algorithm's invariant {claim[len('invariant-'):]}"
     else:
         looked = "look" in events[-1] or "looks" in events[-1]
         detail = f"robot {r} {'looks and heads away from' if looked else 'leaves'} the gathering point"
@@ -407,9 +418,10 @@ class AsyncHunt:
                 raise GatherlabError(f"{name} must be a whole number >= {low}, got {v!r}")
         KBound(2, k, k_fair)  # checks k and k_fair
         # Algorithm 1's Lemma cas1 for it and the algorithms on its rules; closure for all
+        self.invariants = capabilities(self.alg).invariants  # the algorithm's own, watched after every move
         self.claims = ("closure", "non-gathering") + (("cas1",) if "cas1" in claims_of(self.alg) else ()) + (
             ("connectivity",) if self.visibility is not None and capabilities(self.alg).keeps_connectivity
-            else ())
+            else ()) + tuple(inv.claim for inv in self.invariants)
         self.episodes, self.seed, self.k, self.frames = episodes, seed, k, frames
         self.rigid, self.max_events, self.k_fair = movement == "rigid", max_events, k_fair
         if instants and (k is not None or k_fair is not None):
@@ -440,7 +452,8 @@ class AsyncHunt:
                 cert, played, large = episode(self.alg, n, rng, frames=self.frames, rigid=self.rigid, k=self.k,
                                        max_events=self.max_events, claims=self.claims, k_fair=self.k_fair,
                                        instants=self.instants, detection=self.detection,
-                                       visibility=self.visibility, crash=self.crash, timing=self.timing)
+                                       visibility=self.visibility, crash=self.crash, timing=self.timing,
+                                       invariants=self.invariants)
                 events += played
                 too_large += large
                 if cert is not None and (cert["claim"], n) not in found:
@@ -454,7 +467,8 @@ class AsyncHunt:
                            "too_large": too_large,
                            "found": sorted(c for c, m in found if m == n)})
         names = {"closure": "closure", "non-gathering": "loops up to similarity", "cas1": "Lemma cas1",
-                 "connectivity": "connectivity of the visibility graph"}
+                 "connectivity": "connectivity of the visibility graph",
+                 **{inv.claim: f"invariant {inv.name}" for inv in self.invariants}}
         if self.visibility is not None:
             names["non-gathering"] = "loops up to isometry"
         watched = ", ".join(names[c] for c in self.claims)

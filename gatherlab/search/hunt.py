@@ -28,7 +28,8 @@ from .._random import check_seed, draw_seed
 from ..algorithms.base import capabilities, check_detection, get_algorithm
 from ..claims.artefact import artefact
 from ..claims.certificate import Certificate
-from ..claims.monitors import CLAIMS, SAFETY, Analysis, check_configuration, check_transition, refuted_by_loop
+from ..claims.monitors import (CLAIMS, SAFETY, Analysis, check_configuration, check_invariants, check_transition,
+                               refuted_by_loop)
 from ..engine.backends import bits
 from ..engine.transition import apply_moves, decide
 from ..errors import GatherlabError
@@ -270,6 +271,8 @@ class Hunt:
         # the claims the algorithm is held to (Algorithm 1's lemmas for it and the algorithms on its rules)
         self.held = capabilities(self.alg).claims
         self.safety = {c: SAFETY[c] for c in SAFETY if c in self.held}
+        self.invariants = capabilities(self.alg).invariants  # the algorithm's own, watched as its claims
+        self.labels = {**CLAIMS, **{inv.claim: inv.label for inv in self.invariants}}
         self._cache: dict = {}
         self.progress = progress
         self.stats = {n: Stats() for n in self.ns}
@@ -307,7 +310,7 @@ class Hunt:
 
     def _safety(self, ep: Episode, steps, failure) -> dict:
         return Certificate.safety(**self._base(ep, steps), claim=failure.claim, instant=failure.instant,
-                                  label=CLAIMS[failure.claim], detail=failure.detail).to_dict()
+                                  label=self.labels[failure.claim], detail=failure.detail).to_dict()
 
     def _record(self, key, steps: int, build):
         """Keep the shortest certificate of each (claim, n); ``build`` makes it
@@ -340,7 +343,8 @@ class Hunt:
         if config.is_bivalent:
             stats.bivalent += 1
         an = Analysis(config, EXACT)
-        for f in check_configuration(config, 0, EXACT, analysis=an) if "sechull" in self.held else ():
+        for f in [*(check_configuration(config, 0, EXACT, analysis=an) if "sechull" in self.held else ()),
+                  *check_invariants(self.invariants, None, config, 0)]:
             self._record((f.claim, n), 0, lambda f=f: self._safety(ep, [], f))
         idle = [0] * n
         bound = self.bound(n)
@@ -367,7 +371,7 @@ class Hunt:
             for group in plans:
                 active, specs, lam, step = self._try(config, idle, bound, sigma, group)
                 after = Analysis(step.after, EXACT)
-                fails = check_transition(step, t, EXACT, claims=self.safety, before=an, after=after)
+                fails = check_transition(step, t, EXACT, claims=self.safety, invariants=self.invariants, before=an, after=after)
                 tries.append((active, specs, lam, step, after, fails))
                 if fails:
                     break
@@ -423,7 +427,7 @@ class Hunt:
             for u in range(self.lookahead - 1):
                 a2, _, _, st = self._try(config, idle, bound, sigma)
                 an2 = Analysis(st.after, EXACT)
-                if check_transition(st, t + 1 + u, EXACT, claims=self.safety, before=an, after=an2):
+                if check_transition(st, t + 1 + u, EXACT, claims=self.safety, invariants=self.invariants, before=an, after=an2):
                     ahead = 2
                     break
                 if st.after.is_gathered:
@@ -739,7 +743,7 @@ class Hunt:
             for claim, n in list(self.found) + [("bivalent", n) for n in self.impossibility]:
                 files[(claim, n)] = self.store.path(f"{claim}-n{n}")
         claims = {}
-        for c in (c for c in CLAIMS if c in self.held):
+        for c in [*(c for c in CLAIMS if c in self.held), *(inv.claim for inv in self.invariants)]:
             hits = sorted((n, cert) for (cl, n), cert in self.found.items()
                           if cl == c or (cl == "non-gathering" and c in cert.get("claims", [])))
             if hits:
@@ -748,13 +752,14 @@ class Hunt:
                 claims[c] = {"status": "broken", "n": [h[0] for h in hits], "instants": len(cert["steps"]),
                              "certificate": files.get(key), "detail": cert.get("detail", "")}
             else:
-                claims[c] = {"status": "held" if c in SAFETY else "no counterexample found"}
+                claims[c] = {"status": "held" if c in SAFETY or c not in CLAIMS else "no counterexample found"}
         return {"algorithm": self.alg.name, "seed": self.seed, "budget_seconds": self.budget,
                 "elapsed_seconds": round(elapsed, 2),
                 "model": self.model(0) | {"sigma": _s(self.sigma),
                                           "fairness_bound": self.fairness_bound or "2n"},
                 "lattice": {c: {str(n): v for (c2, n), v in sorted(self.first_failure.items()) if c2 == c}
-                            for c in CLAIMS if c in self.held} if self.lattice else None,
+                            for c in [*(c for c in CLAIMS if c in self.held), *(inv.claim for inv in self.invariants)]}
+                if self.lattice else None,
                 "search": "lattice" if self.lattice else self.search,
                 "jobs": self.jobs if self.executor == "process" else None,
                 "executor": self.executor, "systematic": self.systematic, "shapes_met": len(self.seen_shapes),

@@ -41,7 +41,8 @@ from itertools import combinations_with_replacement, permutations, product
 from ..algorithms.base import capabilities, get_algorithm
 from ..claims.certificate import Certificate
 from ..claims.certify import Invalid, check
-from ..claims.monitors import CLAIMS, SAFETY, Analysis, check_configuration, check_transition, refuted_by_loop
+from ..claims.monitors import (CLAIMS, SAFETY, Analysis, check_configuration, check_invariants, check_transition,
+                               refuted_by_loop)
 from ..engine.transition import apply_moves, decide
 from ..errors import GatherlabError
 from ..geometry.kernel import ExactKernel, exact_str
@@ -279,6 +280,8 @@ class Expander:
         self.invariant = capabilities(self.alg).frame_invariant
         self.held = capabilities(self.alg).claims  # the claims the algorithm is held to
         self.safety = {c: SAFETY[c] for c in SAFETY if c in self.held}
+        self.invariants = capabilities(self.alg).invariants  # the algorithm's own, watched as its claims
+        self.labels = {**CLAIMS, **{inv.claim: inv.label for inv in self.invariants}}
         # states (and starts) are identified up to similarity when every move is
         # whole, up to isometry when σ fixes a scale, and not at all for an
         # algorithm that does not declare itself frame-invariant
@@ -352,7 +355,7 @@ class Expander:
                 # every choice's transition is checked (the claims read the moves,
                 # not only the configurations); a successor reached again by other
                 # choices is listed again only when it breaks a claim
-                fails = check_transition(step, t, EXACT, claims=self.safety, before=before, after=after)
+                fails = check_transition(step, t, EXACT, claims=self.safety, invariants=self.invariants, before=before, after=after)
                 if key in seen_keys and not fails:
                     continue
                 seen_keys.add(key)
@@ -469,7 +472,7 @@ class Systematic:
         if claim in self.found and len(self.found[claim]["steps"]) <= len(steps):
             return
         cert = Certificate.safety(**self._base(root, steps), claim=claim, instant=len(steps),
-                                  label=CLAIMS[claim], detail=detail).to_dict()
+                                  label=self.ex.labels[claim], detail=detail).to_dict()
         self._keep(claim, cert)
 
     # -- the search --------------------------------------------------------------
@@ -497,7 +500,8 @@ class Systematic:
         frontier = []
         for root, positions in enumerate(self.starts):
             config = Configuration(positions)
-            for f in check_configuration(config, 0, EXACT) if "sechull" in self.ex.held else ():
+            for f in [*(check_configuration(config, 0, EXACT) if "sechull" in self.ex.held else ()),
+                      *check_invariants(self.ex.invariants, None, config, 0)]:
                 self._safety(root, [], f.claim, f.detail)
             for lab in initial_labels(self.adv, positions, self.ex.identify):
                 key = self.ex.key(positions, lab)
