@@ -8,7 +8,7 @@ from .errors import GatherlabError, ModelWarning
 from .model.configuration import Configuration
 from .algorithms import get_algorithm, algorithm_names
 from .algorithms.check import check_algorithm
-from .policies.check import check_scheduler
+from .engine.schedule_check import check_scheduler
 from .engine import Outcome, RunResult, Simulation, transition
 from .experiments import RunSpec
 from .claims.certificate import Certificate

@@ -37,7 +37,7 @@ from .experiments.sweep import sweep as run_sweep
 from .inputs import MAX_DIGITS, Limits, check_number_text, integral, parse_size, plain, read_json, set_limits
 from .literature import load_cases, run_case, table
 from .policies.movement import STOP_POLICIES
-from .policies.check import check_scheduler
+from .engine.schedule_check import check_scheduler
 from .policies.schedulers import SCHEDULERS
 from .search import Hunt, format_report
 from .search.against import against_file
@@ -832,9 +832,16 @@ def algorithms_cmd():
 @cli.command("schedulers")
 def schedulers_cmd():
     """List the schedulers and the stop policies."""
+    def flags(opts) -> str:
+        return ", ".join("--" + o.replace("_", "-") for o in opts)
+
     for name, cls in SCHEDULERS.items():
-        opts = f" [options: {', '.join('--' + o.replace('_', '-') for o in cls.options)}]" if cls.options else ""
-        click.echo(f"{name:12} {cls.summary}{opts}")
+        timings = getattr(cls, "timings", ("ssync",))
+        opts = [f"{t.upper()} options: {flags(o)}" for t, o in (("ssync", cls.options),
+                                                                ("async", getattr(cls, "event_options", ())))
+                if t in timings and o]
+        click.echo(f"{name:12} {cls.summary} [{' and '.join(t.upper() for t in timings)}"
+                   + "".join(f"; {o}" for o in opts) + "]")
     click.echo("")
     for name, cls in STOP_POLICIES.items():
         click.echo(f"{name:12} {cls.summary}")

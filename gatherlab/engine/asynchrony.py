@@ -36,6 +36,7 @@ from ..algorithms.base import Decision, capabilities
 from ..errors import GatherlabError, suggest
 from ..model.configuration import Configuration
 from ..model.visibility import components
+from ..policies.schedulers import add_events
 from ..geometry.arrays import extent, occupied
 from .backends import fast_unavailable
 from .loop import FairnessCheck, Observer, Trajectory, check_record, float_verdict
@@ -697,16 +698,32 @@ class RandomAsync:
     an idle robot Looks, a robot under way moves on: with probability 1/2 its move
     ends (at its destination, or non-rigid at a random legal point beyond σ),
     otherwise it stops at a random point further on its path (rigid moves too: the
-    others may Look while it is under way). A robot left out ``bound`` events in a
-    row acts next, so the schedule is fair."""
+    others may Look while it is under way). A robot left out ``fairness_bound``
+    events in a row (4n by default) is due and acts next, so the schedule is
+    fair. One robot acts per event, so robots due at once act in turn: the bound
+    it keeps and states (``bound``, in events) is ``fairness_bound + n - 1``;
+    under the k bounds a robot due to Look may also have to wait for the cycles
+    under way to end, which are then ended first (each in at most two events,
+    the end of its Compute and the end of its move): ``+ 2n`` more."""
 
     name = "async-random"
+    deterministic = False
+
+    @classmethod
+    def create_events(cls, n: int, rng, *, timing: Timing = LC_ATOMIC, palette=None, rigid: bool = False,
+                      kernel=None, k=None, k_fair=None, fairness_bound=None, **options) -> "RandomAsync":
+        """The ASYNC side of the registered ``random`` scheduler."""
+        return cls(n, rng, k=k, rigid=rigid, bound=fairness_bound, k_fair=k_fair, timing=timing, palette=palette)
 
     def __init__(self, n: int, rng, *, k: int | None = None, rigid: bool = False, bound: int | None = None,
                  k_fair: int | None = None, timing: Timing = LC_ATOMIC, palette=None):
         self.n, self.rng, self.rigid = n, rng, rigid
         self.kbound = KBound(n, k, k_fair)
-        self.bound = bound or 4 * n
+        if bound is not None and bound < n:
+            raise GatherlabError(f"fairness_bound {bound} is below n = {n}: in ASYNC one robot acts per event, so a "
+                                 f"robot due to act may wait for the n - 1 others (give at least n)")
+        self.due_after = bound or 4 * n  # a robot left out this many events is due to act
+        self.bound = self.due_after + n - 1 + (2 * n if self.kbound.bounded else 0)
         self.idle_for = np.zeros(n, dtype=np.int64)
         self.crashed: set = set()  # crash faults: set by the run
         # the ASYNC model: split Computes are ended by events of their own, cm-atomic's with the whole move
@@ -732,8 +749,18 @@ class RandomAsync:
             able = np.array([r for r in able if int(r) not in self.crashed], dtype=np.int64)
             if not len(able):
                 return None
-        due = able[self.idle_for[able] >= self.bound]
-        r = int(due[0]) if len(due) else int(able[int(self.rng.integers(len(able)))])
+        due = able[self.idle_for[able] >= self.due_after]
+        finish = False
+        if len(due):
+            r = int(due[0])
+        elif self.kbound.bounded and any(self.idle_for[s] >= self.due_after for s in range(self.n)
+                                         if s not in self.crashed):
+            # a robot due to Look is held back by the k bounds: the cycles under way end first
+            moving = [int(s) for s in able if state.robots[int(s)].moving]
+            r = max(moving, key=lambda s: self.idle_for[s]) if moving else int(able[int(self.rng.integers(len(able)))])
+            finish = bool(moving)
+        else:
+            r = int(able[int(self.rng.integers(len(able)))])
         self.idle_for += 1
         self.idle_for[r] = 0
         ph = state.robots[r]
@@ -756,14 +783,14 @@ class RandomAsync:
             if self._cm:
                 self.forced = r
             return ("compute", r)
-        return self._move(state, r, sigma, kernel)
+        return self._move(state, r, sigma, kernel, finish)
 
-    def _move(self, state, r: int, sigma, kernel):
-        """Robot r's next move event (in cm-atomic and move-atomic it ends the move)."""
+    def _move(self, state, r: int, sigma, kernel, finish: bool = False):
+        """Robot r's next move event (in cm-atomic and move-atomic, or ``finish``, it ends the move)."""
         ph = state.robots[r]
         one = kernel.num(1)
         q, d = ph.origin, ph.target
-        if kernel.same(q, d):
+        if kernel.same(q, d) or finish:
             return ("move", r, one, True)
         grid = 64
         pick = lambda lo: max(lo, kernel.num(int(self.rng.integers(1, grid + 1))) / grid)  # noqa: E731
@@ -785,6 +812,12 @@ class RoundRobinAsync:
     n - 1 events."""
 
     name = "async-round-robin"
+    deterministic = True
+
+    @classmethod
+    def create_events(cls, n: int, rng, *, timing: Timing = LC_ATOMIC, **parts) -> "RoundRobinAsync":
+        """The ASYNC side of the registered ``round-robin`` scheduler."""
+        return cls(n, timing)
 
     def __init__(self, n: int, timing: Timing = LC_ATOMIC):
         self.n = n
@@ -920,6 +953,7 @@ class AsyncSimulation:
         #: crash faults: event -> the robots that crash before it (they never act again, are still seen)
         self.crashes = {int(e): sorted(rs) for e, rs in (crashes or {}).items()}
         self.crashed: set = set()
+        scheduler.crashed = self.crashed  # the contract: the run keeps the scheduler's crashed set
         #: called after every event with (event index, the event, the state before, the state after,
         #: the events backend): a trace's writer (:mod:`gatherlab.viz.trace`)
         self.on_event: Callable | None = None
@@ -1105,6 +1139,14 @@ class ReplayAsync:
     out the run ends (``not gathered within budget``)."""
 
     name = "async-replay"
+    deterministic = True
+
+    @classmethod
+    def create_events(cls, n: int, rng, *, kernel, rigid: bool = False, events=None, **parts) -> "ReplayAsync":
+        """The ASYNC side of the registered ``replay`` scheduler."""
+        if events is None:
+            raise GatherlabError("the ASYNC replay scheduler needs events (--events FILE)")
+        return cls(n, [list(ev) for ev in events], kernel, rigid=rigid)
 
     def __init__(self, n: int, events, kernel, *, rigid: bool = False):
         self.n, self.rigid = n, rigid
@@ -1142,3 +1184,10 @@ class ReplayAsync:
                 raise GatherlabError(f"event {self.i - 1}: with rigid moves, robot {ev[1]}'s move ends only at its "
                                      f"destination, got {ev[2]}")
         return ev
+
+
+# the ASYNC side of the built-in schedulers, in the one registry (policies.schedulers)
+add_events("random", RandomAsync.create_events, ("k", "k_fair", "fairness_bound"),
+           {"k": (None, 1, 2), "k_fair": (None, 1), "fairness_bound": (None, 8)})
+add_events("round-robin", RoundRobinAsync.create_events)
+add_events("replay", ReplayAsync.create_events, ("events",), {"events": ("every robot",)})

@@ -7,8 +7,7 @@ from typing import Any, Sequence
 
 from .._random import streams
 from ..claims.monitors import ClaimMonitor
-from ..engine.asynchrony import (AsyncSimulation, InstantEvents, Timing, RandomAsync, ReplayAsync, RoundRobinAsync,
-                                 async_engine)
+from ..engine.asynchrony import AsyncSimulation, InstantEvents, Timing, async_engine
 from ..engine.backends import choose_engine
 from ..engine.loop import Observer, Simulation, check_record
 from ..engine.outcome import RunResult
@@ -152,13 +151,10 @@ def _build_async(spec: RunSpec, st, alg, kernel, start, observers, record, engin
             options["replay"] = _Sets(spec.replay, spec._replay_source)
         sched = InstantEvents(make_scheduler(spec.scheduler, n, st.scheduler, **options),
                               make_stop_policy(spec.movement, spec.value("sigma"), n, kernel, st.stops_key), n)
-    elif spec.scheduler == "random":
-        sched = RandomAsync(n, st.scheduler, k=k, rigid=rigid, bound=spec.value("fairness_bound"), k_fair=k_fair,
-                            timing=timing, palette=capabilities(alg).palette)
-    elif spec.scheduler == "replay":
-        sched = ReplayAsync(n, [list(ev) for ev in spec.events], kernel, rigid=rigid)
-    else:
-        sched = RoundRobinAsync(n, timing)
+    else:  # the registered scheduler's ASYNC side, with the RunSpec fields it reads
+        cls = SCHEDULERS[spec.scheduler]
+        sched = cls.create_events(n, st.scheduler, timing=timing, palette=capabilities(alg).palette, rigid=rigid,
+                                  kernel=kernel, **{o: spec.value(o) for o in cls.event_options})
     sigma = [kernel.num(1)] * n if rigid else [kernel.num(s) for s in expand_sigma(spec.value("sigma"), n)]
     colours = initial_colours(alg, spec.value("colours"), n, st.init)
     crashes = _crashes(spec.crash, n, st.init)

@@ -42,7 +42,7 @@ from ..engine.asynchrony import Timing
 from ..model.frames import FRAME_POLICIES
 from ..model.visibility import check_visibility
 from ..policies.movement import STOP_POLICIES, expand_sigma
-from ..policies.schedulers import SCHEDULERS, Replay, parse_activations
+from ..policies.schedulers import SCHEDULERS, Replay, parse_activations, schedulers_of
 from .generators import GENERATORS
 
 #: Every default of a run, in one place (the CLI shows these in its help).
@@ -56,8 +56,6 @@ DEFAULTS: dict[str, Any] = {
 #: The timing models: SSYNC (its schedulers include fsync) and ASYNC (CORDA).
 TIMINGS = {"ssync": "semi-synchronous: an instant's Looks all precede its Moves (fsync is one of its schedulers)",
            "async": "asynchronous (CORDA): Look and Move are separate events; k-ASYNC with k, k-fair with k_fair"}
-#: ASYNC's schedulers, by the SSYNC name a user gives
-ASYNC_SCHEDULERS = ("random", "round-robin", "replay")
 
 
 _FLOAT_ONLY, _EXACT_ONLY = ("tolerance",), ("max_bits",)
@@ -121,7 +119,9 @@ class RunSpec:
         set_("_alg", alg)
         set_("algorithm", alg.name)  # an alias becomes its versioned id, an object its module:attr
         self._check_start(set_)
-        self._check_choice("scheduler", SCHEDULERS, _options(SCHEDULERS), _belongs(SCHEDULERS))
+        events = self.timing == "async"  # (an unknown timing is refused below)
+        self._check_choice("scheduler", SCHEDULERS, _options(SCHEDULERS, events), _belongs(SCHEDULERS, events),
+                           "ASYNC scheduler" if events else "scheduler")
         self._check_choice("movement", STOP_POLICIES, _options(STOP_POLICIES), _belongs(STOP_POLICIES))
         self._check_choice("arithmetic", KERNELS, _FLOAT_ONLY + _EXACT_ONLY,
                            {"float": set(_FLOAT_ONLY), "exact": set(_EXACT_ONLY)})
@@ -217,14 +217,14 @@ class RunSpec:
             for name in ("k", "k_fair", "events", "async_model", "reads"):
                 if getattr(self, name) is not None:
                     raise GatherlabError(f"{name} does not apply to timing ssync (it is an option of: async)")
+            if "ssync" not in SCHEDULERS[self.scheduler].timings:
+                raise GatherlabError(f"scheduler {self.scheduler} schedules ASYNC events only: give timing async")
             return
         if self.scheduler == "replay":
             if self.replay is not None:
                 raise GatherlabError("replay (activation sets) is SSYNC's; timing async replays events (--events)")
             if self.events is None:
                 raise GatherlabError("the ASYNC replay scheduler needs events (--events FILE)")
-        elif self.events is not None:
-            raise GatherlabError(f"events apply to the replay scheduler only, got scheduler {self.scheduler!r}")
         _whole("k", self.k, 1)
         _whole("k_fair", self.k_fair, 1)
         for name in ("async_model", "reads"):
@@ -233,16 +233,13 @@ class RunSpec:
         Timing(self.value("async_model"), self.value("reads"))  # checks both
         if self.value("reads") != "atomic" and not capabilities(self._alg).luminous:
             raise GatherlabError(f"reads {self.reads} are of lights, and {self._alg.name} has none")
-        if self.scheduler not in ASYNC_SCHEDULERS:
-            raise GatherlabError(f"timing async takes the scheduler {' or '.join(ASYNC_SCHEDULERS)}, "
-                                 f"got {self.scheduler!r} (fsync is SSYNC's)")
+        cls = SCHEDULERS[self.scheduler]
+        if "async" not in cls.timings:
+            raise GatherlabError(f"timing async takes the scheduler {' or '.join(schedulers_of('async'))}, "
+                                 f"got {self.scheduler!r} (it schedules SSYNC instants)")
         if self.p is not None:
             raise GatherlabError("p does not apply to timing async (every event is one robot's)")
-        for name in ("k", "k_fair"):
-            if self.scheduler in ("round-robin", "replay") and getattr(self, name) is not None:
-                raise GatherlabError(f"{name} does not apply to the {self.scheduler} ASYNC scheduler (" + (
-                    "each robot's turn is one event: it is 1-ASYNC and 1-fair already)" if self.scheduler ==
-                    "round-robin" else "the events are given)"))
+
 
     def _check_colours(self, set_, alg) -> None:
         """Lights: the initial colours of luminous robots — one name for every
@@ -303,14 +300,14 @@ class RunSpec:
                 raise GatherlabError(f"multiplicities add up to {sum(m)}, but n = {self.value('n')}")
             set_("multiplicities", tuple(m))
 
-    def _check_choice(self, name: str, table, options, belongs: dict) -> None:
+    def _check_choice(self, name: str, table, options, belongs: dict, what: str | None = None) -> None:
         choice = getattr(self, name)
         if choice not in table:
             raise GatherlabError(f"unknown {name} {suggest(str(choice), table)}")
         for opt in options:
             if getattr(self, opt) is not None and opt not in belongs.get(choice, ()):
                 owners = [k for k, v in belongs.items() if opt in v]
-                raise GatherlabError(f"{opt} does not apply to the {choice} {name} "
+                raise GatherlabError(f"{opt} does not apply to the {choice} {what or name} "
                                      f"(it is an option of: {', '.join(owners)})")
 
     # -- reading --------------------------------------------------------------
@@ -338,7 +335,8 @@ class RunSpec:
         if name == "p" and self.value("timing") == "async":
             return False  # every ASYNC event is one robot's
         if name in _options(SCHEDULERS):
-            return name in getattr(SCHEDULERS[self.scheduler], "options", ())
+            cls = SCHEDULERS[self.scheduler]
+            return name in (cls.event_options if self.value("timing") == "async" else cls.options)
         if name in _options(STOP_POLICIES):
             return name in getattr(STOP_POLICIES[self.movement], "options", ())
         if name in ("k", "k_fair", "async_model", "reads"):
@@ -434,18 +432,27 @@ class RunSpec:
 _OPTIONS: dict = {}
 
 
-def _options(table: dict) -> tuple[str, ...]:
-    """Every RunSpec field that some policy of ``table`` reads (cached until a
-    policy is registered)."""
-    key = (id(table), len(table))
+def _options(table: dict, events: bool | None = None) -> tuple[str, ...]:
+    """Every RunSpec field that some policy of ``table`` reads (a scheduler: in
+    SSYNC, ``events`` False; in ASYNC, True; None: either), cached until a policy
+    is registered. The ASYNC fields leave out p and replay, which timing async
+    refuses in words of its own."""
+    key = (id(table), len(table), events)
     got = _OPTIONS.get(key)
     if got is None:
-        got = _OPTIONS[key] = tuple(sorted({o for c in table.values() for o in getattr(c, "options", ())}))
+        got = _OPTIONS[key] = tuple(sorted(
+            {o for c in table.values() for o in _read(c, events)} - ({"p", "replay"} if events else set())))
     return got
 
 
-def _belongs(table: dict) -> dict:
-    return {k: set(getattr(c, "options", ())) for k, c in table.items()}
+def _read(cls, events: bool | None) -> tuple[str, ...]:
+    ssync, asynchronous = getattr(cls, "options", ()), getattr(cls, "event_options", ())
+    return ssync if events is False else asynchronous if events else (*ssync, *asynchronous)
+
+
+def _belongs(table: dict, events: bool | None = None) -> dict:
+    """The options each policy reads (a scheduler: as :func:`_options`)."""
+    return {k: set(_read(c, events)) for k, c in table.items()}
 
 
 def _is_number(x) -> bool:

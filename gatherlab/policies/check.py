@@ -1,7 +1,7 @@
 """Conformance checks for a scheduler, as :func:`gatherlab.check_algorithm` is for
 an algorithm (and Gymnasium's ``check_env`` for an environment).
 
-:func:`check_scheduler` builds the scheduler for several robot counts, seeds and
+:func:`check_ssync_scheduler` builds the scheduler for several robot counts, seeds and
 values of its declared options (its ``examples``), draws many instants from
 each, and checks what the run loop, the fairness check and the cycle detector
 take for granted (the :class:`~gatherlab.policies.schedulers.Scheduler` contract):
@@ -23,8 +23,12 @@ take for granted (the :class:`~gatherlab.policies.schedulers.Scheduler` contract
 A raised exception is a failure of the check in progress, never a crash of the
 checker.
 
->>> check_scheduler("round-robin").ok
+>>> check_ssync_scheduler("round-robin").ok
 True
+
+:func:`gatherlab.check_scheduler` (``gatherlab check-scheduler``) runs these for a
+scheduler of SSYNC instants and the ASYNC ones
+(:mod:`gatherlab.engine.schedule_check`) for a scheduler of events.
 """
 from __future__ import annotations
 
@@ -107,9 +111,9 @@ def _draw(cls, n: int, seed: int, options: dict, instants: int | None = None):
     return sched, [(np.asarray(sched.active(t)), twin.activate(t)) for t in range(T)]
 
 
-def check_scheduler(name_or_cls, *, ns=NS, seeds=SEEDS) -> SchedulerReport:
-    """Check a registered scheduler (a name) or a scheduler class; see the module
-    docstring."""
+def check_ssync_scheduler(name_or_cls, *, ns=NS, seeds=SEEDS) -> SchedulerReport:
+    """Check a registered scheduler (a name) or a scheduler class of SSYNC
+    instants; see the module docstring."""
     if isinstance(name_or_cls, str):
         if name_or_cls not in SCHEDULERS:
             raise GatherlabError(f"unknown scheduler {suggest(name_or_cls[:80], SCHEDULERS)}")

@@ -1,15 +1,20 @@
-"""Activation policies of the semi-synchronous (SSYNC) model.
+"""Schedulers: one registry, one contract, for every timing.
 
-A scheduler picks a non-empty set of robots at every instant and states the
-fairness bound ``k`` it guarantees: no robot stays inactive for ``k`` instants in
-a row (``k = 1`` is fully synchronous). The engine checks that bound on every
-execution.
+In SSYNC a scheduler picks a non-empty set of robots at every instant and states
+the fairness bound ``k`` it guarantees: no robot stays inactive for ``k`` instants
+in a row (``k = 1`` is fully synchronous). The engine checks that bound on every
+execution. In ASYNC it picks the next event (a robot's Look, the end of its
+Compute, a piece of its Move) from the state of the execution.
 
 A scheduler is one class registered with :func:`scheduler`: its ``summary``, the
-:class:`~gatherlab.experiments.RunSpec` fields it reads (``options``) and a
-``create(n, rng, **options)`` constructor. The registry is what the CLI lists,
-what a RunSpec validates against, and what builds it: nothing dispatches on a
-name.
+timings it schedules (``timings``), the :class:`~gatherlab.experiments.RunSpec`
+fields it reads (``options`` in SSYNC, ``event_options`` in ASYNC) and its
+constructors (``create(n, rng, **options)`` for SSYNC instants,
+``create_events(n, rng, *, timing, palette, rigid, kernel, **options)`` for ASYNC
+events). The registry is what the CLI lists, what a RunSpec validates against,
+and what builds it: nothing dispatches on a name. The built-in random,
+round-robin and replay schedulers get their ASYNC side from the event engine
+(:func:`add_events`, called by :mod:`gatherlab.engine.asynchrony`).
 """
 from __future__ import annotations
 
@@ -25,13 +30,13 @@ from ..errors import GatherlabError, suggest
 from ..inputs import load_json, read_text
 from .registry import registrar
 
-SCHEDULERS: dict[str, type] = {}
+SCHEDULERS: dict[str, Any] = {}  # name -> a class keeping the Scheduler contract
 
 
 @runtime_checkable
 class Scheduler(Protocol):
     """The contract of an SSYNC scheduler (every registered one keeps it, and
-    :func:`gatherlab.policies.check.check_scheduler` checks it).
+    :func:`gatherlab.check_scheduler` checks it, in every timing it declares).
 
     Declared on the class:
 
@@ -44,7 +49,12 @@ class Scheduler(Protocol):
                     scheduler): a bivalent start is then ``bivalent: impossible``
                     rather than run as it is
 
-    and on an instance (built by ``create(n, rng, **options)``):
+    timings:        the timings it schedules, ``("ssync",)`` by default; with
+                    ``"async"`` it defines ``create_events`` (below)
+    event_options:  the RunSpec fields ``create_events`` reads (ASYNC)
+    event_examples: optional: for each event option, values ``check-scheduler`` tries
+
+    and on an SSYNC instance (built by ``create(n, rng, **options)``):
 
     bound:          the fairness bound k it keeps: no robot idles k instants in a row
     period:         the length after which its sets repeat, or None
@@ -55,6 +65,16 @@ class Scheduler(Protocol):
 
     A class registered with :func:`scheduler` that defines only one of
     ``active``/``activate`` gets the other, and ``describe`` by default.
+
+    An ASYNC instance (built by ``create_events(n, rng, *, timing, palette,
+    rigid, kernel, **options)``: the ASYNC model, the light's colours or None,
+    whether moves are rigid, the run's kernel) has ``name``, ``bound`` (a robot
+    left out ``bound`` events in a row acts next), ``crashed`` (a set the run
+    keeps up to date: a crashed robot is never scheduled) and ``next(state, sigma,
+    kernel)``: the next event — ``("look", r)``, ``("look", r, reads)``,
+    ``("compute", r)``, ``("looks", robots)`` or ``("move", r, λ, end)`` — for the
+    :class:`~gatherlab.engine.asynchrony.AsyncState` ``state``, or None when it has
+    no more. The engine refuses an event the model does not allow, naming it.
     """
 
     name: str
@@ -109,13 +129,25 @@ def complete(cls: type, name: str) -> type:
     for attr, kind in (("summary", str), ("deterministic", bool)):
         if not isinstance(getattr(cls, attr, None), kind):
             raise GatherlabError(f"scheduler {name!r} must declare {attr} ({kind.__name__})")
-    opts = getattr(cls, "options", ())
-    if isinstance(opts, str) or not isinstance(opts, (tuple, list)) or not all(isinstance(o, str) for o in opts):
-        raise GatherlabError(f"scheduler {name!r}: options must be a tuple of RunSpec field names")
-    cls.options = tuple(opts)
+    timings = getattr(cls, "timings", ("ssync",))
+    if isinstance(timings, str) or not isinstance(timings, (tuple, list)) or not timings or \
+            not set(timings) <= set(SCHEDULED_TIMINGS):
+        raise GatherlabError(f"scheduler {name!r}: timings must be a tuple of {' and '.join(SCHEDULED_TIMINGS)}, "
+                             f"got {str(timings)[:40]}")
+    cls.timings = tuple(t for t in SCHEDULED_TIMINGS if t in timings)
+    for attr in ("options", "event_options"):
+        opts = getattr(cls, attr, ())
+        if isinstance(opts, str) or not isinstance(opts, (tuple, list)) or not all(isinstance(o, str) for o in opts):
+            raise GatherlabError(f"scheduler {name!r}: {attr} must be a tuple of RunSpec field names")
+        setattr(cls, attr, tuple(opts))
     if not isinstance(getattr(cls, "any_fair", False), bool):
         raise GatherlabError(f"scheduler {name!r}: any_fair must be True or False")
     cls.any_fair = getattr(cls, "any_fair", False)
+    if "async" in cls.timings and not callable(getattr(cls, "create_events", None)):
+        raise GatherlabError(f"scheduler {name!r} schedules ASYNC events: it must define "
+                             f"create_events(n, rng, *, timing, palette, rigid, kernel, **options)")
+    if "ssync" not in cls.timings:
+        return cls
     if not callable(getattr(cls, "create", None)):
         raise GatherlabError(f"scheduler {name!r} must define create(n, rng, **options)")
     has = [m for m in ("active", "activate") if callable(getattr(cls, m, None))]
@@ -125,6 +157,28 @@ def complete(cls: type, name: str) -> type:
         if not callable(getattr(cls, method, None)):
             setattr(cls, method, getattr(_Defaults, method))
     return cls
+
+
+#: The timings a scheduler may schedule: SSYNC instants (FSYNC is one of them) and ASYNC events.
+SCHEDULED_TIMINGS = ("ssync", "async")
+
+
+def add_events(name: str, create_events, event_options=(), event_examples=None) -> None:
+    """Give the registered SSYNC scheduler ``name`` its ASYNC side: the event
+    scheduler ``create_events`` builds (the contract's ``create_events``), reading
+    the RunSpec fields ``event_options``. The event engine does this for its
+    random, round-robin and replay schedulers, which live beside the events they
+    choose."""
+    cls = SCHEDULERS[name]
+    cls.create_events = staticmethod(create_events)
+    cls.event_options = tuple(event_options)
+    cls.event_examples = dict(event_examples or {})
+    cls.timings = tuple(t for t in SCHEDULED_TIMINGS if t in (*cls.timings, "async"))
+
+
+def schedulers_of(timing: str) -> list[str]:
+    """The names of the registered schedulers of ``timing`` (``ssync`` or ``async``)."""
+    return [k for k, c in SCHEDULERS.items() if timing in getattr(c, "timings", ("ssync",))]
 
 
 @scheduler("fsync")
@@ -350,4 +404,6 @@ def make_scheduler(name: str, n: int, rng, **options):
     """The scheduler registered as ``name``, built with its options."""
     if name not in SCHEDULERS:
         raise GatherlabError(f"unknown scheduler {suggest(str(name), SCHEDULERS)}")
+    if "ssync" not in SCHEDULERS[name].timings:
+        raise GatherlabError(f"scheduler {name} schedules ASYNC events only: give --timing async")
     return SCHEDULERS[name].create(n, rng, **options)

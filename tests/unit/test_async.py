@@ -168,12 +168,13 @@ def test_round_robin_by_event_and_epochs():
 # -- through RunSpec, simulate and the CLI ---------------------------------------------
 @pytest.mark.parametrize("options, message", [
     ({"timing": "sometimes"}, "unknown timing"),
-    ({"timing": "async", "arithmetic": "exact", "scheduler": "fsync"}, "takes the scheduler random or round-robin"),
+    ({"timing": "async", "arithmetic": "exact", "scheduler": "fsync"}, "takes the scheduler round-robin or random or replay, got .fsync."),
     ({"timing": "async", "arithmetic": "exact", "p": 0.5}, "p does not apply to timing async"),
     ({"timing": "async", "arithmetic": "exact", "engine": "fast"}, "array events are float only"),
     ({"timing": "async", "algorithm": "dp-restless", "engine": "fast"}, "no vectorized path|no fast engine"),
     ({"timing": "async", "arithmetic": "exact", "k": 0}, "k must be a whole number >= 1"),
     ({"k": 2}, "k does not apply to timing ssync"),
+    ({"timing": "async", "arithmetic": "exact", "fairness_bound": 3}, "fairness_bound 3 is below n = 5: in ASYNC one"),
     ({"timing": "async", "arithmetic": "exact", "scheduler": "round-robin", "k": 2}, "k does not apply to the round"),
     ({"timing": "async", "arithmetic": "exact", "k_fair": 0}, "k_fair must be a whole number >= 1"),
     ({"k_fair": 2}, "k_fair does not apply to timing ssync"),
@@ -319,7 +320,7 @@ def test_a_replay_of_events_through_runspec_and_the_cli(tmp_path, capsys):
         err = capsys.readouterr().err
         assert e.value.code == 2 and err.count("\n") == 1 and message in err
     for options, message in [({"scheduler": "replay", "events": [["look", 0]]}, "events does not apply to timing ssync"),
-                             ({"timing": "async", "events": [["look", 0]]}, "events apply to the replay scheduler"),
+                             ({"timing": "async", "events": [["look", 0]]}, "events does not apply to the random ASYNC scheduler"),
                              ({"timing": "async", "scheduler": "replay"}, "needs events"),
                              ({"timing": "async", "scheduler": "replay", "events": [["look", 0]], "k": 1},
                               "k does not apply to the replay ASYNC scheduler")]:
@@ -371,3 +372,14 @@ def test_a_certificate_as_events_needs_its_own_start():
     with pytest.raises(GatherlabError, match="a certificate of another start"):
         gatherlab.simulate(n=3, seed=0, timing="async", scheduler="replay",
                            events="docs/certificates/async/gather-r2-non-gathering-n3.json")
+
+
+def test_the_random_async_scheduler_states_the_bound_it_keeps():
+    import gatherlab
+
+    # one robot acts per event: robots due at once act in turn (+ n - 1); under a k bound the
+    # cycles under way that hold a due robot back are ended first (+ 2n)
+    plain = gatherlab.simulate(n=5, seed=0, timing="async", arithmetic="exact")
+    assert plain.fairness["bound"] == 4 * 5 + 4 and plain.fairness["max_idle"] <= plain.fairness["bound"]
+    given = gatherlab.simulate(n=5, seed=0, timing="async", arithmetic="exact", fairness_bound=5, k=1)
+    assert given.fairness["bound"] == 5 + 4 + 10 and given.fairness["max_idle"] <= given.fairness["bound"]

@@ -8,7 +8,7 @@ import gatherlab
 from gatherlab import GatherlabError
 from gatherlab.cli import main
 from gatherlab.policies import SCHEDULERS, Scheduler, scheduler
-from gatherlab.policies.check import CHECKS, check_scheduler
+from gatherlab.engine.schedule_check import CHECKS, check_scheduler
 
 
 @pytest.mark.parametrize("name", sorted(SCHEDULERS))
@@ -194,3 +194,193 @@ def test_check_scheduler_is_not_fooled_by_what_it_cannot_see():
         assert got.status == status, (cls, got)
         assert dict(vars(cls)) == before  # the user's class is left as it is
     assert "beyond the" in {r.name: r for r in check_scheduler(Huge).results}["fairness bound kept"].detail
+
+
+@pytest.fixture(scope="module")
+def cycles():
+    """A scheduler of both timings written to the contract in this file, with an
+    option: SSYNC, one robot per instant in turn; ASYNC, each robot's whole cycle
+    (Look, the end of its Compute in the split models, its whole Move) in turn."""
+    if "test-cycles" not in SCHEDULERS:
+        @scheduler("test-cycles")
+        class Cycles:
+            summary = "each robot's whole cycle in turn (a test scheduler of both timings)"
+            timings = ("ssync", "async")
+            options = ("fairness_bound",)
+            event_options = ("fairness_bound",)
+            examples = {"fairness_bound": (None, 20)}
+            event_examples = {"fairness_bound": (None, 20)}
+            deterministic = True
+
+            @classmethod
+            def create(cls, n, rng, fairness_bound=None, **options):
+                return cls(n, fairness_bound or n)
+
+            @classmethod
+            def create_events(cls, n, rng, *, timing, palette, rigid, kernel, fairness_bound=None, **options):
+                return CycleEvents(n, fairness_bound or 3 * n)
+
+            def __init__(self, n, bound):
+                if bound < n:
+                    raise GatherlabError(f"fairness_bound {bound} is below n = {n}")
+                self.n, self.bound, self.period = n, bound, n
+
+            def active(self, t):
+                return np.array([t % self.n])
+
+        class CycleEvents:
+            name = "test-cycles (events)"
+            deterministic = True
+
+            def __init__(self, n, bound):
+                self.n, self.bound, self.turn, self.crashed = n, bound, 0, set()
+
+            def next(self, state, sigma, kernel):
+                if len(self.crashed) >= self.n:
+                    return None
+                while self.turn in self.crashed and not state.robots[self.turn].moving:
+                    self.turn = (self.turn + 1) % self.n
+                r, ph = self.turn, state.robots[self.turn]
+                if r in self.crashed or not ph.moving:
+                    if r in self.crashed:  # its cycle will never end: the next robot's turn
+                        self.turn = (r + 1) % self.n
+                        return self.next(state, sigma, kernel)
+                    return ("look", r)
+                if ph.computing:
+                    return ("compute", r)
+                self.turn = (r + 1) % self.n
+                return ("move", r, kernel.num(1), True)
+    return "test-cycles"
+
+
+def test_a_scheduler_of_both_timings_runs_in_every_command(cycles, capsys, tmp_path):
+    report = check_scheduler(cycles)
+    assert report.ok, str(report)
+    assert {r.status for r in report.results if r.name.startswith("ASYNC")} == {"pass"}
+    r = gatherlab.simulate(n=5, scheduler=cycles, arithmetic="exact", seed=1, timing="async", fairness_bound=30)
+    assert r.outcome == "gathered" and r.parameters["scheduler"] == "test-cycles (events)"
+    assert r.fairness == {"bound": 30, "max_idle": r.fairness["max_idle"]} and r.fairness["max_idle"] <= 30
+    split = gatherlab.simulate(n=5, scheduler=cycles, arithmetic="exact", seed=1, timing="async",
+                               async_model="full")
+    assert split.outcome == "gathered" and split.activations * 3 >= split.instants
+    crashed = gatherlab.simulate(n=5, scheduler=cycles, arithmetic="exact", seed=1, timing="async", crash="2@3",
+                                 max_instants=400)  # Algorithm 1 is not claimed to tolerate crashes
+    assert crashed.outcome in ("gathered", "not gathered within budget") and crashed.parameters["crash"] == [[2, 3]]
+    with pytest.raises(GatherlabError, match="p does not apply to timing async"):
+        gatherlab.simulate(n=5, scheduler=cycles, timing="async", p=0.5)
+    # the CLI: run in both timings, and a trace replayed by the certifier's replay of traces
+    for timing in ("ssync", "async"):
+        with pytest.raises(SystemExit) as e:
+            main(["run", "--n", "5", "--scheduler", cycles, "--timing", timing, "--arithmetic", "exact", "--seed",
+                  "1", "--trace", str(tmp_path / f"{timing}.jsonl")])
+        assert e.value.code == 0, capsys.readouterr()
+        with pytest.raises(SystemExit) as e:
+            main(["replay", str(tmp_path / f"{timing}.jsonl")])
+        assert e.value.code == 0, capsys.readouterr()
+    capsys.readouterr()
+    # a sweep over both timings (one process: the scheduler is registered in this one)
+    from gatherlab.experiments.sweep import Sweep, sweep
+    import pyarrow.dataset as ds
+
+    spec = Sweep({"seeds": 2, "fixed": {"scheduler": cycles, "n": 5, "arithmetic": "exact"},
+                  "grid": {"timing": ["ssync", "async"], "fairness_bound": [15, 25]}})
+    summary = sweep(spec, tmp_path / "sweep", jobs=1, quiet=True)
+    rows = ds.dataset(tmp_path / "sweep" / "data").to_table().to_pylist()
+    assert len(rows) == 8 and summary and all(row["error"] is None for row in rows)
+    assert {(row["timing"], row["fairness_bound"]) for row in rows} == {(t, b) for t in ("ssync", "async")
+                                                                         for b in (15, 25)}
+
+
+def test_a_scheduler_of_one_timing_is_refused_in_the_other(cycles):
+    if "test-events-only" not in SCHEDULERS:
+        @scheduler("test-events-only")
+        class EventsOnly:
+            summary = "ASYNC events only (a test scheduler)"
+            timings = ("async",)
+            deterministic = True
+
+            @classmethod
+            def create_events(cls, n, rng, **parts):
+                return SCHEDULERS[cycles].create_events(n, rng, **parts)
+    with pytest.raises(GatherlabError, match="scheduler test-events-only schedules ASYNC events only"):
+        gatherlab.simulate(n=3, scheduler="test-events-only")
+    assert gatherlab.simulate(n=3, scheduler="test-events-only", timing="async", arithmetic="exact",
+                              seed=0).outcome == "gathered"
+    with pytest.raises(GatherlabError, match="timing async takes the scheduler .*got 'fsync'"):
+        gatherlab.simulate(n=3, scheduler="fsync", timing="async")
+    report = check_scheduler("test-events-only")
+    assert report.ok and {r.status for r in report.results if not r.name.startswith("ASYNC")} == {"skip"}
+    with pytest.raises(GatherlabError, match="must define create_events"):
+        @scheduler("test-no-events")
+        class NoEvents:
+            summary, deterministic, timings = "no create_events", True, ("async",)
+    with pytest.raises(GatherlabError, match="timings must be a tuple of ssync and async"):
+        @scheduler("test-bad-timings")
+        class BadTimings:
+            summary, deterministic, timings = "bad", True, ("sometimes",)
+
+
+class Rusher(_Base):
+    """ASYNC: a robot moves before it looks (the engine refuses it)."""
+    timings = ("async",)
+
+    @classmethod
+    def create_events(cls, n, rng, *, kernel, **parts):
+        return RusherEvents(n, kernel)
+
+
+class RusherEvents:
+    name, deterministic = "rusher", True
+
+    def __init__(self, n, kernel):
+        self.n, self.bound, self.crashed, self.kernel = n, 2 * n, set(), kernel
+
+    def next(self, state, sigma, kernel):
+        return ("move", 0, kernel.num(1), True)
+
+
+class Hog(Rusher):
+    """ASYNC: robot 0 looks and moves for ever, the others starve; and it ignores crashes."""
+
+    @classmethod
+    def create_events(cls, n, rng, **parts):
+        return HogEvents(n)
+
+
+class HogEvents(RusherEvents):
+    def __init__(self, n):
+        self.n, self.bound, self.crashed = n, 2 * n, set()
+
+    def next(self, state, sigma, kernel):
+        return ("move", 0, kernel.num(1), True) if state.robots[0].moving else ("look", 0)
+
+
+class Coin(Rusher):
+    """ASYNC: declared deterministic, but draws a robot from its generator."""
+
+    @classmethod
+    def create_events(cls, n, rng, **parts):
+        return CoinEvents(n, rng)
+
+
+class CoinEvents(RusherEvents):
+    def __init__(self, n, rng):
+        self.n, self.bound, self.crashed, self.rng = n, 10 ** 6, set(), rng
+
+    def next(self, state, sigma, kernel):
+        idle = [r for r in range(self.n) if r not in self.crashed]
+        moving = [r for r in idle if state.robots[r].moving]
+        if moving:
+            r = moving[0]
+            return ("compute", r) if state.robots[r].computing else ("move", r, kernel.num(1), True)
+        return ("look", idle[int(self.rng.integers(len(idle)))])
+
+
+@pytest.mark.parametrize("cls, check", [
+    (Rusher, "ASYNC: events the model allows"), (Hog, "ASYNC: fairness bound kept"),
+    (Hog, "ASYNC: crashed robots left alone"), (Coin, "ASYNC: declared deterministic honest"),
+])
+def test_check_scheduler_finds_each_broken_promise_of_an_event_scheduler(cls, check):
+    cls.name = cls.__name__.lower()
+    failed = [r.name for r in check_scheduler(cls).results if r.status == "fail"]
+    assert check in failed, failed
