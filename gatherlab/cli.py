@@ -241,7 +241,8 @@ def _check_output(path, suffixes, option: str, needs_matplotlib: bool) -> None:
               help=f"Exact mode: stop when a numerator or denominator exceeds this many bits (default {DEFAULTS['max_bits']}).")
 @click.option("--check-claims", is_flag=True, default=None, help="Monitor every checkable claim of the paper on every instant.")
 @click.option("--engine", default=None,
-              help="fast (the algorithm's vectorized path) | faithful (every robot in its own frame) | auto (default).")
+              help="fast (the algorithm's vectorized path) | faithful (every robot in its own frame) | events (the "
+                   "event core: SSYNC instants played as events, the same execution as faithful) | auto (default).")
 @click.option("--plot", "plot_file", type=click.Path(dir_okay=False), default=None,
               help="Write a PNG of the trajectories.")
 @click.option("--trace", "trace_file", type=click.Path(dir_okay=False), default=None,
@@ -360,7 +361,7 @@ def summary(r, plot_file=None, held=None) -> str:
         f"{p['algorithm']}: n = {r.n} ({p['init']}), {sched}, {move}, {p['arithmetic']} arithmetic, "
         f"{p['frames']} frames, {p['multiplicity']} multiplicity, seed {r.seed}",
     ]
-    unit = "event" if p.get("engine", "").startswith("async") else "instant"
+    unit = "event" if p.get("engine", "").startswith("async") or p.get("engine") == "events" else "instant"
     if r.gathered:
         lines.append(f"outcome: gathered at {unit} {r.instants} (epoch {r.epochs}), "
                      f"at ({_num(r.point[0])}, {_num(r.point[1])})")

@@ -675,7 +675,10 @@ def async_engine(engine: str, algorithm, kernel_exact: bool, detection: str, lim
     """``auto``: the array events where the algorithm has a vectorized path that
     supports the model and the arithmetic is float; the faithful ones elsewhere
     (and where an observer, the claim monitor, reads the exact configurations).
-    ``fast`` where that is not so is an error saying why."""
+    ``fast`` where that is not so is an error saying why; ``events`` is the
+    faithful events."""
+    if engine == "events":
+        return "faithful"
     why = fast_unavailable(algorithm, detection) or (
         "the claims are checked on the faithful events (--check-claims)" if needs_steps else None) or (
         "the ASYNC array events are float only (exact ASYNC runs are faithful)" if kernel_exact else
@@ -1000,6 +1003,7 @@ class AsyncSimulation:
         e = 0
         graph = [[0, components(ev_.positions(state), self.visibility)]] if self.visibility is not None else None
         watched = ev_.configuration(state) if self.observers or self.record else None  # the last one observed
+        watched_at = 0
         for o in self.observers:
             violations.extend(o.start(watched, ev_))
         trajectory = Trajectory(self.initial.n, watched) if self.record else None
@@ -1043,7 +1047,10 @@ class AsyncSimulation:
                 state = self._event(ev_.compute, e, state, r, e)
             elif ev[0] in ("look", "looks"):
                 state = (self._event(ev_.look, e, state, r, e, dict(ev[2]) if len(ev) > 2 else None)
-                         if ev[0] == "look" else self._event(ev_.look_together, e, state, group, e))
+                         if ev[0] == "look" else self._event(
+                             ev_.look_together, e, state, group,
+                             # SSYNC instants: each robot's frame is that instant's, as the SSYNC engine draws it
+                             self.scheduler.instant if isinstance(self.scheduler, InstantEvents) else e))
                 if gathered_at is not None and not self._gathered(state):
                     violations.append({"claim": "closure", "instant": e, "detail": f"robot {r} looked at the "
                                        f"gathered robots and heads away"})
@@ -1082,7 +1089,7 @@ class AsyncSimulation:
                                      last_case)
                 for o in self.observers:
                     violations.extend(o.step(e - 1, watched, now_at, report))
-                watched = now_at
+                watched, watched_at = now_at, e
                 if trajectory is not None and ev[0] == "move" and trajectory.keeps(e):
                     trajectory.add(e, now_at)
             gathered = self._gathered(state)
@@ -1128,7 +1135,8 @@ class AsyncSimulation:
             wall_seconds=round(time.perf_counter() - wall, 6), final=[[out(x), out(y)] for x, y in final],
             spec=self.spec, colours=colours,
             visibility=None if graph is None else {"V": out(self.visibility), "components": graph},
-            trajectory=None if trajectory is None else trajectory.finish(ev_.configuration(state), e))
+            # (with SSYNC as instants, a run cut inside an instant ends its trajectory where that instant began)
+            trajectory=None if trajectory is None else trajectory.finish(watched, watched_at))
 
 
 class ReplayAsync:

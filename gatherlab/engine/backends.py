@@ -25,7 +25,10 @@ from ..geometry.arrays import occupied
 from ..model.configuration import Configuration
 from .transition import Step, apply_moves, decide_step
 
-ENGINES = ("auto", "fast", "faithful")
+#: auto, fast and faithful; ``events``: the event core itself (an SSYNC run as its
+#: instants played as events, every robot in its own frame), the reference the
+#: SSYNC backends are tested against
+ENGINES = ("auto", "fast", "faithful", "events")
 
 
 def bits(p) -> int:
@@ -255,6 +258,8 @@ def choose_engine(engine: str, algorithm, detection: str, *, needs_steps: bool =
     faithful one elsewhere."""
     if engine not in ENGINES:
         raise GatherlabError(f"unknown engine {suggest(str(engine), ENGINES)}")
+    if engine == "events":
+        return engine
     why = fast_unavailable(algorithm, detection)
     if why is None and needs_steps:
         why = "the claim monitors (or an observer) need the per-robot steps of the faithful engine"

@@ -49,7 +49,7 @@ def uses_events(spec: RunSpec) -> bool:
     """Whether ``spec`` runs on the event engine: ASYNC timing, lights, limited
     visibility or crash faults (SSYNC then as its instants)."""
     return (spec.value("timing") == "async" or capabilities(spec.algorithm_object).luminous
-            or spec.visibility is not None or spec.crash is not None)
+            or spec.visibility is not None or spec.crash is not None or spec.engine == "events")
 
 
 def build(spec: RunSpec, *, record: bool = False,
@@ -177,7 +177,7 @@ def _build_async(spec: RunSpec, st, alg, kernel, start, observers, record, engin
                                                        capabilities(alg).keeps_connectivity else [])]}
            if spec.check_claims else {}),
         "initial": [[out(x), out(y)] for x, y in start.positions],
-        "engine": "async-fast" if engine == "fast" else "async",
+        "engine": "async-fast" if engine == "fast" else "events" if spec.engine == "events" else "async",
     }
     return AsyncSimulation(start, algorithm=alg, scheduler=sched, frames=frames, kernel=kernel,
                            detection=spec.multiplicity, sigma=sigma, max_events=spec.value("max_instants"),

@@ -1,0 +1,38 @@
+"""The event core runs SSYNC: an SSYNC run played as events (``engine="events"``:
+each instant's activation set Looks together, then each active robot's Move
+ends at its stop policy's stop) is the same execution as the SSYNC engine's —
+the same configuration after every instant, the same gathering point — for
+every scheduler, stop policy, frame policy and start drawn here. So the SSYNC
+run loop and its backends are a faster way to run what the core runs."""
+import warnings
+
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+import gatherlab
+
+ALGORITHMS = ["dieudonne-petit", "centroid", "sec-centre", "gather-r2", "weighted-centre-of-gravity",
+              "centre-of-gravity", "dp-ignore-closest", "dp-careless-maxp2", "dieudonne-petit-repaired"]
+INSTANTS = 40
+
+
+@settings(max_examples=120, deadline=None)
+@given(st.sampled_from(ALGORITHMS), st.integers(2, 7), st.integers(0, 2 ** 32 - 1),
+       st.sampled_from(["random", "fsync", "round-robin"]), st.sampled_from(["rigid", "sigma", "random"]),
+       st.sampled_from(["random", "chirality", "global", "fixed"]), st.sampled_from(["disk", "clusters", "collinear", "polygon", "bivalent"]))
+def test_an_ssync_run_on_the_event_core_is_the_same_execution(alg, n, seed, scheduler, movement, frames, init):
+    kw = dict(n=n, seed=seed, algorithm=alg, arithmetic="exact", movement=movement, scheduler=scheduler,
+              frames=frames, init=init, record=True)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # even n: no theorem
+        ssync = gatherlab.simulate(engine="faithful", max_instants=INSTANTS, max_bits=3000, **kw)
+        # the events budget: every instant at most 1 + n events
+        core = gatherlab.simulate(engine="events", max_instants=INSTANTS * (n + 1), max_bits=3000, **kw)
+    assert core.engine == "async" and core.parameters["engine"] == "events"
+    a = [c.positions for c in ssync.trajectory]
+    b = [c.positions for c in core.trajectory]
+    m = min(len(a), len(b))
+    assert m >= 2 or ssync.instants == 0
+    assert a[:m] == b[:m]
+    if ssync.gathered:  # the same point (the event core confirms it after its own closure epoch)
+        assert core.gathered and core.point == ssync.point
