@@ -19,7 +19,8 @@ INSTANTS = 40
 @settings(max_examples=120, deadline=None)
 @given(st.sampled_from(ALGORITHMS), st.integers(2, 7), st.integers(0, 2 ** 32 - 1),
        st.sampled_from(["random", "fsync", "round-robin"]), st.sampled_from(["rigid", "sigma", "random"]),
-       st.sampled_from(["random", "chirality", "global", "fixed"]), st.sampled_from(["disk", "clusters", "collinear", "polygon", "bivalent"]))
+       st.sampled_from(["random", "chirality", "global", "fixed"]),
+       st.sampled_from(["disk", "clusters", "collinear", "polygon", "bivalent"]))
 def test_an_ssync_run_on_the_event_core_is_the_same_execution(alg, n, seed, scheduler, movement, frames, init):
     kw = dict(n=n, seed=seed, algorithm=alg, arithmetic="exact", movement=movement, scheduler=scheduler,
               frames=frames, init=init, record=True)
