@@ -366,8 +366,8 @@ def summary(r, plot_file=None, held=None) -> str:
         lines.append(f"outcome: gathered at {unit} {r.instants} (epoch {r.epochs}), "
                      f"at ({_num(r.point[0])}, {_num(r.point[1])})")
     elif r.cycle:
-        lines.append(f"outcome: cycle detected ({r.cycle['kind']}, from instant {r.cycle['start']}, "
-                     f"length {r.cycle['length']}) after {r.instants} instants")
+        lines.append(f"outcome: cycle detected ({r.cycle['kind']}, from {unit} {r.cycle['start']}, "
+                     f"length {r.cycle['length']}) after {r.instants} {unit}s")
     else:
         lines.append(f"outcome: {r.outcome} ({r.instants} {unit}s, {r.epochs} epochs)")
     if r.cases:

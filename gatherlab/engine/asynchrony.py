@@ -39,7 +39,7 @@ from ..model.visibility import components
 from ..policies.schedulers import add_events
 from ..geometry.arrays import extent, occupied
 from .backends import fast_unavailable
-from .loop import FairnessCheck, Observer, Trajectory, check_record, float_verdict
+from .loop import CycleDetector, FairnessCheck, Observer, Trajectory, check_record, float_verdict
 from .outcome import Outcome, RunResult
 from .transition import _Snap, decide
 
@@ -830,6 +830,10 @@ class RoundRobinAsync:
         self.timing = timing
         self.forced: int | None = None
 
+    def cycle_key(self):
+        """Its state, for the run's cycle detection: the next turn (its moves are whole, so it is deterministic)."""
+        return (self.turn, self.forced)
+
     def next(self, state: AsyncState, sigma, kernel):
         if len(self.crashed) >= self.n:
             return None
@@ -866,6 +870,13 @@ class InstantEvents:
         self.queue: list = []
         self.crashed: set = set()
 
+    def cycle_key(self):
+        """Its state between instants, for the run's cycle detection: the phase of a deterministic
+        SSYNC scheduler with a deterministic stop policy (None: inside an instant, or not so)."""
+        if self.queue or not (self.scheduler.deterministic and self.stops.deterministic):
+            return None
+        return (self.instant + 1) % (self.scheduler.period or 1) if self.scheduler.period else None
+
     def next(self, state, sigma, kernel):
         self.queue = [ev for ev in self.queue if ev[0] == "looks" or ev[1] not in self.crashed]
         empty = 0
@@ -888,6 +899,14 @@ class InstantEvents:
         q, d = ph.origin, ph.target
         lam = kernel.num(1) if kernel.same(q, d) else self.stops.stop(ev[1], q, d, self.instant)
         return ("move", ev[1], lam, True)
+
+
+def _state_key(state: AsyncState) -> tuple:
+    """An event state as a value: the positions, each robot's phase (its Look's origin and destination,
+    the fraction travelled, the light it will show), the lights; not the cycles counted."""
+    return (state.config.positions, tuple((p.phase, p.origin, p.target, p.done,
+                                           p.decision.colour if p.decision is not None else None)
+                                          for p in state.robots), state.colours)
 
 
 @dataclass(frozen=True)
@@ -995,6 +1014,15 @@ class AsyncSimulation:
         looks = 0
         fairness = FairnessCheck(self.initial.n, self.scheduler.bound, self.scheduler.name, enforce=False)
         last_case = ""  # the case of the last Look's decision
+        # exact repeats of the whole state (positions, each robot's phase, the lights, the scheduler's own state)
+        # under a deterministic schedule, deterministic frames (or frame-invariant decisions) and no tie taken in
+        # between: the SSYNC loop's CycleDetector, checked between events (with SSYNC as instants, between instants)
+        instants = isinstance(self.scheduler, InstantEvents)  # SSYNC as instants
+        key_of = getattr(self.scheduler, "cycle_key", None)
+        repeats = key_of is not None and (self.frames.deterministic or capabilities(self.algorithm).frame_invariant) \
+            and isinstance(ev_, FaithfulEvents)
+        cycles = CycleDetector(repeats=repeats, fixed_points=False, period=1)
+        cycle = None
         gathered_at = closure_epochs = None
         self.played: list[tuple] = []
         outcome: Outcome | None = None
@@ -1015,6 +1043,13 @@ class AsyncSimulation:
             if e >= self.max_events:
                 outcome = Outcome.BUDGET
                 break
+            if repeats and gathered_at is None and not any(at >= e for at in self.crashes):
+                phase = key_of()
+                if phase is not None:
+                    cycle = cycles.before(e, (_state_key(state), tuple(sorted(self.crashed)), phase))
+                    if cycle:
+                        outcome = Outcome.CYCLE
+                        break
             crash_ended = False
             due = self.crashes.get(e, ())
             if due and ev_._cm is not None:
@@ -1051,13 +1086,15 @@ class AsyncSimulation:
                              ev_.look_together, e, state, group,
                              # SSYNC instants: each robot's frame is that instant's, as the SSYNC engine draws it
                              self.scheduler.instant if isinstance(self.scheduler, InstantEvents) else e))
-                if gathered_at is not None and not self._gathered(state):
+                if gathered_at is not None and not instants and not self._gathered(state):
                     violations.append({"claim": "closure", "instant": e, "detail": f"robot {r} looked at the "
                                        f"gathered robots and heads away"})
                     gathered_at = closure_epochs = None
                 for r in group:
                     epochs.look(r, e)
                     looks += 1
+                    if repeats and state.robots[r].decision is not None and state.robots[r].decision.tie:
+                        cycles.note(e, EventReport(ev, ev[0], tuple(group), False, 0.0, "", tie=True))
                     case = last_case = ev_.case(state, r)
                     if gathered_at is None:
                         if not cases or cases[-1] != case:
@@ -1083,7 +1120,9 @@ class AsyncSimulation:
             if self.on_event is not None:
                 self.on_event(e, ev, state_before, state, ev_)
             e += 1
-            if watched is not None and not (isinstance(self.scheduler, InstantEvents) and self.scheduler.queue):
+            # with SSYNC as instants, the configurations of the execution are those between instants
+            between = not (instants and self.scheduler.queue)
+            if watched is not None and between:
                 now_at = ev_.configuration(state)
                 report = EventReport(ev, "looks" if ev[0] == "looks" else ev[0], tuple(group), moved > 0, moved,
                                      last_case)
@@ -1100,8 +1139,9 @@ class AsyncSimulation:
                     break
             # the visibility graph, after every move (SSYNC instants: at the instant's end, its moves being
             # simultaneous: a state with some of them made is no configuration of the execution)
-            if self.visibility is not None and ev[0] == "move" and not (
-                    isinstance(self.scheduler, InstantEvents) and self.scheduler.queue):
+            if not between:
+                continue  # (its gathered state, closure and visibility graph are judged at the instant's end)
+            if self.visibility is not None and ev[0] == "move":
                 now = components(ev_.positions(state), self.visibility)
                 if now != graph[-1][1]:
                     if graph[-1][1] == 1 and capabilities(self.algorithm).keeps_connectivity:
@@ -1119,7 +1159,7 @@ class AsyncSimulation:
                 outcome = Outcome.GATHERED
         done = outcome == Outcome.GATHERED
         for o in self.observers:
-            violations.extend(o.finish(outcome, e, None, list(case_counts)))
+            violations.extend(o.finish(outcome, e, cycle, list(case_counts)))
         self.state = state
         out = k.to_output
         final = [ev_.position(state, i) for i in range(self.initial.n)]
@@ -1130,7 +1170,7 @@ class AsyncSimulation:
             epochs=closure_epochs if done else epochs.done,
             point=[out(final[first][0]), out(final[first][1])] if done else None, n=self.initial.n, seed=self.seed,
             cases=cases, case_instants=case_counts, distance=distance, activations=looks, violations=violations,
-            cycle=None, fairness={"bound": fairness.bound, "max_idle": fairness.max_idle},
+            cycle=cycle, fairness={"bound": fairness.bound, "max_idle": fairness.max_idle},
             max_bits=biggest if k.exact else None, parameters=self.parameters, engine=ev_.name,
             wall_seconds=round(time.perf_counter() - wall, 6), final=[[out(x), out(y)] for x, y in final],
             spec=self.spec, colours=colours,

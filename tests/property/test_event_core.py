@@ -37,3 +37,22 @@ def test_an_ssync_run_on_the_event_core_is_the_same_execution(alg, n, seed, sche
     assert a[:m] == b[:m]
     if ssync.gathered:  # the same point (the event core confirms it after its own closure epoch)
         assert core.gathered and core.point == ssync.point
+    # a repeated state under a deterministic schedule: both loops' CycleDetector finds it (the core's
+    # budget covers as many instants), and a cycle the core finds is no execution the SSYNC engine gathers
+    if ssync.outcome == "cycle detected" and ssync.cycle["kind"] == "exact repeat":
+        assert core.outcome == "cycle detected" and core.cycle["kind"] == "exact repeat"
+    if core.outcome == "cycle detected":
+        assert ssync.outcome in ("cycle detected", "not gathered within budget")
+
+
+def test_the_event_core_finds_the_loop_and_refutes_the_same_claims():
+    # a broken variant under round-robin: the SSYNC engine finds an exact repeat of 12 instants; the core
+    # finds the same loop, 24 events (each instant one Look and one Move), and the same claims refuted
+    kw = dict(n=3, seed=1, algorithm="dp-restless", arithmetic="exact", movement="rigid", scheduler="round-robin",
+              init="polygon", frames="global", check_claims=True)
+    ssync = gatherlab.simulate(engine="faithful", max_instants=200, **kw)
+    core = gatherlab.simulate(engine="events", max_instants=2000, **kw)
+    assert ssync.outcome == core.outcome == "cycle detected"
+    assert (ssync.cycle["length"], core.cycle["length"]) == (12, 24)
+    claims = {v["claim"] for v in ssync.violations}
+    assert {"closure", "theorem"} <= claims and {v["claim"] for v in core.violations} == claims
