@@ -308,7 +308,7 @@ def run(spec_file, n, init, multiplicities, config_file, scheduler, p, fairness_
             with open(trace_file, encoding="utf-8") as f:
                 lines = sum(1 for line in f if line.startswith('{"t":'))  # instants or events
             text += (f"\ntrace: {trace_file} ({lines} "
-                     f"{'events' if result.parameters.get('engine', '').startswith('async') else 'instants'}; "
+                     f"{result.unit}s; "
                      f"gatherlab animate {trace_file} --out {Path(trace_file).with_suffix('.html')} draws it)")
         click.echo(text)
     if result.violations:
@@ -361,7 +361,7 @@ def summary(r, plot_file=None, held=None) -> str:
         f"{p['algorithm']}: n = {r.n} ({p['init']}), {sched}, {move}, {p['arithmetic']} arithmetic, "
         f"{p['frames']} frames, {p['multiplicity']} multiplicity, seed {r.seed}",
     ]
-    unit = "event" if p.get("engine", "").startswith("async") or p.get("engine") == "events" else "instant"
+    unit = r.unit
     if r.gathered:
         lines.append(f"outcome: gathered at {unit} {r.instants} (epoch {r.epochs}), "
                      f"at ({_num(r.point[0])}, {_num(r.point[1])})")

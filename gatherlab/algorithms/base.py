@@ -142,15 +142,18 @@ class Invariant:
             if not callable(fn):
                 raise GatherlabError(f"algorithm {what}: invariant {name} is {_short(fn)}, not a function")
             try:
-                params = [q for q in inspect.signature(fn).parameters.values()
-                          if q.kind in (q.POSITIONAL_ONLY, q.POSITIONAL_OR_KEYWORD) and q.default is q.empty]
+                sig = list(inspect.signature(fn).parameters.values())
             except (TypeError, ValueError):
-                params = []
-            if len(params) not in (1, 2):
-                raise GatherlabError(f"algorithm {what}: invariant {name} takes {len(params)} argument(s): it is "
+                sig = []
+            arity = sum(1 for q in sig if q.kind in (q.POSITIONAL_ONLY, q.POSITIONAL_OR_KEYWORD)
+                        and q.default is q.empty)
+            if any(q.kind == q.VAR_POSITIONAL for q in sig) and arity <= 2:
+                arity = 2  # f(*args): handed (before, after)
+            if arity not in (1, 2):
+                raise GatherlabError(f"algorithm {what}: invariant {name} takes {arity} argument(s): it is "
                                      f"f(configuration) or f(before, after)")
             doc = (getattr(fn, "__doc__", None) or "").strip().splitlines()
-            out.append(cls(name, doc[0][:200] if doc else name, fn, len(params)))
+            out.append(cls(name, doc[0][:200] if doc else name, fn, arity))
         return tuple(out)
 
 

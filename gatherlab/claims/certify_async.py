@@ -235,7 +235,8 @@ def check_async(cert: dict) -> str:
         raise Invalid("model.async_model and model.reads are ASYNC models; SSYNC instants (model.instants) have "
                       "their own")
     if model.get("instants"):  # (connectivity is of configurations: at an instant's end)
-        _check_instants(events, n, L, complete=kind == "non-gathering" or cert.get("claim") == "connectivity")
+        _check_instants(events, n, L, complete=kind == "non-gathering" or cert.get("claim") == "connectivity"
+                         or str(cert.get("claim", "")).startswith("invariant-"))
     kern = ExactKernel()
     phase: list = [None] * n             # None (idle) or (origin, target, done)
     computing: list = [False] * n        # split models: looked, its Compute not ended

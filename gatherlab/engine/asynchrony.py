@@ -704,7 +704,9 @@ class RandomAsync:
     others may Look while it is under way). A robot left out ``fairness_bound``
     events in a row (4n by default) is due and acts next, so the schedule is
     fair. One robot acts per event, so robots due at once act in turn: the bound
-    it keeps and states (``bound``, in events) is ``fairness_bound + n - 1``;
+    it keeps and states (``bound``, in events) is ``fairness_bound + n - 1``
+    (in cm-atomic, where a Compute's end and its move are two events of one
+    step, ``fairness_bound + 2(n - 1)``);
     under the k bounds a robot due to Look may also have to wait for the cycles
     under way to end, which are then ended first (each in at most two events,
     the end of its Compute and the end of its move): ``+ 2n`` more."""
@@ -718,15 +720,22 @@ class RandomAsync:
         """The ASYNC side of the registered ``random`` scheduler."""
         return cls(n, rng, k=k, rigid=rigid, bound=fairness_bound, k_fair=k_fair, timing=timing, palette=palette)
 
+    @staticmethod
+    def check_events(n: int, *, fairness_bound=None, **options) -> None:
+        """Its options for n robots: a fairness bound of at least n."""
+        if fairness_bound is not None and fairness_bound < n:
+            raise GatherlabError(f"fairness_bound {fairness_bound} is below n = {n}: in ASYNC one robot acts per "
+                                 f"event, so a robot due to act may wait for the n - 1 others (give at least n)")
+
     def __init__(self, n: int, rng, *, k: int | None = None, rigid: bool = False, bound: int | None = None,
                  k_fair: int | None = None, timing: Timing = LC_ATOMIC, palette=None):
         self.n, self.rng, self.rigid = n, rng, rigid
         self.kbound = KBound(n, k, k_fair)
-        if bound is not None and bound < n:
-            raise GatherlabError(f"fairness_bound {bound} is below n = {n}: in ASYNC one robot acts per event, so a "
-                                 f"robot due to act may wait for the n - 1 others (give at least n)")
+        self.check_events(n, fairness_bound=bound)
         self.due_after = bound or 4 * n  # a robot left out this many events is due to act
-        self.bound = self.due_after + n - 1 + (2 * n if self.kbound.bounded else 0)
+        # robots due at once act in turn, each in one event (in cm-atomic two: its Compute's end and its move)
+        self.bound = self.due_after + (n - 1) * (2 if timing.model == "cm-atomic" else 1) + (
+            2 * n if self.kbound.bounded else 0)
         self.idle_for = np.zeros(n, dtype=np.int64)
         self.crashed: set = set()  # crash faults: set by the run
         # the ASYNC model: split Computes are ended by events of their own, cm-atomic's with the whole move
@@ -742,6 +751,8 @@ class RandomAsync:
         if self.forced is not None:  # cm-atomic: the end of a Compute and the whole Move are one step
             r, self.forced = self.forced, None
             if r not in self.crashed:
+                self.idle_for += 1  # an event like any other: the others wait one more
+                self.idle_for[r] = 0
                 return self._move(state, r, sigma, kernel)
         if self.kbound.bounded:
             moving = _moving(state)
@@ -862,8 +873,10 @@ class InstantEvents:
     property tests check that such a schedule is the SSYNC transition). It runs
     SSYNC for luminous robots, whose lights live on the event engine."""
 
-    def __init__(self, scheduler, stops, n: int):
+    def __init__(self, scheduler, stops, n: int, max_instants: int | None = None):
         self.scheduler, self.stops, self.n = scheduler, stops, n
+        #: with a budget of instants (``engine="events"``: the SSYNC engine's budget), no instant past it
+        self.max_instants = max_instants
         self.name = f"{scheduler.name} (SSYNC instants as events)"
         self.bound = 2 * n * scheduler.bound  # in events: an instant is at most 2n of them
         self.instant = -1
@@ -886,6 +899,8 @@ class InstantEvents:
             # that mean none will come (a replay of the crashed robots only): the run ends
             if len(self.crashed) >= self.n or empty > 2 * max(self.n, min(self.scheduler.bound, 10 ** 6)):
                 return None
+            if self.max_instants is not None and self.instant + 1 >= self.max_instants:
+                return None  # the budget of instants is spent
             self.instant += 1
             active = sorted(int(r) for r in self.scheduler.activate(self.instant) if int(r) not in self.crashed)
             if not active:
@@ -899,6 +914,24 @@ class InstantEvents:
         q, d = ph.origin, ph.target
         lam = kernel.num(1) if kernel.same(q, d) else self.stops.stop(ev[1], q, d, self.instant)
         return ("move", ev[1], lam, True)
+
+
+_KINDS = {"look": (2, 3), "compute": (2,), "looks": (2,), "move": (4,)}
+
+
+def _well_formed(ev, n: int, e: int, scheduler) -> None:
+    """An event as the contract states it (the engine then checks that the model allows it)."""
+    def robot(r) -> bool:
+        return isinstance(r, (int, np.integer)) and not isinstance(r, bool) and 0 <= r < n
+    ok = isinstance(ev, tuple) and len(ev) >= 2 and ev[0] in _KINDS and len(ev) in _KINDS[ev[0]] and (
+        (ev[0] == "looks" and isinstance(ev[1], (tuple, list)) and len(ev[1]) > 0 and all(map(robot, ev[1]))
+         and len(set(ev[1])) == len(ev[1])) or (ev[0] != "looks" and robot(ev[1])))
+    if ok and ev[0] == "move":
+        ok = isinstance(ev[3], (bool, np.bool_))
+    if not ok:
+        raise GatherlabError(f"event {e}: scheduler {getattr(scheduler, 'name', '?')} gave {str(ev)[:80]}, not an "
+                             f"event: ('look', r), ('compute', r), ('looks', robots) or ('move', r, λ, end), r in "
+                             f"0..{n - 1}")
 
 
 def _state_key(state: AsyncState) -> tuple:
@@ -1012,6 +1045,7 @@ class AsyncSimulation:
         case_counts: dict[str, int] = {}
         distance = 0.0
         looks = 0
+        outcome: Outcome | None = None
         fairness = FairnessCheck(self.initial.n, self.scheduler.bound, self.scheduler.name, enforce=False)
         last_case = ""  # the case of the last Look's decision
         # exact repeats of the whole state (positions, each robot's phase, the lights, the scheduler's own state)
@@ -1025,7 +1059,6 @@ class AsyncSimulation:
         cycle = None
         gathered_at = closure_epochs = None
         self.played: list[tuple] = []
-        outcome: Outcome | None = None
         violations: list[dict] = []
         biggest = 0
         e = 0
@@ -1035,7 +1068,13 @@ class AsyncSimulation:
         for o in self.observers:
             violations.extend(o.start(watched, ev_))
         trajectory = Trajectory(self.initial.n, watched) if self.record else None
-        if self._gathered(state):
+        confirm = 1
+        if isinstance(self.scheduler, InstantEvents) and self.scheduler.scheduler.any_fair and not self.crashes and \
+                isinstance(state, AsyncState) and state.colours is None and self.visibility is None and \
+                state.config.is_bivalent:
+            # as the SSYNC loop has it: a scheduler that stands for any fair one keeps a bivalent start apart
+            outcome = Outcome.BIVALENT
+        elif self._gathered(state):
             gathered_at, closure_epochs = 0, 0
         elif not k.exact:
             outcome = float_verdict(ev_.positions(state), k.rel_tol)
@@ -1067,10 +1106,17 @@ class AsyncSimulation:
                         # (as the hunt and the certifier have it): no Look reads a light it is changing
                         state = AsyncState(state.config, state.robots[:r] + (Phase(cycles=ph.cycles),)
                                            + state.robots[r + 1:], state.colours)
-            ev = self.scheduler.next(state, self.sigma, k)
+            try:
+                ev = self.scheduler.next(state, self.sigma, k)
+            except GatherlabError:
+                raise
+            except Exception as err:  # noqa: BLE001 - a scheduler's code: one line, never a traceback
+                raise GatherlabError(f"event {e}: scheduler {getattr(self.scheduler, 'name', '?')} raised "
+                                     f"{type(err).__name__}: {str(err)[:120]}") from None
             if ev is None:  # a replay ran out, or every robot crashed
                 outcome = Outcome.BUDGET
                 break
+            _well_formed(ev, self.initial.n, e, self.scheduler)
             self.played.append(ev)
             state_before = state
             group = ev[1] if ev[0] == "looks" else (ev[1],)
@@ -1124,8 +1170,9 @@ class AsyncSimulation:
             between = not (instants and self.scheduler.queue)
             if watched is not None and between:
                 now_at = ev_.configuration(state)
-                report = EventReport(ev, "looks" if ev[0] == "looks" else ev[0], tuple(group), moved > 0, moved,
-                                     last_case)
+                # moved: the configuration changed (with SSYNC as instants, over the whole instant)
+                report = EventReport(ev, "looks" if ev[0] == "looks" else ev[0], tuple(group), now_at != watched,
+                                     moved, last_case)
                 for o in self.observers:
                     violations.extend(o.step(e - 1, watched, now_at, report))
                 watched, watched_at = now_at, e
@@ -1149,13 +1196,16 @@ class AsyncSimulation:
                                            f"splits the connected visibility graph into {now} components"})
                     graph.append([e, now])
             if gathered_at is None and gathered:
+                # confirmed by a whole epoch begun at the gathering or after it (every robot's Look, then the
+                # end of its move): the epoch under way may hold Looks of the configuration before it
                 gathered_at, closure_epochs = e, epochs.done
+                confirm = epochs.done + (1 if epochs.since >= e else 2)
             elif gathered_at is not None and not gathered:
                 # a gathered state came apart: closure broken
                 violations.append({"claim": "closure", "instant": e - 1, "detail": f"robot {r} left the gathering "
                                    f"point at event {e - 1}"})
                 gathered_at = closure_epochs = None
-            if gathered_at is not None and (ended or crash_ended) and epochs.done > closure_epochs:
+            if gathered_at is not None and (ended or crash_ended) and epochs.done >= confirm:
                 outcome = Outcome.GATHERED
         done = outcome == Outcome.GATHERED
         for o in self.observers:
@@ -1236,6 +1286,6 @@ class ReplayAsync:
 
 # the ASYNC side of the built-in schedulers, in the one registry (policies.schedulers)
 add_events("random", RandomAsync.create_events, ("k", "k_fair", "fairness_bound"),
-           {"k": (None, 1, 2), "k_fair": (None, 1), "fairness_bound": (None, 8)})
+           {"k": (None, 1, 2), "k_fair": (None, 1), "fairness_bound": (None, 8)}, RandomAsync.check_events)
 add_events("round-robin", RoundRobinAsync.create_events)
 add_events("replay", ReplayAsync.create_events, ("events",), {"events": ("every robot",)})

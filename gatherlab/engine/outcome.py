@@ -82,6 +82,12 @@ class RunResult:
     #: ``[event, count]`` at the start and wherever the count changed
     visibility: dict | None = None
 
+    @property
+    def unit(self) -> str:
+        """What ``instants`` counts: ``event`` on the event engine, else ``instant``."""
+        engine = str(self.parameters.get("engine", "")) if isinstance(self.parameters, dict) else ""
+        return "event" if engine.startswith("async") or engine == "events" else "instant"
+
     def to_dict(self) -> dict[str, Any]:
         d = {k: v for k, v in self.__dict__.items()
              if k != "trajectory" and (k not in ("colours", "visibility") or v is not None)}

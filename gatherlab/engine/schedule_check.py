@@ -17,10 +17,11 @@ engine itself:
 * ``ASYNC: declared options honoured``: each example of each ``event_options``
   field is accepted.
 
-The executions are of the ``centroid`` baseline (every robot to the centre of
-gravity: it never gathers exactly, so the runs last) from a few exact starts. A
-raised exception is a failure of the check in progress, never a crash of the
-checker.
+The executions are of a rule that never gathers, so the runs last (every robot
+to its mirror image through the centre of gravity of what it sees), from a few
+exact starts, in lc-atomic, cm-atomic and full ASYNC. A scheduler's
+exception, or something that is no event, is a failure of ``events the model
+allows``; a raised exception is never a crash of the checker.
 
 >>> check_scheduler("random").ok
 True
@@ -49,9 +50,28 @@ ASYNC_CHECKS = ("ASYNC: events the model allows", "ASYNC: fairness bound kept", 
 CHECKS = SSYNC_CHECKS + ASYNC_CHECKS
 NS = (2, 3, 5)
 SEEDS = (0, 1)
-EVENTS = 240
-TIMINGS = (Timing("lc-atomic"), Timing("full"))
+EVENTS = 150
+TIMINGS = (Timing("lc-atomic"), Timing("cm-atomic"), Timing("full"))
 K = ExactKernel()
+
+
+class _Mirror:
+    """Every robot to its mirror image through the centre of gravity of the robots it sees: the
+    robots swap sides around it for ever (the check's executions must not end by gathering)."""
+
+    requires = "strong"
+    frame_invariant = False  # (declared so: no loop cuts a check's run short)
+    claims = ("closure",)
+
+    def compute(self, view, kernel):
+        total = sum(view.counts)
+        cx = sum(c * p[0] for p, c in zip(view.points, view.counts)) / total
+        cy = sum(c * p[1] for p, c in zip(view.points, view.counts)) / total
+        me = view.points[view.me]
+        return (2 * cx - me[0], 2 * cy - me[1])
+
+
+MIRROR = get_algorithm(_Mirror())
 
 
 def _start(n: int) -> Configuration:
@@ -85,8 +105,8 @@ def _play(cls, n: int, seed: int, timing: Timing, options: dict, crash_at: int |
     sched = cls.create_events(n, np.random.default_rng(seed), timing=timing, palette=None, rigid=False, kernel=K,
                               **opts)
     crashes = {crash_at: [0]} if crash_at is not None else None
-    sim = AsyncSimulation(_start(n), algorithm=get_algorithm("centroid"), scheduler=sched,
-                          frames=FrameSource("global", K), kernel=K, detection="strong", sigma=[Fraction(1, 64)] * n,
+    sim = AsyncSimulation(_start(n), algorithm=MIRROR, scheduler=sched,
+                          frames=FrameSource("random", K, seed), kernel=K, detection="strong", sigma=[Fraction(1, 64)] * n,
                           max_events=EVENTS, max_bits=10 ** 7, parameters={}, spec=None, seed=None, crashes=crashes,
                           timing=timing)
     r = sim.run()
@@ -109,7 +129,8 @@ def check_async_scheduler(cls) -> list[SchedulerCheck]:
 
     for n in NS:
         for timing in TIMINGS:
-            for options in _configurations(cls, n, timing):
+            # every example of every option in lc-atomic; the other models with the first of each
+            for options in _configurations(cls, n, timing)[:None if timing == TIMINGS[0] else 1]:
                 shown = ", ".join(f"{k}={v!r}" for k, v in options.items() if v is not None and k != "events")
                 where = f"n = {n}, {timing.model}" + (f", {shown}" if shown else "")
                 runs = {}
@@ -118,7 +139,7 @@ def check_async_scheduler(cls) -> list[SchedulerCheck]:
                         events, sched = _play(cls, n, seed, timing, options)
                     except GatherlabError as e:
                         check = "ASYNC: events the model allows" if str(e).startswith("event ") else \
-                            "ASYNC: declared options honoured"
+                            "ASYNC: declared options honoured"  # (create_events refused an option's example)
                         fail(check, f"{where}, seed {seed}: {str(e)[:160]}")
                         continue
                     except Exception as e:  # noqa: BLE001 - the scheduler's code: a failure, never a crash
@@ -136,6 +157,8 @@ def check_async_scheduler(cls) -> list[SchedulerCheck]:
                                                                f"left out {int(idle.max())} events in a row by event "
                                                                f"{i} (stated bound {sched.bound})")
                             break
+                    if seed != SEEDS[0]:
+                        continue  # (a second build and a crash: for the first seed)
                     try:
                         again, _ = _play(cls, n, seed, timing, options)
                     except Exception as e:  # noqa: BLE001
@@ -150,7 +173,9 @@ def check_async_scheduler(cls) -> list[SchedulerCheck]:
                         fail("ASYNC: crashed robots left alone", f"{where}, seed {seed}: with robot 0 crashed at "
                                                                  f"event 5: {type(e).__name__}: {str(e)[:120]}")
                         continue
-                    late = next((i for i, ev in enumerate(crashed) if i >= 5 and 0 in _robots(ev)), None)
+                    # in cm-atomic a crash due inside one step of a Compute's end and its Move comes after it
+                    at = 6 if timing.model == "cm-atomic" and len(crashed) > 4 and crashed[4][0] == "compute" else 5
+                    late = next((i for i, ev in enumerate(crashed) if i >= at and 0 in _robots(ev)), None)
                     if late is not None:
                         fail("ASYNC: crashed robots left alone", f"{where}, seed {seed}: robot 0 crashed before "
                                                                  f"event 5, yet event {late} is its {crashed[late][0]}")
@@ -170,8 +195,8 @@ def check_async_scheduler(cls) -> list[SchedulerCheck]:
             out.append(SchedulerCheck(check, "skip", f"no example values for {', '.join(missing)} (the class's "
                                                      f"event_examples)"))
         else:
-            out.append(SchedulerCheck(check, "pass", f"n in {list(NS)}, seeds {list(SEEDS)}, lc-atomic and full "
-                                                     f"ASYNC, {played:,} events"))
+            out.append(SchedulerCheck(check, "pass", f"n in {list(NS)}, seeds {list(SEEDS)}, "
+                                                     f"{', '.join(t.model for t in TIMINGS)}, {played:,} events"))
     return out
 
 

@@ -150,7 +150,9 @@ def _build_async(spec: RunSpec, st, alg, kernel, start, observers, record, engin
         if spec.replay is not None:
             options["replay"] = _Sets(spec.replay, spec._replay_source)
         sched = InstantEvents(make_scheduler(spec.scheduler, n, st.scheduler, **options),
-                              make_stop_policy(spec.movement, spec.value("sigma"), n, kernel, st.stops_key), n)
+                              make_stop_policy(spec.movement, spec.value("sigma"), n, kernel, st.stops_key), n,
+                              # engine events: the SSYNC engine's budget, in instants
+                              max_instants=spec.value("max_instants") if spec.engine == "events" else None)
     else:  # the registered scheduler's ASYNC side, with the RunSpec fields it reads
         cls = SCHEDULERS[spec.scheduler]
         sched = cls.create_events(n, st.scheduler, timing=timing, palette=capabilities(alg).palette, rigid=rigid,
@@ -180,7 +182,10 @@ def _build_async(spec: RunSpec, st, alg, kernel, start, observers, record, engin
         "engine": "async-fast" if engine == "fast" else "events" if spec.engine == "events" else "async",
     }
     return AsyncSimulation(start, algorithm=alg, scheduler=sched, frames=frames, kernel=kernel,
-                           detection=spec.multiplicity, sigma=sigma, max_events=spec.value("max_instants"),
+                           detection=spec.multiplicity, sigma=sigma,
+                           # (engine events: its instants are the budget, an instant at most 1 + n events)
+                           max_events=spec.value("max_instants") * ((n + 1) if spec.engine == "events" else 1) + (
+                               1 if spec.engine == "events" else 0),
                            max_bits=spec.value("max_bits") or 0, parameters=parameters, spec=spec.to_dict(),
                            seed=spec.seed, engine=engine, colours=colours,
                            visibility=None if spec.visibility is None else kernel.num(Fraction(spec.visibility)),

@@ -220,9 +220,9 @@ class RunSpec:
             if "ssync" not in SCHEDULERS[self.scheduler].timings:
                 raise GatherlabError(f"scheduler {self.scheduler} schedules ASYNC events only: give timing async")
             return
+        if self.replay is not None:
+            raise GatherlabError("replay (activation sets) is SSYNC's; timing async replays events (--events)")
         if self.scheduler == "replay":
-            if self.replay is not None:
-                raise GatherlabError("replay (activation sets) is SSYNC's; timing async replays events (--events)")
             if self.events is None:
                 raise GatherlabError("the ASYNC replay scheduler needs events (--events FILE)")
         _whole("k", self.k, 1)
@@ -237,6 +237,9 @@ class RunSpec:
         if "async" not in cls.timings:
             raise GatherlabError(f"timing async takes the scheduler {' or '.join(schedulers_of('async'))}, "
                                  f"got {self.scheduler!r} (it schedules SSYNC instants)")
+        check = getattr(cls, "check_events", None)  # its options for this n, before anything runs
+        if check is not None:
+            check(self.robots, **{o: getattr(self, o) for o in cls.event_options})
         if self.p is not None:
             raise GatherlabError("p does not apply to timing async (every event is one robot's)")
 

@@ -53,6 +53,8 @@ class Scheduler(Protocol):
                     ``"async"`` it defines ``create_events`` (below)
     event_options:  the RunSpec fields ``create_events`` reads (ASYNC)
     event_examples: optional: for each event option, values ``check-scheduler`` tries
+    check_events:   optional: ``check_events(n, **options)`` refuses options (one line) when
+                    a RunSpec is made, before any run is built (a sweep checks every point)
 
     and on an SSYNC instance (built by ``create(n, rng, **options)``):
 
@@ -163,7 +165,7 @@ def complete(cls: type, name: str) -> type:
 SCHEDULED_TIMINGS = ("ssync", "async")
 
 
-def add_events(name: str, create_events, event_options=(), event_examples=None) -> None:
+def add_events(name: str, create_events, event_options=(), event_examples=None, check_events=None) -> None:
     """Give the registered SSYNC scheduler ``name`` its ASYNC side: the event
     scheduler ``create_events`` builds (the contract's ``create_events``), reading
     the RunSpec fields ``event_options``. The event engine does this for its
@@ -173,6 +175,8 @@ def add_events(name: str, create_events, event_options=(), event_examples=None) 
     cls.create_events = staticmethod(create_events)
     cls.event_options = tuple(event_options)
     cls.event_examples = dict(event_examples or {})
+    if check_events is not None:  # check_events(n, **options): its options refused before a run is built
+        cls.check_events = staticmethod(check_events)
     cls.timings = tuple(t for t in SCHEDULED_TIMINGS if t in (*cls.timings, "async"))
 
 

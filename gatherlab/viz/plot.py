@@ -54,7 +54,7 @@ def plot_run(result, path) -> None:
     p = result.parameters
     ax.set_title(f"{p['algorithm']}, n={result.n}, {p['scheduler']}, {p['movement']}: "
                  f"{result.outcome} ({result.instants} "
-                 f"{'events' if str(p.get('engine', '')).startswith('async') or p.get('engine') == 'events' else 'instants'})", fontsize=9)
+                 f"{result.unit}s)", fontsize=9)
     _label(ax, shift)
     fig.tight_layout()
     fig.savefig(path, dpi=110)

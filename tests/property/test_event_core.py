@@ -27,8 +27,13 @@ def test_an_ssync_run_on_the_event_core_is_the_same_execution(alg, n, seed, sche
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")  # even n: no theorem
         ssync = gatherlab.simulate(engine="faithful", max_instants=INSTANTS, max_bits=3000, **kw)
-        # the events budget: every instant at most 1 + n events
-        core = gatherlab.simulate(engine="events", max_instants=INSTANTS * (n + 1), max_bits=3000, **kw)
+        # the same budget of instants, and one long enough for the core's checkpoints to meet a loop
+        same = gatherlab.simulate(engine="events", max_instants=INSTANTS, max_bits=3000, **kw)
+        core = gatherlab.simulate(engine="events", max_instants=3 * INSTANTS, max_bits=3000, **kw)
+    assert [c.positions for c in same.trajectory] == [c.positions for c in core.trajectory][:len(same.trajectory)]
+    if ssync.outcome == "bivalent: impossible":
+        assert same.outcome == core.outcome == ssync.outcome
+        return
     assert core.engine == "async" and core.parameters["engine"] == "events"
     a = [c.positions for c in ssync.trajectory]
     b = [c.positions for c in core.trajectory]
@@ -51,8 +56,15 @@ def test_the_event_core_finds_the_loop_and_refutes_the_same_claims():
     kw = dict(n=3, seed=1, algorithm="dp-restless", arithmetic="exact", movement="rigid", scheduler="round-robin",
               init="polygon", frames="global", check_claims=True)
     ssync = gatherlab.simulate(engine="faithful", max_instants=200, **kw)
-    core = gatherlab.simulate(engine="events", max_instants=2000, **kw)
+    core = gatherlab.simulate(engine="events", max_instants=200, **kw)
     assert ssync.outcome == core.outcome == "cycle detected"
     assert (ssync.cycle["length"], core.cycle["length"]) == (12, 24)
     claims = {v["claim"] for v in ssync.violations}
     assert {"closure", "theorem"} <= claims and {v["claim"] for v in core.violations} == claims
+
+
+def test_the_event_core_counts_an_ssync_budget_in_instants():
+    kw = dict(algorithm="dieudonne-petit", scheduler="round-robin", movement="sigma", arithmetic="exact", seed=0,
+              n=5, max_instants=300)
+    ssync, core = gatherlab.simulate(engine="faithful", **kw), gatherlab.simulate(engine="events", **kw)
+    assert ssync.outcome == core.outcome == "gathered" and ssync.point == core.point

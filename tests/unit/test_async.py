@@ -168,13 +168,14 @@ def test_round_robin_by_event_and_epochs():
 # -- through RunSpec, simulate and the CLI ---------------------------------------------
 @pytest.mark.parametrize("options, message", [
     ({"timing": "sometimes"}, "unknown timing"),
-    ({"timing": "async", "arithmetic": "exact", "scheduler": "fsync"}, "takes the scheduler round-robin or random or replay, got .fsync."),
+    ({"timing": "async", "arithmetic": "exact", "scheduler": "fsync"}, "takes the scheduler .*round-robin.*, got .fsync."),
     ({"timing": "async", "arithmetic": "exact", "p": 0.5}, "p does not apply to timing async"),
     ({"timing": "async", "arithmetic": "exact", "engine": "fast"}, "array events are float only"),
     ({"timing": "async", "algorithm": "dp-restless", "engine": "fast"}, "no vectorized path|no fast engine"),
     ({"timing": "async", "arithmetic": "exact", "k": 0}, "k must be a whole number >= 1"),
     ({"k": 2}, "k does not apply to timing ssync"),
     ({"timing": "async", "arithmetic": "exact", "fairness_bound": 3}, "fairness_bound 3 is below n = 5: in ASYNC one"),
+    ({"timing": "async", "replay": [[0, 1, 2, 3, 4]]}, "replay .activation sets. is SSYNC's"),
     ({"timing": "async", "arithmetic": "exact", "scheduler": "round-robin", "k": 2}, "k does not apply to the round"),
     ({"timing": "async", "arithmetic": "exact", "k_fair": 0}, "k_fair must be a whole number >= 1"),
     ({"k_fair": 2}, "k_fair does not apply to timing ssync"),
@@ -383,3 +384,20 @@ def test_the_random_async_scheduler_states_the_bound_it_keeps():
     assert plain.fairness["bound"] == 4 * 5 + 4 and plain.fairness["max_idle"] <= plain.fairness["bound"]
     given = gatherlab.simulate(n=5, seed=0, timing="async", arithmetic="exact", fairness_bound=5, k=1)
     assert given.fairness["bound"] == 5 + 4 + 10 and given.fairness["max_idle"] <= given.fairness["bound"]
+
+
+def test_a_refused_async_option_is_refused_by_runspec_before_any_run():
+    from gatherlab.experiments.runspec import RunSpec
+
+    with pytest.raises(GatherlabError, match="fairness_bound 3 is below n = 5"):
+        RunSpec(n=5, timing="async", fairness_bound=3)
+
+
+@pytest.mark.filterwarnings("ignore:n = 4 is even")
+def test_a_gathering_is_confirmed_by_an_epoch_begun_after_it():
+    import gatherlab
+
+    # dp-restless steps away from every gathering it sees: no epoch of Looks of a gathered state can confirm it
+    for options in ({"engine": "events"}, {"timing": "async"}):
+        r = gatherlab.simulate(init="gathered", n=4, algorithm="dp-restless", seed=1, max_instants=3000, **options)
+        assert r.outcome != "gathered" and any(v["claim"] == "closure" for v in r.violations), options

@@ -384,3 +384,43 @@ def test_check_scheduler_finds_each_broken_promise_of_an_event_scheduler(cls, ch
     cls.name = cls.__name__.lower()
     failed = [r.name for r in check_scheduler(cls).results if r.status == "fail"]
     assert check in failed, failed
+
+
+class Garbage(Rusher):
+    """ASYNC: gives something that is no event."""
+
+    @classmethod
+    def create_events(cls, n, rng, **parts):
+        return GarbageEvents(n)
+
+
+class GarbageEvents(RusherEvents):
+    def __init__(self, n):
+        self.n, self.bound, self.crashed = n, 2 * n, set()
+
+    def next(self, state, sigma, kernel):
+        return ("teleport", 0)
+
+
+class Raising(Garbage):
+    @classmethod
+    def create_events(cls, n, rng, **parts):
+        return RaisingEvents(n)
+
+
+class RaisingEvents(GarbageEvents):
+    def next(self, state, sigma, kernel):
+        raise KeyError("oops")
+
+
+@pytest.mark.parametrize("cls, message", [(Garbage, "gave ..teleport., 0., not an event"),
+                                          (Raising, "raised KeyError: 'oops'")])
+def test_a_broken_event_scheduler_is_one_line_in_a_run_and_a_failure_of_the_check(cls, message):
+    name = f"test-{cls.__name__.lower()}"
+    if name not in SCHEDULERS:
+        scheduler(name)(type(cls.__name__, (cls,), {}))
+    with pytest.raises(GatherlabError, match="event 0: scheduler .*" + message):
+        gatherlab.simulate(n=3, scheduler=name, timing="async", arithmetic="exact", seed=0)
+    cls.name = cls.__name__.lower()
+    failed = [r.name for r in check_scheduler(cls).results if r.status == "fail"]
+    assert "ASYNC: events the model allows" in failed

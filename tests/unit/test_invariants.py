@@ -173,3 +173,57 @@ def test_the_hunts_find_a_broken_invariant_and_certify_checks_it(plugdir, capsys
     (plugdir / "other.json").write_text(json.dumps(cert))
     assert cli(["certify", "--trust", "other.json"]) == 1
     assert "invalid" in capsys.readouterr().out
+
+
+REVIEW = textwrap.dedent('''
+    from gatherlab.algorithms import Decision
+
+
+    def not_two(c):
+        """never exactly two occupied points"""
+        return len(set(c.positions)) != 2
+
+
+    def frozen(before, after):
+        """nothing ever moves"""
+        return sorted(before.positions) == sorted(after.positions)
+
+
+    class Inward:
+        requires = "none"
+        frame_invariant = True
+        claims = ("closure",)
+        invariants = {"not-two": not_two, "frozen": frozen, "any": lambda *configs: True}
+
+        def compute(self, view, kernel):
+            k = len(view.points)
+            return Decision((sum(p[0] for p in view.points) / k, sum(p[1] for p in view.points) / k), "in", "go")
+''')
+
+
+def test_an_asynchronous_certificate_of_an_invariant_ends_between_instants(plugdir, capsys):
+    # a certificate cut inside an SSYNC instant is checked on no configuration of the execution: refused
+    (plugdir / "two.py").write_text(REVIEW)
+    frame = {"cos": "1", "sin": "0", "scale": "1", "mirror": False}
+    forged = {"format": "gatherlab-async-certificate-1", "kind": "safety", "claim": "invariant-not-two",
+              "algorithm": "two.py:Inward", "n": 3,
+              "model": {"timing": "async", "k": None, "movement": "non-rigid", "sigma": ["1/64"] * 3,
+                        "multiplicity": "strong", "frames": "random", "instants": True},
+              "start_shape": "grid", "initial": [["0", "0"], ["2", "0"], ["4", "0"]],
+              "events": [{"looks": [0, 1, 2], "frames": {str(r): frame for r in range(3)}},
+                         {"move": 0, "to": "1", "end": True}], "instant": 1}
+    (plugdir / "forged.json").write_text(json.dumps(forged))
+    assert cli(["certify", "--trust", "forged.json"]) == 1
+    assert "instant" in capsys.readouterr().out
+
+
+def test_the_event_core_checks_every_instant_even_when_its_last_robot_stays(plugdir, capsys):
+    (plugdir / "two.py").write_text(REVIEW)
+    (plugdir / "c4.json").write_text('{"robots": [[0, 0], [2, 0], [1, 3], [1, 1]]}')  # robot 3 at the centroid
+    base = ["run", "--algorithm", "two.py:Inward", "--config", "c4.json", "--scheduler", "fsync", "--movement",
+            "rigid", "--arithmetic", "exact", "--check-claims"]
+    for engine in ("faithful", "events"):
+        assert cli(base + ["--engine", engine]) == 1, engine
+        assert "claim failed: invariant-frozen at " in capsys.readouterr().out
+    caps = capabilities(get_algorithm("two.py:Inward"))
+    assert {i.name: i.arity for i in caps.invariants}["any"] == 2  # f(*args) is handed (before, after)
