@@ -33,13 +33,12 @@ from fractions import Fraction
 import numpy as np
 
 from ..algorithms.base import get_algorithm
-from ..errors import GatherlabError, suggest
+from ..errors import GatherlabError
 from ..geometry.kernel import ExactKernel
 from ..model.configuration import Configuration
 from ..model.frames import FrameSource
 from ..policies.check import CHECKS as SSYNC_CHECKS
-from ..policies.check import SchedulerCheck, SchedulerReport, check_ssync_scheduler
-from ..policies.schedulers import SCHEDULERS, complete
+from ..policies.check import SchedulerCheck, SchedulerReport, check_ssync_scheduler, scheduler_class
 from .asynchrony import AsyncSimulation, Timing
 from .outcome import Outcome
 
@@ -209,14 +208,7 @@ def check_scheduler(name_or_cls) -> SchedulerReport:
     it declares: the SSYNC checks (:func:`gatherlab.policies.check.check_ssync_scheduler`)
     for a scheduler of instants, the ASYNC ones (the module docstring) for a
     scheduler of events; the checks of a timing it does not schedule are skipped."""
-    if isinstance(name_or_cls, str):
-        if name_or_cls not in SCHEDULERS:
-            raise GatherlabError(f"unknown scheduler {suggest(name_or_cls[:80], SCHEDULERS)}")
-        cls = SCHEDULERS[name_or_cls]
-    else:  # a copy, completed as the registry would, so that the user's class is left as it is
-        label = getattr(name_or_cls, "name", getattr(name_or_cls, "__name__", "scheduler"))
-        cls = complete(type(name_or_cls.__name__, (name_or_cls,), {"name": label}), label)
-    name = getattr(cls, "name", getattr(cls, "__name__", "scheduler"))
+    cls, name = scheduler_class(name_or_cls)
     if "ssync" in cls.timings:
         ssync = check_ssync_scheduler(cls)
         results, drawn = list(ssync.results), ssync.instants

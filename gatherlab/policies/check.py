@@ -34,6 +34,7 @@ from __future__ import annotations
 
 import json
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -111,17 +112,23 @@ def _draw(cls, n: int, seed: int, options: dict, instants: int | None = None):
     return sched, [(np.asarray(sched.active(t)), twin.activate(t)) for t in range(T)]
 
 
-def check_ssync_scheduler(name_or_cls, *, ns=NS, seeds=SEEDS) -> SchedulerReport:
-    """Check a registered scheduler (a name) or a scheduler class of SSYNC
-    instants; see the module docstring."""
+def scheduler_class(name_or_cls) -> tuple[Any, str]:
+    """(the class to check, its name): a registered scheduler's, or a copy of a
+    class completed as the registry would, so that the user's class is left as it is."""
     if isinstance(name_or_cls, str):
         if name_or_cls not in SCHEDULERS:
             raise GatherlabError(f"unknown scheduler {suggest(name_or_cls[:80], SCHEDULERS)}")
         cls = SCHEDULERS[name_or_cls]
-    else:  # a copy, completed as the registry would, so that the user's class is left as it is
+    else:
         label = getattr(name_or_cls, "name", getattr(name_or_cls, "__name__", "scheduler"))
         cls = complete(type(name_or_cls.__name__, (name_or_cls,), {"name": label}), label)
-    name = getattr(cls, "name", getattr(cls, "__name__", "scheduler"))
+    return cls, getattr(cls, "name", getattr(cls, "__name__", "scheduler"))
+
+
+def check_ssync_scheduler(name_or_cls, *, ns=NS, seeds=SEEDS) -> SchedulerReport:
+    """Check a registered scheduler (a name) or a scheduler class of SSYNC
+    instants; see the module docstring."""
+    cls, name = scheduler_class(name_or_cls)
     fails: dict[str, str] = {}
     notes: dict[str, str] = {}
     periods: set = set()
