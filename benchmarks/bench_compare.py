@@ -40,6 +40,11 @@ PROBES = {
     "ASYNC runs / s, n = 11, float, faithful events": ("async", "faithful", "float"),
     "ASYNC runs / s, n = 5, exact, faithful events": ("async", "faithful", "exact"),
     "luminous ASYNC runs / s, n = 2, exact (viglietta-3)": ("lights",),
+    # the same runs per unit of work: Looks (activations) per second, whatever a run's length
+    "ASYNC Looks / s, n = 11, float, fast events": ("async", "fast", "float", "looks"),
+    "ASYNC Looks / s, n = 11, float, faithful events": ("async", "faithful", "float", "looks"),
+    "ASYNC Looks / s, n = 5, exact, faithful events": ("async", "faithful", "exact", "looks"),
+    "luminous ASYNC Looks / s, n = 2, exact (viglietta-3)": ("lights", "looks"),
 }
 
 PROBE_CODE = r'''
@@ -77,14 +82,16 @@ elif kind == "exact":
     print(json.dumps({"wall": w1 - w, "cpu": c1 - c, "value": r.instants / (w1 - w),
                       "cpu_value": r.instants / (c1 - c)}))
 elif kind in ("async", "lights"):
+    looks = args[-1:] == ["looks"]
+    args = args[:-1] if looks else args
     engine, arithmetic = args if kind == "async" else ("faithful", "exact")
     opts = (dict(n=11 if arithmetic == "float" else 5, engine=engine, arithmetic=arithmetic, max_instants=5000)
             if kind == "async" else dict(n=2, algorithm="viglietta-3", colours="random", arithmetic="exact"))
     count, seed = 0, 0
     w, c = clock()
     while time.perf_counter() - w < seconds:
-        gatherlab.simulate(seed=seed, timing="async", **opts)
-        count += 1
+        r = gatherlab.simulate(seed=seed, timing="async", **opts)
+        count += r.activations if looks else 1
         seed += 1
     w1, c1 = clock()
     print(json.dumps({"wall": w1 - w, "cpu": c1 - c, "value": count / (w1 - w), "cpu_value": count / (c1 - c)}))
