@@ -126,6 +126,7 @@ def main():
     ap.add_argument("--quick", action="store_true", help="one repeat, short windows, no million-robot run")
     ap.add_argument("--no-million", action="store_true", help="leave out the million-robot run (minutes)")
     ap.add_argument("--out", default=str(ROOT / "benchmarks" / "compare.json"))
+    ap.add_argument("--only", default=None, help="only the measurements whose name contains this text")
     args = ap.parse_args()
     repeats, seconds = (1, 0.5) if args.quick else (args.repeats, args.seconds)
     base = Path(tempfile.mkdtemp(prefix="gatherlab-base-"))
@@ -136,6 +137,8 @@ def main():
         load = {"before": os.getloadavg()}
         rows = {}
         for name, spec in PROBES.items():
+            if args.only and args.only not in name:
+                continue
             got: dict = {"base": [], "current": []}
             for _ in range(repeats):
                 for which in ("base", "current"):

@@ -1009,6 +1009,8 @@ class AsyncSimulation:
         self.crashes = {int(e): sorted(rs) for e, rs in (crashes or {}).items()}
         self.crashed: set = set()
         scheduler.crashed = self.crashed  # the contract: the run keeps the scheduler's crashed set
+        # the built-in event schedulers give well-formed events; any other's are checked one by one
+        self._trusted = type(scheduler) in (RandomAsync, RoundRobinAsync, ReplayAsync, InstantEvents)
         #: called after every event with (event index, the event, the state before, the state after,
         #: the events backend): a trace's writer (:mod:`gatherlab.viz.trace`)
         self.on_event: Callable | None = None
@@ -1116,7 +1118,8 @@ class AsyncSimulation:
             if ev is None:  # a replay ran out, or every robot crashed
                 outcome = Outcome.BUDGET
                 break
-            _well_formed(ev, self.initial.n, e, self.scheduler)
+            if not self._trusted:
+                _well_formed(ev, self.initial.n, e, self.scheduler)
             self.played.append(ev)
             state_before = state
             group = ev[1] if ev[0] == "looks" else (ev[1],)
