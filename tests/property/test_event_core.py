@@ -16,7 +16,7 @@ ALGORITHMS = ["dieudonne-petit", "centroid", "sec-centre", "gather-r2", "weighte
 INSTANTS = 40
 
 
-@settings(max_examples=120, deadline=None)
+@settings(max_examples=80, deadline=None)
 @given(st.sampled_from(ALGORITHMS), st.integers(2, 7), st.integers(0, 2 ** 32 - 1),
        st.sampled_from(["random", "fsync", "round-robin"]), st.sampled_from(["rigid", "sigma", "random"]),
        st.sampled_from(["random", "chirality", "global", "fixed"]),

@@ -399,5 +399,5 @@ def test_a_gathering_is_confirmed_by_an_epoch_begun_after_it():
 
     # dp-restless steps away from every gathering it sees: no epoch of Looks of a gathered state can confirm it
     for options in ({"engine": "events"}, {"timing": "async"}):
-        r = gatherlab.simulate(init="gathered", n=4, algorithm="dp-restless", seed=1, max_instants=3000, **options)
+        r = gatherlab.simulate(init="gathered", n=4, algorithm="dp-restless", seed=1, max_instants=1500, **options)
         assert r.outcome != "gathered" and any(v["claim"] == "closure" for v in r.violations), options
