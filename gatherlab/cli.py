@@ -27,7 +27,7 @@ from .claims.certify import Invalid
 from .claims.certify_async import certify_any, check_async, from_ssync, is_async
 from .engine.asynchrony import ASYNC_MODELS, READS, SPLIT_MODELS
 from .engine.loop import Progress
-from .engine.outcome import Outcome
+from .engine.outcome import FairnessError, Outcome
 from .errors import GatherlabError, suggest
 from .experiments.files import read_configuration
 from .experiments.run import run as run_spec
@@ -865,7 +865,7 @@ def main(argv=None) -> int:
         except click.ClickException as e:
             click.echo(f"gatherlab: error: {e.format_message().splitlines()[0]}", err=True)
             sys.exit(2)
-        except GatherlabError as e:
+        except (GatherlabError, FairnessError) as e:  # (a scheduler that broke its stated bound: its bug)
             click.echo(f"gatherlab: error: {str(e).splitlines()[0] if str(e) else type(e).__name__}", err=True)
             sys.exit(2)
         except MemoryError:

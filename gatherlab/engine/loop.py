@@ -23,6 +23,7 @@ import numpy as np
 
 from ..errors import GatherlabError
 from ..model.configuration import Configuration
+from ..policies.schedulers import Fsync, RandomFair, Replay, RoundRobin
 from .backends import InstantReport, make_backend
 from .outcome import FairnessError, Outcome, RunResult
 from ..algorithms.base import capabilities
@@ -381,6 +382,23 @@ class Progress:
         return []
 
 
+def _checked_active(scheduler, t: int, n: int) -> np.ndarray:
+    """A scheduler of your own's set of instant t, as the contract states it (a sorted, non-empty
+    index array of robots 0..n-1); anything else, or an exception, is one line naming the instant."""
+    name = getattr(scheduler, "name", type(scheduler).__name__)
+    try:
+        a = np.asarray(scheduler.active(t))
+    except GatherlabError:
+        raise
+    except Exception as err:  # noqa: BLE001 - a scheduler's code: one line, never a traceback
+        raise GatherlabError(f"instant {t}: scheduler {name} raised {type(err).__name__}: {str(err)[:120]}") from None
+    if not (a.ndim == 1 and len(a) > 0 and np.issubdtype(a.dtype, np.integer) and bool(((a >= 0) & (a < n)).all())
+            and bool((np.diff(a) > 0).all())):
+        raise GatherlabError(f"instant {t}: scheduler {name} activates {str(a.tolist())[:60]}, not a sorted, "
+                             f"non-empty set of robots 0..{n - 1} (gatherlab check-scheduler {name} checks it)")
+    return a
+
+
 class Simulation:
     """Run one execution. All randomness comes from the objects passed in, which
     :func:`gatherlab.simulate` builds from one seed (:mod:`gatherlab._random`).
@@ -440,6 +458,8 @@ class Simulation:
             fixed_points=invariant, period=self.scheduler.period)
         closure = ClosureWindow(n)
         guard = PrecisionGuard(self.kernel, self.max_bits)
+        # the built-in schedulers give sorted non-empty sets of robots; any other's are checked at every instant
+        trusted = type(self.scheduler) in (Fsync, RoundRobin, RandomFair, Replay)
         cycle = None
         outcome: Outcome | None = guard.start(be, state)  # not one instant computed on such a start
         rescaler = Rescaler(not self.kernel.exact and invariant, self.movement)
@@ -468,7 +488,7 @@ class Simulation:
                 if cycle:
                     outcome = Outcome.CYCLE
                     break
-            active = self.scheduler.active(t)
+            active = self.scheduler.active(t) if trusted else _checked_active(self.scheduler, t, n)
             before = state
             try:
                 state, report = be.step(state, t, active)

@@ -424,3 +424,21 @@ def test_a_broken_event_scheduler_is_one_line_in_a_run_and_a_failure_of_the_chec
     cls.name = cls.__name__.lower()
     failed = [r.name for r in check_scheduler(cls).results if r.status == "fail"]
     assert "ASYNC: events the model allows" in failed
+
+
+
+@pytest.mark.parametrize("cls, message", [
+    (Empty, r"instant 7: scheduler test-empty-run activates \[\], not a sorted, non-empty set of robots"),
+    (Split, r"scheduler test-split-run left a robot idle \d+ instants \(stated bound 4\)")])
+def test_a_broken_ssync_scheduler_is_one_line_in_a_run(cls, message, capsys):
+    from gatherlab.engine import FairnessError
+
+    name = f"test-{cls.__name__.lower()}-run"
+    if name not in SCHEDULERS:
+        scheduler(name)(type(cls.__name__, (cls,), {}))
+    with pytest.raises((GatherlabError, FairnessError), match=message):
+        gatherlab.simulate(n=3, scheduler=name, seed=0, max_instants=200)
+    with pytest.raises(SystemExit) as e:
+        main(["run", "--n", "3", "--scheduler", name, "--seed", "0", "--max-instants", "200"])
+    err = capsys.readouterr().err
+    assert e.value.code == 2 and len(err.strip().splitlines()) == 1 and "Traceback" not in err
