@@ -888,7 +888,7 @@ class InstantEvents:
         SSYNC scheduler with a deterministic stop policy (None: inside an instant, or not so)."""
         if self.queue or not (self.scheduler.deterministic and self.stops.deterministic):
             return None
-        return (self.instant + 1) % (self.scheduler.period or 1) if self.scheduler.period else None
+        return (self.instant + 1) % self.scheduler.period if self.scheduler.period else None
 
     def next(self, state, sigma, kernel):
         self.queue = [ev for ev in self.queue if ev[0] == "looks" or ev[1] not in self.crashed]
@@ -1071,7 +1071,7 @@ class AsyncSimulation:
             violations.extend(o.start(watched, ev_))
         trajectory = Trajectory(self.initial.n, watched) if self.record else None
         confirm = 1
-        if isinstance(self.scheduler, InstantEvents) and self.scheduler.scheduler.any_fair and not self.crashes and \
+        if instants and self.scheduler.scheduler.any_fair and not self.crashes and \
                 isinstance(state, AsyncState) and state.colours is None and self.visibility is None and \
                 state.config.is_bivalent:
             # as the SSYNC loop has it: a scheduler that stands for any fair one keeps a bivalent start apart
@@ -1134,7 +1134,7 @@ class AsyncSimulation:
                          if ev[0] == "look" else self._event(
                              ev_.look_together, e, state, group,
                              # SSYNC instants: each robot's frame is that instant's, as the SSYNC engine draws it
-                             self.scheduler.instant if isinstance(self.scheduler, InstantEvents) else e))
+                             self.scheduler.instant if instants else e))
                 if gathered_at is not None and not instants and not self._gathered(state):
                     violations.append({"claim": "closure", "instant": e, "detail": f"robot {r} looked at the "
                                        f"gathered robots and heads away"})

@@ -157,6 +157,8 @@ def _build_async(spec: RunSpec, st, alg, kernel, start, observers, record, engin
         cls = SCHEDULERS[spec.scheduler]
         sched = cls.create_events(n, st.scheduler, timing=timing, palette=capabilities(alg).palette, rigid=rigid,
                                   kernel=kernel, **{o: spec.value(o) for o in cls.event_options})
+    # engine events: InstantEvents keeps the budget of instants (an instant is at most 1 + n events)
+    max_events = spec.value("max_instants") * (n + 1 if spec.engine == "events" else 1) + (spec.engine == "events")
     sigma = [kernel.num(1)] * n if rigid else [kernel.num(s) for s in expand_sigma(spec.value("sigma"), n)]
     colours = initial_colours(alg, spec.value("colours"), n, st.init)
     crashes = _crashes(spec.crash, n, st.init)
@@ -182,10 +184,7 @@ def _build_async(spec: RunSpec, st, alg, kernel, start, observers, record, engin
         "engine": "async-fast" if engine == "fast" else "events" if spec.engine == "events" else "async",
     }
     return AsyncSimulation(start, algorithm=alg, scheduler=sched, frames=frames, kernel=kernel,
-                           detection=spec.multiplicity, sigma=sigma,
-                           # (engine events: its instants are the budget, an instant at most 1 + n events)
-                           max_events=spec.value("max_instants") * ((n + 1) if spec.engine == "events" else 1) + (
-                               1 if spec.engine == "events" else 0),
+                           detection=spec.multiplicity, sigma=sigma, max_events=max_events,
                            max_bits=spec.value("max_bits") or 0, parameters=parameters, spec=spec.to_dict(),
                            seed=spec.seed, engine=engine, colours=colours,
                            visibility=None if spec.visibility is None else kernel.num(Fraction(spec.visibility)),

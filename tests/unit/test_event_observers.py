@@ -93,12 +93,11 @@ def test_ssync_instants_on_the_event_loop_are_observed_between_instants():
     r = gatherlab.simulate([(0, 0), (1, 0)], algorithm="viglietta-2", movement="rigid", seed=1, observers=[rec],
                            record=True, max_instants=400)
     steps = [c for c in rec.calls if c[0] == "step"]
-    looks = [c for c in steps if c[4].kind in ("look", "looks")]
-    # one look event per instant, and every observed configuration one of the execution:
-    # the instant's moves all made (the last robot's move ends the instant)
-    assert steps and not looks or len(steps) > len(looks)
-    assert all(c[4].kind == "move" for c in steps[1:]) or len(steps) == 1
-    assert len(r.trajectory) == 1 + sum(1 for c in steps if c[4].kind == "move")
+    # every observed configuration is one of the execution: after the instant's last move, never
+    # after its joint Look or inside it; one observation per instant, each a move, chained
+    assert steps and all(c[4].kind == "move" for c in steps)
+    assert all(a[3] == b[2] for a, b in zip(steps, steps[1:]))
+    assert len(r.trajectory) == 1 + len(steps)
 
 
 def test_progress_lines_count_events():
