@@ -23,8 +23,8 @@ from .algorithms.check import check_algorithm
 from .api import decide_all
 from .claims.artefact import check_artefact
 from .claims.certificate import Certificate
-from .claims.certify import Invalid
-from .claims.certify_async import certify_any, check_async, from_ssync, is_async
+from .claims.certify import Invalid, certify_file
+from .claims.certify import certify as certify_certificate
 from .engine.asynchrony import ASYNC_MODELS, READS, SPLIT_MODELS
 from .engine.loop import Progress
 from .engine.outcome import FairnessError, Outcome
@@ -34,7 +34,7 @@ from .experiments.run import run as run_spec
 from .experiments.runspec import DEFAULTS, RunSpec
 from .experiments.sweep import CHUNK_ROWS, CHUNK_SECONDS, Sweep
 from .experiments.sweep import sweep as run_sweep
-from .inputs import MAX_DIGITS, Limits, check_number_text, integral, parse_size, plain, read_json, set_limits
+from .inputs import MAX_DIGITS, Limits, check_number_text, parse_size, set_limits
 from .literature import load_cases, run_case, table
 from .policies.movement import STOP_POLICIES
 from .engine.schedule_check import check_scheduler
@@ -657,27 +657,22 @@ def certify(file, plot_file, other, passes, as_json, as_async):
     _check_output(plot_file, (".png",), "--plot", True)
     if as_async is not None:
         _check_output(as_async, (".json",), "--as-async", False)
-    ok, message = certify_any(file)
-    raw = plain(read_json(file, "certificate"), integral) if ok and (as_async or plot_file) else None
-    if raw is not None and is_async(raw) and (as_async or plot_file):
+    ok, message = certify_file(file)
+    cert = Certificate.load(file) if ok and (as_async or plot_file) else None
+    if cert is not None and cert.events is not None:
         raise GatherlabError("--as-async takes an SSYNC certificate; this one is ASYNC already" if as_async else
                              "--plot does not draw ASYNC certificates yet")
-    if as_async is not None and ok:
-        frames = (raw.get("model") or {}).get("frames") if isinstance(raw.get("model"), dict) else None
-        if frames in ("fixed", "global"):
-            raise GatherlabError(f"--as-async: an SSYNC loop under {frames} frames is not turned into an ASYNC "
-                                 f"certificate (the ASYNC check repeats a loop with each robot's frame composed "
-                                 f"with the similarity, which {frames} frames do not allow)")
-        converted = from_ssync(raw)
+    if as_async is not None and cert is not None:
+        converted = cert.as_async()
         try:
-            said = check_async(converted)
+            said = certify_certificate(converted)
         except Invalid as e:  # a valid SSYNC loop is a valid ASYNC loop in the models both check
             raise GatherlabError(f"--as-async: the ASYNC check rejects this loop's events: {e}") from None
-        Path(as_async).write_text(json.dumps(converted, indent=1) + "\n")
+        converted.save(as_async)
         message += f"\nas ASYNC ({as_async}): {said}"
     click.echo(message)
-    if ok and plot_file:
-        plot_certificate(Certificate.load(file).to_dict(), plot_file)
+    if cert is not None and plot_file:
+        plot_certificate(cert.to_dict(), plot_file)
     sys.exit(0 if ok else 1)
 
 

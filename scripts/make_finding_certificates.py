@@ -1,6 +1,13 @@
 """Build, check and draw the certificates that docs/findings.md cites.
 
     .venv/bin/python scripts/make_finding_certificates.py [hunt-results]
+    .venv/bin/python scripts/make_finding_certificates.py --upgrade
+
+With ``--upgrade``, every certificate already in ``docs/certificates``,
+``docs/certificates/async`` and ``docs/verdicts`` (and the certificate inside each
+artefact) is read through :class:`Certificate` and written again in the current
+format, unchanged otherwise (the searches that made them take hours; reading a
+file upgrades it, and ``certify`` checks the result).
 
 The right-isosceles loop of the paper's algorithm is written for n = 3 (as the
 hunt found it) and for n = 9 and n = 15 (three co-located groups of 3 and 5),
@@ -93,5 +100,19 @@ def main(results: Path):
         print(f"{name}: {verdict}")
 
 
+def upgrade() -> None:
+    for path in sorted([*DOCS.glob("*.json"), *DOCS.glob("async/*.json"), *Path("docs/verdicts").glob("*.json")]):
+        data = json.loads(path.read_text())
+        if "float_trace" in data:  # an artefact: its certificate is upgraded
+            data["certificate"] = Certificate.from_dict(data["certificate"], f"{path}: certificate").to_dict()
+        else:
+            data = Certificate.load(path).to_dict()
+        path.write_text(json.dumps(data, indent=1, ensure_ascii=False) + "\n")
+        print(f"{path}: {data.get('format', data.get('certificate', {}).get('format'))}")
+
+
 if __name__ == "__main__":
-    main(Path(sys.argv[1] if len(sys.argv) > 1 else "hunt-results"))
+    if sys.argv[1:] == ["--upgrade"]:
+        upgrade()
+    else:
+        main(Path(sys.argv[1] if len(sys.argv) > 1 else "hunt-results"))

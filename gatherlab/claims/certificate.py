@@ -48,19 +48,25 @@ from ..inputs import integral, load_json, parse_number, plain, read_text
 __all__ = [
     "FORMAT_1",
     "FORMAT_2",
+    "FORMAT_3",
+    "FORMAT_ASYNC_1",
     "KINDS",
     "Certificate",
     "CertificateFormatError",
+    "Event",
     "FrameSpec",
     "Model",
     "Similarity",
     "Step",
     "certificate_schema",
+    "form",
     "output_format",
 ]
 
 FORMAT_1 = "gatherlab-certificate-1"
 FORMAT_2 = "gatherlab-certificate-2"
+FORMAT_3 = "gatherlab-certificate-3"
+FORMAT_ASYNC_1 = "gatherlab-async-certificate-1"
 KINDS = ("non-gathering", "safety", "trace")
 SCHEMA_FILE = "certificate.schema.json"
 
@@ -126,19 +132,40 @@ def certificate_schema() -> dict:
 
 
 @functools.cache
-def _validator() -> Draft202012Validator:
+def _validator(part: str = "ssync-certificate") -> Draft202012Validator:
+    """A validator of one form of the one schema (``ssync-certificate`` or
+    ``async-certificate``): the schema itself dispatches on the form, and the
+    messages are made from the errors of the form the document is in."""
     schema = certificate_schema()
     Draft202012Validator.check_schema(schema)
-    return _Validator(schema)
+    return _Validator({"$ref": f"#/$defs/{part}", "$defs": schema["$defs"]})
+
+
+def form(document) -> str:
+    """``"async"`` for a certificate whose execution is a list of events (model
+    timing ``async``, or the older ASYNC format), ``"ssync"`` for one of
+    instants.
+
+    >>> form({"format": "gatherlab-certificate-3", "model": {"timing": "async"}})
+    'async'
+    >>> form({"format": "gatherlab-certificate-2", "model": {"scheduler": "fsync"}})
+    'ssync'
+    """
+    if not isinstance(document, Mapping):
+        return "ssync"
+    model = document.get("model")
+    if document.get("format") == FORMAT_ASYNC_1 or (isinstance(model, Mapping) and model.get("timing") == "async"):
+        return "async"
+    return "ssync"
 
 
 def output_format(algorithm: str) -> str:
     """The format a certificate of ``algorithm`` is written in.
 
-    Format 2 needs a versioned algorithm id (``"dieudonne-petit-v1"``) or a
-    plugin reference (``"module:attr"``, ``"path/to/file.py:attr"``); a
-    certificate of an unversioned name such as ``"dieudonne-petit"`` can only
-    be written, truthfully, as format 1.
+    Format 3 (every model's) needs a versioned algorithm id
+    (``"dieudonne-petit-v1"``) or a plugin reference (``"module:attr"``,
+    ``"path/to/file.py:attr"``); a certificate of an unversioned name such as
+    ``"dieudonne-petit"`` can only be written, truthfully, as format 1.
 
     Parameters
     ----------
@@ -148,13 +175,13 @@ def output_format(algorithm: str) -> str:
     Returns
     -------
     str
-        :data:`FORMAT_2` or :data:`FORMAT_1`.
+        :data:`FORMAT_3` or :data:`FORMAT_1`.
 
     >>> output_format("dieudonne-petit-v1"), output_format("dieudonne-petit")
-    ('gatherlab-certificate-2', 'gatherlab-certificate-1')
+    ('gatherlab-certificate-3', 'gatherlab-certificate-1')
     """
     ok = isinstance(algorithm, str) and any(p.search(algorithm) for p in _algorithm_id_patterns())
-    return FORMAT_2 if ok else FORMAT_1
+    return FORMAT_3 if ok else FORMAT_1
 
 
 @functools.cache
@@ -178,7 +205,7 @@ def _message(error: jsonschema.ValidationError, document) -> str:
         return f"key {inst!r} is not a robot index such as '0' or '12'"
     if title == "versioned algorithm":
         return (f"{inst!r} is not a versioned algorithm id such as 'dieudonne-petit-v1' nor a plugin reference "
-                f"module:attr or path/to/file.py:attr, as {FORMAT_2} requires")
+                f"module:attr or path/to/file.py:attr, as {document.get('format')} requires")
     if title == "algorithm name" and error.validator == "pattern":
         return f"{inst!r} is not an algorithm name"
     return error.message
@@ -215,9 +242,61 @@ def _short_repr(v) -> str:
 def schema_valid(document) -> bool:
     """Whether ``document`` is valid against the certificate schema (no message)."""
     try:
-        return next(iter(_validator().iter_errors(document)), None) is None
+        return next(iter(_validator(f"{form(document)}-certificate").iter_errors(document)), None) is None
     except RecursionError:
         return False
+
+
+# the ASYNC model options (the keys of the event form's model)
+ASYNC_MODEL_KEYS = {"timing", "k", "k_fair", "movement", "sigma", "multiplicity", "frames", "instants", "visibility",
+                    "crash", "async_model", "reads"}
+_EVENT_KEYS = {"look": {"look", "frame", "reads"}, "looks": {"looks", "frames"}, "compute": {"compute"},
+               "move": {"move", "to", "end"}, "crash": {"crash"}}
+# fields of the event form whose own checks (in the certifier) say more than the schema
+_ASYNC_DEFERRED = {"permutation", "algorithm", "colours", "initial", "n", "kind", "loop_start", "instant"}
+
+
+def async_schema_error(document, deferred: bool = True) -> str | None:
+    """The first schema error of a certificate in the event form, in the words
+    of events (``"event 3 (move): missing 'end'"``), or None. With
+    ``deferred``, the fields the certifier checks itself with a better message
+    are left to it."""
+    errors = [e for e in _validator("async-certificate").iter_errors(document)
+              if not (deferred and e.absolute_path and e.absolute_path[0] in _ASYNC_DEFERRED)]
+    error = jsonschema.exceptions.best_match(errors)
+    if error is None:
+        return None
+    path = list(error.absolute_path)
+    if path and path[0] == "model" and error.validator == "additionalProperties":
+        extra = sorted(set(document["model"]) - ASYNC_MODEL_KEYS)
+        return (f"model.{str(extra[0])[:40]} is not a model option ASYNC certificates are checked in (they "
+                f"take {', '.join(sorted(ASYNC_MODEL_KEYS))})")
+    if path and path[0] == "model" and error.validator == "type" and "boolean" in str(error.validator_value):
+        return f"model.{path[1]} must be true or false"
+    if error.validator == "enum" and path:
+        shown = str(error.instance)[:40]
+        return f"{'.'.join(map(str, path))} must be one of {', '.join(map(str, error.validator_value))}, got {shown!r}"
+    if len(path) >= 2 and path[0] == "events" and isinstance(path[1], int):
+        i = path[1]
+        ev = document["events"][i]
+        if not isinstance(ev, dict):
+            return f"event {i} is not an object"
+        keys = [k for k in _EVENT_KEYS if k in ev]
+        if len(keys) != 1:
+            return f"event {i} must be exactly one of a look, a looks (together), a compute, a move or a crash"
+        where = f"event {i} ({keys[0]})" + (f", {'.'.join(map(str, path[2:]))}" if len(path) > 2 else "")
+        if error.validator == "oneOf":  # the event's own keys: name the one that does not belong
+            extra = sorted(set(ev) - _EVENT_KEYS[keys[0]])
+            missing = sorted({"to", "end"} - set(ev)) if keys[0] == "move" else []
+            return f"{where}: " + (f"the key {str(extra[0])[:40]!r} is not a field of a {keys[0]} event"
+                                   if extra else f"missing {missing[0]!r}" if missing else
+                                   "a field is not of its type (robots are whole numbers >= 0, end true or "
+                                   "false, numbers exact)")
+        return f"{where}: {error.message[:160]}"
+    where = ".".join(map(str, path)) or "the certificate"
+    if error.validator == "additionalProperties":
+        return f"{where}: {error.message[:160]} (a key the ASYNC certificate format does not have)"
+    return f"{where}: {error.message[:160]}"
 
 
 def _validate(document, source: str) -> None:
@@ -228,6 +307,11 @@ def _validate(document, source: str) -> None:
                                 "'certificate')")
     _scan(document, source)
     try:
+        if form(document) == "async":
+            message = async_schema_error(document, deferred=False)
+            if message is not None:
+                raise _fail(source, (), message)
+            return
         error = next(iter(_validator().iter_errors(document)), None)
     except RecursionError:
         raise _fail(source, (), "nested too deeply") from None
@@ -333,18 +417,85 @@ class Model:
         Which frames the adversary could pick (e.g. ``"random"``, ``"any"``).
     """
 
-    scheduler: str
+    scheduler: str | None
     fairness_bound: int | None
     movement: str
     sigma: tuple[Fraction, ...]
     multiplicity: str
     frames: str
+    timing: str = "ssync"
+    k: int | None = None
+    k_fair: int | None = None
+    instants: bool | None = None
+    visibility: Fraction | None = None
+    crash: int | None = None
+    async_model: str | None = None
+    reads: str | None = None
 
     def to_dict(self) -> dict:
-        """The JSON form, σ as strings."""
-        return {"scheduler": self.scheduler, "fairness_bound": self.fairness_bound, "movement": self.movement,
-                "sigma": [_num_str(s) for s in self.sigma], "multiplicity": self.multiplicity,
-                "frames": self.frames}
+        """The JSON form, σ as strings: with ``timing`` ``ssync``, the scheduler
+        and its fairness bound; with ``async``, the ASYNC options that are set."""
+        common = {"movement": self.movement, "sigma": [_num_str(s) for s in self.sigma],
+                  "multiplicity": self.multiplicity, "frames": self.frames}
+        if self.timing == "ssync":
+            return {"timing": "ssync", "scheduler": self.scheduler, "fairness_bound": self.fairness_bound, **common}
+        d: dict[str, Any] = {"timing": self.timing, "k": self.k}
+        if self.k_fair is not None:
+            d["k_fair"] = self.k_fair
+        d.update(common)
+        for key in ("instants", "visibility", "crash", "async_model", "reads"):
+            v = getattr(self, key)
+            if v is not None:
+                d[key] = _num_str(v) if isinstance(v, Fraction) else v
+        return d
+
+
+@dataclass(frozen=True)
+class Event:
+    """One event of an execution in the event form (model timing ``async``).
+
+    Parameters
+    ----------
+    kind : str
+        ``"look"`` (one robot's Look, and in the LC-atomic models its Compute),
+        ``"looks"`` (robots looking at the same instant), ``"compute"`` (the end
+        of a Compute, in the split models), ``"move"`` or ``"crash"``.
+    robots : tuple of int
+        The robot, or the robots that look together.
+    frames : tuple of FrameSpec or None
+        Look(s): each robot's frame (None: the identity).
+    to : Fraction or None
+        Move: the fraction of its path the robot has travelled after it.
+    end : bool or None
+        Move: whether the move ends the robot's cycle.
+    reads : dict of int to str or None
+        Look: the lights it read of robots whose light was being changed
+        (regular and safe reads).
+    """
+
+    kind: str
+    robots: tuple[int, ...]
+    frames: tuple[FrameSpec | None, ...] = ()
+    to: Fraction | None = None
+    end: bool | None = None
+    reads: dict[int, str] | None = None
+
+    def to_dict(self) -> dict:
+        """The JSON form, as ``docs/formats.md`` shows it."""
+        def frame(f):
+            return None if f is None else f.to_dict()
+        if self.kind == "looks":
+            return {"looks": list(self.robots), "frames": {str(r): frame(f) for r, f in zip(self.robots, self.frames)
+                                                           if f is not None}}
+        if self.kind == "look":
+            d: dict[str, Any] = {"look": self.robots[0], "frame": frame(self.frames[0] if self.frames else None)}
+            if self.reads:
+                d["reads"] = {str(r): c for r, c in self.reads.items()}
+            return d
+        if self.kind == "move":
+            assert self.to is not None
+            return {"move": self.robots[0], "to": _num_str(self.to), "end": self.end}
+        return {self.kind: self.robots[0]}
 
 
 @dataclass(frozen=True)
@@ -424,6 +575,15 @@ class Certificate:
         Safety: the configuration at which it fails.
     label : str or None
         Safety: the claim in words.
+    events : tuple of Event or None
+        The execution in the event form (model timing ``async``); ``steps``
+        is then empty.
+    colours : tuple of str or None
+        Event form, luminous robots: each robot's light at the start.
+    verdict, episode, from_ssync
+        Event form: the certifier's word when the hunt wrote it, the hunt's
+        episode, and for a loop converted from instants the instants it came
+        from (``{"steps", "loop_start"}``).
     source_format : str or None
         The format the certificate was read in (not compared); see
         :attr:`format` for the one it is written in.
@@ -446,13 +606,25 @@ class Certificate:
     claim: str | None = None
     instant: int | None = None
     label: str | None = None
+    events: tuple[Event, ...] | None = None
+    colours: tuple[str, ...] | None = None
+    verdict: str | None = None
+    episode: int | None = None
+    from_ssync: dict | None = None
     source_format: str | None = field(default=None, compare=False)
 
     @property
     def format(self) -> str:
-        """The format :meth:`to_dict` writes: :data:`FORMAT_2`, or
-        :data:`FORMAT_1` when the algorithm name is not versioned."""
-        return output_format(self.algorithm)
+        """The format :meth:`to_dict` writes: :data:`FORMAT_3` (every model's),
+        or :data:`FORMAT_1` when an SSYNC certificate's algorithm name is not
+        versioned."""
+        return FORMAT_3 if self.events is not None else output_format(self.algorithm)
+
+    @property
+    def timing(self) -> str:
+        """``"ssync"`` (an execution of instants, :attr:`steps`) or ``"async"``
+        (of events, :attr:`events`)."""
+        return self.model.timing
 
     # -- JSON ---------------------------------------------------------------
     def to_dict(self) -> dict:
@@ -469,6 +641,8 @@ class Certificate:
         CertificateFormatError
             When an exact number is too long for Python to print.
         """
+        if self.events is not None:
+            return self._events_dict()
         d: dict[str, Any] = {"format": self.format, "algorithm": self.algorithm, "n": self.n,
                              "model": self.model.to_dict(), "start_shape": self.start_shape,
                              "initial": [[_num_str(x), _num_str(y)] for x, y in self.initial],
@@ -511,6 +685,8 @@ class Certificate:
         """
         source = os.fspath(source) if isinstance(source, os.PathLike) else str(source)
         _validate(d, source)
+        if form(d) == "async":
+            return cls._from_events_dict(d, source)
         n = int(d["n"])
         m = d["model"]
         model = Model(m["scheduler"], None if m["fairness_bound"] is None else int(m["fairness_bound"]),
@@ -552,6 +728,135 @@ class Certificate:
         return cls(kind=kind, algorithm=d["algorithm"], n=n, model=model, start_shape=d["start_shape"],
                    initial=initial, steps=steps, seed=None if seed is None else int(seed),
                    detail=d.get("detail"), source_format=d["format"], **extra)
+
+    def _events_dict(self) -> dict:
+        assert self.events is not None
+        d: dict[str, Any] = {"format": FORMAT_3, "kind": self.kind}
+        if self.claim is not None:
+            d["claim"] = self.claim
+        d.update(algorithm=self.algorithm, n=self.n, model=self.model.to_dict(), start_shape=self.start_shape,
+                 initial=[[_num_str(x), _num_str(y)] for x, y in self.initial])
+        if self.colours is not None:
+            d["colours"] = list(self.colours)
+        d["events"] = [e.to_dict() for e in self.events]
+        if self.instant is not None:
+            d["instant"] = self.instant
+        if self.kind == "non-gathering":
+            d["loop_start"] = self.loop_start
+            d["permutation"] = None if self.permutation is None else list(self.permutation)
+            d["similarity"] = None if self.similarity is None else self.similarity.to_dict()
+            if self.scale_squared is not None:
+                d["scale_squared"] = _num_str(self.scale_squared)
+        for key in ("detail", "verdict", "episode", "from_ssync"):
+            if getattr(self, key) is not None:
+                d[key] = getattr(self, key)
+        return d
+
+    @classmethod
+    def _from_events_dict(cls, d: Mapping, source: str) -> Certificate:
+        """The event form, schema-checked: typed, nothing else checked (what
+        the events prove, robots and lengths included, is the certifier's)."""
+        m = d["model"]
+        n = int(d["n"])
+
+        def num(v, path) -> Fraction:
+            if isinstance(v, float):
+                if v != v or v in (float("inf"), float("-inf")):
+                    raise _fail(source, path, f"{v!r} is not an exact number")
+                return Fraction(repr(v))
+            return _frac(v, source, path)
+
+        def frame(f, path):
+            if f is None:
+                return None
+            return FrameSpec(num(f.get("cos", 1), (*path, "cos")), num(f.get("sin", 0), (*path, "sin")),
+                             num(f.get("scale", 1), (*path, "scale")), bool(f.get("mirror", False)))
+
+        sig = m.get("sigma", [])
+        sigma = tuple(num(v, ("model", "sigma", i)) for i, v in enumerate(sig)) if isinstance(sig, list) \
+            else (num(sig, ("model", "sigma")),) * n
+        model = Model(None, None, m.get("movement", "non-rigid"), sigma, m.get("multiplicity", "strong"),
+                      m.get("frames", "random"), timing="async", k=m.get("k"), k_fair=m.get("k_fair"),
+                      instants=m.get("instants"),
+                      visibility=None if "visibility" not in m else num(m["visibility"], ("model", "visibility")),
+                      crash=m.get("crash"), async_model=m.get("async_model"), reads=m.get("reads"))
+        events = []
+        for i, e in enumerate(d["events"]):
+            at = ("events", i)
+            if "looks" in e:
+                fr = e.get("frames", {})
+                events.append(Event("looks", tuple(e["looks"]),
+                                    tuple(frame(fr.get(str(r)), (*at, "frames", str(r))) for r in e["looks"])))
+            elif "look" in e:
+                reads = e.get("reads")
+                events.append(Event("look", (e["look"],), (frame(e.get("frame"), (*at, "frame")),),
+                                    reads=None if reads is None else {int(k): v for k, v in reads.items()}))
+            elif "move" in e:
+                events.append(Event("move", (e["move"],), to=num(e["to"], (*at, "to")), end=e["end"]))
+            else:
+                kind = "compute" if "compute" in e else "crash"
+                events.append(Event(kind, (e[kind],)))
+        sim = d.get("similarity")
+        similarity = None if sim is None else Similarity(
+            (num(sim["z"][0], ("similarity", "z", 0)), num(sim["z"][1], ("similarity", "z", 1))),
+            bool(sim.get("reflect", False)),
+            (num(sim["w"][0], ("similarity", "w", 0)), num(sim["w"][1], ("similarity", "w", 1))))
+        perm = d.get("permutation")
+        colours = d.get("colours")
+        return cls(kind=d["kind"], algorithm=d["algorithm"], n=n, model=model, start_shape=d.get("start_shape", ""),
+                   initial=tuple((num(p[0], ("initial", i, 0)), num(p[1], ("initial", i, 1)))
+                                 for i, p in enumerate(d["initial"])),
+                   steps=(), events=tuple(events), detail=d.get("detail"), loop_start=d.get("loop_start"),
+                   permutation=None if perm is None else tuple(perm), similarity=similarity,
+                   scale_squared=None if d.get("scale_squared") is None else num(d["scale_squared"],
+                                                                                 ("scale_squared",)),
+                   claim=d.get("claim"), instant=d.get("instant"),
+                   colours=None if colours is None else tuple(colours), verdict=d.get("verdict"),
+                   episode=d.get("episode"), from_ssync=d.get("from_ssync"), source_format=d["format"])
+
+    def as_async(self) -> Certificate:
+        """This SSYNC non-gathering certificate as the ASYNC execution it is.
+
+        Each instant becomes its active robots' Looks (through their frames, at
+        the same configuration), then each one's whole move to its stop, ending
+        its cycle. No robot starts a cycle while another's is under way except
+        within one instant, so the result is 1-ASYNC; the loop stays a loop
+        (``loop_start`` counts events) with the same similarity and
+        relabelling. A certificate of the event form is returned as it is.
+
+        Raises
+        ------
+        CertificateFormatError
+            For a safety or trace certificate (a safety claim compares whole
+            instants, which ASYNC splits into events), or a loop under fixed or
+            global frames (the ASYNC check repeats a loop with each robot's
+            frame composed with the similarity, which those frames do not
+            allow).
+        """
+        if self.events is not None:
+            return self
+        if self.kind != "non-gathering":
+            raise CertificateFormatError("--as-async takes an SSYNC certificate of kind non-gathering")
+        if self.model.frames in ("fixed", "global"):
+            raise CertificateFormatError(
+                f"--as-async: an SSYNC loop under {self.model.frames} frames is not turned into an ASYNC certificate "
+                f"(the ASYNC check repeats a loop with each robot's frame composed with the similarity, which "
+                f"{self.model.frames} frames do not allow)")
+        events: list[Event] = []
+        starts = []
+        for step in self.steps:
+            starts.append(len(events))
+            active = sorted(step.active)
+            events += [Event("look", (r,), (step.frames.get(r, FrameSpec()),)) for r in active]
+            events += [Event("move", (r,), to=step.stops.get(r, Fraction(1)), end=True) for r in active]
+        assert self.loop_start is not None
+        m = self.model
+        model = Model(None, None, m.movement, m.sigma, m.multiplicity, "random" if m.frames == "any" else m.frames,
+                      timing="async", k=1)
+        return dataclasses.replace(self, model=model, steps=(), events=tuple(events), claim=None, claims=None,
+                                   loop_start=starts[self.loop_start], seed=None, label=None,
+                                   from_ssync={"steps": len(self.steps), "loop_start": self.loop_start},
+                                   source_format=None)
 
     @classmethod
     def load(cls, path: str | os.PathLike) -> Certificate:
@@ -788,8 +1093,11 @@ def _common(kind, algorithm, model, start_shape, initial, steps, n, seed, where)
         steps = [{"stops": {}, "frames": {}, **s} if isinstance(s, dict) else s for s in steps]
     if n is None and isinstance(initial, list):
         n = len(initial)
+    model = _json(model, where)
+    if isinstance(model, dict) and output_format(algorithm) == FORMAT_3:
+        model = {"timing": "ssync", **model}
     d = {"format": output_format(algorithm), "algorithm": algorithm, "n": _json(n, where),
-         "model": _json(model, where), "start_shape": start_shape, "initial": initial, "steps": steps}
+         "model": model, "start_shape": start_shape, "initial": initial, "steps": steps}
     if seed is not None:
         d["seed"] = _json(seed, where)
     d["kind"] = kind

@@ -24,32 +24,14 @@ from fractions import Fraction
 from itertools import combinations
 from math import lcm
 
-from ..algorithms.base import capabilities, get_algorithm, is_alias, resolve_id
-from .certificate import FORMAT_1, FORMAT_2, Certificate, schema_valid
+from ..algorithms.base import capabilities, get_algorithm, named_in_file
+from .certificate import FORMAT_1, FORMAT_2, FORMAT_3, Certificate, form, schema_valid
 from ..errors import GatherlabError
 from ..inputs import check_robots, integral, plain, read_json
 from ..geometry.kernel import ExactKernel
 from ..model.configuration import Configuration
-from ..model.view import View
-
-
-class Invalid(Exception):
-    """The certificate does not prove what it says (the first reason found)."""
-
-
-def _q(v, what):
-    try:
-        if isinstance(v, bool) or v is None:
-            raise ValueError
-        return Fraction(v) if not isinstance(v, float) else Fraction(repr(v))
-    except (ValueError, ZeroDivisionError, TypeError):
-        raise Invalid(f"{what} is not an exact number: {v!r}") from None
-
-
-def _pt(v, what):
-    if not isinstance(v, list) or len(v) != 2:
-        raise Invalid(f"{what} is not a pair [x, y]")
-    return (_q(v[0], what), _q(v[1], what))
+from .certify_async import check_async
+from .exact import Invalid, resolve_algorithm, counts, exact, frame_allowed, frame_of, pair, to_global, view_of
 
 
 # -- plain geometry ---------------------------------------------------------
@@ -139,15 +121,8 @@ def _by_angle(c, a, b) -> int:
     return -1 if x > 0 else (1 if x < 0 else 0)
 
 
-def _counts(positions):
-    out = {}
-    for p in positions:
-        out[p] = out.get(p, 0) + 1
-    return out
-
-
 def _maxp(positions):
-    c = _counts(positions)
+    c = counts(positions)
     m = max(c.values())
     return {p for p, k in c.items() if k == m}
 
@@ -163,62 +138,6 @@ def _on_hull(p, pts):
     return False
 
 
-# -- the replay -------------------------------------------------------------
-def _view(positions, r, frame, detection, visibility=None):
-    """Robot r's view through ``frame``; with ``visibility`` V only the points
-    within V of it (a closed disk), V shown in local units."""
-    cos, sin, scale, mirror = frame
-    own = positions[r]
-    local = []
-    for p, k in _counts(positions).items():
-        dx, dy = p[0] - own[0], p[1] - own[1]
-        if visibility is not None and dx * dx + dy * dy > visibility * visibility:
-            continue
-        if mirror:
-            dy = -dy
-        lp = (scale * (cos * dx - sin * dy), scale * (sin * dx + cos * dy))
-        seen = k if detection == "strong" else (1 if detection == "none" or k == 1 else 2)
-        local.append((lp, seen, p))
-    local.sort(key=lambda t: t[0])
-    me = next(i for i, t in enumerate(local) if t[2] == own)
-    return View(tuple(t[0] for t in local), tuple(t[1] for t in local), me, detection,
-                visibility=None if visibility is None else scale * visibility), [t[2] for t in local]
-
-
-def _to_global(lp, own, frame):
-    cos, sin, scale, mirror = frame
-    x, y = lp[0] / scale, lp[1] / scale
-    dx, dy = cos * x + sin * y, -sin * x + cos * y
-    if mirror:
-        dy = -dy
-    return (own[0] + dx, own[1] + dy)
-
-
-def _frame(spec, what):
-    if spec is None:
-        return (Fraction(1), Fraction(0), Fraction(1), False)
-    if not isinstance(spec, dict):
-        raise Invalid(f"{what} is not a frame")
-    cos, sin = _q(spec.get("cos", 1), what), _q(spec.get("sin", 0), what)
-    scale = _q(spec.get("scale", 1), what)
-    if cos * cos + sin * sin != 1 or scale <= 0:
-        raise Invalid(f"{what} is not a similarity frame (cos² + sin² = {cos * cos + sin * sin}, scale {scale})")
-    return (cos, sin, scale, bool(spec.get("mirror", False)))
-
-
-def _frame_allowed(policy: str, frame, first, t: int, r: int) -> None:
-    """The model's frame policy, honoured: no mirror under chirality, the identity
-    under global frames, one frame per robot under fixed frames."""
-    cos, sin, scale, mirror = frame
-    if policy == "chirality" and mirror:
-        raise Invalid(f"step {t}: robot {r} gets a mirrored frame, but the model declares common chirality")
-    if policy == "global" and frame != (1, 0, 1, False):
-        raise Invalid(f"step {t}: robot {r} gets a rotated, scaled or mirrored frame, but the model declares "
-                      f"global frames")
-    if policy == "fixed" and frame != first:
-        raise Invalid(f"step {t}: robot {r} gets another frame than before, but the model declares fixed frames")
-
-
 def replay(cert: dict):
     """Replays the steps; returns (configurations, destinations per step, stops per step)."""
     alg = get_algorithm(resolve_algorithm(cert["algorithm"], cert.get("format")))
@@ -226,12 +145,12 @@ def replay(cert: dict):
     detection = model.get("multiplicity", "strong")
     policy = model.get("frames", "any")
     fixed: dict = {}
-    positions = [_pt(p, f"initial[{i}]") for i, p in enumerate(cert["initial"])]
+    positions = [pair(p, f"initial[{i}]") for i, p in enumerate(cert["initial"])]
     n = len(positions)
     if n != cert.get("n", n) or n == 0:
         raise Invalid("initial does not hold n robots")
     sig = model.get("sigma", [])
-    sigma = [_q(s, "sigma") for s in (sig if isinstance(sig, list) else [sig] * n)]
+    sigma = [exact(s, "sigma") for s in (sig if isinstance(sig, list) else [sig] * n)]
     if len(sigma) != n or any(s <= 0 for s in sigma):
         raise Invalid("model.sigma must give one σ > 0 per robot")
     rigid = model.get("movement") == "rigid"
@@ -245,16 +164,16 @@ def replay(cert: dict):
         new = list(positions)
         d_t, s_t = {}, {}
         for r in active:
-            frame = _frame(step.get("frames", {}).get(str(r)), f"step {t}, frame of robot {r}")
-            _frame_allowed(policy, frame, fixed.setdefault(r, frame), t, r)
-            view, sources = _view(positions, r, frame, detection)
+            frame = frame_of(step.get("frames", {}).get(str(r)), f"step {t}, frame of robot {r}")
+            frame_allowed(policy, frame, fixed.setdefault(r, frame), t, r)
+            view, sources = view_of(positions, r, frame, detection)
             decision = alg.compute(view, kernel)
             q = positions[r]
-            d = sources[decision.target] if isinstance(decision.target, int) else _to_global(decision.target, q, frame)
+            d = sources[decision.target] if isinstance(decision.target, int) else to_global(decision.target, q, frame)
             raw = step.get("stops", {}).get(str(r), "1" if d == q else None)
             if raw is None:
                 raise Invalid(f"step {t}: robot {r} moves but its stop is missing")
-            lam = _q(raw, f"step {t}, stop of robot {r}")
+            lam = exact(raw, f"step {t}, stop of robot {r}")
             dist2 = _d2(q, d)
             if not 0 < lam <= 1:
                 raise Invalid(f"step {t}: robot {r} stops at λ = {lam}, outside (0, 1]")
@@ -273,15 +192,6 @@ def replay(cert: dict):
         dests.append(d_t)
         stops.append(s_t)
     return configs, dests, stops, sigma
-
-
-def resolve_algorithm(name: str, fmt: str | None = None) -> str:
-    """The id a certificate's algorithm field means (plugins as they are)."""
-    if ":" in name:
-        return name
-    if fmt == FORMAT_1 and is_alias(name):
-        return f"{name}-v1"  # format 1 predates versions: it was made with v1
-    return resolve_id(name)
 
 
 _MAX_UNROLLED = 1_000_000
@@ -402,7 +312,7 @@ def _schedule_first(raw) -> str | None:
     n = len(raw["initial"])
     check_robots(n, "the certificate has n")
     if raw.get("kind") != "non-gathering" or any(k not in raw for k in _REQUIRED) \
-            or raw.get("format") not in (FORMAT_1, FORMAT_2) or not _whole(raw["n"]) or raw["n"] != n:
+            or raw.get("format") not in (FORMAT_1, FORMAT_2, FORMAT_3) or not _whole(raw["n"]) or raw["n"] != n:
         return None
     if not all(isinstance(p, list) and len(p) == 2 and all(isinstance(x, (str, int)) for x in p)
                for p in raw["initial"]):
@@ -454,8 +364,8 @@ def check(cert: dict) -> str:
     L, perm = cert["loop_start"], cert["permutation"]  # checked by _check_schedule
     loop = range(L, len(cert["steps"]))
     sim = cert.get("similarity") or {}
-    z = _pt(sim.get("z"), "similarity.z")
-    w = _pt(sim.get("w"), "similarity.w")
+    z = pair(sim.get("z"), "similarity.z")
+    w = pair(sim.get("w"), "similarity.w")
     reflect = bool(sim.get("reflect", False))
     if z == (0, 0):
         raise Invalid("similarity.z is 0: not a similarity")
@@ -546,9 +456,20 @@ def _check_invariant(cert, claim: str, configs, t: int) -> str:
     return f"valid: claim {claim} ({inv.label}) fails at instant {t}; {cert['algorithm']}, n = {len(configs[0])}"
 
 
+def certify(cert: Certificate) -> str:
+    """The one certifier: ``"valid: ..."`` for a certificate of any model, or
+    :class:`Invalid` with the first thing that fails. An execution of instants
+    (timing ``ssync``) is replayed instant by instant by :func:`check`, one of
+    events by :func:`~gatherlab.claims.certify_async.check_async`."""
+    if cert.events is not None:
+        return check_async(cert.to_dict())
+    return check(cert.to_dict() | {"format": cert.format})
+
+
 def certify_file(path) -> tuple[bool, str]:
-    """``(True, "valid: ...")`` or ``(False, "invalid: ...")``; a file that is not a
-    well-formed certificate raises a one-line GatherlabError."""
+    """``gatherlab certify``: ``(True, "valid: ...")`` or ``(False, "invalid:
+    ...")`` for a certificate file of any model and format; a file that is not a
+    well-formed certificate raises a one-line GatherlabError (exit 2)."""
     try:
         raw = plain(read_json(path, "certificate"), integral)
     except GatherlabError:
@@ -557,12 +478,14 @@ def certify_file(path) -> tuple[bool, str]:
             isinstance(raw, dict) and "certificate" in raw and "float_trace" in raw):
         raise GatherlabError(f"{path} is a float-versus-exact artefact, not a certificate: "
                              f"check it with `gatherlab artefact {path}`")
-    unfair = _schedule_first(raw)
+    if isinstance(raw, dict):
+        named_in_file(raw.get("algorithm"), f"the certificate {path}")  # a plugin runs only with --trust
+    unfair = _schedule_first(raw) if form(raw) == "ssync" else None
     if unfair:
         return False, unfair
     # the schema before the replay: a malformed file is exit 2
     cert = Certificate.load(path) if raw is None else Certificate.from_dict(raw, source=str(path))
     try:
-        return True, check(cert.to_dict() | {"format": cert.format})
+        return True, certify(cert)
     except Invalid as e:
         return False, f"invalid: {e}"

@@ -1,6 +1,7 @@
 """ASYNC certificates, and their check with the certifier's own code.
 
-An ASYNC certificate (``format`` ``gatherlab-async-certificate-1``) is a start
+A certificate of events (model ``timing`` ``async``, format
+``gatherlab-certificate-3``; older files ``gatherlab-async-certificate-1``) is a start
 and a list of events — ``{"look": r, "frame": {...}}`` and ``{"move": r, "to":
 λ, "end": bool}``. Of ``kind`` ``safety``, a claim is broken after its last
 event (``closure``: before it the robots were in a gathered state — every robot
@@ -24,27 +25,21 @@ k-fair bounds when the model states them.
 """
 from __future__ import annotations
 
-import functools
-import json
 from dataclasses import replace
 from fractions import Fraction
-from importlib import resources
 
-import jsonschema
-from jsonschema import Draft202012Validator
-
-from ..algorithms.base import capabilities, get_algorithm, named_in_file
+from ..algorithms.base import capabilities, get_algorithm
 from ..engine.asynchrony import ASYNC_MODELS, READS, SPLIT_MODELS, Timing
 from ..errors import GatherlabError
 from ..geometry.kernel import ExactKernel
-from ..inputs import check_number_text, check_robots, integral, plain, read_json
+from ..inputs import check_number_text, check_robots
 from ..model.configuration import Configuration
 from ..model.view import detection_at_least
-from .certificate import _Validator
-from .certify import Invalid, _frame, _frame_allowed, _q, _to_global, _view, certify_file, resolve_algorithm
+from .certificate import (ASYNC_MODEL_KEYS, FORMAT_3, FORMAT_ASYNC_1, Certificate, CertificateFormatError,
+                          async_schema_error, certificate_schema, form)
+from .exact import Invalid, resolve_algorithm, exact, frame_allowed, frame_of, to_global, view_of
 
-FORMAT_ASYNC = "gatherlab-async-certificate-1"
-SCHEMA_FILE = "async-certificate.schema.json"
+FORMAT_ASYNC = FORMAT_3  # the one format; files of FORMAT_ASYNC_1 are read and upgraded
 ASYNC_CLAIMS = {
     "closure": "closure: a gathered state (every robot on one point, every robot under way headed there) stays so",
     "cas1": "Lemma cas1: once |MaxP| = 1, the maximal point stays unique and fixed",
@@ -60,75 +55,32 @@ def _num(v, what):
             check_number_text(v, "")
         except GatherlabError as e:
             raise Invalid(f"{what}: {e}") from None
-    return _q(v, what)
+    return exact(v, what)
 
 
 MODEL_VALUES = {"frames": ("random", "chirality", "global", "fixed"), "movement": ("rigid", "non-rigid"),
                 "multiplicity": ("strong", "weak", "none")}
-MODEL_KEYS = {"timing", "k", "k_fair", "movement", "sigma", "multiplicity", "frames", "instants", "visibility",
-              "crash", "async_model", "reads"}
+MODEL_KEYS = ASYNC_MODEL_KEYS
 
 
 def is_async(cert) -> bool:
-    return isinstance(cert, dict) and cert.get("format") == FORMAT_ASYNC
-
-
-@functools.cache
-def _schema_validator():
-    schema = json.loads(resources.files(__package__).joinpath(SCHEMA_FILE).read_text(encoding="utf-8"))
-    Draft202012Validator.check_schema(schema)
-    return _Validator(schema)
+    """Whether ``cert`` (a parsed file) is a certificate in the event form."""
+    return isinstance(cert, dict) and cert.get("format") in (FORMAT_ASYNC_1, FORMAT_3) and form(cert) == "async"
 
 
 def async_certificate_schema() -> dict:
-    """The JSON Schema of ASYNC certificates (``async-certificate.schema.json``)."""
-    return json.loads(resources.files(__package__).joinpath(SCHEMA_FILE).read_text(encoding="utf-8"))
+    """The event form of the one certificate schema (``certificate.schema.json``,
+    its ``async-certificate`` part), as a schema of its own."""
+    schema = certificate_schema()
+    return {"$schema": schema["$schema"], "$ref": "#/$defs/async-certificate", "$defs": schema["$defs"]}
 
 
 def _check_schema(cert) -> None:
     """The certificate against its schema, first: every object closed, every
     field of its type; the first error on one line."""
-    # fields whose own checks below say more (their messages name what is expected)
-    deferred = {"permutation", "algorithm", "colours", "initial", "n", "kind", "loop_start", "instant"}
-    errors = [e for e in _schema_validator().iter_errors(cert)
-              if not (e.absolute_path and e.absolute_path[0] in deferred)]
-    error = jsonschema.exceptions.best_match(errors)
-    if error is None:
-        return
-    path = list(error.absolute_path)
-    if path and path[0] == "model" and error.validator == "additionalProperties":
-        extra = sorted(set(cert["model"]) - MODEL_KEYS)
-        raise Invalid(f"model.{str(extra[0])[:40]} is not a model option ASYNC certificates are checked in (they "
-                      f"take {', '.join(sorted(MODEL_KEYS))})")
-    if path and path[0] == "model" and error.validator == "type" and "boolean" in str(error.validator_value):
-        raise Invalid(f"model.{path[1]} must be true or false")
-    if error.validator == "enum" and path:
-        shown = str(error.instance)[:40]
-        raise Invalid(f"{'.'.join(map(str, path))} must be one of {', '.join(map(str, error.validator_value))}, "
-                      f"got {shown!r}")
-    if len(path) >= 2 and path[0] == "events" and isinstance(path[1], int):
-        i = path[1]
-        ev = cert["events"][i]
-        if not isinstance(ev, dict):
-            raise Invalid(f"event {i} is not an object")
-        keys = [k for k in ("look", "looks", "compute", "move", "crash") if k in ev]
-        if len(keys) != 1:
-            raise Invalid(f"event {i} must be exactly one of a look, a looks (together), a compute, a move or a crash")
-        where = f"event {i} ({keys[0]})" + (f", {'.'.join(map(str, path[2:]))}" if len(path) > 2 else "")
-        if error.validator == "oneOf":  # the event's own keys: name the one that does not belong
-            allowed = {"look": {"look", "frame", "reads"}, "looks": {"looks", "frames"}, "compute": {"compute"},
-                       "move": {"move", "to", "end"}, "crash": {"crash"}}[keys[0]]
-            extra = sorted(set(ev) - allowed)
-            missing = sorted({"to", "end"} - set(ev)) if keys[0] == "move" else []
-            raise Invalid(f"{where}: " + (f"the key {str(extra[0])[:40]!r} is not a field of a {keys[0]} event"
-                                          if extra else f"missing {missing[0]!r}" if missing else
-                                          "a field is not of its type (robots are whole numbers >= 0, end true or "
-                                          "false, numbers exact)"))
-        raise Invalid(f"{where}: {error.message[:160]}")
-    where = ".".join(map(str, path)) or "the certificate"
-    if error.validator == "additionalProperties":
-        raise Invalid(f"{where}: {error.message[:160]} (a key the ASYNC certificate format does not have)")
-    raise Invalid(f"{where}: {error.message[:160]}")
+    message = async_schema_error(cert)
+    if message is not None:
+        raise Invalid(message)
 
 
 def check_async(cert: dict) -> str:
@@ -335,9 +287,9 @@ def check_async(cert: dict) -> str:
                     for key in ("cos", "sin", "scale"):
                         if key in spec:
                             _num(spec[key], f"event {i}'s frame")
-                frame = _frame(spec, f"event {i}'s frame")
-                _frame_allowed(policy, frame, first_frames.setdefault(r, frame), i, r)
-                view, sources = _view(before, r, frame, detection, vis)
+                frame = frame_of(spec, f"event {i}'s frame")
+                frame_allowed(policy, frame, first_frames.setdefault(r, frame), i, r)
+                view, sources = view_of(before, r, frame, detection, vis)
                 read = _reads(ev, i, r, n, timing, seen, lights, computing, pending)
                 if seen is not None:  # the lights, at each point and the robot's own
                     view = replace(view, colours=tuple(tuple(sorted(read[j] for j in range(n) if before[j] == q))
@@ -355,7 +307,7 @@ def check_async(cert: dict) -> str:
                     else:
                         colours[r] = d.colour
                 computing[r] = timing.split
-                target = sources[d.target] if isinstance(d.target, int) else _to_global(d.target, before[r], frame)
+                target = sources[d.target] if isinstance(d.target, int) else to_global(d.target, before[r], frame)
                 phase[r] = (before[r], (Fraction(target[0]), Fraction(target[1])), Fraction(0))
                 for s in range(n):
                     if s != r and phase[s] is not None:
@@ -680,59 +632,11 @@ def _bad(message):
 
 
 def from_ssync(cert: dict) -> dict:
-    """An SSYNC non-gathering certificate as the ASYNC execution it is: each
-    instant's Looks (every active robot, through its frame, at the same
-    configuration), then each active robot's whole move to its stop, ending its
-    cycle. No robot starts a cycle while another's is under way except within one
-    instant, so the result is 1-ASYNC; the loop stays a loop (``loop_start``
-    counts events), with the same similarity and relabelling. Checked by
-    :func:`check_async` like any ASYNC certificate. (An SSYNC safety certificate
-    does not convert so simply: its claim compares whole instants, which ASYNC
-    splits into events.)"""
-    if not isinstance(cert, dict) or cert.get("kind") != "non-gathering" \
-            or not isinstance(cert.get("steps"), list) or not isinstance(cert.get("initial"), list):
-        raise GatherlabError("--as-async takes an SSYNC certificate of kind non-gathering")
-    n = len(cert["initial"])
-    model = cert.get("model") if isinstance(cert.get("model"), dict) else {}
-    sig = model.get("sigma", ["1/64"] * n)
-    events: list = []
-    starts = []
-    for t, step in enumerate(cert["steps"]):
-        if not isinstance(step, dict) or not isinstance(step.get("active"), list):
-            raise GatherlabError(f"step {t}: active must be a list of robots")
-        starts.append(len(events))
-        active = sorted(step["active"], key=str)
-        frames, stops = step.get("frames") or {}, step.get("stops") or {}
-        for r in active:
-            events.append({"look": r, "frame": frames.get(str(r), {"cos": "1", "sin": "0", "scale": "1",
-                                                                  "mirror": False})})
-        for r in active:
-            events.append({"move": r, "to": str(stops.get(str(r), "1")), "end": True})
-    L = cert.get("loop_start")
-    if isinstance(L, bool) or not isinstance(L, int) or not 0 <= L < len(starts):
-        raise GatherlabError("loop_start must index a step")
-    return {"format": FORMAT_ASYNC, "kind": "non-gathering", "algorithm": cert.get("algorithm"), "n": n,
-            "model": {"timing": "async", "k": 1, "movement": model.get("movement", "non-rigid"),
-                      "sigma": sig if isinstance(sig, list) else [sig] * n,
-                      "multiplicity": model.get("multiplicity", "strong"),
-                      "frames": "random" if model.get("frames", "any") == "any" else model.get("frames")},
-            "initial": cert["initial"], "events": events, "loop_start": starts[L],
-            "permutation": cert.get("permutation"), "similarity": cert.get("similarity"),
-            "from_ssync": {"steps": len(cert["steps"]), "loop_start": L}}
-
-
-def certify_any(path) -> tuple[bool, str]:
-    """``gatherlab certify``: an ASYNC certificate here, any other by
-    :func:`~gatherlab.claims.certify.certify_file`."""
+    """An SSYNC non-gathering certificate (its JSON form) as the ASYNC execution
+    it is, in its JSON form: :meth:`Certificate.as_async
+    <gatherlab.claims.certificate.Certificate.as_async>`. Checked by
+    :func:`check_async` like any ASYNC certificate."""
     try:
-        raw = plain(read_json(path, "certificate"), integral)
-    except GatherlabError:
-        raw = None
-    if isinstance(raw, dict):
-        named_in_file(raw.get("algorithm"), f"the certificate {path}")  # a plugin runs only with --trust
-    if is_async(raw):
-        try:
-            return True, check_async(raw)
-        except Invalid as e:
-            return False, f"invalid: {e}"
-    return certify_file(path)
+        return Certificate.from_dict(cert, "the certificate").as_async().to_dict()
+    except CertificateFormatError as e:
+        raise GatherlabError(str(e)) from None

@@ -126,7 +126,11 @@ def against(cert: dict, algorithm, passes: int = 30, claims=None) -> dict:
 
 
 def against_file(path, algorithm, passes: int = 30) -> dict:
-    cert = Certificate.load(path).to_dict()
+    typed = Certificate.load(path)
+    if typed.events is not None:
+        raise GatherlabError(f"{path} is a certificate of events: --against replays executions of SSYNC instants "
+                             f"only")
+    cert = typed.to_dict()
     named_in_file(cert.get("algorithm"), f"the certificate {path}")  # a plugin runs only with --trust
     try:
         return against(cert, algorithm, passes)

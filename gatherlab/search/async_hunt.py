@@ -28,7 +28,8 @@ import numpy as np
 
 from ..algorithms.base import capabilities, check_detection, get_algorithm
 from ..claims.certify import Invalid
-from ..claims.certify_async import FORMAT_ASYNC, check_async
+from ..claims.certificate import FORMAT_3
+from ..claims.certify_async import check_async
 from ..engine.asynchrony import (LC_ATOMIC, AsyncState, KBound, Phase, Timing, compute, look, look_together,
                                  draw_reads, may_end, move)
 from ..errors import GatherlabError
@@ -361,7 +362,7 @@ def _certificate_body(alg, n, bounds, rigid, sigma, detection, frames, shape, st
     if claim == "non-gathering":
         t0, sim, perm = loop
         z, reflect, w = sim
-        return {"format": FORMAT_ASYNC, "kind": "non-gathering", "claim": "non-gathering", "algorithm": alg.name,
+        return {"format": FORMAT_3, "kind": "non-gathering", "claim": "non-gathering", "algorithm": alg.name,
                 "n": n, "model": {"timing": "async", **bounds, "movement": "rigid" if rigid else "non-rigid",
                                   "sigma": [exact_str(sigma)] * n, "multiplicity": detection, "frames": frames},
                 "start_shape": shape, "initial": [[exact_str(x), exact_str(y)] for x, y in start],
@@ -379,7 +380,7 @@ def _certificate_body(alg, n, bounds, rigid, sigma, detection, frames, shape, st
     else:
         looked = "look" in events[-1] or "looks" in events[-1]
         detail = f"robot {r} {'looks and heads away from' if looked else 'leaves'} the gathering point"
-    return {"format": FORMAT_ASYNC, "kind": "safety", "claim": claim, "algorithm": alg.name, "n": n,
+    return {"format": FORMAT_3, "kind": "safety", "claim": claim, "algorithm": alg.name, "n": n,
             "model": {"timing": "async", **bounds, "movement": "rigid" if rigid else "non-rigid",
                       "sigma": [exact_str(sigma)] * n, "multiplicity": detection, "frames": frames},
             "start_shape": shape, "initial": [[exact_str(x), exact_str(y)] for x, y in start],

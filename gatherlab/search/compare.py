@@ -51,6 +51,7 @@ from pathlib import Path
 import numpy as np
 
 from ..algorithms.base import capabilities, get_algorithm
+from ..claims.certificate import form
 from ..errors import GatherlabError
 from ..experiments.run import run as run_spec
 from ..experiments.runspec import RunSpec
@@ -345,7 +346,7 @@ class Compare:
     def replays(self, certs) -> list:
         out = []
         for row, cert in certs:
-            if cert.get("format") == "gatherlab-async-certificate-1":
+            if form(cert) == "async":
                 continue  # certify --against replays SSYNC schedules only
             for other in self.algs:
                 if other.name == row["algorithm"] or _lit(other) or _sees(other):

@@ -37,8 +37,6 @@ from ..geometry.kernel import ExactKernel, exact_str, parse_number
 from ..model.configuration import Configuration
 from ..model.view import detection_at_least
 from .adversary import choose_active, choose_stops, make_frame, palette, step_record
-from ..claims.certify_async import is_async
-from ..inputs import read_json
 from .async_hunt import AsyncHunt
 from .bivalent import bivalent_certificate
 from ..claims.replay import compare_float
@@ -133,12 +131,7 @@ def certificate_starts(folder) -> dict[int, list]:
     for f in sorted(path.glob("*.json")):
         if f.name == "index.json" or f.name.startswith("artefact") or "--artefact" in f.name:
             continue
-        try:
-            raw = read_json(f, "certificate")
-        except GatherlabError:
-            raw = None
-        # an ASYNC certificate's start is a start too
-        d = raw if is_async(raw) else Certificate.load(f).to_dict()
+        d = Certificate.load(f).to_dict()  # an ASYNC certificate's start is a start too
         pos = tuple((Fraction(x), Fraction(y)) for x, y in d["initial"])
         out.setdefault(len(pos), []).append((f.name, pos))
     if not out:

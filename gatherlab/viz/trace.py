@@ -39,7 +39,8 @@ from ..algorithms.base import named_in_file
 from ..claims import artefact as artefact_mod
 from ..claims.artefact import check_artefact
 from ..claims.certificate import Certificate
-from ..claims.certify_async import certify_any, check_async
+from ..claims.certify import certify_file
+from ..claims.certify_async import check_async
 from ..claims.certify import Invalid, check, resolve_algorithm
 from ..claims.replay import transitions, unrolled
 from ..engine.asynchrony import AsyncSimulation, AsyncState, Phase, Timing, compute, look, look_together, move
@@ -402,13 +403,13 @@ def load_certificate(path) -> tuple[dict, str]:
     if isinstance(data, dict) and ("events" in data or (isinstance(data.get("model"), dict)
                                                         and data["model"].get("timing") == "async")):
         _algorithm(data.get("algorithm"))
-        valid, why = certify_any(path)
+        valid, why = certify_file(path)
         if not valid:
             raise GatherlabError(f"{path}: {why} (an ASYNC certificate is played once it certifies)")
         return plain(data, integral), "async"
     cert = Certificate.load(path).to_dict()
     _algorithm(cert.get("algorithm"), cert.get("format"))
-    valid, why = certify_any(path)
+    valid, why = certify_file(path)
     if not valid:
         raise GatherlabError(f"{path}: {why} (a certificate is played once it certifies)")
     return cert, "ssync"

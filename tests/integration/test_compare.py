@@ -114,7 +114,7 @@ def test_the_verdict_table_takes_limited_visibility(tmp_path):
     Ando et al.'s algorithm (float only: float runs) keeps connectivity on what
     was tried, its broken variant (exact: the hunt) fails with a certificate the
     certifier accepts, and neither is replayed against algorithms that see all."""
-    from gatherlab.claims.certify_async import certify_any
+    from gatherlab.claims.certify import certify_file
     from gatherlab.search.compare import Compare, markdown
 
     rep = Compare(["ando", "ando-overshoot", "gather-r2"], ns="3", systematic_ns="3", runs=1, seed=0,
@@ -126,7 +126,7 @@ def test_the_verdict_table_takes_limited_visibility(tmp_path):
     assert ando["verdict"] == "keeps connectivity on everything tried"
     assert "100 float runs from the hunt's start shapes" in ando["searches"][0]["words"]
     assert broken["verdict"] == "fails" and broken["broken"] == "connectivity"
-    ok, words = certify_any(tmp_path / broken["certificate"])
+    ok, words = certify_file(tmp_path / broken["certificate"])
     assert ok and "connectivity broken" in words
     assert not [r for r in rep["replays"] if r["against"].startswith("ando")]
     table = markdown(rep, "gatherlab compare ...")
@@ -137,9 +137,9 @@ def test_every_committed_verdict_certificate_is_valid():
     """The certificates docs/verdicts.md links to pass the certifier (SSYNC and ASYNC alike)."""
     import glob
 
-    from gatherlab.claims.certify_async import certify_any
+    from gatherlab.claims.certify import certify_file
     files = sorted(glob.glob(str(Path(__file__).resolve().parents[2] / "docs" / "verdicts" / "*.json")))
     assert len(files) > 100
     for f in files:
-        ok, words = certify_any(f)
+        ok, words = certify_file(f)
         assert ok and words.startswith("valid"), (f, words)

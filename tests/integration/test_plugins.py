@@ -159,7 +159,7 @@ def test_a_plugin_certificate_names_its_reference(plugdir, capsys):
               "--multiplicity", "none", "--json"])
     capsys.readouterr()
     cert = json.loads((plugdir / "h" / "bivalent-n4.json").read_text())
-    assert cert["algorithm"] == "myplug:Stay" and cert["format"] == "gatherlab-certificate-2"
+    assert cert["algorithm"] == "myplug:Stay" and cert["format"] == "gatherlab-certificate-3"
     # the certificate names code: it runs only with --trust, the one trust rule of every command
     with pytest.raises(SystemExit) as e:
         main(["certify", "h/bivalent-n4.json"])

@@ -15,6 +15,7 @@ from jsonschema import Draft202012Validator
 from gatherlab.claims.certificate import (
     FORMAT_1,
     FORMAT_2,
+    FORMAT_3,
     Certificate,
     CertificateFormatError,
     FrameSpec,
@@ -71,7 +72,7 @@ def test_committed_certificate_loads_and_round_trips(path):
     c = Certificate.load(path)
     assert c.kind == raw["kind"] and c.n == len(c.initial) == raw["n"]
     # the committed certificates name the versioned id they were made with
-    assert c.source_format == FORMAT_2 and c.algorithm.endswith("-v1")
+    assert c.source_format == FORMAT_3 and c.algorithm.endswith("-v1")
     assert all(isinstance(x, Fraction) for p in c.initial for x in p)
     assert Certificate.from_dict(c.to_dict()) == c
     # nothing is lost: the JSON form is the file
@@ -101,11 +102,12 @@ def test_format_2_rejects_an_unversioned_algorithm_which_format_1_accepts():
 @pytest.mark.parametrize("name", ["dieudonne-petit-v1", "dp-restless-v12", "a-v0", "my_plugins.gather:Alg",
                                   "pkg.mod:Cls.factory", "plugins/my_alg.py:MyAlgorithm", "x.py:A",
                                   "my plugins/alg.py:A"])
-def test_format_2_accepts_versioned_ids_and_plugin_references(name):
-    d = {**doc(), "format": FORMAT_2, "algorithm": name}
-    c = Certificate.from_dict(d)
-    assert c.format == FORMAT_2 == output_format(name)
-    assert c.to_dict()["format"] == FORMAT_2
+def test_formats_2_and_3_accept_versioned_ids_and_plugin_references(name):
+    for fmt in (FORMAT_2, FORMAT_3):
+        d = {**doc(), "format": fmt, "algorithm": name}
+        c = Certificate.from_dict(d)
+        assert c.source_format == fmt and c.format == FORMAT_3 == output_format(name)  # format 2 is upgraded
+        assert c.to_dict()["format"] == FORMAT_3
 
 
 @pytest.mark.parametrize("name", ["dieudonne-petit", "Dieudonne-v1", "-v1", "dp-v1x", "dp-v1\n", "mod:",
@@ -119,7 +121,7 @@ def test_format_2_rejects_other_names(name):
 
 def test_output_format_follows_the_algorithm_name():
     c = Certificate.from_dict({**doc(), "algorithm": "dp-restless-v3"})
-    assert c.source_format == FORMAT_1 and c.format == FORMAT_2
+    assert c.source_format == FORMAT_1 and c.format == FORMAT_3
     assert Certificate.from_dict(c.to_dict()) == c
 
 
@@ -292,7 +294,7 @@ def test_builders_take_typed_parts():
                                   steps=steps, loop_start=0, permutation=(1, 0),
                                   similarity=Similarity((Fraction(-1), Fraction(0)), False, (Fraction(1), 0)))
     assert c.n == 2 and c.scale_squared == 1 and c.claims == () and c.steps == tuple(steps)
-    assert c.to_dict()["format"] == FORMAT_2
+    assert c.to_dict()["format"] == FORMAT_3 and c.to_dict()["model"]["timing"] == "ssync"
     t = Certificate.trace(algorithm="dp-x-v1", model=model, start_shape="pair", initial=[(0, 0), ("1/2", 0)],
                           steps=[{"active": [0]}])
     assert t.steps == (Step((0,)),) and t.initial[1] == (Fraction(1, 2), 0) and t.detail is None
