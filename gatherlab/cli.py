@@ -25,13 +25,13 @@ from .claims.artefact import check_artefact
 from .claims.certificate import Certificate
 from .claims.certify import Invalid, certify_file
 from .claims.certify import certify as certify_certificate
-from .engine.asynchrony import ASYNC_MODELS, READS, SPLIT_MODELS
 from .engine.loop import Progress
 from .engine.outcome import FairnessError, Outcome
 from .errors import GatherlabError, suggest
 from .experiments.files import read_configuration
 from .experiments.run import run as run_spec
 from .experiments.runspec import DEFAULTS, RunSpec
+from .experiments.runspec import options as spec_options
 from .experiments.sweep import CHUNK_ROWS, CHUNK_SECONDS, Sweep
 from .experiments.sweep import sweep as run_sweep
 from .inputs import MAX_DIGITS, Limits, check_number_text, parse_size, set_limits
@@ -129,24 +129,33 @@ def _at_least_one(option):
     return convert
 
 
+#: the command-line metadata of every RunSpec field (flags, kinds, help): the one source
+SPEC_OPTIONS = spec_options()
+_CLICK_TYPES = {"int": INT, "float": FLOAT, "path": click.Path(dir_okay=False)}
+
+
+def _spec_option(name: str, default=None, show_default: bool = False):
+    """The flag of RunSpec field ``name``, as RunSpec's metadata states it."""
+    o = SPEC_OPTIONS[name]
+    kind = {"is_flag": True} if o.kind == "bool" else (
+        {"type": _CLICK_TYPES[o.kind]} if o.kind in _CLICK_TYPES else {})
+    return click.option(o.flag, o.param, default=default, show_default=show_default, help=o.help, **kind)
+
+
+def _spec_options(*names: str):
+    """The flags of these RunSpec fields (all of them when none is named), in
+    RunSpec's order."""
+    def decorate(f):
+        for name in reversed(names or tuple(SPEC_OPTIONS)):
+            f = _spec_option(name)(f)
+        return f
+    return decorate
+
+
 def _model_options(f):
     """The model options shared by run and decide (None: the default, see RunSpec)."""
-    opts = [
-        click.option("--algorithm", default=None,
-                     help=f"Algorithm id, module:attr or file.py:attr (default {DEFAULTS['algorithm']}).",),
-        click.option("--arithmetic", default=None, help="exact (rationals) or float (default; explicit tolerance)."),
-        click.option("--tolerance", type=FLOAT, default=None,
-                     help=f"Float mode: relative tolerance of equality predicates (default {DEFAULTS['tolerance']})."),
-        click.option("--frames", default=None, help="random (default) | fixed | chirality | global."),
-        click.option("--multiplicity", default=None, help="Multiplicity detection: strong (default) | weak | none."),
-        click.option("--force", is_flag=True, default=None,
-                     help="Run an algorithm with less multiplicity detection than it needs."),
-        click.option("--seed", type=INT, default=None, help="Seed of every random choice (default: drawn and reported)."),
-        click.option("--json", "as_json", is_flag=True, help="Print one JSON object on stdout."),
-    ]
-    for o in reversed(opts):
-        f = o(f)
-    return f
+    f = click.option("--json", "as_json", is_flag=True, help="Print one JSON object on stdout.")(f)
+    return _spec_options("algorithm", "arithmetic", "tolerance", "frames", "multiplicity", "force", "seed")(f)
 
 
 @click.group(invoke_without_command=True, context_settings={"help_option_names": ["-h", "--help"]})
@@ -196,53 +205,6 @@ def _check_output(path, suffixes, option: str, needs_matplotlib: bool) -> None:
 @cli.command()
 @click.option("--spec", "spec_file", type=click.Path(dir_okay=False), default=None,
               help="Re-run a stored spec (a spec JSON, or the output of run --json); no other model option.")
-@click.option("--n", type=INT, default=None, help=f"Number of robots (default {DEFAULTS['n']} without --config).")
-@click.option("--init", default=None, help=f"Initial configuration generator (default {DEFAULTS['init']}).")
-@click.option("--multiplicities", default=None, help="With --init clusters: group sizes, e.g. 3,2,2.")
-@click.option("--config", "config_file", type=click.Path(dir_okay=False), default=None,
-              help="Start from a JSON or CSV configuration file.")
-@click.option("--scheduler", default=None, help=f"{' | '.join(SCHEDULERS)} (default {DEFAULTS['scheduler']}).")
-@click.option("--p", type=FLOAT, default=None,
-              help=f"random scheduler: activation probability, in (0, 1] (default {DEFAULTS['p']}).")
-@click.option("--fairness-bound", type=INT, default=None, help="random scheduler: no robot idles this many instants.")
-@click.option("--replay", type=click.Path(dir_okay=False), default=None,
-              help="replay scheduler: activation sets file (docs/formats.md).")
-@click.option("--movement", default=None, help=f"{' | '.join(STOP_POLICIES)} (default {DEFAULTS['movement']}).")
-@click.option("--sigma", default=None,
-              help=f"Non-rigid moves: σ, one number or one per robot separated by commas (default {DEFAULTS['sigma']}).")
-@click.option("--max-instants", type=INT, default=None,
-              help=f"Budget of instants (of events with --timing async; default {DEFAULTS['max_instants']}).")
-@click.option("--timing", default=None,
-              help="ssync (default: an instant's Looks precede its Moves; fsync is a scheduler) | async (CORDA: "
-                   "Look and Move are separate events; --scheduler random or round-robin).")
-@click.option("--k", "k_async", type=INT, default=None,
-              help="--timing async, random scheduler: k-ASYNC (no robot starts more than k cycles during another's).")
-@click.option("--events", "events_file", type=click.Path(dir_okay=False), default=None,
-              help="--timing async --scheduler replay: the events to play, a JSON list or an ASYNC certificate "
-                   "(docs/formats.md).")
-@click.option("--crash", default=None,
-              help="Crash faults: f (f robots crash at events drawn from the seed) or robot@event,... (robot 3 "
-                   "crashes before event 12: 3@12); crashed robots never act again and are still seen.")
-@click.option("--visibility", default=None,
-              help="Limited visibility: each robot sees the robots within this distance V (a closed disk); the "
-                   "visibility graph's components are reported.")
-@click.option("--colours", default=None,
-              help="Luminous robots (viglietta-*): the initial colours, one for all, one per robot (a,b) or random "
-                   "(default: the algorithm's preset colour).")
-@click.option("--k-fair", "k_fair", type=INT, default=None,
-              help="--timing async, random scheduler: k-fair (between two Looks of a robot, no other looks more "
-                   "than k times).")
-@click.option("--async-model", "async_model", default=None,
-              help=f"--timing async: the ASYNC model, {' | '.join(ASYNC_MODELS)} (default lc-atomic; docs/model.md).")
-@click.option("--reads", default=None,
-              help=f"--timing async, luminous robots: what a Look reads of a light being changed, {' | '.join(READS)} "
-                   f"(default atomic), in the split models {', '.join(SPLIT_MODELS)}.")
-@click.option("--max-bits", type=INT, default=None,
-              help=f"Exact mode: stop when a numerator or denominator exceeds this many bits (default {DEFAULTS['max_bits']}).")
-@click.option("--check-claims", is_flag=True, default=None, help="Monitor every checkable claim of the paper on every instant.")
-@click.option("--engine", default=None,
-              help="fast (the algorithm's vectorized path) | faithful (every robot in its own frame) | events (the "
-                   "event core: SSYNC instants played as events, the same execution as faithful) | auto (default).")
 @click.option("--plot", "plot_file", type=click.Path(dir_okay=False), default=None,
               help="Write a PNG of the trajectories.")
 @click.option("--trace", "trace_file", type=click.Path(dir_okay=False), default=None,
@@ -253,14 +215,11 @@ def _check_output(path, suffixes, option: str, needs_matplotlib: bool) -> None:
                    "too-large, precision, range, or not-gathered (any but gathered).")
 @click.option("--progress/--no-progress", default=None,
               help="A progress line on stderr every 5 s (default: when stderr is a terminal).")
-@_model_options
+@click.option("--json", "as_json", is_flag=True, help="Print one JSON object on stdout.")
+@_spec_options()
 @_limit_options
 @_trust_option
-def run(spec_file, n, init, multiplicities, config_file, scheduler, p, fairness_bound, replay, movement, sigma,
-        max_instants, timing, k_async, events_file, crash, visibility, colours, k_fair, async_model, reads, max_bits,
-        check_claims, engine,
-        plot_file, trace_file, fail_on, progress, algorithm, arithmetic, tolerance, frames, multiplicity, force, seed,
-        as_json):
+def run(spec_file, plot_file, trace_file, fail_on, progress, as_json, config_file, events_file, **options):
     """Run one execution and report its outcome.
 
     Exit status: 0 done, 1 a monitored claim failed, 2 bad input, 3 an outcome
@@ -268,14 +227,7 @@ def run(spec_file, n, init, multiplicities, config_file, scheduler, p, fairness_
     _check_output(plot_file, (".png",), "--plot", True)
     _check_output(trace_file, (".jsonl",), "--trace", False)
     failing = _fail_on(fail_on)
-    given = dict(n=n, init=init, multiplicities=_parse_multiplicities(multiplicities), scheduler=scheduler, p=p,
-                 fairness_bound=fairness_bound, replay=replay, movement=movement, sigma=sigma,
-                 max_instants=max_instants, timing=timing, k=k_async, k_fair=k_fair, events=events_file,
-                 async_model=async_model, reads=reads,
-                 colours=colours, visibility=visibility, crash=crash,
-                 max_bits=max_bits, check_claims=check_claims,
-                 engine=engine, algorithm=algorithm, arithmetic=arithmetic, tolerance=tolerance, frames=frames,
-                 multiplicity=multiplicity, force=force, seed=seed)
+    given = dict(options, multiplicities=_parse_multiplicities(options["multiplicities"]), events=events_file)
     given = {k: v for k, v in given.items() if v is not None}
     if spec_file is not None:
         if given or config_file:
@@ -481,16 +433,15 @@ def _pt(p) -> str:
 
 
 @cli.command()
-@click.option("--algorithm", default="dieudonne-petit", show_default=True,
-              help="Algorithm id, module:attr or file.py:attr.")
+@_spec_option("algorithm", default=DEFAULTS["algorithm"])
 @click.option("--n", "ns", default="3-9", show_default=True, help="Robot counts: 5, 3-9 or 3,5,7.")
 @click.option("--movement", default="non-rigid", show_default=True,
               help="non-rigid (the adversary picks every stop) or rigid.")
 @click.option("--sigma", default=None, help="Non-rigid: σ of every robot (default 1/64).")
 @click.option("--frames", default="random", show_default=True,
               help="Frames the adversary may hand out: random (rotations and mirrors), chirality, global.")
-@click.option("--multiplicity", default="strong", show_default=True, help="strong | weak | none.")
-@click.option("--force", is_flag=True, help="Run an algorithm with less multiplicity detection than it needs.")
+@_spec_option("multiplicity", default=DEFAULTS["multiplicity"])
+@_spec_option("force", default=False)
 @click.option("--fairness-bound", type=INT, default=None, help="No robot idles this many instants (default 2n).")
 @click.option("--seed", type=INT, default=None, help="Seed of the search (default: drawn and reported).")
 @click.option("--budget", type=FLOAT, default=30.0, show_default=True, help="Seconds of search.")
@@ -530,12 +481,8 @@ def _pt(p) -> str:
                    "gathers (with --episodes, --seed, --k, --k-fair, --frames, --movement, --out).")
 @click.option("--k", "k_async", type=INT, default=None, help="--timing async: k-ASYNC.")
 @click.option("--k-fair", "k_fair", type=INT, default=None, help="--timing async: k-fair.")
-@click.option("--async-model", "async_model", default=None,
-              help=f"--timing async: the ASYNC model ({', '.join(ASYNC_MODELS)}; default lc-atomic; "
-                   f"docs/model.md).")
-@click.option("--reads", default=None,
-              help=f"--timing async: what a Look reads of a light being changed ({', '.join(READS)}; default "
-                   f"atomic), in the split models {', '.join(SPLIT_MODELS)}.")
+@_spec_option("async_model")
+@_spec_option("reads")
 @click.option("--visibility", default=None,
               help="Limited visibility V: random episodes (SSYNC as instants of events, or --timing async) from "
                    "starts scaled to a connected visibility graph, connectivity watched where claimed.")

@@ -25,8 +25,9 @@ k-fair bounds when the model states them.
 """
 from __future__ import annotations
 
-from dataclasses import replace
+from dataclasses import dataclass, replace
 from fractions import Fraction
+from typing import Any
 
 from ..algorithms.base import capabilities, get_algorithm
 from ..engine.asynchrony import ASYNC_MODELS, READS, SPLIT_MODELS, Timing
@@ -84,7 +85,58 @@ def _check_schema(cert) -> None:
 
 
 def check_async(cert: dict) -> str:
-    """'valid: ...' or raise :class:`~gatherlab.claims.certify.Invalid`."""
+    """'valid: ...' or raise :class:`~gatherlab.claims.exact.Invalid`: the model
+    read (:func:`_setting`), the events replayed one by one (:class:`_Replay`),
+    then the claim or the loop judged on what the replay left."""
+    s = _setting(cert)
+    replay = _Replay(s)
+    events, n, L = s.events, s.n, s.loop_start
+    at_loop = None
+    for i, ev in enumerate(events):
+        if i == L:
+            if replay.cm_move is not None:
+                raise Invalid(f"loop_start is event {i}, inside cm-atomic's one step of a Compute's end and its Move")
+            at_loop = replay.snapshot()
+        if L is not None and _gathered(replay.pos, replay.phase, replay.crashed):
+            raise Invalid(f"the state before event {i} is gathered (every robot on one point, every robot under "
+                          f"way headed there)")
+        replay.event(i, ev)
+    if s.kind == "non-gathering":
+        if replay.cm_move is not None:
+            raise Invalid(f"the events end inside cm-atomic's one step of robot {replay.cm_move}'s Compute's end "
+                          f"and its Move")
+        assert at_loop is not None
+        return _check_loop(cert, s.alg, n, at_loop, replay.snapshot(), replay.loop_ends, replay.partial_ends,
+                           s.sigma, s.policy, s.k, s.k_fair, s.vis, replay.crashed, s.timing)
+    return _check_claim(cert, s, replay)
+
+
+@dataclass
+class _Setting:
+    """What a certificate of events is checked in: its model, read and checked."""
+
+    kind: str
+    alg: Any
+    n: int
+    initial: list
+    events: list
+    loop_start: int | None
+    rigid: bool
+    sigma: list
+    detection: str
+    policy: str
+    vis: Fraction | None
+    k: int | None
+    k_fair: int | None
+    faults: int | None
+    lights: tuple | None
+    colours: list | None
+    timing: Timing
+    instants: bool
+
+
+def _setting(cert) -> _Setting:
+    """The certificate's fields and model, each checked before any event is."""
     if not isinstance(cert, dict):
         raise Invalid("an ASYNC certificate is a JSON object")
     _check_schema(cert)
@@ -95,11 +147,12 @@ def check_async(cert: dict) -> str:
             ("claim", "instant") if kind == "safety" else ("loop_start", "permutation", "similarity")):
         if key not in cert:
             raise Invalid(f"missing field {key!r}")
-    if kind == "safety" and cert["claim"] not in ASYNC_CLAIMS and not (
-            isinstance(cert["claim"], str) and cert["claim"].startswith("invariant-")):
-        raise Invalid(f"claim must be one of {', '.join(ASYNC_CLAIMS)}, got {cert['claim']!r}")
+    claim = cert.get("claim")
+    if kind == "safety" and claim not in ASYNC_CLAIMS and not (
+            isinstance(claim, str) and claim.startswith("invariant-")):
+        raise Invalid(f"claim must be one of {', '.join(ASYNC_CLAIMS)}, got {claim!r}")
     if kind == "non-gathering" and cert.get("claim", "non-gathering") != "non-gathering":
-        raise Invalid(f"a non-gathering certificate's claim is non-gathering, got {cert['claim']!r}")
+        raise Invalid(f"a non-gathering certificate's claim is non-gathering, got {claim!r}")
     model = cert["model"]
     if not isinstance(model, dict) or model.get("timing") != "async":
         raise Invalid('the model must state timing "async"')
@@ -119,6 +172,7 @@ def check_async(cert: dict) -> str:
         alg = get_algorithm(resolve_algorithm(cert["algorithm"]))  # plugins as the SSYNC certifier takes them
     except GatherlabError as e:
         raise Invalid(str(e)) from None
+    caps = capabilities(alg)
     for key, allowed in MODEL_VALUES.items():
         if key in model and model[key] not in allowed:
             raise Invalid(f"model.{key} must be one of {', '.join(allowed)}, got {model[key]!r}")
@@ -128,25 +182,23 @@ def check_async(cert: dict) -> str:
                       f"take {', '.join(sorted(MODEL_KEYS))})")
     pos = [(_num(p[0], f"initial[{i}]"), _num(p[1], f"initial[{i}]")) if isinstance(p, list) and len(p) == 2
            else _bad(f"initial[{i}] is not a point") for i, p in enumerate(initial)]
-    rigid = model.get("movement") == "rigid"
     sig = model.get("sigma", [])
-    sigma = [_num(s, "sigma") for s in (sig if isinstance(sig, list) else [sig] * n)]
-    if len(sigma) != n or any(s <= 0 for s in sigma):
+    sigma = [_num(v, "sigma") for v in (sig if isinstance(sig, list) else [sig] * n)]
+    if len(sigma) != n or any(v <= 0 for v in sigma):
         raise Invalid("model.sigma must give one positive σ per robot")
     detection = model.get("multiplicity", "strong")
-    if not detection_at_least(detection, capabilities(alg).requires):
+    if not detection_at_least(detection, caps.requires):
         raise Invalid(f"{alg.name} needs {alg.requires} multiplicity detection; the model states {detection}")
-    policy = model.get("frames", "random")
     vis = None
     if "visibility" in model:  # limited visibility: a robot sees the closed disk of radius V about it
         vis = _num(model["visibility"], "model.visibility")
         if vis <= 0:
             raise Invalid("model.visibility must be a positive number (the radius V)")
-    elif capabilities(alg).needs_visibility:
+    elif caps.needs_visibility:
         raise Invalid(f"{alg.name} is an algorithm of limited visibility: the model must state its visibility")
-    if kind == "safety" and cert["claim"] == "connectivity" and vis is None:
+    if kind == "safety" and claim == "connectivity" and vis is None:
         raise Invalid("the connectivity claim is one of limited visibility: the model states no visibility")
-    if kind == "safety" and cert["claim"] == "cas1" and vis is not None:
+    if kind == "safety" and claim == "cas1" and vis is not None:
         raise Invalid("Lemma cas1 is a claim of robots that see everything; the model has limited visibility")
     k, k_fair = model.get("k"), model.get("k_fair")
     for name, v in (("k", k), ("k_fair", k_fair)):
@@ -159,9 +211,8 @@ def check_async(cert: dict) -> str:
                           f"correct robots at least: with one, gathering is about that robot alone), got {f!r}")
         if k is not None or k_fair is not None:
             raise Invalid("crash faults with k bounds are not certified (a crashed robot's cycle never ends)")
-        if kind == "safety" and cert["claim"] == "cas1":
+        if kind == "safety" and claim == "cas1":
             raise Invalid("Lemma cas1 is a claim of fault-free executions; the model has crash faults")
-    crashed: set = set()
     events = cert["events"]
     if not isinstance(events, list) or not events:
         raise Invalid("events must be a non-empty list")
@@ -170,7 +221,7 @@ def check_async(cert: dict) -> str:
     L = cert.get("loop_start") if kind == "non-gathering" else None
     if kind == "non-gathering" and (isinstance(L, bool) or not isinstance(L, int) or not 0 <= L < len(events)):
         raise Invalid("loop_start must be the index of an event (the loop is events[loop_start:])")
-    lights = capabilities(alg).palette
+    lights = caps.palette
     colours = _colours(cert, lights, n)
     if model.get("instants") not in (None, False, True):
         raise Invalid("model.instants must be true or false")
@@ -183,221 +234,251 @@ def check_async(cert: dict) -> str:
         raise Invalid(f"model: {e}") from None
     if timing.reads != "atomic" and lights is None:
         raise Invalid(f"model.reads {timing.reads} are of lights, and {alg.name} has none")
-    if model.get("instants") and timing != Timing():
+    instants = bool(model.get("instants"))
+    if instants and timing != Timing():
         raise Invalid("model.async_model and model.reads are ASYNC models; SSYNC instants (model.instants) have "
                       "their own")
-    if model.get("instants"):  # (connectivity is of configurations: at an instant's end)
-        _check_instants(events, n, L, complete=kind == "non-gathering" or cert.get("claim") == "connectivity"
-                         or str(cert.get("claim", "")).startswith("invariant-"))
-    kern = ExactKernel()
-    phase: list = [None] * n             # None (idle) or (origin, target, done)
-    computing: list = [False] * n        # split models: looked, its Compute not ended
-    pending: list = [None] * n           # the light a computing robot will show (None: unchanged)
-    cm_move = None                       # cm-atomic: the robot whose Compute just ended and must move now
-    starts = [[0] * n for _ in range(n)]  # starts[r][s]: Looks of s during r's cycle
-    since = [[0] * n for _ in range(n)]   # since[r][s]: Looks of s since r's last Look
-    first_frames: dict = {}
-    before = list(pos)
-    phase_before: list = list(phase)
-    instant_start = list(pos)
-    at_loop = None
-    loop_ends: set = set()
-    partial_ends: list = []
-    for i, ev in enumerate(events):
-        if i == L:
-            if cm_move is not None:
-                raise Invalid(f"loop_start is event {i}, inside cm-atomic's one step of a Compute's end and its Move")
-            at_loop = (list(pos), list(phase), [row[:] for row in starts], [row[:] for row in since],
-                       None if colours is None else list(colours), list(computing), list(pending))
-        if L is not None and _gathered(pos, phase, crashed):
-            raise Invalid(f"the state before event {i} is gathered (every robot on one point, every robot under "
-                          f"way headed there)")
-        before = list(pos)
-        phase_before = list(phase)
+    if instants:  # (connectivity is of configurations: at an instant's end)
+        _check_instants(events, n, L, complete=kind == "non-gathering" or claim == "connectivity"
+                        or str(claim or "").startswith("invariant-"))
+    return _Setting(kind, alg, n, pos, events, L, model.get("movement") == "rigid", sigma, detection,
+                    model.get("frames", "random"), vis, k, k_fair, f, lights, colours, timing, instants)
+
+
+class _Replay:
+    """The state of an execution of events, replayed with the certifier's own
+    arithmetic: :meth:`event` checks one event against the model and plays it."""
+
+    def __init__(self, s: _Setting):
+        n = s.n
+        self.s = s
+        self.kern = ExactKernel()
+        self.pos = list(s.initial)
+        self.phase: list = [None] * n             # None (idle) or (origin, target, done)
+        self.computing: list = [False] * n        # split models: looked, its Compute not ended
+        self.pending: list = [None] * n           # the light a computing robot will show (None: unchanged)
+        self.colours = None if s.colours is None else list(s.colours)
+        self.cm_move = None                       # cm-atomic: the robot whose Compute just ended and must move now
+        self.starts = [[0] * n for _ in range(n)]  # starts[r][s]: Looks of s during r's cycle
+        self.since = [[0] * n for _ in range(n)]   # since[r][s]: Looks of s since r's last Look
+        self.first_frames: dict = {}
+        self.crashed: set = set()
+        self.before = list(self.pos)
+        self.phase_before: list = list(self.phase)
+        self.instant_start = list(self.pos)
+        self.loop_ends: set = set()
+        self.partial_ends: list = []
+
+    def snapshot(self) -> tuple:
+        """The whole state a loop must repeat (the similarity is applied to it)."""
+        return (list(self.pos), list(self.phase), [row[:] for row in self.starts], [row[:] for row in self.since],
+                None if self.colours is None else list(self.colours), list(self.computing), list(self.pending))
+
+    def event(self, i: int, ev) -> None:
+        self.before = list(self.pos)
+        self.phase_before = list(self.phase)
         if isinstance(ev, dict) and "looks" in ev:
-            instant_start = list(pos)  # SSYNC as instants: the configuration this instant started from
+            self.instant_start = list(self.pos)  # SSYNC as instants: the configuration this instant started from
         if not isinstance(ev, dict):
             raise Invalid(f"event {i} is not an object")
         if sum(key in ev for key in ("look", "looks", "move", "crash", "compute")) != 1:
             raise Invalid(f"event {i} must be exactly one of a look, a looks (together), a compute, a move or a "
                           f"crash")
-        if cm_move is not None and not ("move" in ev and ev["move"] == cm_move and ev.get("end") is True):
-            raise Invalid(f"event {i}: in cm-atomic the end of robot {cm_move}'s Compute and its whole Move are one "
-                          f"step, so its ending move must follow at once")
+        if self.cm_move is not None and not ("move" in ev and ev["move"] == self.cm_move and ev.get("end") is True):
+            raise Invalid(f"event {i}: in cm-atomic the end of robot {self.cm_move}'s Compute and its whole Move are "
+                          f"one step, so its ending move must follow at once")
         if "crash" in ev:
-            r = _robot(ev["crash"], n, i)
-            if f is None:
-                raise Invalid(f"event {i}: robot {r} crashes, but the model states no crash faults (model.crash)")
-            if L is not None and i >= L:
-                raise Invalid(f"event {i}: a crash inside the loop cannot be repeated")
-            if r in crashed or len(crashed) >= f:
-                raise Invalid(f"event {i}: robot {r} " + ("has crashed already" if r in crashed else
-                                                          f"crashes, beyond the model's f = {f}"))
-            crashed.add(r)
-            phase[r] = None  # under way, it stays where it is; it never acts again
-            computing[r], pending[r] = False, None
-            continue
-        if "compute" in ev:  # split models: the end of a Compute, the new light shown from now on
-            r = _robot(ev["compute"], n, i)
-            if not timing.split:
-                raise Invalid(f"event {i}: a Compute ends at its Look in {timing.model} (a compute event is of the "
-                              f"split models {', '.join(SPLIT_MODELS)})")
-            if r in crashed:
-                raise Invalid(f"event {i}: robot {r} computes after it crashed")
-            if not computing[r]:
-                raise Invalid(f"event {i}: robot {r} ends a Compute it is not in (" +
-                              ("it has not looked)" if phase[r] is None else "its Compute has ended)"))
-            computing[r] = False
-            if colours is not None and pending[r] is not None:
-                colours[r] = pending[r]
-            pending[r] = None
-            if timing.model == "cm-atomic":
-                cm_move = r
-            continue
-        if "look" in ev or "looks" in ev:
-            if "looks" in ev:  # robots that look together: one snapshot, lights included, for all of them
-                if not timing.joint_looks and not model.get("instants"):
-                    raise Invalid(f"event {i}: robots look at the same instant only in lc-atomic (the model is "
-                                  f"{timing.model})")
-                if not isinstance(ev["looks"], list) or not ev["looks"] or not isinstance(ev.get("frames", {}), dict):
-                    raise Invalid(f"event {i}: looks must be a non-empty list of robots, with frames by robot")
-                group = [_robot(x, n, i) for x in ev["looks"]]
-                if len(set(group)) != len(group):
-                    raise Invalid(f"event {i}: a robot looks twice at once")
-                specs = [ev.get("frames", {}).get(str(r)) for r in group]
-            else:
-                group, specs = [_robot(ev["look"], n, i)], [ev.get("frame")]
-            seen = None if colours is None else list(colours)  # the lights at the snapshot
-            for r, spec in zip(group, specs):
-                if r in crashed:
-                    raise Invalid(f"event {i}: robot {r} looks after it crashed")
-                if phase[r] is not None:
-                    raise Invalid(f"event {i}: robot {r} looks while under way")
-                if k is not None:
-                    late = [s for s in range(n) if s != r and phase[s] is not None and starts[s][r] >= k]
-                    if late:
-                        raise Invalid(f"event {i}: robot {r} starts a cycle more than k = {k} times during robot "
-                                      f"{late[0]}'s")
-                if k_fair is not None:
-                    late = [s for s in range(n) if s != r and since[s][r] >= k_fair]
-                    if late:
-                        raise Invalid(f"event {i}: robot {r} looks more than k_fair = {k_fair} times between two "
-                                      f"Looks of robot {late[0]}")
-                if isinstance(spec, dict):
-                    for key in ("cos", "sin", "scale"):
-                        if key in spec:
-                            _num(spec[key], f"event {i}'s frame")
-                frame = frame_of(spec, f"event {i}'s frame")
-                frame_allowed(policy, frame, first_frames.setdefault(r, frame), i, r)
-                view, sources = view_of(before, r, frame, detection, vis)
-                read = _reads(ev, i, r, n, timing, seen, lights, computing, pending)
-                if seen is not None:  # the lights, at each point and the robot's own
-                    view = replace(view, colours=tuple(tuple(sorted(read[j] for j in range(n) if before[j] == q))
-                                                       for q in sources), my_colour=read[r])
-                try:
-                    d = alg.compute(view, kern)
-                except GatherlabError as e:  # e.g. a view the algorithm is not made for
-                    raise Invalid(f"event {i}: robot {r}'s algorithm refuses its view: {e}") from None
-                if colours is not None and d.colour is not None:
-                    if d.colour not in lights:
-                        raise Invalid(f"event {i}: robot {r} turns its light to {d.colour!r}, not a colour of "
-                                      f"{alg.name}")
-                    if timing.split:
-                        pending[r] = d.colour  # shown at the end of its Compute
-                    else:
-                        colours[r] = d.colour
-                computing[r] = timing.split
-                target = sources[d.target] if isinstance(d.target, int) else to_global(d.target, before[r], frame)
-                phase[r] = (before[r], (Fraction(target[0]), Fraction(target[1])), Fraction(0))
-                for s in range(n):
-                    if s != r and phase[s] is not None:
-                        starts[s][r] += 1
-                    if s != r:
-                        since[s][r] += 1
-                starts[r] = [0] * n
-                since[r] = [0] * n
-        elif "move" in ev:
-            r = _robot(ev["move"], n, i)
-            if r in crashed:
-                raise Invalid(f"event {i}: robot {r} moves after it crashed")
-            if phase[r] is None:
-                raise Invalid(f"event {i}: robot {r} moves before it looked")
-            if computing[r]:
-                raise Invalid(f"event {i}: robot {r} moves before its Compute ended")
-            q, t, done = phase[r]
-            if timing.atomic_moves and (done != 0 or ev.get("end") is not True):
-                raise Invalid(f"event {i}: in {timing.model} a Move is one event, from the start of the path to "
-                              f"its end (end true)")
-            cm_move = None
-            lam = _num(ev.get("to"), f"event {i}'s fraction")
-            end = ev.get("end")
-            if not isinstance(end, bool):
-                raise Invalid(f"event {i}: end must be true or false")
-            if not done <= lam <= 1:
-                raise Invalid(f"event {i}: robot {r} must move forward, to a fraction in [{done}, 1], got {lam}")
-            d2 = (t[0] - q[0]) ** 2 + (t[1] - q[1]) ** 2
-            if end and lam != 1 and d2 != 0:
-                if rigid:
-                    raise Invalid(f"event {i}: with rigid moves, robot {r}'s move ends only at its destination")
-                if not (d2 > sigma[r] ** 2 and lam * lam * d2 >= sigma[r] ** 2):
-                    raise Invalid(f"event {i}: robot {r}'s move ends before σ = {sigma[r]}")
-                if L is not None and i >= L:
-                    partial_ends.append((i, r, lam * lam * d2))
-            pos[r] = t if lam == 1 else (q[0] + lam * (t[0] - q[0]), q[1] + lam * (t[1] - q[1]))
-            phase[r] = None if end else (q, t, lam)
-            if end and L is not None and i >= L:
-                loop_ends.add(r)
+            self.crash(i, _robot(ev["crash"], self.s.n, i))
+        elif "compute" in ev:
+            self.compute(i, _robot(ev["compute"], self.s.n, i))
+        elif "look" in ev or "looks" in ev:
+            self.look(i, ev)
         else:
-            raise Invalid(f"event {i} is neither a look nor a move")
-    if cm_move is not None and kind == "non-gathering":
-        raise Invalid(f"the events end inside cm-atomic's one step of robot {cm_move}'s Compute's end and its Move")
-    if kind == "non-gathering":
-        assert at_loop is not None
-        return _check_loop(cert, alg, n, at_loop, (pos, phase, starts, since, colours, computing, pending),
-                           loop_ends, partial_ends, sigma, policy, k, k_fair, vis, crashed, timing)
+            self.move(i, ev)
+
+    def crash(self, i: int, r: int) -> None:
+        s = self.s
+        if s.faults is None:
+            raise Invalid(f"event {i}: robot {r} crashes, but the model states no crash faults (model.crash)")
+        if s.loop_start is not None and i >= s.loop_start:
+            raise Invalid(f"event {i}: a crash inside the loop cannot be repeated")
+        if r in self.crashed or len(self.crashed) >= s.faults:
+            raise Invalid(f"event {i}: robot {r} " + ("has crashed already" if r in self.crashed else
+                                                      f"crashes, beyond the model's f = {s.faults}"))
+        self.crashed.add(r)
+        self.phase[r] = None  # under way, it stays where it is; it never acts again
+        self.computing[r], self.pending[r] = False, None
+
+    def compute(self, i: int, r: int) -> None:
+        """The end of a Compute (split models): the new light shown from now on."""
+        timing = self.s.timing
+        if not timing.split:
+            raise Invalid(f"event {i}: a Compute ends at its Look in {timing.model} (a compute event is of the "
+                          f"split models {', '.join(SPLIT_MODELS)})")
+        if r in self.crashed:
+            raise Invalid(f"event {i}: robot {r} computes after it crashed")
+        if not self.computing[r]:
+            raise Invalid(f"event {i}: robot {r} ends a Compute it is not in (" +
+                          ("it has not looked)" if self.phase[r] is None else "its Compute has ended)"))
+        self.computing[r] = False
+        if self.colours is not None and self.pending[r] is not None:
+            self.colours[r] = self.pending[r]
+        self.pending[r] = None
+        if timing.model == "cm-atomic":
+            self.cm_move = r
+
+    def look(self, i: int, ev: dict) -> None:
+        s, n = self.s, self.s.n
+        if "looks" in ev:  # robots that look together: one snapshot, lights included, for all of them
+            if not s.timing.joint_looks and not s.instants:
+                raise Invalid(f"event {i}: robots look at the same instant only in lc-atomic (the model is "
+                              f"{s.timing.model})")
+            if not isinstance(ev["looks"], list) or not ev["looks"] or not isinstance(ev.get("frames", {}), dict):
+                raise Invalid(f"event {i}: looks must be a non-empty list of robots, with frames by robot")
+            group = [_robot(x, n, i) for x in ev["looks"]]
+            if len(set(group)) != len(group):
+                raise Invalid(f"event {i}: a robot looks twice at once")
+            specs = [ev.get("frames", {}).get(str(r)) for r in group]
+        else:
+            group, specs = [_robot(ev["look"], n, i)], [ev.get("frame")]
+        seen = None if self.colours is None else list(self.colours)  # the lights at the snapshot
+        for r, spec in zip(group, specs):
+            self._look_one(i, ev, r, spec, seen)
+
+    def _look_one(self, i: int, ev: dict, r: int, spec, seen) -> None:
+        s, n, before = self.s, self.s.n, self.before
+        if r in self.crashed:
+            raise Invalid(f"event {i}: robot {r} looks after it crashed")
+        if self.phase[r] is not None:
+            raise Invalid(f"event {i}: robot {r} looks while under way")
+        if s.k is not None:
+            late = [q for q in range(n) if q != r and self.phase[q] is not None and self.starts[q][r] >= s.k]
+            if late:
+                raise Invalid(f"event {i}: robot {r} starts a cycle more than k = {s.k} times during robot "
+                              f"{late[0]}'s")
+        if s.k_fair is not None:
+            late = [q for q in range(n) if q != r and self.since[q][r] >= s.k_fair]
+            if late:
+                raise Invalid(f"event {i}: robot {r} looks more than k_fair = {s.k_fair} times between two "
+                              f"Looks of robot {late[0]}")
+        if isinstance(spec, dict):
+            for key in ("cos", "sin", "scale"):
+                if key in spec:
+                    _num(spec[key], f"event {i}'s frame")
+        frame = frame_of(spec, f"event {i}'s frame")
+        frame_allowed(s.policy, frame, self.first_frames.setdefault(r, frame), i, r)
+        view, sources = view_of(before, r, frame, s.detection, s.vis)
+        read = _reads(ev, i, r, n, s.timing, seen, s.lights, self.computing, self.pending)
+        if seen is not None:  # the lights, at each point and the robot's own
+            view = replace(view, colours=tuple(tuple(sorted(read[j] for j in range(n) if before[j] == q))
+                                               for q in sources), my_colour=read[r])
+        try:
+            d = s.alg.compute(view, self.kern)
+        except GatherlabError as e:  # e.g. a view the algorithm is not made for
+            raise Invalid(f"event {i}: robot {r}'s algorithm refuses its view: {e}") from None
+        if self.colours is not None and d.colour is not None:
+            if d.colour not in s.lights:
+                raise Invalid(f"event {i}: robot {r} turns its light to {d.colour!r}, not a colour of "
+                              f"{s.alg.name}")
+            if s.timing.split:
+                self.pending[r] = d.colour  # shown at the end of its Compute
+            else:
+                self.colours[r] = d.colour
+        self.computing[r] = s.timing.split
+        target = sources[d.target] if isinstance(d.target, int) else to_global(d.target, before[r], frame)
+        self.phase[r] = (before[r], (Fraction(target[0]), Fraction(target[1])), Fraction(0))
+        for q in range(n):
+            if q != r and self.phase[q] is not None:
+                self.starts[q][r] += 1
+            if q != r:
+                self.since[q][r] += 1
+        self.starts[r] = [0] * n
+        self.since[r] = [0] * n
+
+    def move(self, i: int, ev: dict) -> None:
+        s = self.s
+        r = _robot(ev["move"], s.n, i)
+        if r in self.crashed:
+            raise Invalid(f"event {i}: robot {r} moves after it crashed")
+        if self.phase[r] is None:
+            raise Invalid(f"event {i}: robot {r} moves before it looked")
+        if self.computing[r]:
+            raise Invalid(f"event {i}: robot {r} moves before its Compute ended")
+        q, t, done = self.phase[r]
+        if s.timing.atomic_moves and (done != 0 or ev.get("end") is not True):
+            raise Invalid(f"event {i}: in {s.timing.model} a Move is one event, from the start of the path to "
+                          f"its end (end true)")
+        self.cm_move = None
+        lam = _num(ev.get("to"), f"event {i}'s fraction")
+        end = ev.get("end")
+        if not isinstance(end, bool):
+            raise Invalid(f"event {i}: end must be true or false")
+        if not done <= lam <= 1:
+            raise Invalid(f"event {i}: robot {r} must move forward, to a fraction in [{done}, 1], got {lam}")
+        d2 = (t[0] - q[0]) ** 2 + (t[1] - q[1]) ** 2
+        in_loop = s.loop_start is not None and i >= s.loop_start
+        if end and lam != 1 and d2 != 0:
+            if s.rigid:
+                raise Invalid(f"event {i}: with rigid moves, robot {r}'s move ends only at its destination")
+            if not (d2 > s.sigma[r] ** 2 and lam * lam * d2 >= s.sigma[r] ** 2):
+                raise Invalid(f"event {i}: robot {r}'s move ends before σ = {s.sigma[r]}")
+            if in_loop:
+                self.partial_ends.append((i, r, lam * lam * d2))
+        self.pos[r] = t if lam == 1 else (q[0] + lam * (t[0] - q[0]), q[1] + lam * (t[1] - q[1]))
+        self.phase[r] = None if end else (q, t, lam)
+        if end and in_loop:
+            self.loop_ends.add(r)
+
+
+def _check_claim(cert: dict, s: _Setting, replay: _Replay) -> str:
+    """A safety claim, broken by the last event: judged on the states before and
+    after it."""
+    events, n, alg = s.events, s.n, s.alg
+    before, pos, crashed = replay.before, replay.pos, replay.crashed
+    last = len(events) - 1
+    name = alg.name
     if cert["claim"] == "connectivity":
-        c0 = _components([(_num(p[0], "initial"), _num(p[1], "initial")) for p in initial], vis)
+        c0 = _components(list(s.initial), s.vis)
         if c0 != 1:
             raise Invalid(f"connectivity is a claim of a connected start; the visibility graph of this one has "
                           f"{c0} components")
-        cb, ca = _components(before, vis), _components(pos, vis)
+        cb, ca = _components(before, s.vis), _components(pos, s.vis)
         if cb != 1 or ca == 1:
-            raise Invalid(f"connectivity is not broken by event {len(events) - 1}: "
+            raise Invalid(f"connectivity is not broken by event {last}: "
                           + (f"the visibility graph has {cb} components before it" if cb != 1 else
                              "the visibility graph is still connected after it"))
-        return (f"valid: {len(events)} ASYNC events from the start; event {len(events) - 1} splits the connected "
-                f"visibility graph (V = {vis}) into {ca} components: connectivity broken; {alg.name}, n = {n}")
+        return (f"valid: {len(events)} ASYNC events from the start; event {last} splits the connected "
+                f"visibility graph (V = {s.vis}) into {ca} components: connectivity broken; {name}, n = {n}")
     if cert["claim"].startswith("invariant-"):
         # the algorithm's own function decides; with SSYNC as instants, from the instant's start
         inv = next((x for x in capabilities(alg).invariants if x.claim == cert["claim"]), None)
         if inv is None:
-            raise Invalid(f"{alg.name} declares no invariant {cert['claim'][len('invariant-'):]!r}")
-        last = len(events) - 1
+            raise Invalid(f"{name} declares no invariant {cert['claim'][len('invariant-'):]!r}")
         if "move" not in events[last]:
             raise Invalid(f"an invariant is broken by a move; event {last} is not one")
-        start = instant_start if model.get("instants") else before
+        start = replay.instant_start if s.instants else before
         if inv.holds(Configuration(tuple(map(tuple, start))), Configuration(tuple(map(tuple, pos)))):
             raise Invalid(f"invariant {inv.name} is not broken by event {last}: it holds after it")
         return (f"valid: {len(events)} ASYNC events from the start; event {last} breaks the invariant {inv.name} "
-                f"({inv.label}); {alg.name}, n = {n}")
+                f"({inv.label}); {name}, n = {n}")
     if cert["claim"] == "cas1":
         mb, ma = _maxp(before), _maxp(pos)
         if len(mb) != 1 or ma == mb:
-            raise Invalid(f"Lemma cas1 is not broken by event {len(events) - 1}: "
+            raise Invalid(f"Lemma cas1 is not broken by event {last}: "
                           + ("|MaxP| is not 1 before it" if len(mb) != 1 else "the maximal point stays"))
-        return (f"valid: {len(events)} ASYNC events from the start; event {len(events) - 1} turns the unique "
+        return (f"valid: {len(events)} ASYNC events from the start; event {last} turns the unique "
                 f"maximal point {_pt(next(iter(mb)))} into {len(ma)} maximal point(s): Lemma cas1 broken; "
-                f"{alg.name}, n = {n}")
-    gathered_before = _gathered(before, phase_before, crashed)
-    gathered_after = _gathered(pos, phase, crashed)
+                f"{name}, n = {n}")
+    gathered_before = _gathered(before, replay.phase_before, crashed)
+    gathered_after = _gathered(pos, replay.phase, crashed)
     if not (gathered_before and not gathered_after):
-        raise Invalid(f"closure is not broken by event {len(events) - 1}: "
+        raise Invalid(f"closure is not broken by event {last}: "
                       + ("the robots are still in a gathered state after it" if gathered_before else
                          "before it the robots are not in a gathered state (every robot on one point, every "
                          "robot under way headed there), so there is nothing to break"))
-    return (f"valid: {len(events)} ASYNC events from the start; event {len(events) - 1} takes the "
+    return (f"valid: {len(events)} ASYNC events from the start; event {last} takes the "
             + (f"correct robots (robot(s) {', '.join(map(str, sorted(crashed)))} crashed)" if crashed else "robots")
-            + f" out of a gathered state: closure broken; {alg.name}, n = {n}")
+            + f" out of a gathered state: closure broken; {name}, n = {n}")
 
 
 def _check_loop(cert, alg, n, at_loop, at_end, loop_ends, partial_ends, sigma, policy, k, k_fair, vis=None,

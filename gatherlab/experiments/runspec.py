@@ -38,7 +38,7 @@ from ..engine.backends import ENGINES, choose_engine
 from ..errors import GatherlabError, suggest
 from ..geometry.kernel import KERNELS, MAX_TOLERANCE, exact_str
 from ..inputs import check_robots, load_json, parse_number, plain, read_json, read_text
-from ..engine.asynchrony import Timing
+from ..engine.asynchrony import ASYNC_MODELS, READS, SPLIT_MODELS, Timing
 from ..model.frames import FRAME_POLICIES
 from ..model.visibility import check_visibility
 from ..policies.movement import STOP_POLICIES, expand_sigma
@@ -59,6 +59,87 @@ TIMINGS = {"ssync": "semi-synchronous: an instant's Looks all precede its Moves 
 
 
 _FLOAT_ONLY, _EXACT_ONLY = ("tolerance",), ("max_bits",)
+
+
+@dataclass(frozen=True)
+class Option:
+    """What the command line says of one RunSpec field: its flag, the name of
+    the command's parameter, the kind of value (``"int"``, ``"float"``,
+    ``"bool"`` a flag, ``"str"``, ``"path"`` a file) and its help. The help is
+    written once, here; ``run``, ``decide`` and ``hunt`` build their flags from
+    :func:`options`."""
+
+    name: str
+    flag: str
+    param: str
+    kind: str
+    help: str
+
+
+def _joined(table) -> str:
+    return " | ".join(table)
+
+
+#: the help of every RunSpec field (a function where it lists a registry, read
+#: when the command line is built); the flag is --NAME unless stated
+_HELP: dict[str, Any] = {
+    "algorithm": lambda: f"Algorithm id, module:attr or file.py:attr (default {DEFAULTS['algorithm']}).",
+    "n": lambda: f"Number of robots (default {DEFAULTS['n']} without --config).",
+    "init": lambda: f"Initial configuration generator: {_joined(GENERATORS)} (default {DEFAULTS['init']}).",
+    "multiplicities": "With --init clusters: group sizes, e.g. 3,2,2.",
+    "config": "Start from a JSON or CSV configuration file.",
+    "scheduler": lambda: f"{_joined(SCHEDULERS)} (default {DEFAULTS['scheduler']}).",
+    "p": lambda: f"random scheduler: activation probability, in (0, 1] (default {DEFAULTS['p']}).",
+    "fairness_bound": "random scheduler: no robot idles this many instants.",
+    "replay": "replay scheduler: activation sets file (docs/formats.md).",
+    "movement": lambda: f"{_joined(STOP_POLICIES)} (default {DEFAULTS['movement']}).",
+    "sigma": lambda: f"Non-rigid moves: σ, one number or one per robot separated by commas (default "
+                     f"{DEFAULTS['sigma']}).",
+    "frames": "random (default) | fixed | chirality | global.",
+    "multiplicity": "Multiplicity detection: strong (default) | weak | none.",
+    "force": "Run an algorithm with less multiplicity detection than it needs.",
+    "arithmetic": "exact (rationals) or float (default; explicit tolerance).",
+    "tolerance": lambda: f"Float mode: relative tolerance of equality predicates (default {DEFAULTS['tolerance']}).",
+    "max_bits": lambda: f"Exact mode: stop when a numerator or denominator exceeds this many bits (default "
+                        f"{DEFAULTS['max_bits']}).",
+    "max_instants": lambda: f"Budget of instants (of events with --timing async; default {DEFAULTS['max_instants']}).",
+    "seed": "Seed of every random choice (default: drawn and reported).",
+    "check_claims": "Monitor every checkable claim of the algorithm on every instant (every event in ASYNC).",
+    "engine": "fast (the algorithm's vectorized path) | faithful (every robot in its own frame) | events (the event "
+              "core: SSYNC instants played as events, the same execution as faithful) | auto (default).",
+    "timing": "ssync (default: an instant's Looks precede its Moves; fsync is a scheduler) | async (CORDA: Look and "
+              "Move are separate events; --scheduler random or round-robin).",
+    "k": "--timing async, random scheduler: k-ASYNC (no robot starts more than k cycles during another's).",
+    "k_fair": "--timing async, random scheduler: k-fair (between two Looks of a robot, no other looks more than k "
+              "times).",
+    "async_model": lambda: f"--timing async: the ASYNC model, {_joined(ASYNC_MODELS)} (default "
+                           f"{DEFAULTS['async_model']}; docs/model.md).",
+    "reads": lambda: f"--timing async, luminous robots: what a Look reads of a light being changed, "
+                     f"{_joined(READS)} (default {DEFAULTS['reads']}), in the split models {', '.join(SPLIT_MODELS)}.",
+    "events": "--timing async --scheduler replay: the events to play, a JSON list or an ASYNC certificate "
+              "(docs/formats.md).",
+    "colours": "Luminous robots (viglietta-*): the initial colours, one for all, one per robot (a,b) or random "
+               "(default: the algorithm's preset colour).",
+    "visibility": "Limited visibility: each robot sees the robots within this distance V (a closed disk); the "
+                  "visibility graph's components are reported.",
+    "crash": "Crash faults: f (f robots crash at events drawn from the seed) or robot@event,... (robot 3 crashes "
+             "before event 12: 3@12); crashed robots never act again and are still seen.",
+}
+#: fields whose value on the command line is a file, and the parameter it is read into
+_FILES = {"config": "config_file", "replay": "replay", "events": "events_file"}
+
+
+def options() -> dict[str, Option]:
+    """The command-line metadata of every public RunSpec field, from the field's
+    annotation (:func:`option_kinds`) and the one help text above."""
+    kinds = option_kinds()
+    out = {}
+    for name in kinds:
+        text = _HELP[name]
+        kind = "path" if name in _FILES else {"other": "str"}.get(kinds[name], kinds[name])
+        out[name] = Option(name, "--" + name.replace("_", "-"), _FILES.get(name, name), kind,
+                           text() if callable(text) else text)
+    return out
 
 
 @dataclass(frozen=True, eq=False)

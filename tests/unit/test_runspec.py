@@ -183,3 +183,33 @@ def test_runspec_is_the_source_of_the_options_metadata():
         assert flag in documented, f"the README's options table does not name {flag}"
         assert flag in flags or name in ("events", "replay", "config") and any(
             f in flags for f in ("--events", "--replay", "--config")), f"run has no flag {flag}"
+
+
+def test_the_flags_of_run_decide_and_hunt_are_built_from_runspec_metadata():
+    """One source: a RunSpec field's flag, kind and help are RunSpec's, in every
+    command that takes it."""
+    import dataclasses
+
+    import click
+
+    from gatherlab.cli import decide, hunt, run
+    from gatherlab.experiments.runspec import RunSpec, options
+
+    meta = options()
+    assert set(meta) == {f.name for f in dataclasses.fields(RunSpec) if not f.name.startswith("_")}
+    for command, names in ((run, set(meta)), (decide, {"algorithm", "arithmetic", "tolerance", "frames",
+                                                      "multiplicity", "force", "seed"}),
+                           (hunt, {"algorithm", "multiplicity", "force", "async_model", "reads"})):
+        by_flag = {o: p for p in command.params for o in p.opts}
+        for name in names:
+            o = meta[name]
+            param = by_flag[o.flag]
+            assert param.help == o.help and param.name == o.param, (command.name, name)
+            assert param.is_flag == (o.kind == "bool"), (command.name, name)
+            if o.kind == "int":
+                assert param.type.name == "integer"
+            if o.kind == "path":
+                assert isinstance(param.type, click.Path)
+    # the help lists the registries it names
+    assert all(g in meta["init"].help for g in ("disk", "clusters", "grid"))
+    assert "round-robin" in meta["scheduler"].help and "lc-strict" in meta["async_model"].help
