@@ -104,7 +104,9 @@ def streams(seed: int) -> Streams:
     means, as are the slot numbers.
     """
     seed = check_seed(seed)
-    init, sched, frames, stops = (np.random.default_rng(c) for c in np.random.SeedSequence(seed).spawn(4))
+    # Generator(PCG64(c)) is what default_rng(c) builds, without its argument checks
+    init, sched, frames, stops = (np.random.Generator(np.random.PCG64(c))
+                                  for c in np.random.SeedSequence(seed).spawn(4))
     return Streams(seed, init, sched, int(frames.integers(0, 2**63)), int(stops.integers(0, 2**63)))
 
 

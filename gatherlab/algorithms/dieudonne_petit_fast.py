@@ -113,7 +113,7 @@ def free_toward(pts: np.ndarray, target: int, eps: float) -> np.ndarray:
     within eps, as :func:`on_segments` tests."""
     m = len(pts)
     free = np.ones(m, dtype=bool)
-    others = np.flatnonzero(np.arange(m) != target)
+    others = (np.arange(m) != target).nonzero()[0]
     if len(others) < 2:
         return free
     v = pts[others] - pts[target]
@@ -141,7 +141,7 @@ def _pairs(v: np.ndarray, rho: np.ndarray, eps: float, chunk: int = 1 << 22):
             keep = i != j
             yield i[keep], j[keep]
         return
-    near = np.flatnonzero(rho <= 4 * eps)
+    near = (rho <= 4 * eps).nonzero()[0]
     for a in range(0, len(near), max(1, chunk // k)):
         j = np.repeat(near[a:a + max(1, chunk // k)], k)
         i = np.tile(np.arange(k), len(j) // k)
@@ -175,7 +175,7 @@ def analyse_float(P: np.ndarray, rel_tol: float) -> dict:
     pts, inv, cnt = occupied(P)
     eps = rel_tol * extent(pts)
     m = cnt.max()
-    maxp = np.flatnonzero(cnt == m)
+    maxp = (cnt == m).nonzero()[0]
     a = {"pts": pts, "inv": inv, "cnt": cnt, "eps": eps, "maxp": maxp}
     if len(maxp) == 1:
         a["case"] = "maxp1"

@@ -179,6 +179,8 @@ class VectorBackend:
         self.path = algorithm.vectorized
         self.rel_tol = kernel.rel_tol
         self.frames, self.movement = frames, movement
+        # rigid moves: every λ is 1, every stop the destination (the same numbers, fewer array passes)
+        self.whole = type(movement).__name__ == "Rigid" and type(movement).__module__ == "gatherlab.policies.movement"
 
     def start(self, config):
         if isinstance(config, np.ndarray):
@@ -201,15 +203,21 @@ class VectorBackend:
         q = P[active]
         delta = dest - q
         dist = np.hypot(delta[:, 0], delta[:, 1])
+        if self.whole:
+            new = P.copy()
+            new[active] = dest
+            return new, float(dist.sum()), bool((dist > 0).any())
         lam = self.movement.lambdas(t, active, dist)
-        stop = np.where((lam == 1)[:, None], dest, q + lam[:, None] * delta)
+        whole = lam == 1
+        stop = np.where(whole[:, None], dest, q + lam[:, None] * delta)
         # a stop within eps of its destination is the destination
-        close = (lam != 1) & (np.hypot(*(stop - dest).T) <= eps)
+        gap = stop - dest
+        close = ~whole & (np.hypot(gap[:, 0], gap[:, 1]) <= eps)
         stop[close] = dest[close]
         new = P.copy()
         new[active] = stop
-        travelled = np.hypot(*(stop - q).T)
-        return new, float(travelled.sum()), bool((dist > 0).any())
+        way = stop - q
+        return new, float(np.hypot(way[:, 0], way[:, 1]).sum()), bool((dist > 0).any())
 
     @staticmethod
     def gathered(P) -> bool:

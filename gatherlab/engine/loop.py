@@ -60,7 +60,7 @@ class EpochClock:
 
     def tick(self, active: np.ndarray) -> bool:
         """Count the activations of one instant; True when an epoch ends now."""
-        self.left -= int(self.pending[active].sum())
+        self.left -= int(np.count_nonzero(self.pending[active]))
         self.pending[active] = False
         if self.left:
             return False
@@ -83,15 +83,22 @@ class FairnessCheck:
 
     def __init__(self, n: int, bound: int, scheduler_name: str, *, enforce: bool = True):
         self.bound, self.name, self.enforce = bound, scheduler_name, enforce
-        self.idle = np.zeros(n, dtype=np.int64)
+        self.last = np.full(n, -1, dtype=np.int64)  # the last instant each robot acted (-1: none yet)
+        self.t = 0  # instants counted
         self.max_idle = 0
+
+    @property
+    def idle(self) -> np.ndarray:
+        """Each robot's idle instants in a row, up to the last instant counted."""
+        return self.t - 1 - self.last
 
     def tick(self, active) -> None:
         """One instant (or event) in which the robots ``active`` acted."""
-        self.idle += 1
-        self.idle[active] = 0
-        worst = int(self.idle.max())
-        self.max_idle = max(self.max_idle, worst)
+        self.last[active] = self.t
+        worst = self.t - int(self.last.min())
+        self.t += 1
+        if worst > self.max_idle:
+            self.max_idle = worst
         if self.enforce and worst >= self.bound:
             raise FairnessError(f"scheduler {self.name} left a robot idle {worst} instants "
                                 f"(stated bound {self.bound})")
@@ -176,7 +183,7 @@ class ClosureWindow:
             return {"claim": "closure", "label": self.label, "instant": t,
                     "detail": "a gathered configuration did not stay gathered"}
         assert self.pending is not None  # open() made it
-        self.left -= int(self.pending[active].sum())
+        self.left -= int(np.count_nonzero(self.pending[active]))
         self.pending[active] = False
         return None
 
@@ -325,11 +332,13 @@ FLOAT_MAX, FLOAT_MIN_SIZE = 2.0 ** 500, 2.0 ** -500
 def _box(points):
     """(largest |coordinate|, larger side of the bounding box): two reductions."""
     pts = np.asarray(points, dtype=np.float64).reshape(-1, 2)
-    lo, hi = pts.min(axis=0), pts.max(axis=0)
-    top = float(max(-lo.min(), hi.max()))
-    if not top <= FLOAT_MAX:  # out of range (or NaN): the span, which could overflow, is not needed
+    (x0, y0), (x1, y1) = pts.min(axis=0).tolist(), pts.max(axis=0).tolist()
+    if x0 != x0 or y0 != y0 or x1 != x1 or y1 != y1:  # NaN
+        return math.nan, math.inf
+    top = max(-x0, -y0, x1, y1)
+    if not top <= FLOAT_MAX:  # out of range: the span, which could overflow, is not needed
         return top, math.inf
-    return top, float((hi - lo).max())
+    return top, max(x1 - x0, y1 - y0)
 
 
 def float_verdict(points, rel_tol: float, gathered: bool = False) -> Outcome | None:

@@ -287,8 +287,15 @@ class RunSpec:
         else:
             async_engine(self.engine, alg, self.arithmetic == "exact", self.multiplicity,
                          limited=self.visibility is not None)
-        # validated: which options belong to this model is fixed from here on
-        set_("_applicable", frozenset(f.name for f in fields(self) if self._applies(f.name)))
+        # validated: which options belong to this model is fixed from here on (the same
+        # for every spec of this model: computed once per model, not per run)
+        key = (self.config is None, self.init, self.timing, self.scheduler, self.movement, self.arithmetic,
+               capabilities(alg).luminous, len(SCHEDULERS), id(SCHEDULERS[self.scheduler]), len(STOP_POLICIES),
+               id(STOP_POLICIES[self.movement]))
+        known = _APPLICABLE.get(key)
+        if known is None:
+            known = _APPLICABLE[key] = frozenset(f.name for f in fields(self) if self._applies(f.name))
+        set_("_applicable", known)
 
     def _check_timing(self) -> None:
         timing = self.value("timing")
@@ -514,6 +521,7 @@ class RunSpec:
 
 
 _OPTIONS: dict = {}
+_APPLICABLE: dict = {}  # the model's key (see __post_init__) -> the fields that apply to it
 
 
 def _options(table: dict, events: bool | None = None) -> tuple[str, ...]:

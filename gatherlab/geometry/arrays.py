@@ -9,19 +9,19 @@ def occupied(P: np.ndarray):
 
     One lexicographic sort of the rows, then the runs of equal rows: the same
     work as ``np.unique(P, axis=0, return_inverse=True, return_counts=True)``."""
-    x, y = P[:, 0], P[:, 1]
-    order = np.lexsort((y, x))
-    xs, ys = x[order], y[order]
-    new = np.empty(len(P), dtype=bool)
+    n = len(P)
+    order = np.lexsort((P[:, 1], P[:, 0]))
+    S = P[order]
+    new = np.empty(n, dtype=bool)
     new[0] = True
-    np.not_equal(xs[1:], xs[:-1], out=new[1:])
-    new[1:] |= ys[1:] != ys[:-1]
+    np.not_equal(S[1:, 0], S[:-1, 0], out=new[1:])
+    new[1:] |= S[1:, 1] != S[:-1, 1]
     gid = np.cumsum(new) - 1
-    inv = np.empty(len(P), dtype=np.int64)
+    inv = np.empty(n, dtype=np.int64)
     inv[order] = gid
-    starts = np.flatnonzero(new)
-    cnt = np.diff(np.append(starts, len(P)))
-    return np.column_stack([xs[starts], ys[starts]]), inv, cnt
+    starts = new.nonzero()[0]
+    ends = np.append(starts, n)
+    return S[starts], inv, ends[1:] - ends[:-1]
 
 
 def extent(pts: np.ndarray) -> float:

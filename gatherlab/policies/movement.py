@@ -119,8 +119,8 @@ class StopPolicy:
         """The σ floor, vectorized: (λ_σ, partial mask)."""
         sig = self._sigma_array[active]
         partial = (dist > 0) & (dist > sig)
-        with np.errstate(divide="ignore", invalid="ignore"):
-            lam = np.where(partial, sig / np.where(dist > 0, dist, 1), 1.0)
+        # (no division by zero: the denominators of the robots at their destination are 1)
+        lam = np.where(partial, sig / np.where(dist > 0, dist, 1), 1.0)
         return lam, partial
 
     def describe(self) -> dict:

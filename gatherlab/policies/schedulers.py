@@ -275,7 +275,7 @@ class RandomFair:
             mask[int(self.rng.integers(self.n))] = True
         self._idle += 1
         self._idle[mask] = 0
-        return np.flatnonzero(mask)
+        return mask.nonzero()[0]
 
     def describe(self) -> dict:
         return {"scheduler": self.name, "p": self.p, "fairness_bound": self.bound}
