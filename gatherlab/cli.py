@@ -489,8 +489,12 @@ def _pt(p) -> str:
 @click.option("--crash", "crash", type=INT, default=None,
               help="f crash faults: random episodes (SSYNC as instants of events, or --timing async) in which f "
                    "robots crash at random events; the claims are of the correct robots.")
+@click.option("--scheduler", "hunt_scheduler", default=None,
+              help="A registered SSYNC scheduler (gatherlab schedulers) that chooses every instant's active "
+                   "robots in the random episodes; the adversary keeps the frames and the stops (default: the "
+                   "adversary chooses the robots too).")
 @click.option("--json", "as_json", is_flag=True, help="Print the final table as one JSON object.")
-def hunt(algorithm, ns, movement, sigma, frames, multiplicity, force, fairness_bound, seed, budget,
+def hunt(algorithm, ns, movement, sigma, frames, multiplicity, force, fairness_bound, seed, budget, hunt_scheduler,
          episodes, max_steps, out_dir, overwrite, search, systematic_only, box, start_kind, depth, partial_depth,
          max_states,
          stops, lookahead, jobs, executor, address, seed_from, lattice, timing, k_async, k_fair, async_model, reads,
@@ -509,7 +513,8 @@ def hunt(algorithm, ns, movement, sigma, frames, multiplicity, force, fairness_b
                            refused={"--systematic": systematic_only, "--lattice": lattice, "--from": seed_from,
                                     "--box": box, "--depth": depth, "--search": search != "auto",
                                     "--stops": stops != "full", "--sigma": sigma, "--fairness-bound": fairness_bound,
-                                    "--executor": executor != "process", "--address": address})
+                                    "--executor": executor != "process", "--address": address,
+                                    "--scheduler": hunt_scheduler})
     for flag, given in (("--k", k_async), ("--k-fair", k_fair), ("--async-model", async_model), ("--reads", reads)):
         if given is not None:
             raise GatherlabError(f"{flag} applies to --timing async only")
@@ -529,7 +534,7 @@ def hunt(algorithm, ns, movement, sigma, frames, multiplicity, force, fairness_b
              max_steps=max_steps, progress=progress, overwrite=overwrite, search=search, box=box, depth=depth,
              max_states=max_states, stops=stops, lookahead=lookahead, jobs=jobs, executor=executor,
              address=address, lattice=lattice, starts=start_kind, seed_from=seed_from,
-             partial_depth=partial_depth)
+             partial_depth=partial_depth, scheduler=hunt_scheduler)
 
     def on_term(signum, frame):
         raise Interrupted(143)

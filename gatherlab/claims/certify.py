@@ -18,6 +18,8 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
+
 import functools
 import random
 from fractions import Fraction
@@ -28,6 +30,7 @@ from ..algorithms.base import capabilities, get_algorithm, named_in_file
 from .certificate import FORMAT_1, FORMAT_2, FORMAT_3, Certificate, form, schema_valid
 from ..errors import GatherlabError
 from ..inputs import check_robots, integral, plain, read_json
+from ..policies.schedulers import SCHEDULERS, make_scheduler
 from ..geometry.kernel import ExactKernel
 from ..model.configuration import Configuration
 from .certify_async import check_async
@@ -212,11 +215,29 @@ def _order(perm: list) -> int:
     return order
 
 
-def _scheduler_kind(scheduler, sets: list, n: int) -> None:
+def _scheduler_kind(scheduler, sets: list, n: int, bound=None) -> None:
     """An FSYNC execution activates every robot at every instant; a round-robin
     one activates one robot at a time, in one order repeated (each robot once in
-    any n instants in a row). Other schedulers are checked by their fairness
-    bound only."""
+    any n instants in a row). A registered deterministic scheduler's execution
+    activates, at every instant, the robots its own ``active(t)`` gives (the one
+    piece of a scheduler's code a check runs, as the algorithm's ``compute``);
+    other schedulers (random ones, names of no registered scheduler) are checked
+    by their fairness bound only."""
+    cls = SCHEDULERS.get(scheduler) if isinstance(scheduler, str) else None
+    if cls is not None and scheduler not in ("fsync", "round-robin", "replay") and cls.deterministic \
+            and "ssync" in cls.timings:
+        try:
+            sched = make_scheduler(scheduler, n, np.random.default_rng(0),
+                                   **({"fairness_bound": bound} if "fairness_bound" in getattr(cls, "options", ())
+                                      else {}))
+        except GatherlabError as e:
+            raise Invalid(f"the model's scheduler {scheduler} cannot be built for n = {n}: {e}") from None
+        for t, a in enumerate(sets):
+            want = {int(r) for r in sched.active(t)}
+            if set(a) != want:
+                raise Invalid(f"instant {t}: robots {sorted(a)} are active where the {scheduler} scheduler "
+                              f"activates {sorted(want)}")
+        return
     if scheduler == "fsync":
         for t, a in enumerate(sets):
             if len(a) != n:
@@ -253,7 +274,7 @@ def fair_unrolled(steps: list, loop_start: int, perm: list, n: int, bound: int, 
         period += [{relabel[r] for r in a} for a in loop]
         relabel = [perm[relabel[i]] for i in range(n)]
     idle = [0] * n
-    _scheduler_kind(scheduler, prefix + period + period, n)
+    _scheduler_kind(scheduler, prefix + period + period, n, None if bound == math.inf else bound)
     for t, active in enumerate(prefix + period + period):
         for i in range(n):
             idle[i] = 0 if i in active else idle[i] + 1
@@ -276,7 +297,7 @@ def _check_schedule(cert: dict, n: int) -> None:
             raise Invalid(f"step {t}: active must be a non-empty list of distinct robot indices")
     model = cert.get("model") if isinstance(cert.get("model"), dict) else {}
     if cert.get("kind") != "non-gathering":
-        _scheduler_kind(model.get("scheduler"), [set(s["active"]) for s in steps], n)
+        _scheduler_kind(model.get("scheduler"), [set(s["active"]) for s in steps], n, model.get("fairness_bound"))
         return
     L = cert.get("loop_start")
     if isinstance(L, bool) or not isinstance(L, int) or not 0 <= L < len(steps):

@@ -28,11 +28,14 @@ from .._random import check_seed, draw_seed
 from ..algorithms.base import capabilities, check_detection, get_algorithm
 from ..claims.artefact import artefact
 from ..claims.certificate import Certificate
+from ..claims.certify import Invalid, check
 from ..claims.monitors import (CLAIMS, SAFETY, Analysis, check_configuration, check_invariants, check_transition,
                                refuted_by_loop)
 from ..engine.backends import bits
 from ..engine.transition import apply_moves, decide
-from ..errors import GatherlabError
+from ..errors import GatherlabError, suggest
+from ..experiments.runspec import DEFAULTS
+from ..policies.schedulers import SCHEDULERS, make_scheduler
 from ..geometry.kernel import ExactKernel, exact_str, parse_number
 from ..model.configuration import Configuration
 from ..model.view import detection_at_least
@@ -160,6 +163,24 @@ def model_name(sched, movement, frames, mult) -> str:
             f"{mult} multiplicity")
 
 
+def _hunt_scheduler(name, search: str, lattice: bool, fairness_bound) -> str:
+    """A scheduler the random episodes can take (the systematic search and the
+    lattice enumerate every schedule of their models themselves)."""
+    if not isinstance(name, str) or name not in SCHEDULERS:
+        raise GatherlabError(f"--scheduler: unknown scheduler {suggest(str(name), SCHEDULERS)}")
+    cls = SCHEDULERS[name]
+    if "ssync" not in cls.timings:
+        raise GatherlabError(f"--scheduler {name} schedules ASYNC events only; the hunt takes SSYNC schedulers")
+    if name == "replay":
+        raise GatherlabError("--scheduler replay plays a file of activation sets: run it with gatherlab run")
+    if search == "systematic" or lattice:
+        raise GatherlabError("--scheduler is for the random episodes: the systematic search and --lattice "
+                             "enumerate every schedule of their models")
+    if fairness_bound is not None and "fairness_bound" not in getattr(cls, "options", ()):
+        raise GatherlabError(f"--fairness-bound does not apply to the {name} scheduler (it states its own)")
+    return name
+
+
 class Interrupted(Exception):
     """Ends a hunt from outside (the CLI raises it on SIGTERM) with an exit code."""
 
@@ -174,7 +195,7 @@ class Hunt:
                  seed=None, budget=30.0, episodes=None, out=None, max_steps=40, max_bits=512,
                  shapes=None, tries=4, lookahead=1, progress=None, overwrite=False, search="auto",
                  box=None, depth=None, max_states=200_000, stops="full", jobs=1, executor="process",
-                 address=None, lattice=False, starts="box", seed_from=None, partial_depth=2):
+                 address=None, lattice=False, starts="box", seed_from=None, partial_depth=2, scheduler=None):
         self.alg = get_algorithm(algorithm)
         self.ns = parse_ns(ns)
         if movement not in ("non-rigid", "rigid"):
@@ -200,6 +221,9 @@ class Hunt:
         check_detection(self.alg, multiplicity, force)
         self.multiplicity = multiplicity
         self.fairness_bound = fairness_bound
+        # a registered SSYNC scheduler gives every instant's active robots (the adversary keeps
+        # the frames and the stops); None: the adversary chooses them too
+        self.scheduler = None if scheduler is None else _hunt_scheduler(scheduler, search, lattice, fairness_bound)
         if budget is None or not 0 < budget < math.inf:
             raise GatherlabError(f"--budget must be a finite number of seconds > 0, got {budget!r}")
         self.budget = float(budget)
@@ -251,7 +275,8 @@ class Hunt:
         self.first_failure: dict[tuple, dict] = {}  # (claim, n) -> the first lattice model that breaks it
         self.out = Path(out) if out else None
         self.parameters = {"algorithm": self.alg.name, "seed": self.seed, "n": self.ns,
-                           "movement": movement, "frames": frames, "multiplicity": multiplicity}
+                           "movement": movement, "frames": frames, "multiplicity": multiplicity,
+                           **({"scheduler": self.scheduler} if self.scheduler else {})}
         # an unusable folder fails now, not after the search; files go out as found
         self.store = Store(self.out, overwrite=overwrite, about=self.parameters) if self.out else None
         self.deadline = float("inf")
@@ -279,7 +304,8 @@ class Hunt:
                        "frames": frames, "multiplicity": multiplicity, "force": force,
                        "fairness_bound": fairness_bound, "seed": self.seed, "max_steps": self.max_steps,
                        "max_bits": self.max_bits, "shapes": self.shapes, "tries": self.tries,
-                       "lookahead": self.lookahead, "seed_from": self.seed_starts or None}
+                       "lookahead": self.lookahead, "seed_from": self.seed_starts or None,
+                       "scheduler": self.scheduler}
         if self.rigid:
             self.params["sigma"] = None
 
@@ -289,12 +315,20 @@ class Hunt:
 
     # -- certificates -----------------------------------------------------
     def model(self, n) -> dict:
-        return {"scheduler": "ssync-adversary", "fairness_bound": self.bound(n),
+        return {"scheduler": self.scheduler or "ssync-adversary", "fairness_bound": self.bound(n),
                 "movement": "rigid" if self.rigid else "non-rigid",
                 "sigma": [_s(self.sigma)] * n, "multiplicity": self.multiplicity, "frames": self.frames}
 
     def bound(self, n) -> int:
+        if self.scheduler is not None:  # the scheduler's own stated bound
+            return int(self._make_scheduler(n, np.random.default_rng(0)).bound)
         return int(self.fairness_bound or 2 * n)
+
+    def _make_scheduler(self, n: int, rng):
+        cls = SCHEDULERS[self.scheduler]
+        options = {o: (self.fairness_bound if o == "fairness_bound" else DEFAULTS.get(o))
+                   for o in getattr(cls, "options", ())}
+        return make_scheduler(self.scheduler, n, rng, **options)
 
     def _base(self, ep: Episode, steps) -> dict:
         """The arguments every certificate of an episode shares."""
@@ -343,6 +377,7 @@ class Hunt:
         bound = self.bound(n)
         sigma = [self.sigma] * n
         gathered_for = 0
+        sched = None if self.scheduler is None else self._make_scheduler(n, rng)
         for t in range(self.max_steps):
             if time.time() > self.deadline:  # the budget holds inside an episode too
                 ep.end = "unfinished"
@@ -358,11 +393,16 @@ class Hunt:
             # (see _score: what the lookahead finds, robots kept on the SEC, whole
             # moves), else the first
             tries = []
-            forced = {i for i in range(n) if idle[i] >= bound - 1}
-            plans = [None] * self.tries + [
-                {i for i in range(n) if config.positions[i] == p} | forced for p in config.points]
+            if sched is not None:  # the scheduler's robots: the adversary tries frames and stops for them
+                given = {int(i) for i in sched.active(t)}
+                plans: list = [None] * self.tries + [given]
+            else:
+                given = None
+                forced = {i for i in range(n) if idle[i] >= bound - 1}
+                plans = [None] * self.tries + [
+                    {i for i in range(n) if config.positions[i] == p} | forced for p in config.points]
             for group in plans:
-                active, specs, lam, step = self._try(config, idle, bound, sigma, group)
+                active, specs, lam, step = self._try(config, idle, bound, sigma, group, given)
                 after = Analysis(step.after, EXACT)
                 fails = check_transition(step, t, EXACT, claims=self.safety, invariants=self.invariants, before=an, after=after)
                 tries.append((active, specs, lam, step, after, fails))
@@ -413,7 +453,8 @@ class Hunt:
         on_sec = sum(1 for p in step.after.positions if after.on_sec(p))
         whole = all(v == 1 for v in lam.values())
         ahead = 0
-        if self.lookahead > 1 and not step.after.is_gathered:
+        # (with a scheduler of its own the next instants are the scheduler's: no lookahead)
+        if self.lookahead > 1 and not step.after.is_gathered and self.scheduler is None:
             seen = {canonical_form(c.positions) for c in ep.configs}
             config, an = step.after, after
             idle = [0 if i in active else idle[i] + 1 for i in range(config.n)]
@@ -453,10 +494,12 @@ class Hunt:
                 cache[p] = hit
         return hit
 
-    def _try(self, config, idle, bound, sigma, group=None):
-        """One candidate move of the adversary: random, or ``group`` active with full moves."""
+    def _try(self, config, idle, bound, sigma, group=None, given=None):
+        """One candidate move of the adversary: random, or ``group`` active with
+        full moves; ``given``: the scheduler's active robots, with random stops."""
         rng, n = self.rng, config.n
-        active = group if group is not None else choose_active(rng, n, idle, bound, config)
+        active = group if group is not None else given if given is not None else choose_active(
+            rng, n, idle, bound, config)
         specs = {r: self.palette[int(rng.integers(len(self.palette)))] for r in active}
         decided = [(r, *self._decide(config, r, specs[r])) for r in sorted(active)]
         moves = {r: (config.positions[r], d) for r, _, d in decided}
@@ -490,9 +533,17 @@ class Hunt:
                 continue  # a partial stop of length >= σ cannot repeat at a smaller scale
             cases = list(dict.fromkeys(ep.cases))
             claims = [f.claim for f in refuted_by_loop(self.held, n, cases + [Analysis(last, EXACT).case], 0, "")]
-            self._record(("non-gathering", n), len(ep.steps), lambda i=i, perm=perm, sim=sim, claims=claims: Certificate.non_gathering(
-                **self._base(ep, list(ep.steps)), loop_start=i, permutation=perm, similarity=sim, claims=claims,
-                detail=f"configuration {len(ep.configs) - 1} is similar to configuration {i}").to_dict())
+
+            def build(i=i, perm=perm, sim=sim, claims=claims):
+                return Certificate.non_gathering(
+                    **self._base(ep, list(ep.steps)), loop_start=i, permutation=perm, similarity=sim, claims=claims,
+                    detail=f"configuration {len(ep.configs) - 1} is similar to configuration {i}").to_dict()
+            if self.scheduler is not None:  # repeated with its relabelling, is it still the scheduler's schedule?
+                try:
+                    check(build())
+                except Invalid:
+                    continue
+            self._record(("non-gathering", n), len(ep.steps), build)
             return True
         return False
 
@@ -540,13 +591,13 @@ class Hunt:
             for n in self.ns:
                 # the impossibility hands the two groups frames turned by 180°: not
                 # an execution of the global-frame model
-                if n % 2 == 0 and self.frames != "global":
-                    self.bivalent_adversary(n)
+                if n % 2 == 0 and self.frames != "global" and self.scheduler is None:
+                    self.bivalent_adversary(n)  # (its schedule is the adversary's, not a given scheduler's)
             pool = self._pool()
             if self.lattice:
                 self.run_lattice(pool)
                 raise _Done
-            systematic = [n for n in self.ns if n % 2 == 1 and (
+            systematic = [n for n in self.ns if n % 2 == 1 and self.scheduler is None and (
                 self.search == "systematic" or (self.search == "auto" and n <= AUTO_SYSTEMATIC_MAX_N))]
             # in auto mode the systematic search gets at most half of the time and
             # AUTO_MAX_STATES states, so that it leaves time to the episodes (its

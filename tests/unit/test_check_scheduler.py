@@ -1,6 +1,9 @@
 """One scheduler contract: every registered scheduler keeps it, check-scheduler
 finds the schedulers that break it, and a scheduler written to the contract runs
 wherever the SSYNC schedulers run (lights and crash faults included)."""
+import copy
+import json
+
 import numpy as np
 import pytest
 
@@ -8,6 +11,7 @@ import gatherlab
 from gatherlab import GatherlabError
 from gatherlab.cli import main
 from gatherlab.policies import SCHEDULERS, Scheduler, scheduler
+from gatherlab.claims.certify import certify_file
 from gatherlab.engine.schedule_check import CHECKS, check_scheduler
 
 
@@ -442,3 +446,41 @@ def test_a_broken_ssync_scheduler_is_one_line_in_a_run(cls, message, capsys):
         main(["run", "--n", "3", "--scheduler", name, "--seed", "0", "--max-instants", "200"])
     err = capsys.readouterr().err
     assert e.value.code == 2 and len(err.strip().splitlines()) == 1 and "Traceback" not in err
+
+
+def test_a_registered_scheduler_runs_in_the_hunt_and_its_certificates_are_checked_against_it(cycles, capsys,
+                                                                                              tmp_path):
+    """hunt --scheduler: the scheduler chooses every instant's robots, the
+    adversary the frames and stops; certify replays the scheduler's own sets."""
+    out = tmp_path / "h"
+    with pytest.raises(SystemExit) as e:
+        main(["hunt", "--algorithm", "dieudonne-petit", "--n", "3", "--scheduler", cycles, "--movement", "rigid",
+              "--episodes", "40", "--seed", "1", "--jobs", "1", "--out", str(out), "--json"])
+    assert e.value.code == 0
+    rep = json.loads(capsys.readouterr().out)
+    assert rep["model"]["scheduler"] == cycles
+    cert = json.loads((out / "non-gathering-n3.json").read_text())
+    assert cert["model"]["scheduler"] == cycles
+    n = cert["n"]
+    # the loop repeated with its relabelling is the scheduler's schedule: one robot at a time, in turn
+    assert [s["active"] for s in cert["steps"]] == [[t % n] for t in range(len(cert["steps"]))]
+    ok, words = certify_file(out / "non-gathering-n3.json")
+    assert ok, words
+    # a schedule the scheduler would not give is refused, though it is as fair
+    bad = copy.deepcopy(cert)
+    bad["steps"][0]["active"], bad["steps"][1]["active"] = bad["steps"][1]["active"], bad["steps"][0]["active"]
+    for step in bad["steps"][:2]:
+        step["stops"] = {str(r): "1" for r in step["active"]}
+        step["frames"] = {}
+    (tmp_path / "bad.json").write_text(json.dumps(bad))
+    ok, words = certify_file(tmp_path / "bad.json")
+    assert not ok and f"where the {cycles} scheduler activates [0]" in words, words
+    # the hunts that do not take one say so, in one line
+    for extra, said in ((["--timing", "async"], "--scheduler does not apply to --timing async"),
+                        (["--systematic"], "--scheduler is for the random episodes"),
+                        (["--scheduler", "nosuch"], "unknown scheduler")):
+        args = ["hunt", "--n", "3", "--scheduler", cycles, "--episodes", "1", "--out", str(tmp_path / "x")]
+        with pytest.raises(SystemExit) as e:
+            main(args + extra)
+        err = capsys.readouterr().err
+        assert e.value.code == 2 and said in err and len(err.strip().splitlines()) == 1, err
