@@ -1057,7 +1057,11 @@ class AsyncSimulation:
         key_of = getattr(self.scheduler, "cycle_key", None)
         repeats = key_of is not None and (self.frames.deterministic or capabilities(self.algorithm).frame_invariant) \
             and isinstance(ev_, FaithfulEvents)
-        cycles = CycleDetector(repeats=repeats, fixed_points=False, period=1)
+        # a fixed point: a whole epoch in which no robot moved and no tie was taken (frame-invariant decisions,
+        # robots without lights, no crash still to come): every later Look sees the same configuration and
+        # decides to stay, under any schedule
+        fixed = capabilities(self.algorithm).frame_invariant and not capabilities(self.algorithm).luminous
+        cycles = CycleDetector(repeats=repeats, fixed_points=fixed, period=1)
         cycle = None
         gathered_at = closure_epochs = None
         self.played: list[tuple] = []
@@ -1071,6 +1075,7 @@ class AsyncSimulation:
             violations.extend(o.start(watched, ev_))
         trajectory = Trajectory(self.initial.n, watched) if self.record else None
         confirm = 1
+        epoch_closed = False  # an epoch ended since the last judgement of a fixed point
         if instants and self.scheduler.scheduler.any_fair and not self.crashes and \
                 isinstance(state, AsyncState) and state.colours is None and self.visibility is None and \
                 state.config.is_bivalent:
@@ -1142,7 +1147,7 @@ class AsyncSimulation:
                 for r in group:
                     epochs.look(r, e)
                     looks += 1
-                    if repeats and state.robots[r].decision is not None and state.robots[r].decision.tie:
+                    if (repeats or fixed) and state.robots[r].decision is not None and state.robots[r].decision.tie:
                         cycles.note(e, EventReport(ev, ev[0], tuple(group), False, 0.0, "", tie=True))
                     case = last_case = ev_.case(state, r)
                     if gathered_at is None:
@@ -1155,6 +1160,8 @@ class AsyncSimulation:
                 after = ev_.position(state, r)
                 moved = float(k.sq_dist(before, after)) ** 0.5
                 distance += moved
+                if after != before:
+                    cycles.epoch_moved = True
                 if ev[3]:
                     ended = epochs.end(r, e)
                 if k.exact:
@@ -1210,6 +1217,12 @@ class AsyncSimulation:
                 gathered_at = closure_epochs = None
             if gathered_at is not None and (ended or crash_ended) and epochs.done >= confirm:
                 outcome = Outcome.GATHERED
+            epoch_closed = epoch_closed or ended or crash_ended
+            if fixed and epoch_closed and outcome is None:  # (judged between instants, as the rest)
+                epoch_closed = False
+                found = cycles.epoch_end(e, gathered_at is not None)
+                if found and not any(at >= e for at in self.crashes):
+                    cycle, outcome = found, Outcome.CYCLE
         done = outcome == Outcome.GATHERED
         for o in self.observers:
             violations.extend(o.finish(outcome, e, cycle, list(case_counts)))

@@ -134,3 +134,36 @@ def test_the_run_monitor_and_the_certifier_name_the_same_event():
     r = gatherlab.simulate(cert["initial"], timing="async", scheduler="replay", events=cert["events"],
                            arithmetic="exact", sigma="1/64", seed=1, check_claims=True)
     assert [(v["claim"], v["instant"]) for v in r.violations] == [(cert["claim"], cert["instant"])]
+
+
+class _Stay:
+    """Every robot stays where it is (a plugin declaring frame-invariant decisions)."""
+
+    name = "test-stay"
+    requires = "none"
+    frame_invariant = True
+
+    def compute(self, view, kernel):
+        from gatherlab.algorithms.base import Decision
+        return Decision(view.me, "stay", "stay")
+
+
+class _StayAnyFrame(_Stay):
+    frame_invariant = False
+
+
+def test_the_event_loop_finds_a_fixed_point_as_the_ssync_loop_does():
+    """A whole epoch in which no robot moved and no tie was taken: every later
+    Look sees the same configuration and stays, under any schedule."""
+    for timing in ("ssync", "async"):
+        r = gatherlab.simulate(n=4, seed=1, algorithm=_Stay(), timing=timing, arithmetic="exact")
+        assert r.outcome == "cycle detected" and r.cycle["kind"].startswith("fixed point"), (timing, r.outcome)
+    core = gatherlab.simulate(n=4, seed=1, algorithm=_Stay(), engine="events", arithmetic="exact")
+    ssync = gatherlab.simulate(n=4, seed=1, algorithm=_Stay(), engine="faithful", arithmetic="exact")
+    assert core.outcome == ssync.outcome == "cycle detected" and core.cycle["kind"] == ssync.cycle["kind"]
+    # decisions that may depend on the frame: no fixed point is claimed, the budget runs out
+    r = gatherlab.simulate(n=4, seed=1, algorithm=_StayAnyFrame(), timing="async", max_instants=300)
+    assert r.outcome == "not gathered within budget"
+    # a crash still to come: not judged before it
+    r = gatherlab.simulate(n=4, seed=1, algorithm=_Stay(), timing="async", crash="1@40", arithmetic="exact")
+    assert r.outcome == "cycle detected" and r.cycle["start"] > 40
