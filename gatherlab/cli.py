@@ -346,8 +346,10 @@ def summary(r, plot_file=None, held=None) -> str:
     if p.get("check_claims") and not r.violations:
         who = r.spec['algorithm'] if r.spec else 'the algorithm'
         if "claims_watched" in p:  # the event loop checks the claims that have a meaning for one event
+            when = "after every instant" if p.get("timing") == "ssync" and "cas2" in p["claims_watched"] else \
+                "after every event"
             lines.append(f"claims: every monitored claim held on this execution ({', '.join(p['claims_watched'])} "
-                         f"after every event, of the claims {who} is held to: {', '.join(held or ())})")
+                         f"{when}, of the claims {who} is held to: {', '.join(held or ())})")
         else:
             lines.append("claims: every monitored claim held on this execution"
                          + (f" ({', '.join(held)}: the claims {who} is held to)" if held else ""))

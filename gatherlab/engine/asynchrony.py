@@ -41,7 +41,7 @@ from ..geometry.arrays import extent, occupied
 from .backends import fast_unavailable
 from .loop import CycleDetector, FairnessCheck, Observer, Trajectory, check_record, float_verdict
 from .outcome import Outcome, RunResult
-from .transition import _Snap, decide
+from .transition import RobotStep, Step, _Snap, decide
 
 Point = tuple
 
@@ -961,7 +961,9 @@ class EventReport:
     moved: bool
     distance: float
     case: str
-    step: None = None  # no per-robot Step of an SSYNC instant
+    # with SSYNC as instants, at an instant's end: the instant's per-robot Step (what the SSYNC
+    # claims read: each active robot's decision, destination and stop); None for an ASYNC event
+    step: Step | None = None
     tie: bool = False
 
 
@@ -1076,6 +1078,8 @@ class AsyncSimulation:
         trajectory = Trajectory(self.initial.n, watched) if self.record else None
         confirm = 1
         epoch_closed = False  # an epoch ended since the last judgement of a fixed point
+        instant_steps: dict = {}  # SSYNC as instants: the instant's decisions and destinations, by robot
+        instant_stops: dict = {}  # ... and where each stopped, with its fraction
         if instants and self.scheduler.scheduler.any_fair and not self.crashes and \
                 isinstance(state, AsyncState) and state.colours is None and self.visibility is None and \
                 state.config.is_bivalent:
@@ -1144,6 +1148,8 @@ class AsyncSimulation:
                     violations.append({"claim": "closure", "instant": e, "detail": f"robot {r} looked at the "
                                        f"gathered robots and heads away"})
                     gathered_at = closure_epochs = None
+                if instants and self.observers:  # the instant's decisions, for its Step
+                    instant_steps = {r: (state.robots[r].decision, state.robots[r].target) for r in group}
                 for r in group:
                     epochs.look(r, e)
                     looks += 1
@@ -1158,6 +1164,8 @@ class AsyncSimulation:
                 before = ev_.position(state, r)
                 state = self._event(ev_.move, e, state, r, ev[2], ev[3], self.sigma[r])
                 after = ev_.position(state, r)
+                if instants and self.observers:
+                    instant_stops[r] = (after, ev[2])
                 moved = float(k.sq_dist(before, after)) ** 0.5
                 distance += moved
                 if after != before:
@@ -1181,8 +1189,14 @@ class AsyncSimulation:
             if watched is not None and between:
                 now_at = ev_.configuration(state)
                 # moved: the configuration changed (with SSYNC as instants, over the whole instant)
+                step = None
+                if instants and instant_steps:  # an instant ended: its Step, as the SSYNC loop hands it
+                    step = Step(watched, now_at, tuple(
+                        RobotStep(r, d.case, d.action, d.tie, target, *instant_stops.get(r, (now_at.positions[r], 0)))
+                        for r, (d, target) in sorted(instant_steps.items()) if d is not None))
+                    instant_steps, instant_stops = {}, {}
                 report = EventReport(ev, "looks" if ev[0] == "looks" else ev[0], tuple(group), now_at != watched,
-                                     moved, last_case)
+                                     moved, last_case, step=step or None)
                 for o in self.observers:
                     violations.extend(o.step(e - 1, watched, now_at, report))
                 watched, watched_at = now_at, e

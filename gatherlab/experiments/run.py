@@ -67,7 +67,11 @@ def build(spec: RunSpec, *, record: bool = False,
     events = uses_events(spec)
     limited = spec.visibility is not None or spec.crash is not None
     if spec.check_claims:
-        observers.append(ClaimMonitor(kernel, spec.multiplicity, n, capabilities(alg).claims, events=events,
+        # SSYNC as instants (engine events, luminous robots) without faults: the SSYNC claims, on each
+        # instant's Step; any other event run: the claims of events
+        instant_claims = events and spec.value("timing") == "ssync" and not limited
+        observers.append(ClaimMonitor(kernel, spec.multiplicity, n, capabilities(alg).claims,
+                                      events=events and not instant_claims,
                                       faults=limited, invariants=capabilities(alg).invariants))
     engine = async_engine(spec.engine, alg, kernel.exact, spec.multiplicity, limited=limited,
                           timing=Timing(spec.value("async_model") or "lc-atomic", spec.value("reads") or "atomic"),

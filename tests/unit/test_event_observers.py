@@ -167,3 +167,51 @@ def test_the_event_loop_finds_a_fixed_point_as_the_ssync_loop_does():
     # a crash still to come: not judged before it
     r = gatherlab.simulate(n=4, seed=1, algorithm=_Stay(), timing="async", crash="1@40", arithmetic="exact")
     assert r.outcome == "cycle detected" and r.cycle["start"] > 40
+
+
+class _Steps:
+    """Records the per-robot Step of every instant an observer is handed."""
+
+    needs_steps = True
+
+    def __init__(self):
+        self.steps = []
+
+    def start(self, state, backend):
+        return []
+
+    def step(self, t, before, after, report):
+        s = report.step
+        if s is not None:
+            self.steps.append((s.before.positions, s.after.positions,
+                               tuple((r.robot, r.destination, r.stop, r.case, r.tie) for r in s.steps)))
+        return []
+
+    def finish(self, outcome, t, cycle, cases_seen):
+        return []
+
+
+def test_ssync_as_instants_hands_observers_each_instant_s_step_and_the_ssync_claims_are_checked():
+    """With SSYNC as instants (engine events, luminous robots) each instant's end
+    carries the same per-robot Step as the SSYNC loop's: the decisions,
+    destinations and stops the SSYNC claims (cas2, tam, truc, triv) read; so
+    --check-claims checks those claims there too."""
+    for seed in range(4):
+        kw = dict(n=5, seed=seed, arithmetic="exact", init="clusters", scheduler="random", movement="random",
+                  max_instants=30)
+        a, b = _Steps(), _Steps()
+        gatherlab.simulate(engine="faithful", observers=[a], **kw)
+        gatherlab.simulate(engine="events", observers=[b], **kw)
+        assert a.steps and a.steps == b.steps[:len(a.steps)], seed
+    r = gatherlab.simulate(n=5, seed=0, engine="events", check_claims=True, arithmetic="exact")
+    assert {"cas2", "tam", "truc", "triv"} <= set(r.parameters["claims_watched"])
+    ssync = gatherlab.simulate(n=3, seed=1, algorithm="dp-restless", engine="faithful", check_claims=True,
+                               arithmetic="exact", init="polygon", scheduler="round-robin", movement="rigid",
+                               frames="global")
+    core = gatherlab.simulate(n=3, seed=1, algorithm="dp-restless", engine="events", check_claims=True,
+                              arithmetic="exact", init="polygon", scheduler="round-robin", movement="rigid",
+                              frames="global")
+    assert [v["claim"] for v in ssync.violations] == [v["claim"] for v in core.violations]
+    # ASYNC events have no instant: their claims are the event claims
+    r = gatherlab.simulate(n=5, seed=0, timing="async", check_claims=True, arithmetic="exact")
+    assert "cas2" not in r.parameters["claims_watched"]
