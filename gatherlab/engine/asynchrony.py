@@ -1091,7 +1091,8 @@ class AsyncSimulation:
             outcome = float_verdict(ev_.positions(state), k.rel_tol)
         while outcome is None:
             if e >= self.max_events:
-                outcome = Outcome.BUDGET
+                # as the SSYNC loop has it: a gathering the budget cuts inside its closure window is a gathering
+                outcome = Outcome.GATHERED if gathered_at is not None else Outcome.BUDGET
                 break
             if repeats and gathered_at is None and not any(at >= e for at in self.crashes):
                 phase = key_of()
@@ -1124,8 +1125,8 @@ class AsyncSimulation:
             except Exception as err:  # noqa: BLE001 - a scheduler's code: one line, never a traceback
                 raise GatherlabError(f"event {e}: scheduler {getattr(self.scheduler, 'name', '?')} raised "
                                      f"{type(err).__name__}: {str(err)[:120]}") from None
-            if ev is None:  # a replay ran out, or every robot crashed
-                outcome = Outcome.BUDGET
+            if ev is None:  # a replay or the budget of instants ran out, or every robot crashed
+                outcome = Outcome.GATHERED if gathered_at is not None else Outcome.BUDGET
                 break
             if not self._trusted:
                 _well_formed(ev, self.initial.n, e, self.scheduler)

@@ -269,7 +269,10 @@ def test_a_scheduler_of_both_timings_runs_in_every_command(cycles, capsys, tmp_p
     assert split.outcome == "gathered" and split.activations * 3 >= split.instants
     crashed = gatherlab.simulate(n=5, scheduler=cycles, arithmetic="exact", seed=1, timing="async", crash="2@3",
                                  max_instants=400)  # Algorithm 1 is not claimed to tolerate crashes
-    assert crashed.outcome in ("gathered", "not gathered within budget") and crashed.parameters["crash"] == [[2, 3]]
+    # here robot 2 crashes inside the SEC off its centre before it ever looks: the others wait for it there for
+    # ever, a fixed point (a whole epoch with no move) that the event loop reports as the SSYNC loop would
+    assert crashed.outcome == "cycle detected" and crashed.cycle["kind"].startswith("fixed point")
+    assert crashed.parameters["crash"] == [[2, 3]]
     with pytest.raises(GatherlabError, match="p does not apply to timing async"):
         gatherlab.simulate(n=5, scheduler=cycles, timing="async", p=0.5)
     # the CLI: run in both timings, and a trace replayed by the certifier's replay of traces
