@@ -346,8 +346,9 @@ def summary(r, plot_file=None, held=None) -> str:
     if p.get("check_claims") and not r.violations:
         who = r.spec['algorithm'] if r.spec else 'the algorithm'
         if "claims_watched" in p:  # the event loop checks the claims that have a meaning for one event
-            when = "after every instant" if p.get("timing") == "ssync" and "cas2" in p["claims_watched"] else \
-                "after every event"
+            # SSYNC as instants without faults: the claims are checked on each instant (as the SSYNC loop does)
+            when = "after every instant" if p.get("timing") == "ssync" and "visibility" not in p and "crash" not in p \
+                else "after every event"
             lines.append(f"claims: every monitored claim held on this execution ({', '.join(p['claims_watched'])} "
                          f"{when}, of the claims {who} is held to: {', '.join(held or ())})")
         else:

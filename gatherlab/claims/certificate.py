@@ -33,6 +33,7 @@ import re
 import sys
 from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, field
+from decimal import Decimal
 from fractions import Fraction
 from importlib import resources
 from numbers import Integral, Rational
@@ -43,7 +44,7 @@ import jsonschema
 from jsonschema import Draft202012Validator
 
 from ..errors import GatherlabError
-from ..inputs import integral, load_json, parse_number, plain, read_text
+from ..inputs import check_number_text, integral, load_json, parse_number, plain, read_text
 
 __all__ = [
     "FORMAT_1",
@@ -156,6 +157,9 @@ def form(document) -> str:
     model = document.get("model")
     if document.get("format") == FORMAT_ASYNC_1 or (isinstance(model, Mapping) and model.get("timing") == "async"):
         return "async"
+    if "events" in document and "steps" not in document and not (
+            isinstance(model, Mapping) and model.get("timing") == "ssync"):
+        return "async"  # events without a timing: the event form's schema says what is missing
     return "ssync"
 
 
@@ -267,6 +271,9 @@ def async_schema_error(document, deferred: bool = True) -> str | None:
     if error is None:
         return None
     path = list(error.absolute_path)
+    if path == ["algorithm"] and isinstance(error.instance, str):
+        return (f"algorithm: {error.instance[:60]!r} is not a versioned algorithm id such as 'dieudonne-petit-v1' nor "
+                f"a plugin reference module:attr or path/to/file.py:attr, as {FORMAT_3} requires")
     if path and path[0] == "model" and error.validator == "additionalProperties":
         extra = sorted(set(document["model"]) - ASYNC_MODEL_KEYS)
         return (f"model.{str(extra[0])[:40]} is not a model option ASYNC certificates are checked in (they "
@@ -616,9 +623,11 @@ class Certificate:
     @property
     def format(self) -> str:
         """The format :meth:`to_dict` writes: :data:`FORMAT_3` (every model's),
-        or :data:`FORMAT_1` when an SSYNC certificate's algorithm name is not
-        versioned."""
-        return FORMAT_3 if self.events is not None else output_format(self.algorithm)
+        or, when the algorithm name is not versioned, the older format of the
+        certificate's form (:data:`FORMAT_1`, :data:`FORMAT_ASYNC_1`)."""
+        if self.events is not None:  # an unversioned name is written, truthfully, in the older format only
+            return FORMAT_ASYNC_1 if output_format(self.algorithm) == FORMAT_1 else FORMAT_3
+        return output_format(self.algorithm)
 
     @property
     def timing(self) -> str:
@@ -731,7 +740,7 @@ class Certificate:
 
     def _events_dict(self) -> dict:
         assert self.events is not None
-        d: dict[str, Any] = {"format": FORMAT_3, "kind": self.kind}
+        d: dict[str, Any] = {"format": self.format, "kind": self.kind}
         if self.claim is not None:
             d["claim"] = self.claim
         d.update(algorithm=self.algorithm, n=self.n, model=self.model.to_dict(), start_shape=self.start_shape,
@@ -741,12 +750,14 @@ class Certificate:
         d["events"] = [e.to_dict() for e in self.events]
         if self.instant is not None:
             d["instant"] = self.instant
-        if self.kind == "non-gathering":
+        if self.loop_start is not None:
             d["loop_start"] = self.loop_start
-            d["permutation"] = None if self.permutation is None else list(self.permutation)
-            d["similarity"] = None if self.similarity is None else self.similarity.to_dict()
-            if self.scale_squared is not None:
-                d["scale_squared"] = _num_str(self.scale_squared)
+        if self.permutation is not None:
+            d["permutation"] = list(self.permutation)
+        if self.similarity is not None:
+            d["similarity"] = self.similarity.to_dict()
+        if self.scale_squared is not None:
+            d["scale_squared"] = _num_str(self.scale_squared)
         for key in ("detail", "verdict", "episode", "from_ssync"):
             if getattr(self, key) is not None:
                 d[key] = getattr(self, key)
@@ -760,11 +771,20 @@ class Certificate:
         n = int(d["n"])
 
         def num(v, path) -> Fraction:
-            if isinstance(v, float):
-                if v != v or v in (float("inf"), float("-inf")):
-                    raise _fail(source, path, f"{v!r} is not an exact number")
-                return Fraction(repr(v))
-            return _frac(v, source, path)
+            # the numbers the event form has always taken, each exactly: strings Fraction reads ("1/2",
+            # "5e-1", " .5"), after the guard on their length and exponent; JSON numbers (Decimal, as
+            # read_json gives them, int; float by its repr)
+            if isinstance(v, str):
+                try:
+                    check_number_text(v, "")
+                except GatherlabError as e:
+                    raise _fail(source, path, str(e)) from None
+            if isinstance(v, bool) or not isinstance(v, (str, int, float, Decimal)):
+                raise _fail(source, path, f"{_short_repr(v)[:40]} is not an exact number")
+            try:
+                return Fraction(repr(v)) if isinstance(v, float) else Fraction(v)
+            except (ValueError, ZeroDivisionError, OverflowError):
+                raise _fail(source, path, f"{str(v)[:40]!r} is not an exact number") from None
 
         def frame(f, path):
             if f is None:
@@ -773,8 +793,9 @@ class Certificate:
                              num(f.get("scale", 1), (*path, "scale")), bool(f.get("mirror", False)))
 
         sig = m.get("sigma", [])
+        # (one σ for all: one per robot of the start; n itself is the certifier's to compare)
         sigma = tuple(num(v, ("model", "sigma", i)) for i, v in enumerate(sig)) if isinstance(sig, list) \
-            else (num(sig, ("model", "sigma")),) * n
+            else (num(sig, ("model", "sigma")),) * len(d["initial"])
         model = Model(None, None, m.get("movement", "non-rigid"), sigma, m.get("multiplicity", "strong"),
                       m.get("frames", "random"), timing="async", k=m.get("k"), k_fair=m.get("k_fair"),
                       instants=m.get("instants"),

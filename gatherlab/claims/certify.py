@@ -215,7 +215,47 @@ def _order(perm: list) -> int:
     return order
 
 
-def _scheduler_kind(scheduler, sets: list, n: int, bound=None) -> None:
+def _replays_itself(scheduler) -> bool:
+    """A registered deterministic SSYNC scheduler other than the three checked by
+    their kind: its certificates are checked against its own sets."""
+    cls = SCHEDULERS.get(scheduler) if isinstance(scheduler, str) else None
+    return cls is not None and scheduler not in ("fsync", "round-robin", "replay") and bool(
+        getattr(cls, "deterministic", False)) and "ssync" in getattr(cls, "timings", ())
+
+
+def _own_sets(scheduler, sets: list, n: int, bound, loop) -> None:
+    """The sets of a registered deterministic scheduler, instant by instant. For a
+    loop (``loop`` = (prefix length, length of the loop unrolled until its
+    relabelling is the identity)) the scheduler must state its period and the
+    unrolled loop be a whole number of periods: its sets then repeat with the
+    loop for ever, and the instants compared (the prefix and the unrolled loop
+    twice) show all of them."""
+    cls = SCHEDULERS[scheduler]
+    try:
+        sched = make_scheduler(scheduler, n, np.random.default_rng(0),
+                               **({"fairness_bound": bound} if "fairness_bound" in getattr(cls, "options", ())
+                                  else {}))
+        period = getattr(sched, "period", None)
+        if loop is not None:
+            if not isinstance(period, int) or isinstance(period, bool) or period < 1:
+                raise Invalid(f"the {scheduler} scheduler states no period: a loop cannot be shown to be its "
+                              f"schedule for ever")
+            if loop[1] % period:
+                raise Invalid(f"the loop repeated until its relabelling is the identity is {loop[1]} instants, not a "
+                              f"whole number of the {scheduler} scheduler's period {period}: its repetition is not "
+                              f"that scheduler's schedule")
+        for t, a in enumerate(sets):
+            want = {int(r) for r in sched.active(t)}
+            if set(a) != want:
+                raise Invalid(f"instant {t}: robots {sorted(a)} are active where the {scheduler} scheduler "
+                              f"activates {sorted(want)}")
+    except (Invalid, GatherlabError):
+        raise
+    except Exception as e:  # noqa: BLE001 - the scheduler's own code: one line, never a traceback
+        raise GatherlabError(f"the model's scheduler {scheduler} raised {type(e).__name__}: {str(e)[:120]}") from None
+
+
+def _scheduler_kind(scheduler, sets: list, n: int, bound=None, loop=None) -> None:
     """An FSYNC execution activates every robot at every instant; a round-robin
     one activates one robot at a time, in one order repeated (each robot once in
     any n instants in a row). A registered deterministic scheduler's execution
@@ -223,20 +263,8 @@ def _scheduler_kind(scheduler, sets: list, n: int, bound=None) -> None:
     piece of a scheduler's code a check runs, as the algorithm's ``compute``);
     other schedulers (random ones, names of no registered scheduler) are checked
     by their fairness bound only."""
-    cls = SCHEDULERS.get(scheduler) if isinstance(scheduler, str) else None
-    if cls is not None and scheduler not in ("fsync", "round-robin", "replay") and cls.deterministic \
-            and "ssync" in cls.timings:
-        try:
-            sched = make_scheduler(scheduler, n, np.random.default_rng(0),
-                                   **({"fairness_bound": bound} if "fairness_bound" in getattr(cls, "options", ())
-                                      else {}))
-        except GatherlabError as e:
-            raise Invalid(f"the model's scheduler {scheduler} cannot be built for n = {n}: {e}") from None
-        for t, a in enumerate(sets):
-            want = {int(r) for r in sched.active(t)}
-            if set(a) != want:
-                raise Invalid(f"instant {t}: robots {sorted(a)} are active where the {scheduler} scheduler "
-                              f"activates {sorted(want)}")
+    if _replays_itself(scheduler):
+        _own_sets(scheduler, sets, n, bound, loop)
         return
     if scheduler == "fsync":
         for t, a in enumerate(sets):
@@ -274,7 +302,8 @@ def fair_unrolled(steps: list, loop_start: int, perm: list, n: int, bound: int, 
         period += [{relabel[r] for r in a} for a in loop]
         relabel = [perm[relabel[i]] for i in range(n)]
     idle = [0] * n
-    _scheduler_kind(scheduler, prefix + period + period, n, None if bound == math.inf else bound)
+    _scheduler_kind(scheduler, prefix + period + period, n, None if bound == math.inf else bound,
+                    loop=(len(prefix), len(period)))
     for t, active in enumerate(prefix + period + period):
         for i in range(n):
             idle[i] = 0 if i in active else idle[i] + 1
@@ -309,7 +338,8 @@ def _check_schedule(cert: dict, n: int) -> None:
     if not isinstance(perm, list) or sorted(perm) != list(range(n)):
         raise Invalid("permutation must be a permutation of the robot indices")
     bound = model.get("fairness_bound")
-    if bound is not None or model.get("scheduler") in ("fsync", "round-robin"):
+    if bound is not None or model.get("scheduler") in ("fsync", "round-robin") or _replays_itself(
+            model.get("scheduler")):
         fair_unrolled(steps, L, perm, n, math.inf if bound is None else bound, model.get("scheduler"))
 
 

@@ -245,8 +245,10 @@ class ClaimMonitor:
     needs_steps = True
 
     def __init__(self, kernel, detection: str, n: int, held=tuple(CLAIMS), *, events: bool = False,
-                 faults: bool = False, invariants=()):
+                 faults: bool = False, invariants=(), crashes: bool = False):
         self.kernel, self.detection, self.n = kernel, detection, n
+        # crash faults: no algorithm here claims to gather despite them, so a loop refutes no progress claim
+        self.crashes = crashes
         self.held = tuple(held)
         self.invariants = tuple(invariants)  # the algorithm's own (Capabilities.invariants)
         self.claims = {c: SAFETY[c] for c in SAFETY if c != "closure" and c in self.held
@@ -297,7 +299,7 @@ class ClaimMonitor:
         return [f.to_dict() for f in failures]
 
     def finish(self, outcome, t: int, cycle, cases_seen) -> list[dict]:
-        if outcome != Outcome.CYCLE:
+        if outcome != Outcome.CYCLE or self.crashes:
             return []
         what = f"{cycle['kind']} (instant {cycle['start']}, length {cycle['length']})"
         return [f.to_dict() for f in refuted_by_loop(self.held, self.n, cases_seen, t, what, self.detection)]

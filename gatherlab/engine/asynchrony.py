@@ -564,6 +564,7 @@ class VectorEvents:
                  timing: Timing = LC_ATOMIC):
         self.path = algorithm.vectorized
         self.kernel, self.rel_tol, self.frames = kernel, kernel.rel_tol, frames
+        self.tied = False  # the last Look's configuration had a frame-dependent choice
 
     def start(self, config: Configuration) -> ArrayState:
         return ArrayState(np.array(config.positions, dtype=np.float64).reshape(-1, 2))
@@ -594,6 +595,7 @@ class VectorEvents:
             if not table:  # every robot's destination in this configuration, read off the path once
                 table += self.path.float_decide(st.P, e, np.arange(len(st.P)), self.frames, self.rel_tol)[:3]
             dest, case, tie = table
+            self.tied = bool(tie)  # (a frame-dependent choice in this configuration: no fixed point across it)
             if tie:  # a choice in the robot's own frame (a tie): its frame at this Look decides
                 one = self.path.float_decide(st.P, e, np.array([r]), self.frames, self.rel_tol)[0]
                 dest = None if one is None else {r: one[0]}
@@ -1154,7 +1156,8 @@ class AsyncSimulation:
                 for r in group:
                     epochs.look(r, e)
                     looks += 1
-                    if (repeats or fixed) and state.robots[r].decision is not None and state.robots[r].decision.tie:
+                    if (repeats or fixed) and (getattr(ev_, "tied", False) or (
+                            state.robots[r].decision is not None and state.robots[r].decision.tie)):
                         cycles.note(e, EventReport(ev, ev[0], tuple(group), False, 0.0, "", tie=True))
                     case = last_case = ev_.case(state, r)
                     if gathered_at is None:

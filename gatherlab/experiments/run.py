@@ -72,7 +72,8 @@ def build(spec: RunSpec, *, record: bool = False,
         instant_claims = events and spec.value("timing") == "ssync" and not limited
         observers.append(ClaimMonitor(kernel, spec.multiplicity, n, capabilities(alg).claims,
                                       events=events and not instant_claims,
-                                      faults=limited, invariants=capabilities(alg).invariants))
+                                      faults=limited, invariants=capabilities(alg).invariants,
+                                      crashes=spec.crash is not None))
     engine = async_engine(spec.engine, alg, kernel.exact, spec.multiplicity, limited=limited,
                           timing=Timing(spec.value("async_model") or "lc-atomic", spec.value("reads") or "atomic"),
                           needs_steps=any(o.needs_steps for o in observers)) \

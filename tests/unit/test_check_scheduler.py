@@ -487,3 +487,64 @@ def test_a_registered_scheduler_runs_in_the_hunt_and_its_certificates_are_checke
             main(args + extra)
         err = capsys.readouterr().err
         assert e.value.code == 2 and said in err and len(err.strip().splitlines()) == 1, err
+
+
+def _loop_certificate(name, n=3):
+    """A non-gathering certificate of Algorithm 1 whose loop activates one robot per instant in turn
+    (the right-isosceles loop, under rigid moves), with ``name`` as the model's scheduler."""
+    cert = json.loads(open("docs/certificates/dieudonne-petit-right-isosceles-n3.json").read())
+    cert["model"]["scheduler"] = name
+    return cert
+
+
+def test_the_certifier_holds_a_registered_deterministic_scheduler_to_its_sets_for_ever(tmp_path, capsys):
+    """Checked whatever the stated fairness bound; a loop only if the scheduler
+    states its period and the loop unrolled is a whole number of periods; a
+    scheduler that raises is one line, exit 2."""
+    base = _loop_certificate("round-robin")
+    order = [s["active"] for s in base["steps"]]
+
+    def register(label, *, period, active):
+        if label in SCHEDULERS:
+            return label
+
+        @scheduler(label)
+        class Made:
+            summary = "a test scheduler"
+            timings = ("ssync",)
+            options = ()
+            examples = {}
+            deterministic = True
+
+            @classmethod
+            def create(cls, n, rng, **options):
+                return cls(n)
+
+            def __init__(self, n):
+                self.n, self.bound, self.period = n, 3 * n, period
+
+            def active(self, t):
+                return np.array(active(t))
+        return label
+
+    right = register("test-rr-order", period=3, active=lambda t: order[t % 3])
+    wrong = register("test-all", period=1, active=lambda t: [0, 1, 2])
+    aperiodic = register("test-no-period", period=None, active=lambda t: order[t % 3])
+    odd = register("test-period-2", period=2, active=lambda t: order[t % 3])
+    boom = register("test-boom", period=3, active=lambda t: [][1])
+    for bound in (None, 9):
+        for name, verdict in ((right, "valid"), (wrong, "where the test-all scheduler activates [0, 1, 2]"),
+                              (aperiodic, "states no period"), (odd, "not a whole number")):
+            cert = copy.deepcopy(base)
+            cert["model"]["scheduler"], cert["model"]["fairness_bound"] = name, bound
+            (tmp_path / "c.json").write_text(json.dumps(cert))
+            ok, words = certify_file(tmp_path / "c.json")
+            assert (ok and words.startswith("valid")) if verdict == "valid" else (not ok and verdict in words), \
+                (name, bound, words)
+    cert = copy.deepcopy(base)
+    cert["model"]["scheduler"] = boom
+    (tmp_path / "c.json").write_text(json.dumps(cert))
+    with pytest.raises(SystemExit) as e:
+        main(["certify", str(tmp_path / "c.json")])
+    err = capsys.readouterr().err
+    assert e.value.code == 2 and "test-boom raised IndexError" in err and len(err.strip().splitlines()) == 1

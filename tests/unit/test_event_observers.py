@@ -215,3 +215,12 @@ def test_ssync_as_instants_hands_observers_each_instant_s_step_and_the_ssync_cla
     # ASYNC events have no instant: their claims are the event claims
     r = gatherlab.simulate(n=5, seed=0, timing="async", check_claims=True, arithmetic="exact")
     assert "cas2" not in r.parameters["claims_watched"]
+
+
+def test_a_loop_under_crash_faults_refutes_no_progress_claim():
+    """Algorithm 1 claims nothing under crash faults: the fixed point a crash
+    leaves (the others waiting for ever for the crashed robot) breaks no claim of
+    it, where the same loop without faults would refute its theorem."""
+    r = gatherlab.simulate(n=3, seed=5, timing="async", crash=1, check_claims=True)
+    assert r.outcome == "cycle detected" and r.cycle["kind"].startswith("fixed point")
+    assert r.violations == []

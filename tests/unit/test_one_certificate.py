@@ -124,3 +124,55 @@ def test_a_malformed_certificate_of_events_is_exit_2_with_one_line(tmp_path):
                        cwd=ROOT)
     assert r.returncode == 2, r.stdout + r.stderr
     assert "event 0" in r.stderr and "'colour'" in r.stderr and len(r.stderr.strip().splitlines()) == 1
+
+
+def _certify(tmp_path, doc, name="c.json"):
+    f = tmp_path / name
+    f.write_text(json.dumps(doc))
+    r = subprocess.run([sys.executable, "-m", "gatherlab", "certify", str(f)], capture_output=True, text=True,
+                       cwd=ROOT)
+    return r.returncode, (r.stdout + r.stderr).strip()
+
+
+def test_json_numbers_of_a_certificate_of_events_are_read_exactly(tmp_path):
+    """A JSON number such as 1.9 or 0.5 is that number, never cut to a whole one;
+    the number strings the event form always took ("5e-1", " .5") still read."""
+    d = json.loads((DOCS / "certificates/async/dieudonne-petit-cas1-n3.json").read_text())
+    bad = copy.deepcopy(d)
+    bad["events"][4]["to"] = 1.9  # beyond the end of the path
+    code, said = _certify(tmp_path, bad)
+    assert code == 1 and "got 19/10" in said, said
+    half = copy.deepcopy(d)
+    half["events"][2]["to"] = 0.5
+    assert _certify(tmp_path, half)[0] == 0
+    f = tmp_path / "half.json"
+    f.write_text(json.dumps(half))
+    assert Certificate.load(f).events[2].to == Fraction(1, 2)
+    old = copy.deepcopy(d)
+    old["format"] = FORMAT_ASYNC_1
+    old["events"][2]["to"] = "5e-1"
+    old["events"][4]["to"] = " 1"
+    code, said = _certify(tmp_path, old)
+    assert code == 0, said
+    # n is the certifier's to compare with the start, before anything is built from it
+    big = copy.deepcopy(d)
+    big["n"], big["model"]["sigma"] = 300_000_000, "1/64"
+    code, said = _certify(tmp_path, big)
+    assert code == 1 and "n is 300000000 but initial holds 3 robots" in said
+
+
+def test_format_3_needs_a_versioned_algorithm_in_both_forms(tmp_path):
+    d = json.loads((DOCS / "certificates/async/dieudonne-petit-cas1-n3.json").read_text())
+    d["algorithm"] = "dieudonne-petit"
+    code, said = _certify(tmp_path, d)
+    assert code == 2 and "is not a versioned algorithm id" in said and len(said.splitlines()) == 1
+    d["format"] = FORMAT_ASYNC_1  # the older format names its algorithm unversioned: read, written as it was
+    assert _certify(tmp_path, d)[0] == 0
+    f = tmp_path / "old.json"
+    f.write_text(json.dumps(d))
+    c = Certificate.load(f)
+    assert c.format == FORMAT_ASYNC_1 and c.to_dict()["format"] == FORMAT_ASYNC_1
+    nd = json.loads((DOCS / "certificates/async/gather-r2-non-gathering-n3.json").read_text())
+    del nd["loop_start"]
+    code, said = _certify(tmp_path, nd)
+    assert code == 1 and "missing field 'loop_start'" in said, said
