@@ -25,6 +25,8 @@ as events, and the tests check that it is the SSYNC transition.
 """
 from __future__ import annotations
 
+import math
+
 import time
 from dataclasses import dataclass, replace
 from fractions import Fraction
@@ -267,6 +269,10 @@ def look_together(state: AsyncState, robots, frames, algorithm, kernel, detectio
     return state
 
 
+#: floats: the relative rounding a stop at the σ floor may carry (λ = σ/|d - q| computed, then λ·|d - q|)
+_FLOOR_SLACK = 1e-12
+
+
 def may_end(lam, d2, sigma, kernel) -> bool:
     """Whether a move may end at the fraction ``lam`` of a path of squared length
     ``d2`` under the floor ``sigma``: at its end, or after at least σ of a path
@@ -274,7 +280,11 @@ def may_end(lam, d2, sigma, kernel) -> bool:
     if lam == 1:
         return True
     s2 = sigma * sigma
-    return kernel.compare_sq(d2, s2) > 0 and kernel.compare_sq(lam * lam * d2, s2) >= 0
+    if not kernel.compare_sq(d2, s2) > 0:
+        return False
+    if not kernel.exact:  # floats: the floor's own λ = σ/|d - q| travels σ up to one rounding
+        return float(lam) * math.sqrt(float(d2)) >= float(sigma) * (1 - _FLOOR_SLACK)
+    return kernel.compare_sq(lam * lam * d2, s2) >= 0
 
 
 def move(state: AsyncState, robot: int, lam, end: bool, sigma, kernel) -> AsyncState:

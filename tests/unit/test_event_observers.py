@@ -224,3 +224,13 @@ def test_a_loop_under_crash_faults_refutes_no_progress_claim():
     r = gatherlab.simulate(n=3, seed=5, timing="async", crash=1, check_claims=True)
     assert r.outcome == "cycle detected" and r.cycle["kind"].startswith("fixed point")
     assert r.violations == []
+
+
+def test_float_stops_at_the_sigma_floor_play_on_the_event_core():
+    """In floats a stop at the σ floor (λ = σ/|d - q|) travels σ up to one
+    rounding: the event core takes it as the SSYNC engine does, and the runs
+    are the same execution."""
+    kw = dict(n=60, scheduler="fsync", movement="sigma", sigma="0.01", seed=0, max_instants=40)
+    a = gatherlab.simulate(engine="faithful", **kw)
+    b = gatherlab.simulate(engine="events", **kw)
+    assert a.outcome == b.outcome and a.final == b.final
