@@ -1217,8 +1217,9 @@ class AsyncSimulation:
                 if trajectory is not None and ev[0] == "move" and trajectory.keeps(e):
                     trajectory.add(e, now_at)
             gathered = self._gathered(state)
-            if not k.exact:
-                # float: no deciding by round-off (the same guard as the SSYNC engine's)
+            if not k.exact and between:
+                # float: no deciding by round-off (the same guard as the SSYNC engine's; with SSYNC as instants
+                # judged, as it is there, on the configurations between instants)
                 outcome = float_verdict(ev_.positions(state), k.rel_tol, ev_.on_one_point(state))
                 if outcome is not None:
                     break

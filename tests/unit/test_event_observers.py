@@ -234,3 +234,17 @@ def test_float_stops_at_the_sigma_floor_play_on_the_event_core():
     a = gatherlab.simulate(engine="faithful", **kw)
     b = gatherlab.simulate(engine="events", **kw)
     assert a.outcome == b.outcome and a.final == b.final
+
+
+def test_the_float_guard_judges_ssync_instants_between_instants():
+    """With SSYNC as instants the precision guard, as everything else, judges the
+    configurations between instants: the core stops where the SSYNC engine does,
+    with the same robots' positions (mid-instant it used to stop earlier, or call
+    a gathering that the SSYNC engine reaches precision exhausted)."""
+    cases = [dict(algorithm="centroid", movement="sigma", n=5, init="clusters", seed=13),
+             dict(algorithm="weighted-centre-of-gravity", movement="random", n=5, init="disk", seed=9),
+             dict(algorithm="sec-centre", movement="sigma", n=8, init="disk", seed=12)]
+    for kw in cases:
+        a = gatherlab.simulate(engine="faithful", scheduler="random", max_instants=80, **kw)
+        b = gatherlab.simulate(engine="events", scheduler="random", max_instants=80, **kw)
+        assert (a.outcome, a.final) == (b.outcome, b.final), kw
