@@ -207,7 +207,8 @@ def read_json(path, what: str, *, constants: bool = False):
 def integral(d: Decimal):
     """A JSON decimal that is a whole number (``1.0``, ``2e3``) as an int, else as it is:
     JSON Schema counts 1.0 as an integer."""
-    return int(d) if d.is_finite() and d == d.to_integral_value() else d
+    # (a decimal beyond MAX_DIGITS digits stays one: the readers refuse it in words, never build it)
+    return int(d) if d.is_finite() and abs(d.adjusted()) <= MAX_DIGITS and d == d.to_integral_value() else d
 
 
 def plain(value, convert=float):
@@ -234,7 +235,8 @@ def check_number_text(text: str, at: str) -> None:
     or that uses digits other than 0-9 (``int`` would accept full-width ones)."""
     where = f"coordinate{at}" if at else "number"
     m = _EXPONENT.search(text)
-    if m and abs(int(m.group(1)[:12])) > MAX_DIGITS:
+    exponent = m.group(1).lstrip("+-").lstrip("0") if m else ""  # (leading zeros say nothing)
+    if m and (len(exponent) > 12 or int(exponent or "0") > MAX_DIGITS):
         raise GatherlabError(f"{where}: the exponent of {text[:40]!r} is beyond ±{MAX_DIGITS}")
     if any(ch.isdigit() and not ("0" <= ch <= "9") for ch in text):
         raise GatherlabError(f"{where}: {text[:40]!r} has digits other than 0-9")

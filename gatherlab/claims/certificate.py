@@ -44,7 +44,7 @@ import jsonschema
 from jsonschema import Draft202012Validator
 
 from ..errors import GatherlabError
-from ..inputs import check_number_text, integral, load_json, parse_number, plain, read_text
+from ..inputs import MAX_DIGITS, check_number_text, integral, load_json, parse_number, plain, read_text
 
 __all__ = [
     "FORMAT_1",
@@ -76,6 +76,7 @@ Number = Fraction | int | str
 
 _EXACT = re.compile(r"-?[0-9]+(\.[0-9]+|/0*[1-9][0-9]*)?")
 _MESSAGE_WIDTH = 240
+_BIG_BITS = int(MAX_DIGITS * 3.3219280948873626)  # the bits of a number of MAX_DIGITS digits
 _BIG_INT_BITS = 2000  # fewer than 640 digits, the lowest limit Python allows: always printable
 
 
@@ -781,10 +782,15 @@ class Certificate:
                     raise _fail(source, path, str(e)) from None
             if isinstance(v, bool) or not isinstance(v, (str, int, float, Decimal)):
                 raise _fail(source, path, f"{_short_repr(v)[:40]} is not an exact number")
+            if isinstance(v, Decimal) and v.is_finite() and abs(v.adjusted()) > MAX_DIGITS:
+                raise _fail(source, path, f"the exponent of {str(v)[:40]!r} is beyond ±{MAX_DIGITS}")
             try:
-                return Fraction(repr(v)) if isinstance(v, float) else Fraction(v)
+                q = Fraction(repr(float(v))) if isinstance(v, float) else Fraction(v)
             except (ValueError, ZeroDivisionError, OverflowError):
                 raise _fail(source, path, f"{str(v)[:40]!r} is not an exact number") from None
+            if max(q.numerator.bit_length(), q.denominator.bit_length()) > _BIG_BITS:
+                raise _fail(source, path, f"an exact number with more than {MAX_DIGITS} digits")
+            return q
 
         def frame(f, path):
             if f is None:

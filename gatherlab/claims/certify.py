@@ -17,6 +17,7 @@ refused (format-1 files name unversioned algorithms: they were made with v1).
 from __future__ import annotations
 
 import math
+import operator
 
 import numpy as np
 
@@ -226,24 +227,33 @@ def _replays_itself(scheduler) -> bool:
 def _own_sets(scheduler, sets: list, n: int, bound, loop) -> None:
     """The sets of a registered deterministic scheduler, instant by instant. For a
     loop (``loop`` = (prefix length, length of the loop unrolled until its
-    relabelling is the identity)) the scheduler must state its period and the
-    unrolled loop be a whole number of periods: its sets then repeat with the
-    loop for ever, and the instants compared (the prefix and the unrolled loop
-    twice) show all of them."""
+    relabelling is the identity)) the scheduler must state its period: the sets
+    of the loop repeated and the scheduler's then both repeat with the lcm of the
+    two, and the instants compared (the prefix, then that lcm, at least the
+    unrolled loop twice) show all of them."""
     cls = SCHEDULERS[scheduler]
     try:
-        sched = make_scheduler(scheduler, n, np.random.default_rng(0),
-                               **({"fairness_bound": bound} if "fairness_bound" in getattr(cls, "options", ())
-                                  else {}))
-        period = getattr(sched, "period", None)
+        try:
+            sched = make_scheduler(scheduler, n, np.random.default_rng(0),
+                                   **({"fairness_bound": bound} if "fairness_bound" in getattr(cls, "options", ())
+                                      else {}))
+        except GatherlabError as e:
+            raise Invalid(f"the model's scheduler {scheduler} cannot be built for n = {n}: {e}") from None
         if loop is not None:
-            if not isinstance(period, int) or isinstance(period, bool) or period < 1:
+            start, length = loop
+            try:
+                period = operator.index(getattr(sched, "period", None))
+            except TypeError:
+                period = 0
+            if period < 1:
                 raise Invalid(f"the {scheduler} scheduler states no period: a loop cannot be shown to be its "
                               f"schedule for ever")
-            if loop[1] % period:
-                raise Invalid(f"the loop repeated until its relabelling is the identity is {loop[1]} instants, not a "
-                              f"whole number of the {scheduler} scheduler's period {period}: its repetition is not "
-                              f"that scheduler's schedule")
+            # the loop unrolled repeats with its length, the scheduler with its period: both with their lcm
+            span = lcm(length, period)
+            if span > _MAX_UNROLLED:
+                raise GatherlabError(f"the loop and the {scheduler} scheduler's period {period} repeat together "
+                                     f"every {span:,} instants, more than the {_MAX_UNROLLED:,} certify checks")
+            sets = sets[:start] + [sets[start + (t % length)] for t in range(max(span, 2 * length))]
         for t, a in enumerate(sets):
             want = {int(r) for r in sched.active(t)}
             if set(a) != want:

@@ -1217,11 +1217,13 @@ class AsyncSimulation:
                 if trajectory is not None and ev[0] == "move" and trajectory.keeps(e):
                     trajectory.add(e, now_at)
             gathered = self._gathered(state)
-            if not k.exact and between:
+            if not k.exact:
                 # float: no deciding by round-off (the same guard as the SSYNC engine's; with SSYNC as instants
-                # judged, as it is there, on the configurations between instants)
-                outcome = float_verdict(ev_.positions(state), k.rel_tol, ev_.on_one_point(state))
-                if outcome is not None:
+                # judged, as it is there, on the configurations between instants, but a position out of float
+                # range stops the run at once: no later move may compute with it)
+                verdict = float_verdict(ev_.positions(state), k.rel_tol, ev_.on_one_point(state))
+                if verdict is not None and (between or verdict == Outcome.RANGE):
+                    outcome = verdict
                     break
             # the visibility graph, after every move (SSYNC instants: at the instant's end, its moves being
             # simultaneous: a state with some of them made is no configuration of the execution)

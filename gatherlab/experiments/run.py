@@ -65,7 +65,8 @@ def build(spec: RunSpec, *, record: bool = False,
     if record:
         check_record(n)  # before the start is generated
     events = uses_events(spec)
-    limited = spec.visibility is not None or spec.crash is not None
+    crashes = bool(spec.crash)  # (--crash 0, or no robot@event: no crash faults)
+    limited = spec.visibility is not None or crashes
     if spec.check_claims:
         # SSYNC as instants (engine events, luminous robots) without faults: the SSYNC claims, on each
         # instant's Step; any other event run: the claims of events
@@ -73,7 +74,7 @@ def build(spec: RunSpec, *, record: bool = False,
         observers.append(ClaimMonitor(kernel, spec.multiplicity, n, capabilities(alg).claims,
                                       events=events and not instant_claims,
                                       faults=limited, invariants=capabilities(alg).invariants,
-                                      crashes=spec.crash is not None))
+                                      crashes=crashes))
     engine = async_engine(spec.engine, alg, kernel.exact, spec.multiplicity, limited=limited,
                           timing=Timing(spec.value("async_model") or "lc-atomic", spec.value("reads") or "atomic"),
                           needs_steps=any(o.needs_steps for o in observers)) \

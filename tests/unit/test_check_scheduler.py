@@ -530,11 +530,12 @@ def test_the_certifier_holds_a_registered_deterministic_scheduler_to_its_sets_fo
     right = register("test-rr-order", period=3, active=lambda t: order[t % 3])
     wrong = register("test-all", period=1, active=lambda t: [0, 1, 2])
     aperiodic = register("test-no-period", period=None, active=lambda t: order[t % 3])
-    odd = register("test-period-2", period=2, active=lambda t: order[t % 3])
+    wider = register("test-period-6", period=6, active=lambda t: order[t % 3])  # honest, not the least period
+    numpy_period = register("test-np-period", period=np.int64(3), active=lambda t: order[t % 3])
     boom = register("test-boom", period=3, active=lambda t: [][1])
     for bound in (None, 9):
         for name, verdict in ((right, "valid"), (wrong, "where the test-all scheduler activates [0, 1, 2]"),
-                              (aperiodic, "states no period"), (odd, "not a whole number")):
+                              (aperiodic, "states no period"), (wider, "valid"), (numpy_period, "valid")):
             cert = copy.deepcopy(base)
             cert["model"]["scheduler"], cert["model"]["fairness_bound"] = name, bound
             (tmp_path / "c.json").write_text(json.dumps(cert))

@@ -248,3 +248,33 @@ def test_the_float_guard_judges_ssync_instants_between_instants():
         a = gatherlab.simulate(engine="faithful", scheduler="random", max_instants=80, **kw)
         b = gatherlab.simulate(engine="events", scheduler="random", max_instants=80, **kw)
         assert (a.outcome, a.final) == (b.outcome, b.final), kw
+
+
+class _Far:
+    """Each robot heads to x = ±1e308 (its side of the centroid): finite, and overflowing any sum of two."""
+
+    requires = "none"
+    frame_invariant = False
+
+    def compute(self, view, kernel):
+        from gatherlab.algorithms.base import Decision
+        cx = sum(float(p[0]) for p in view.points) / len(view.points)
+        mx, my = float(view.points[view.me][0]), float(view.points[view.me][1])
+        return Decision((1e308 if mx >= cx else -1e308, my), "far", "away")
+
+
+def test_a_position_out_of_float_range_stops_an_instant_at_once():
+    """The float guard waits for an instant's end except for the range: a robot
+    out of float range ends the run before any later move computes with it."""
+    for seed in range(6):
+        r = gatherlab.simulate(n=10, seed=seed, algorithm=_Far(), frames="global", scheduler="fsync",
+                               movement="random", engine="events", max_instants=5)
+        assert r.outcome == "float range exceeded", (seed, r.outcome)
+
+
+def test_crash_0_is_no_crash_fault_for_the_claims():
+    """--crash 0 plans no crash: the claims are those of a fault-free run."""
+    kw = dict(n=4, seed=1, algorithm=_Stay(), timing="async", arithmetic="exact", check_claims=True)
+    free, zero = gatherlab.simulate(**kw), gatherlab.simulate(crash=0, **kw)
+    assert [v["claim"] for v in free.violations] == [v["claim"] for v in zero.violations] == ["gathering"]
+    assert free.parameters["claims_watched"] == zero.parameters["claims_watched"]
