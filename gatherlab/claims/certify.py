@@ -524,7 +524,7 @@ def certify(cert: Certificate) -> str:
     events by :func:`~gatherlab.claims.certify_async.check_async`."""
     if cert.events is not None:
         return check_async(cert.to_dict())
-    return check(cert.to_dict() | {"format": cert.format})
+    return check(cert.to_dict())
 
 
 def certify_file(path) -> tuple[bool, str]:

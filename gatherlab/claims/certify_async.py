@@ -36,11 +36,9 @@ from ..geometry.kernel import ExactKernel
 from ..inputs import check_number_text, check_robots
 from ..model.configuration import Configuration
 from ..model.view import detection_at_least
-from .certificate import (ASYNC_MODEL_KEYS, FORMAT_3, FORMAT_ASYNC_1, Certificate, CertificateFormatError,
-                          async_schema_error, certificate_schema, form)
+from .certificate import ASYNC_MODEL_KEYS, async_schema_error
 from .exact import Invalid, resolve_algorithm, exact, frame_allowed, frame_of, to_global, view_of
 
-FORMAT_ASYNC = FORMAT_3  # the one format; files of FORMAT_ASYNC_1 are read and upgraded
 ASYNC_CLAIMS = {
     "closure": "closure: a gathered state (every robot on one point, every robot under way headed there) stays so",
     "cas1": "Lemma cas1: once |MaxP| = 1, the maximal point stays unique and fixed",
@@ -61,19 +59,6 @@ def _num(v, what):
 
 MODEL_VALUES = {"frames": ("random", "chirality", "global", "fixed"), "movement": ("rigid", "non-rigid"),
                 "multiplicity": ("strong", "weak", "none")}
-MODEL_KEYS = ASYNC_MODEL_KEYS
-
-
-def is_async(cert) -> bool:
-    """Whether ``cert`` (a parsed file) is a certificate in the event form."""
-    return isinstance(cert, dict) and cert.get("format") in (FORMAT_ASYNC_1, FORMAT_3) and form(cert) == "async"
-
-
-def async_certificate_schema() -> dict:
-    """The event form of the one certificate schema (``certificate.schema.json``,
-    its ``async-certificate`` part), as a schema of its own."""
-    schema = certificate_schema()
-    return {"$schema": schema["$schema"], "$ref": "#/$defs/async-certificate", "$defs": schema["$defs"]}
 
 
 def _check_schema(cert) -> None:
@@ -176,10 +161,10 @@ def _setting(cert) -> _Setting:
     for key, allowed in MODEL_VALUES.items():
         if key in model and model[key] not in allowed:
             raise Invalid(f"model.{key} must be one of {', '.join(allowed)}, got {model[key]!r}")
-    unknown = sorted(set(model) - MODEL_KEYS)
+    unknown = sorted(set(model) - ASYNC_MODEL_KEYS)
     if unknown:  # a model this check does not replay (limited visibility, crashes, a misspelling) is no proof
         raise Invalid(f"model.{unknown[0][:40]} is not a model option ASYNC certificates are checked in (they "
-                      f"take {', '.join(sorted(MODEL_KEYS))})")
+                      f"take {', '.join(sorted(ASYNC_MODEL_KEYS))})")
     pos = [(_num(p[0], f"initial[{i}]"), _num(p[1], f"initial[{i}]")) if isinstance(p, list) and len(p) == 2
            else _bad(f"initial[{i}] is not a point") for i, p in enumerate(initial)]
     sig = model.get("sigma", [])
@@ -710,14 +695,3 @@ def _robot(v, n: int, i: int) -> int:
 
 def _bad(message):
     raise Invalid(message)
-
-
-def from_ssync(cert: dict) -> dict:
-    """An SSYNC non-gathering certificate (its JSON form) as the ASYNC execution
-    it is, in its JSON form: :meth:`Certificate.as_async
-    <gatherlab.claims.certificate.Certificate.as_async>`. Checked by
-    :func:`check_async` like any ASYNC certificate."""
-    try:
-        return Certificate.from_dict(cert, "the certificate").as_async().to_dict()
-    except CertificateFormatError as e:
-        raise GatherlabError(str(e)) from None

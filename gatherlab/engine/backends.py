@@ -179,8 +179,8 @@ class VectorBackend:
         self.path = algorithm.vectorized
         self.rel_tol = kernel.rel_tol
         self.frames, self.movement = frames, movement
-        # rigid moves: every λ is 1, every stop the destination (the same numbers, fewer array passes)
-        self.whole = type(movement).__name__ == "Rigid" and type(movement).__module__ == "gatherlab.policies.movement"
+        # a stop policy of whole moves: every stop the destination (the same numbers, fewer array passes)
+        self.whole = bool(getattr(movement, "whole", False))
 
     def start(self, config):
         if isinstance(config, np.ndarray):

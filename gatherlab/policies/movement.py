@@ -63,6 +63,8 @@ class StopPolicy:
     summary = ""
     options: tuple[str, ...] = ("sigma",)
     deterministic = True
+    #: every λ is 1: every robot reaches its destination (the vectorized move then skips the λ passes)
+    whole = False
 
     def __init__(self, sigma, n: int, kernel, key: int = 0):
         self.kernel = kernel
@@ -137,6 +139,7 @@ class StopPolicy:
 class Rigid(StopPolicy):
     summary = "every robot reaches its destination"
     options = ()
+    whole = True
 
     def stop(self, robot, q, d, t=0):
         return self.kernel.num(1)

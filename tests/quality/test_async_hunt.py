@@ -203,13 +203,13 @@ def test_every_ssync_loop_of_the_findings_is_an_async_loop():
     in docs/certificates, played as 1-ASYNC events, is a valid ASYNC loop."""
     import glob
 
-    from gatherlab.claims.certify_async import from_ssync
+    from gatherlab.claims.certificate import Certificate
 
     files = [f for f in sorted(glob.glob("docs/certificates/*.json"))
              if json.load(open(f)).get("kind") == "non-gathering"]
     assert len(files) >= 10
     for f in files:
-        a = from_ssync(json.load(open(f)))
+        a = Certificate.load(f).as_async().to_dict()
         assert a["model"]["k"] == 1
         assert check_async(a).startswith("valid: a fair ASYNC loop"), f
 
