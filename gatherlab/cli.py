@@ -445,7 +445,8 @@ def _pt(p) -> str:
               help="Frames the adversary may hand out: random (rotations and mirrors), chirality, global.")
 @_spec_option("multiplicity", default=DEFAULTS["multiplicity"])
 @_spec_option("force", default=False)
-@click.option("--fairness-bound", type=INT, default=None, help="No robot idles this many instants (default 2n).")
+@click.option("--fairness-bound", type=INT, default=None,
+              help="No robot idles this many instants (default 2n); --timing async: the option of --scheduler.")
 @click.option("--seed", type=INT, default=None, help="Seed of the search (default: drawn and reported).")
 @click.option("--budget", type=FLOAT, default=30.0, show_default=True, help="Seconds of search.")
 @click.option("--episodes", type=INT, default=None, help="Stop after this many episodes (reproducible counts).")
@@ -493,9 +494,10 @@ def _pt(p) -> str:
               help="f crash faults: random episodes (SSYNC as instants of events, or --timing async) in which f "
                    "robots crash at random events; the claims are of the correct robots.")
 @click.option("--scheduler", "hunt_scheduler", default=None,
-              help="A registered SSYNC scheduler (gatherlab schedulers) that chooses every instant's active "
-                   "robots in the random episodes; the adversary keeps the frames and the stops (default: the "
-                   "adversary chooses the robots too).")
+              help="A registered scheduler (gatherlab schedulers) that chooses every instant's active robots in "
+                   "the random SSYNC episodes, or every event with --timing async (which robot acts, the reads, how "
+                   "far a move goes); the adversary keeps the starts and the frames, and in SSYNC the stops "
+                   "(default: the adversary chooses everything).")
 @click.option("--json", "as_json", is_flag=True, help="Print the final table as one JSON object.")
 def hunt(algorithm, ns, movement, sigma, frames, multiplicity, force, fairness_bound, seed, budget, hunt_scheduler,
          episodes, max_steps, out_dir, overwrite, search, systematic_only, box, start_kind, depth, partial_depth,
@@ -513,11 +515,11 @@ def hunt(algorithm, ns, movement, sigma, frames, multiplicity, force, fairness_b
                                  f"--timing async only")
         return _hunt_async(algorithm, ns, movement, frames, seed, episodes, out_dir, k_async, k_fair, as_json,
                            timing, multiplicity, visibility, crash, async_model or "lc-atomic", reads or "atomic",
+                           hunt_scheduler, fairness_bound,
                            refused={"--systematic": systematic_only, "--lattice": lattice, "--from": seed_from,
                                     "--box": box, "--depth": depth, "--search": search != "auto",
-                                    "--stops": stops != "full", "--sigma": sigma, "--fairness-bound": fairness_bound,
-                                    "--executor": executor != "process", "--address": address,
-                                    "--scheduler": hunt_scheduler})
+                                    "--stops": stops != "full", "--sigma": sigma,
+                                    "--executor": executor != "process", "--address": address})
     for flag, given in (("--k", k_async), ("--k-fair", k_fair), ("--async-model", async_model), ("--reads", reads)):
         if given is not None:
             raise GatherlabError(f"{flag} applies to --timing async only")
@@ -553,7 +555,7 @@ def hunt(algorithm, ns, movement, sigma, frames, multiplicity, force, fairness_b
 
 
 def _hunt_async(algorithm, ns, movement, frames, seed, episodes, out_dir, k, k_fair, as_json, timing,
-                multiplicity, visibility, crash, async_model, reads, refused) -> None:
+                multiplicity, visibility, crash, async_model, reads, scheduler, fairness_bound, refused) -> None:
     """``hunt --timing async``: random ASYNC episodes (closure, loops), their certificates in OUT; for
     luminous robots also SSYNC, as instants of events."""
     bad = [name for name, given in refused.items() if given]
@@ -564,7 +566,8 @@ def _hunt_async(algorithm, ns, movement, frames, seed, episodes, out_dir, k, k_f
     rep = AsyncHunt(algorithm, parse_ns(ns), episodes=200 if episodes is None else episodes,
                     seed=0 if seed is None else seed, k=k, k_fair=k_fair, frames=frames, movement=movement,
                     instants=timing == "ssync", multiplicity=multiplicity or "strong", visibility=visibility,
-                    crash=crash, async_model=async_model, reads=reads).run()
+                    crash=crash, async_model=async_model, reads=reads, scheduler=scheduler,
+                    fairness_bound=fairness_bound).run()
     out = Path(out_dir)
     try:
         out.mkdir(parents=True, exist_ok=True)

@@ -254,7 +254,7 @@ def schema_valid(document) -> bool:
 
 # the ASYNC model options (the keys of the event form's model)
 ASYNC_MODEL_KEYS = {"timing", "k", "k_fair", "movement", "sigma", "multiplicity", "frames", "instants", "visibility",
-                    "crash", "async_model", "reads"}
+                    "crash", "async_model", "reads", "scheduler", "scheduler_options"}
 _EVENT_KEYS = {"look": {"look", "frame", "reads"}, "looks": {"looks", "frames"}, "compute": {"compute"},
                "move": {"move", "to", "end"}, "crash": {"crash"}}
 # fields of the event form whose own checks (in the certifier) say more than the schema
@@ -439,6 +439,8 @@ class Model:
     crash: int | None = None
     async_model: str | None = None
     reads: str | None = None
+    #: the event form: the options the scheduler that chose the events was built with
+    scheduler_options: dict | None = None
 
     def to_dict(self) -> dict:
         """The JSON form, σ as strings: with ``timing`` ``ssync``, the scheduler
@@ -451,7 +453,7 @@ class Model:
         if self.k_fair is not None:
             d["k_fair"] = self.k_fair
         d.update(common)
-        for key in ("instants", "visibility", "crash", "async_model", "reads"):
+        for key in ("instants", "visibility", "crash", "async_model", "reads", "scheduler", "scheduler_options"):
             v = getattr(self, key)
             if v is not None:
                 d[key] = _num_str(v) if isinstance(v, Fraction) else v
@@ -802,11 +804,12 @@ class Certificate:
         # (one σ for all: one per robot of the start; n itself is the certifier's to compare)
         sigma = tuple(num(v, ("model", "sigma", i)) for i, v in enumerate(sig)) if isinstance(sig, list) \
             else (num(sig, ("model", "sigma")),) * len(d["initial"])
-        model = Model(None, None, m.get("movement", "non-rigid"), sigma, m.get("multiplicity", "strong"),
+        model = Model(m.get("scheduler"), None, m.get("movement", "non-rigid"), sigma, m.get("multiplicity", "strong"),
                       m.get("frames", "random"), timing="async", k=m.get("k"), k_fair=m.get("k_fair"),
                       instants=m.get("instants"),
                       visibility=None if "visibility" not in m else num(m["visibility"], ("model", "visibility")),
-                      crash=m.get("crash"), async_model=m.get("async_model"), reads=m.get("reads"))
+                      crash=m.get("crash"), async_model=m.get("async_model"), reads=m.get("reads"),
+                      scheduler_options=m.get("scheduler_options"))
         events = []
         for i, e in enumerate(d["events"]):
             at = ("events", i)

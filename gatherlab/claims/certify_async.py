@@ -25,17 +25,21 @@ k-fair bounds when the model states them.
 """
 from __future__ import annotations
 
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 from fractions import Fraction
 from typing import Any
 
+import numpy as np
+
 from ..algorithms.base import capabilities, get_algorithm
-from ..engine.asynchrony import ASYNC_MODELS, READS, SPLIT_MODELS, Timing
+from ..engine.asynchrony import (ASYNC_MODELS, COMPUTING, MOVING, READS, SPLIT_MODELS, AsyncState, Phase,
+                                 Timing)
 from ..errors import GatherlabError
 from ..geometry.kernel import ExactKernel
 from ..inputs import check_number_text, check_robots
 from ..model.configuration import Configuration
 from ..model.view import detection_at_least
+from ..policies.schedulers import SCHEDULERS
 from .certificate import ASYNC_MODEL_KEYS, async_schema_error
 from .exact import Invalid, resolve_algorithm, exact, frame_allowed, frame_of, to_global, view_of
 
@@ -75,25 +79,137 @@ def check_async(cert: dict) -> str:
     then the claim or the loop judged on what the replay left."""
     s = _setting(cert)
     replay = _Replay(s)
+    own = _OwnEvents.of(s)
     events, n, L = s.events, s.n, s.loop_start
-    at_loop = None
+    at_loop = key_at_loop = None
     for i, ev in enumerate(events):
         if i == L:
             if replay.cm_move is not None:
                 raise Invalid(f"loop_start is event {i}, inside cm-atomic's one step of a Compute's end and its Move")
             at_loop = replay.snapshot()
+            key_at_loop = own.key() if own is not None else None
         if L is not None and _gathered(replay.pos, replay.phase, replay.crashed):
             raise Invalid(f"the state before event {i} is gathered (every robot on one point, every robot under "
                           f"way headed there)")
+        if own is not None and isinstance(ev, dict) and "crash" not in ev:
+            own.check(i, ev, replay)
         replay.event(i, ev)
     if s.kind == "non-gathering":
         if replay.cm_move is not None:
             raise Invalid(f"the events end inside cm-atomic's one step of robot {replay.cm_move}'s Compute's end "
                           f"and its Move")
         assert at_loop is not None
-        return _check_loop(cert, s.alg, n, at_loop, replay.snapshot(), replay.loop_ends, replay.partial_ends,
+        if own is not None:
+            own.repeats(key_at_loop, cert.get("permutation"), n)
+        said = _check_loop(cert, s.alg, n, at_loop, replay.snapshot(), replay.loop_ends, replay.partial_ends,
                            s.sigma, s.policy, s.k, s.k_fair, s.vis, replay.crashed, s.timing)
-    return _check_claim(cert, s, replay)
+    else:
+        said = _check_claim(cert, s, replay)
+    return said + _scheduler_words(s.scheduler, own)
+
+
+def _scheduler_words(name, own) -> str:
+    """What the certificate's scheduler adds to the answer."""
+    if name is None:
+        return ""
+    if own is not None:
+        return f"; every event is the one the {name} scheduler's own next() gives" + (
+            ", and the loop repeats its cycle_key()" if own.looped else "")
+    if getattr(SCHEDULERS.get(name), "any_fair", False):
+        return f"; found under the {name} scheduler, which stands for any fair schedule"
+    return (f"; found under the {name} scheduler, whose choices are not re-checked (it is not a registered "
+            f"deterministic ASYNC scheduler): the execution stands on its own in the model")
+
+
+class _OwnEvents:
+    """A registered deterministic ASYNC scheduler named by the certificate: its own
+    ``next`` (built with the certificate's ``scheduler_options``) is asked for every
+    event, on the state the certifier's replay has reached, and must give the
+    certificate's (the adversary's frames aside): the one piece of a scheduler's
+    code a check runs, as the SSYNC certifier runs a deterministic scheduler's
+    ``active(t)``. A loop must then repeat the scheduler's ``cycle_key()`` under
+    the identity relabelling, so that the scheduler, deterministic, repeats it for
+    ever."""
+
+    def __init__(self, name: str, sched):
+        self.name, self.sched, self.looped = name, sched, False
+
+    @classmethod
+    def of(cls, s: "_Setting") -> "_OwnEvents | None":
+        name = s.scheduler
+        sc = SCHEDULERS.get(name) if isinstance(name, str) else None
+        if sc is None:
+            return None
+        if "async" not in getattr(sc, "timings", ()):
+            raise Invalid(f"the model's scheduler {name} has no ASYNC side (its timings: "
+                          f"{', '.join(getattr(sc, 'timings', ()))})")
+        takes = tuple(getattr(sc, "event_options", ()))
+        extra = sorted(set(s.scheduler_options) - set(takes))
+        if extra:
+            raise Invalid(f"model.scheduler_options.{extra[0][:40]} is not an ASYNC option of scheduler {name} (it "
+                          f"takes {', '.join(takes) or 'none'})")
+        if not getattr(sc, "deterministic", False):
+            return None
+        try:
+            sched = sc.create_events(s.n, np.random.default_rng(0), timing=s.timing, palette=s.lights,
+                                     rigid=s.rigid, kernel=ExactKernel(), **s.scheduler_options)
+        except GatherlabError as e:
+            raise Invalid(f"the model's scheduler {name} cannot be built for n = {s.n}: {e}") from None
+        except Exception as e:  # noqa: BLE001 - the scheduler's own code: one line, never a traceback
+            raise GatherlabError(f"the model's scheduler {name} raised {type(e).__name__}: {str(e)[:120]}") from None
+        return cls(name, sched)
+
+    def key(self):
+        return self._call(lambda: getattr(self.sched, "cycle_key", lambda: None)())
+
+    def _call(self, f):
+        try:
+            return f()
+        except GatherlabError:
+            raise
+        except Exception as e:  # noqa: BLE001 - the scheduler's own code: one line, never a traceback
+            raise GatherlabError(f"the model's scheduler {self.name} raised {type(e).__name__}: "
+                                 f"{str(e)[:120]}") from None
+
+    def check(self, i: int, ev: dict, replay: "_Replay") -> None:
+        self.sched.crashed = set(replay.crashed)
+        want = self._call(lambda: self.sched.next(replay.engine_state(), list(replay.s.sigma), replay.kern))
+        if want is None:
+            raise Invalid(f"event {i}: the {self.name} scheduler gives no event here")
+        kind = next((k for k in ("looks", "look", "compute", "move") if k in ev), None)
+        same = isinstance(want, tuple) and len(want) >= 2 and want[0] == kind
+        if same and kind == "looks":
+            same = sorted(int(r) for r in want[1]) == sorted(ev["looks"]) if isinstance(ev["looks"], list) else False
+        elif same:
+            same = int(want[1]) == ev[kind]
+            if same and kind == "look":
+                reads = {int(r): c for r, c in (want[2] if len(want) > 2 else {}).items()}
+                given = ev.get("reads") or {}
+                same = isinstance(given, dict) and reads == {int(r): c for r, c in given.items()
+                                                             if isinstance(r, str) and r.isdigit()}
+            if same and kind == "move":
+                same = Fraction(want[2]) == _num(ev.get("to"), f"event {i}'s fraction") and bool(want[3]) == ev.get(
+                    "end")
+        if not same:
+            raise Invalid(f"event {i} is {_said(ev)} where the {self.name} scheduler gives {str(want)[:80]}")
+
+    def repeats(self, key_at_loop, perm, n: int) -> None:
+        if getattr(self.sched, "cycle_key", None) is None:
+            raise Invalid(f"the {self.name} scheduler states no cycle_key(): a loop cannot be shown to be its "
+                          f"schedule for ever")
+        if perm != list(range(n)):
+            raise Invalid(f"under the deterministic {self.name} scheduler a loop must map every robot onto itself "
+                          f"(it schedules robots by name): the permutation is {str(perm)[:60]}")
+        now = self.key()
+        if now != key_at_loop:
+            raise Invalid(f"the {self.name} scheduler's cycle_key() is {str(now)[:40]} after the loop and "
+                          f"{str(key_at_loop)[:40]} at its start: the scheduler does not repeat it")
+        self.looped = True
+
+
+def _said(ev: dict) -> str:
+    """An event in an answer."""
+    return str({k: v for k, v in ev.items() if k not in ("frame", "frames")})[:80]
 
 
 @dataclass
@@ -118,6 +234,8 @@ class _Setting:
     colours: list | None
     timing: Timing
     instants: bool
+    scheduler: str | None = None
+    scheduler_options: dict = field(default_factory=dict)
 
 
 def _setting(cert) -> _Setting:
@@ -226,8 +344,11 @@ def _setting(cert) -> _Setting:
     if instants:  # (connectivity is of configurations: at an instant's end)
         _check_instants(events, n, L, complete=kind == "non-gathering" or claim == "connectivity"
                         or str(claim or "").startswith("invariant-"))
+    if model.get("scheduler_options") is not None and "scheduler" not in model:
+        raise Invalid("model.scheduler_options without model.scheduler")
     return _Setting(kind, alg, n, pos, events, L, model.get("movement") == "rigid", sigma, detection,
-                    model.get("frames", "random"), vis, k, k_fair, f, lights, colours, timing, instants)
+                    model.get("frames", "random"), vis, k, k_fair, f, lights, colours, timing, instants,
+                    model.get("scheduler"), dict(model.get("scheduler_options") or {}))
 
 
 class _Replay:
@@ -253,6 +374,17 @@ class _Replay:
         self.instant_start = list(self.pos)
         self.loop_ends: set = set()
         self.partial_ends: list = []
+        self.decisions: list = [None] * n         # each robot's decision at its last Look (for a scheduler's next)
+        self.cycles: list = [0] * n
+
+    def engine_state(self) -> AsyncState:
+        """The replay's state as a scheduler's ``next`` reads it (the contract's
+        :class:`~gatherlab.engine.asynchrony.AsyncState`)."""
+        robots = tuple(Phase(cycles=c) if ph is None else Phase(COMPUTING if comp else MOVING, ph[0], ph[1], ph[2],
+                                                                  d, c)
+                       for ph, comp, d, c in zip(self.phase, self.computing, self.decisions, self.cycles))
+        return AsyncState(Configuration(tuple(self.pos)), robots,
+                          None if self.colours is None else tuple(self.colours))
 
     def snapshot(self) -> tuple:
         """The whole state a loop must repeat (the similarity is applied to it)."""
@@ -370,6 +502,7 @@ class _Replay:
             else:
                 self.colours[r] = d.colour
         self.computing[r] = s.timing.split
+        self.decisions[r] = d
         target = sources[d.target] if isinstance(d.target, int) else to_global(d.target, before[r], frame)
         self.phase[r] = (before[r], (Fraction(target[0]), Fraction(target[1])), Fraction(0))
         for q in range(n):
@@ -411,6 +544,7 @@ class _Replay:
                 self.partial_ends.append((i, r, lam * lam * d2))
         self.pos[r] = t if lam == 1 else (q[0] + lam * (t[0] - q[0]), q[1] + lam * (t[1] - q[1]))
         self.phase[r] = None if end else (q, t, lam)
+        self.cycles[r] += bool(end)
         if end and in_loop:
             self.loop_ends.add(r)
 

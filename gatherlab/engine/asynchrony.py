@@ -931,7 +931,7 @@ class InstantEvents:
 _KINDS = {"look": (2, 3), "compute": (2,), "looks": (2,), "move": (4,)}
 
 
-def _well_formed(ev, n: int, e: int, scheduler) -> None:
+def well_formed(ev, n: int, e: int, scheduler) -> None:
     """An event as the contract states it (the engine then checks that the model allows it)."""
     def robot(r) -> bool:
         return isinstance(r, (int, np.integer)) and not isinstance(r, bool) and 0 <= r < n
@@ -1141,7 +1141,7 @@ class AsyncSimulation:
                 outcome = Outcome.GATHERED if gathered_at is not None else Outcome.BUDGET
                 break
             if not self._trusted:
-                _well_formed(ev, self.initial.n, e, self.scheduler)
+                well_formed(ev, self.initial.n, e, self.scheduler)
             self.played.append(ev)
             state_before = state
             group = ev[1] if ev[0] == "looks" else (ev[1],)

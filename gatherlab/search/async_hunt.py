@@ -30,11 +30,12 @@ from ..algorithms.base import capabilities, check_detection, get_algorithm
 from ..claims.certify import Invalid
 from ..claims.certificate import FORMAT_3
 from ..claims.certify_async import check_async
-from ..engine.asynchrony import (LC_ATOMIC, AsyncState, KBound, Phase, Timing, compute, look, look_together,
-                                 draw_reads, may_end, move)
+from ..engine.asynchrony import (LC_ATOMIC, AsyncState, KBound, Phase, Timing, well_formed, compute, draw_reads,
+                                 look, look_together, may_end, move, read_options)
 from ..errors import GatherlabError
 from ..geometry.kernel import ExactKernel, exact_str
 from ..model.configuration import Configuration
+from ..policies.schedulers import SCHEDULERS
 from ..model.visibility import bottleneck2, check_visibility, components, sqrt_up
 from .adversary import make_frame, palette
 from .against import claims_of
@@ -126,7 +127,8 @@ def episode(alg, n: int, rng, *, frames: str = "random", rigid: bool = False, si
             k: int | None = None, detection: str = "strong", max_events: int = 400,
             claims=("closure",), k_fair: int | None = None, instants: bool = False,
             visibility: Fraction | None = None, crash: int | None = None,
-            timing: Timing = LC_ATOMIC, invariants=()) -> tuple[dict | None, int, bool]:
+            timing: Timing = LC_ATOMIC, invariants=(), scheduler: str | None = None,
+            options: dict | None = None) -> tuple[dict | None, int, bool]:
     """One episode: (a certificate of a broken claim, or None; the events played;
     whether it stopped because its numbers grew past :data:`MAX_BITS`).
 
@@ -145,7 +147,15 @@ def episode(alg, n: int, rng, *, frames: str = "random", rigid: bool = False, si
     choice, drawn at random); in cm-atomic and move-atomic every move is one event.
     ``invariants``: the algorithm's own (:class:`~gatherlab.algorithms.base.Invariant`),
     checked after every move (with SSYNC as instants, after every instant, from
-    the instant's start)."""
+    the instant's start).
+    ``scheduler``: a registered scheduler's ASYNC side (built with ``options``)
+    chooses every event — which robot acts, the reads of its Look, how far a move
+    goes; the adversary keeps the start, the frames and the crashes. Each event is
+    checked against the model as the engine checks it (a refused one is a one-line
+    error naming the event). A loop under a deterministic scheduler is kept only
+    where its ``cycle_key()`` repeats too and the relabelling is the identity, so
+    that the scheduler repeats the loop for ever; one without ``cycle_key`` is
+    searched for safety breaks only."""
     shape = sorted(SHAPES)[int(rng.integers(len(SHAPES)))]
     start = hunt_start(shape, n, rng)
     if visibility is not None:
@@ -160,6 +170,12 @@ def episode(alg, n: int, rng, *, frames: str = "random", rigid: bool = False, si
     # crash faults (none drawn without them, so fault-free episodes stay what they were)
     doomed = [int(r) for r in rng.permutation(n)[:crash]] if crash else []
     crash_at = sorted((int(rng.integers(4 * n)), r) for r in doomed)
+
+    sched = None if scheduler is None else _build(scheduler, n, rng, timing, lights, rigid, options or {})
+    if sched is not None:
+        sched.crashed = crashed  # the contract: the run keeps the scheduler's crashed set
+    deterministic = scheduler is not None and bool(getattr(SCHEDULERS[scheduler], "deterministic", False))
+    key_of = getattr(sched, "cycle_key", None) if deterministic else None
 
     def gath(st) -> bool:
         return st.gathered(K, crashed)
@@ -180,7 +196,8 @@ def episode(alg, n: int, rng, *, frames: str = "random", rigid: bool = False, si
 
     ctx = dict(alg=alg, n=n, bounds={"k": k, **({"k_fair": k_fair} if k_fair is not None else {})}, rigid=rigid,
                sigma=sigma, detection=detection, frames=frames, shape=shape, start=start, colours=colours0,
-               instants=instants, visibility=visibility, crash=crash, timing=timing)
+               instants=instants, visibility=visibility, crash=crash, timing=timing, scheduler=scheduler,
+               options=options)
     kb = KBound(n, k, k_fair)
     # limited visibility: a connected visibility graph must stay connected (for the algorithms that claim it)
     linked = visibility is not None and "connectivity" in claims and components(start, visibility) == 1
@@ -189,13 +206,16 @@ def episode(alg, n: int, rng, *, frames: str = "random", rigid: bool = False, si
     events: list[dict] = []
     one = Fraction(1)
     window = None  # once gathered with nobody under way: 3n more events, closure's test
-    loops = "non-gathering" in claims and frames in ("random", "chirality")
+    loops = "non-gathering" in claims and frames in ("random", "chirality") and not (deterministic and key_of is None)
     seen: dict = {}          # canonical form -> [(event index, state, k-bound counters)]
     last_end = [-1] * n      # the last event at which each robot ended a cycle
     partial: list = []       # events at which a move ended part-way
     gathered_at: list = []   # events before which the state was gathered
     crash_events: list = []  # events that crashed a robot
     watched = state.config   # the configuration the invariants were last checked on
+    sigmas = [sigma] * n
+    cm_next: int | None = None  # cm-atomic under a scheduler: the robot whose whole move must come next
+    ev: tuple = ()
     for _ in range(max_events):
         while crash_at and crash_at[0][0] <= len(events) and not (instants and queue):  # a crash, between instants
             r = crash_at.pop(0)[1]
@@ -217,14 +237,18 @@ def episode(alg, n: int, rng, *, frames: str = "random", rigid: bool = False, si
                 # move ending part-way only in a loop that does not shrink
                 s2 = scale2(compose(inverse(form[1]), oform[1])) if form[1] is not None and oform[1] is not None \
                     else None
+                if key_of is not None and counts[2] != key_of():  # a deterministic scheduler: it must repeat too
+                    continue
                 if t0 <= min(last_end[i] for i in range(n) if i not in crashed) and not any(
                         g >= t0 for g in gathered_at + crash_events) and not (
                         visibility is not None and s2 is not None and s2 != 1) and not (
                         partial and partial[-1] >= t0 and s2 is not None and s2 < 1):
                     found = state_similarity(old, oform, state, form, crashed)
+                    if found is not None and key_of is not None and list(found[1]) != list(range(n)):
+                        found = None  # (its events are the robots' by name: a relabelled loop is not its repeat)
                     if found is not None and _loop_ok(found, old, counts, state, kb, n, k, frames, t0, partial):
                         return _certificate(ctx, events, None, "non-gathering", loop=(t0, *found)), len(events), False
-            seen.setdefault(form[0], []).append((t, state, form, kb.counters()))
+            seen.setdefault(form[0], []).append((t, state, form, (*kb.counters(), key_of and key_of())))
         if window is None and gath(state) and state.all_idle:
             window = 3 * n
         if window is not None:
@@ -243,11 +267,25 @@ def episode(alg, n: int, rng, *, frames: str = "random", rigid: bool = False, si
                     return found_cert, len(events), False
                 continue
             r = item[1]
+        elif sched is not None:  # the scheduler's event; the adversary's frames
+            ev = _next(sched, scheduler, state, sigmas, n, len(events), crashed, kb, timing, cm_next, lights, rigid)
+            if ev is None:
+                return None, len(events), False
+            r, cm_next = int(ev[1]) if ev[0] != "looks" else int(ev[1][0]), None
+            if ev[0] == "looks":
+                group = tuple(sorted(int(s) for s in ev[1]))
+                for s in group:
+                    kb.looked(state, s)
+                state, found_cert = together(state, group)
+                if found_cert is not None:
+                    return found_cert, len(events), False
+                continue
         else:
             able = [r for r in range(n) if r not in crashed and (state.robots[r].moving or kb.may_look(state, r))]
             r = able[int(rng.integers(len(able)))]
         gathered = gath(state)
-        if lights and not instants and timing.joint_looks and not state.robots[r].moving and rng.random() < 0.25:
+        if sched is None and lights and not instants and timing.joint_looks and not state.robots[r].moving and \
+                rng.random() < 0.25:
             # lights: idle robots may look together, each seeing the others' old lights (SSYNC's Look, in ASYNC)
             group = tuple(sorted([r] + [s for s in range(n) if s != r and s not in crashed
                                         and not state.robots[s].moving
@@ -263,8 +301,9 @@ def episode(alg, n: int, rng, *, frames: str = "random", rigid: bool = False, si
             spec = fixed.setdefault(r, frames_of[int(rng.integers(len(frames_of)))]) if frames == "fixed" else \
                 frames_of[int(rng.integers(len(frames_of)))]
             kb.looked(state, r)
-            # a light being changed: the adversary picks what is read
-            reads = draw_reads(state, r, lights, timing.reads, rng) if lights and timing.reads != "atomic" else {}
+            # a light being changed: the adversary (or the scheduler) picks what is read
+            reads = (dict(ev[2]) if len(ev) > 2 else {}) if sched is not None else draw_reads(
+                state, r, lights, timing.reads, rng) if lights and timing.reads != "atomic" else {}
             state = look(state, r, make_frame(state.config.positions[r], spec), alg, K, detection, visibility,
                          split=timing.split, reads=reads)
             events.append({"look": r, "frame": {"cos": str(spec[0]), "sin": str(spec[1]), "scale": "1",
@@ -277,14 +316,19 @@ def episode(alg, n: int, rng, *, frames: str = "random", rigid: bool = False, si
         if state.robots[r].computing:  # the end of its Compute: its new light shown (cm-atomic: and its move)
             state = compute(state, r)
             events.append({"compute": r})
+            if sched is not None and timing.model == "cm-atomic":
+                cm_next = r  # its whole move is the scheduler's next event
+                continue
             if timing.model != "cm-atomic":
                 continue
         ph = state.robots[r]
         d2 = K.sq_dist(ph.origin, ph.target)
         whole = instants or timing.atomic_moves  # every move one event, ending the cycle
-        crossing = [] if whole else _on_path(state, r)
-        u = rng.random()
-        if whole and not (rigid or d2 <= sigma * sigma) and u >= 0.5:  # a stop in one event: σ or beyond
+        crossing = [] if whole or sched is not None else _on_path(state, r)
+        u = rng.random() if sched is None else 0.0
+        if sched is not None:  # the scheduler's move (checked by _next against the model)
+            lam, end = ev[2], bool(ev[3])
+        elif whole and not (rigid or d2 <= sigma * sigma) and u >= 0.5:  # a stop in one event: σ or beyond
             lam = Fraction(int(rng.integers(1, 65)), 64)
             lam = lam if may_end(lam, d2, sigma, K) else one
             end = True
@@ -324,6 +368,77 @@ def episode(alg, n: int, rng, *, frames: str = "random", rigid: bool = False, si
     return None, len(events), False
 
 
+def _build(name: str, n: int, rng, timing: Timing, lights, rigid: bool, options: dict):
+    """The registered scheduler's ASYNC side for one episode, its stream drawn from the episode's."""
+    try:
+        return SCHEDULERS[name].create_events(n, np.random.default_rng(int(rng.integers(2 ** 63))), timing=timing,
+                                              palette=lights, rigid=rigid, kernel=K, **options)
+    except GatherlabError:
+        raise
+    except Exception as e:  # noqa: BLE001 - a scheduler's code: one line, never a traceback
+        raise GatherlabError(f"scheduler {name} raised {type(e).__name__} when built for n = {n}: "
+                             f"{str(e)[:120]}") from None
+
+
+def _next(sched, name: str, state: AsyncState, sigmas, n: int, e: int, crashed, kb: KBound, timing: Timing,
+          cm_next, lights, rigid: bool):
+    """The scheduler's next event, checked against the model as the engine checks
+    a scheduler's event (its form, a robot that may act so, the k bounds, the
+    reads its light allows, the one step of cm-atomic, whole moves where the model
+    makes them one event, rigid moves): a refused one is a one-line error."""
+    try:
+        ev = sched.next(state, sigmas, K)
+    except GatherlabError as err:
+        raise GatherlabError(f"event {e}: scheduler {name}: {err}") from None
+    except Exception as err:  # noqa: BLE001 - a scheduler's code: one line, never a traceback
+        raise GatherlabError(f"event {e}: scheduler {name} raised {type(err).__name__}: {str(err)[:120]}") from None
+    if ev is None:
+        return None
+    well_formed(ev, n, e, sched)
+
+    def refuse(why: str):
+        raise GatherlabError(f"event {e}: scheduler {name} gave {str(ev)[:60]}, which the model refuses: {why}")
+
+    group = tuple(ev[1]) if ev[0] == "looks" else (ev[1],)
+    if any(r in crashed for r in group):
+        refuse("a crashed robot never acts again")
+    if cm_next is not None and not (ev[0] == "move" and ev[1] == cm_next):
+        refuse(f"in cm-atomic the end of robot {cm_next}'s Compute and its whole Move are one step")
+    if ev[0] in ("look", "looks"):
+        if ev[0] == "looks" and not timing.joint_looks:
+            refuse(f"robots look at the same instant only in lc-atomic (the model is {timing.model})")
+        for r in group:
+            if state.robots[r].moving:
+                refuse(f"robot {r} is in a cycle (it looks only when idle)")
+            if not kb.may_look(state, r):
+                refuse(f"robot {r}'s Look breaks the k bounds")
+        if len(ev) > 2:
+            reads = ev[2]
+            if not isinstance(reads, dict):
+                refuse("a Look's reads are a dict robot -> colour")
+            for s2, c in reads.items():
+                if s2 == ev[1] or not 0 <= s2 < n or c not in read_options(state, s2, lights or (), timing.reads):
+                    refuse(f"robot {s2}'s light cannot read as {str(c)[:30]!r} with {timing.reads} reads")
+        return ev
+    r, ph = ev[1], state.robots[ev[1]]
+    if ev[0] == "compute":
+        if not (timing.split and ph.computing):
+            refuse(f"robot {r} is not computing" if timing.split else
+                   f"a Compute ends at its Look in {timing.model}")
+        return ev
+    lam = ev[2]
+    if isinstance(lam, bool) or not isinstance(lam, (int, Fraction, np.integer)):
+        refuse("an exact move's fraction is a whole number or a Fraction")
+    if not ph.moving or ph.computing:
+        refuse(f"robot {r} is not under way" if not ph.moving else f"robot {r}'s Compute has not ended")
+    d2 = K.sq_dist(ph.origin, ph.target)
+    if timing.atomic_moves and (ph.done != 0 or not ev[3]):
+        refuse(f"in {timing.model} a Move is one event, from the start of its path to its end")
+    if rigid and bool(ev[3]) and lam != 1 and d2 != 0:
+        refuse("with rigid moves a move ends only at its destination")
+    return ev
+
+
 def _loop_ok(found, old, counts, state, kb, n, k, frames, t0, partial) -> bool:
     """What the certifier checks beyond the similarity of the two states: no
     reflection under chirality, the bounds' counters carried over, and moves
@@ -331,7 +446,7 @@ def _loop_ok(found, old, counts, state, kb, n, k, frames, t0, partial) -> bool:
     sim, perm = found
     if frames == "chirality" and sim[1]:
         return False
-    starts, since = counts
+    starts, since = counts[0], counts[1]
     if k is not None and any(old.robots[r].moving and any(starts[r][s] != kb.starts[perm[r]][perm[s]]
                                                           for s in range(n)) for r in range(n)):
         return False
@@ -343,7 +458,8 @@ def _loop_ok(found, old, counts, state, kb, n, k, frames, t0, partial) -> bool:
 def _certificate(ctx: dict, events, r, claim, loop=None) -> dict:
     """The certificate of what an episode found; ``ctx`` is the episode's model
     and start."""
-    body = {k: v for k, v in ctx.items() if k not in ("colours", "instants", "visibility", "crash", "timing")}
+    body = {k: v for k, v in ctx.items() if k not in ("colours", "instants", "visibility", "crash", "timing",
+                                                      "scheduler", "options")}
     cert = _certificate_body(**body, events=events, r=r, claim=claim, loop=loop)
     if ctx["colours"] is not None:
         cert["colours"] = list(ctx["colours"])
@@ -354,6 +470,10 @@ def _certificate(ctx: dict, events, r, claim, loop=None) -> dict:
         cert["model"]["visibility"] = exact_str(ctx["visibility"])
     if ctx["crash"]:
         cert["model"]["crash"] = ctx["crash"]
+    if ctx["scheduler"] is not None:  # the scheduler that chose the events, with the options it was built with
+        cert["model"]["scheduler"] = ctx["scheduler"]
+        if ctx["options"]:
+            cert["model"]["scheduler_options"] = dict(ctx["options"])
     return cert
 
 
@@ -393,7 +513,8 @@ class AsyncHunt:
     def __init__(self, algorithm, ns, *, episodes: int = 200, seed: int = 0, k: int | None = None,
                  frames: str = "random", movement: str = "non-rigid", max_events: int = 400,
                  k_fair: int | None = None, instants: bool = False, multiplicity: str = "strong",
-                 visibility=None, crash: int | None = None, async_model: str = "lc-atomic", reads: str = "atomic"):
+                 visibility=None, crash: int | None = None, async_model: str = "lc-atomic", reads: str = "atomic",
+                 scheduler: str | None = None, fairness_bound: int | None = None):
         self.alg = get_algorithm(algorithm)
         self.timing = Timing(async_model, reads)
         if reads != "atomic" and not capabilities(self.alg).luminous:
@@ -440,8 +561,48 @@ class AsyncHunt:
                                      "ends, which the bounds would have to wait for)")
             self.claims = tuple(c for c in self.claims if c != "cas1")  # Algorithm 1's lemma is fault-free
         self.crash = crash
+        self.unlooped = False
+        self.scheduler, self.options = scheduler, self._scheduler_options(scheduler, k, k_fair, fairness_bound)
         if self.visibility is not None:  # Lemma cas1 is a claim of robots that see everything
             self.claims = tuple(c for c in self.claims if c != "cas1")
+
+    def _scheduler_options(self, name, k, k_fair, fairness_bound) -> dict:
+        """The options a registered scheduler's ASYNC side is built with: the hunt's
+        --k, --k-fair and --fairness-bound, each only for a scheduler that reads it."""
+        given = {"k": k, "k_fair": k_fair, "fairness_bound": fairness_bound}
+        if name is None:
+            if fairness_bound is not None:
+                raise GatherlabError("--fairness-bound in an ASYNC hunt is an option of --scheduler (the hunt's own "
+                                     "adversary keeps no bound: its loops are fair by their cycles)")
+            return {}
+        if name not in SCHEDULERS:
+            raise GatherlabError(f"unknown scheduler {name!r} (gatherlab schedulers lists them)")
+        cls = SCHEDULERS[name]
+        if "async" not in cls.timings:
+            raise GatherlabError(f"scheduler {name} has no ASYNC side (its timings: {', '.join(cls.timings)})")
+        if self.instants:
+            raise GatherlabError("--scheduler in this hunt chooses ASYNC events; SSYNC instants of luminous robots, "
+                                 "limited visibility or crash faults are drawn by the hunt (give --timing async)")
+        takes = tuple(getattr(cls, "event_options", ()))
+        for opt, v in given.items():
+            if v is not None and opt not in takes:
+                raise GatherlabError(f"--{opt.replace('_', '-')} is not an ASYNC option of scheduler {name} (it "
+                                     f"takes {', '.join(takes) or 'none'})")
+        if "events" in takes:
+            raise GatherlabError(f"scheduler {name} replays given events: certify or replay them instead of "
+                                 f"hunting")
+        options = {o: v for o, v in given.items() if v is not None}
+        check = getattr(cls, "check_events", None)
+        if check is not None:
+            for n in self.ns:
+                check(n, **options)
+        probe = _build(name, self.ns[0], np.random.default_rng(0), self.timing, capabilities(self.alg).palette,
+                       self.rigid, options)
+        if getattr(cls, "deterministic", False) and getattr(probe, "cycle_key", None) is None:
+            # its loops could not be shown to be its schedule for ever: safety breaks only
+            self.claims = tuple(c for c in self.claims if c != "non-gathering")
+            self.unlooped = True
+        return options
 
     def run(self) -> dict:
         found: dict = {}
@@ -454,7 +615,7 @@ class AsyncHunt:
                                        max_events=self.max_events, claims=self.claims, k_fair=self.k_fair,
                                        instants=self.instants, detection=self.detection,
                                        visibility=self.visibility, crash=self.crash, timing=self.timing,
-                                       invariants=self.invariants)
+                                       invariants=self.invariants, scheduler=self.scheduler, options=self.options)
                 events += played
                 too_large += large
                 if cert is not None and (cert["claim"], n) not in found:
@@ -476,7 +637,11 @@ class AsyncHunt:
         said = {c: "a loop that never gathers (certificate)" if c == "non-gathering" else
                 f"{names[c]} broken (certificate)" for c in self.claims}
         t = self.timing
-        kind = "SSYNC episodes (instants played as events)" if self.instants else f"ASYNC episodes ({t.words})"
+        kind = "SSYNC episodes (instants played as events)" if self.instants else f"ASYNC episodes ({t.words})" + (
+            "" if self.scheduler is None else f" whose events scheduler {self.scheduler} chooses" + (
+                f" ({', '.join(f'{o} = {v}' for o, v in self.options.items())})" if self.options else "") + (
+                " (no loops searched: a deterministic scheduler without cycle_key() cannot be shown to repeat one)"
+                if self.unlooped else ""))
         lit = (" with random initial lights" if capabilities(self.alg).luminous else "") + (
             f" with visibility V = {exact_str(self.visibility)} (each start scaled so that its visibility graph is "
             f"connected, its longest needed link just within V)" if self.visibility is not None else "") + (
@@ -495,5 +660,6 @@ class AsyncHunt:
                  for v in volume]
         return {"algorithm": self.alg.name, "timing": "ssync" if self.instants else "async",
                 **({} if self.instants else {"async_model": t.model, "reads": t.reads}),
+                **({} if self.scheduler is None else {"scheduler": self.scheduler, "scheduler_options": self.options}),
                 "seed": self.seed, "claims": list(self.claims),
                 "volume": volume, "words": words, "found": {f"{c}-n{n}": cert for (c, n), cert in found.items()}}

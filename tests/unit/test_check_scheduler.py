@@ -479,7 +479,7 @@ def test_a_registered_scheduler_runs_in_the_hunt_and_its_certificates_are_checke
     ok, words = certify_file(tmp_path / "bad.json")
     assert not ok and f"where the {cycles} scheduler activates [0]" in words, words
     # the hunts that do not take one say so, in one line
-    for extra, said in ((["--timing", "async"], "--scheduler does not apply to --timing async"),
+    for extra, said in ((["--timing", "async", "--k", "2"], f"--k is not an ASYNC option of scheduler {cycles}"),
                         (["--systematic"], "--scheduler is for the random episodes"),
                         (["--scheduler", "nosuch"], "unknown scheduler")):
         args = ["hunt", "--n", "3", "--scheduler", cycles, "--episodes", "1", "--out", str(tmp_path / "x")]
@@ -549,3 +549,114 @@ def test_the_certifier_holds_a_registered_deterministic_scheduler_to_its_sets_fo
         main(["certify", str(tmp_path / "c.json")])
     err = capsys.readouterr().err
     assert e.value.code == 2 and "test-boom raised IndexError" in err and len(err.strip().splitlines()) == 1
+
+
+@pytest.fixture(scope="module")
+def staggered():
+    """An ASYNC scheduler of this file with a cycle_key and an option: every robot
+    looks in turn, then every robot makes its whole move in the reverse order."""
+    if "test-staggered" not in SCHEDULERS:
+        @scheduler("test-staggered")
+        class Staggered:
+            summary = "every robot looks in turn, then moves in the reverse order (a test scheduler)"
+            timings = ("async",)
+            event_options = ("fairness_bound",)
+            event_examples = {"fairness_bound": (None, 40)}
+            deterministic = True
+
+            @classmethod
+            def create_events(cls, n, rng, *, timing, palette, rigid, kernel, fairness_bound=None, **options):
+                return StaggeredEvents(n, fairness_bound or 4 * n)
+
+        class StaggeredEvents:
+            name = "test-staggered (events)"
+            deterministic = True
+
+            def __init__(self, n, bound):
+                self.n, self.bound, self.at, self.crashed = n, bound, 0, set()
+
+            def cycle_key(self):
+                return self.at
+
+            def next(self, state, sigma, kernel):
+                for _ in range(2 * self.n):
+                    i, self.at = self.at, (self.at + 1) % (2 * self.n)
+                    r = i if i < self.n else 2 * self.n - 1 - i
+                    if r in self.crashed:
+                        continue
+                    ph = state.robots[r]
+                    if i < self.n and not ph.moving:
+                        return ("look", r)
+                    if i >= self.n and ph.moving:
+                        return ("compute", r) if ph.computing else ("move", r, kernel.num(1), True)
+                return None
+    if "test-idle-mover" not in SCHEDULERS:
+        @scheduler("test-idle-mover")
+        class IdleMover:  # breaks the model: robot 0 moves before it ever looked
+            summary = "moves an idle robot (a test scheduler that breaks the model)"
+            timings = ("async",)
+            event_options = ()
+            deterministic = False
+
+            @classmethod
+            def create_events(cls, n, rng, **parts):
+                class Events:
+                    name, bound, crashed = "test-idle-mover", 2 * n, set()
+
+                    def next(self, state, sigma, kernel):
+                        return ("move", 0, kernel.num(1), True)
+                return Events()
+    return "test-staggered"
+
+
+def test_a_registered_scheduler_chooses_the_events_of_the_async_hunt_and_the_certifier_replays_them(
+        staggered, cycles, capsys, tmp_path):
+    """hunt --timing async --scheduler: the scheduler chooses every event, the
+    adversary the starts and frames; certify asks the deterministic scheduler's
+    own next() for every event and needs its cycle_key() to repeat over a loop."""
+    out = tmp_path / "h"
+    with pytest.raises(SystemExit) as e:
+        main(["hunt", "--algorithm", "dieudonne-petit", "--n", "4", "--timing", "async", "--scheduler", staggered,
+              "--fairness-bound", "40", "--movement", "rigid", "--episodes", "20", "--seed", "1", "--out", str(out),
+              "--json"])
+    assert e.value.code == 0
+    rep = json.loads(capsys.readouterr().out)
+    assert rep["scheduler"] == staggered and rep["scheduler_options"] == {"fairness_bound": 40}
+    assert rep["volume"][0]["found"] == ["non-gathering"]  # n = 4 is even: Algorithm 1 claims nothing there
+    cert = json.loads((out / "async-non-gathering-n4.json").read_text())
+    assert cert["model"]["scheduler"] == staggered and cert["model"]["scheduler_options"] == {"fairness_bound": 40}
+    n, ev = cert["n"], cert["events"]
+    # the scheduler's pattern: Looks 0..n-1, then the moves n-1..0
+    assert [e.get("look", e.get("move")) for e in ev[:2 * n]] == [*range(n), *reversed(range(n))]
+    ok, words = certify_file(out / "async-non-gathering-n4.json")
+    assert ok and f"every event is the one the {staggered} scheduler's own next() gives" in words, words
+    assert "the loop repeats its cycle_key()" in words
+    # events the scheduler would not give, options it does not take, a relabelled loop: refused
+    swapped = copy.deepcopy(cert)
+    swapped["events"][n], swapped["events"][n + 1] = swapped["events"][n + 1], swapped["events"][n]
+    other = copy.deepcopy(cert)
+    other["model"]["scheduler_options"]["p"] = 1
+    for bad, said in ((swapped, f"where the {staggered} scheduler gives ('move', {n - 1}"),
+                      (other, f"scheduler_options.p is not an ASYNC option of scheduler {staggered}")):
+        (tmp_path / "bad.json").write_text(json.dumps(bad))
+        ok, words = certify_file(tmp_path / "bad.json")
+        assert not ok and said in words, words
+    # the same swapped events stand as an ASYNC execution when no scheduler is claimed for them
+    del swapped["model"]["scheduler"], swapped["model"]["scheduler_options"]
+    (tmp_path / "free.json").write_text(json.dumps(swapped))
+    assert certify_file(tmp_path / "free.json")[0]
+    # a deterministic scheduler without cycle_key(): safety breaks only, and the answer says so
+    with pytest.raises(SystemExit) as e:
+        main(["hunt", "--algorithm", "dieudonne-petit", "--n", "3", "--timing", "async", "--scheduler", cycles,
+              "--episodes", "2", "--seed", "1", "--out", str(tmp_path / "c"), "--json"])
+    rep = json.loads(capsys.readouterr().out)
+    assert e.value.code == 0 and "non-gathering" not in rep["claims"]
+    assert "no loops searched" in rep["words"][0]
+    # refused in one line: a scheduler of SSYNC only, one that replays, an event the model forbids
+    for name, said in (("fsync", "scheduler fsync has no ASYNC side"), ("replay", "scheduler replay replays given"),
+                       ("test-idle-mover", "event 0: scheduler test-idle-mover gave ('move', 0")):
+        with pytest.raises(SystemExit) as e:
+            main(["hunt", "--algorithm", "dieudonne-petit", "--n", "3", "--timing", "async", "--scheduler", name,
+                  "--episodes", "1", "--out", str(tmp_path / "x")])
+        err = capsys.readouterr().err
+        assert e.value.code == 2 and said in err and len(err.strip().splitlines()) == 1, err
