@@ -77,6 +77,11 @@ class Scheduler(Protocol):
     ``("compute", r)``, ``("looks", robots)`` or ``("move", r, λ, end)`` — for the
     :class:`~gatherlab.engine.asynchrony.AsyncState` ``state``, or None when it has
     no more. The engine refuses an event the model does not allow, naming it.
+    A deterministic one may state ``cycle_key()``, its own state as a value: its
+    events are then a function of that key and the robots' phases (never of their
+    coordinates), so a state that repeats up to similarity with the same key, every
+    robot mapped onto itself, repeats its events for ever (the run's cycle
+    detection, the ASYNC hunt's loops and the certifier read it so).
     """
 
     name: str
