@@ -32,8 +32,8 @@ from typing import Any
 import numpy as np
 
 from ..algorithms.base import capabilities, get_algorithm
-from ..engine.asynchrony import (ASYNC_MODELS, COMPUTING, MOVING, READS, SPLIT_MODELS, AsyncState, Phase,
-                                 Timing)
+from ..engine.asynchrony import COMPUTING, MOVING, AsyncState, Phase
+from ..policies.timing import ASYNC_MODELS, READS, Timing, split_models
 from ..errors import GatherlabError
 from ..geometry.kernel import ExactKernel
 from ..inputs import check_number_text, check_robots
@@ -431,7 +431,7 @@ class _Replay:
         timing = self.s.timing
         if not timing.split:
             raise Invalid(f"event {i}: a Compute ends at its Look in {timing.model} (a compute event is of the "
-                          f"split models {', '.join(SPLIT_MODELS)})")
+                          f"split models {', '.join(split_models())})")
         if r in self.crashed:
             raise Invalid(f"event {i}: robot {r} computes after it crashed")
         if not self.computing[r]:
@@ -441,7 +441,7 @@ class _Replay:
         if self.colours is not None and self.pending[r] is not None:
             self.colours[r] = self.pending[r]
         self.pending[r] = None
-        if timing.model == "cm-atomic":
+        if timing.compute_moves:
             self.cm_move = r
 
     def look(self, i: int, ev: dict) -> None:

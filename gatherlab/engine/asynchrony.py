@@ -35,10 +35,11 @@ from typing import Callable, Sequence
 import numpy as np
 
 from ..algorithms.base import Decision, capabilities
-from ..errors import GatherlabError, suggest
+from ..errors import GatherlabError
 from ..model.configuration import Configuration
 from ..model.visibility import components
 from ..policies.schedulers import add_events
+from ..policies.timing import ASYNC_MODELS, LC_ATOMIC, READS, Timing, split_models  # noqa: F401 (re-exported)
 from ..geometry.arrays import extent, occupied
 from .backends import fast_unavailable
 from .loop import CycleDetector, FairnessCheck, Observer, Trajectory, check_record, float_verdict
@@ -49,72 +50,6 @@ Point = tuple
 
 IDLE, COMPUTING, MOVING = "idle", "computing", "moving"
 
-#: The ASYNC timing models, as the model checker spin-light names its schedulers
-#: (repository xdefago/spin-light, ``src/promela/Schedulers.pml``). A cycle is
-#: Look, Compute (its end shows the new light) and Move (others may Look while
-#: it is under way); a model says which of these are one atomic event.
-ASYNC_MODELS = {
-    "lc-atomic": "Look and Compute one event (the new light shown at the Look); robots may look at the same "
-                 "instant (one snapshot); Moves split, robots under way seen mid-path",
-    "lc-strict": "as lc-atomic, but no two robots look at the same instant",
-    "full": "Look, the end of Compute (the new light shown) and Move separate events: a robot may read "
-            "another's old light while that one computes; Moves split",
-    "cm-atomic": "Look separate; the end of Compute and the whole Move one event (the new light and the new "
-                 "position appear together)",
-    "move-atomic": "Look, the end of Compute separate; each Move one event (nobody sees a robot mid-path)",
-}
-#: What a Look reads of a light whose robot is computing (between its Look and
-#: the end of its Compute), as spin-light's register semantics: ``atomic`` the old
-#: colour, ``regular`` the old or the new, ``safe`` any colour of the algorithm.
-READS = {"atomic": "the old colour until the end of Compute",
-         "regular": "the old colour or the new one, the adversary's choice",
-         "safe": "any colour of the algorithm's, the adversary's choice"}
-SPLIT_MODELS = ("full", "cm-atomic", "move-atomic")
-
-
-@dataclass(frozen=True)
-class Timing:
-    """An ASYNC timing model (:data:`ASYNC_MODELS`) and its light reads (:data:`READS`)."""
-
-    model: str = "lc-atomic"
-    reads: str = "atomic"
-
-    def __post_init__(self):
-        if self.model not in ASYNC_MODELS:
-            raise GatherlabError(f"unknown ASYNC model {suggest(str(self.model), ASYNC_MODELS)}")
-        if self.reads not in READS:
-            raise GatherlabError(f"unknown light reads {suggest(str(self.reads), READS)}")
-        if self.reads != "atomic" and self.model not in SPLIT_MODELS:
-            raise GatherlabError(f"reads {self.reads} apply to a Compute that ends after its Look (ASYNC models "
-                                 f"{', '.join(SPLIT_MODELS)}); in {self.model} a light changes at the Look")
-
-    @property
-    def split(self) -> bool:
-        """The end of Compute is an event of its own, after the Look."""
-        return self.model in SPLIT_MODELS
-
-    @property
-    def joint_looks(self) -> bool:
-        """Robots may look at the same instant (one snapshot, lights included)."""
-        return self.model == "lc-atomic"
-
-    @property
-    def atomic_moves(self) -> bool:
-        """Every Move is one event (nobody sees a robot mid-path)."""
-        return self.model in ("cm-atomic", "move-atomic")
-
-    @property
-    def words(self) -> str:
-        """The model in an answer: ``cm-atomic``, ``full, regular reads``."""
-        return self.model + ("" if self.reads == "atomic" else f", {self.reads} reads")
-
-    def to_dict(self) -> dict:
-        """The model's fields of a certificate or spec (nothing for the default)."""
-        return {**({"async_model": self.model} if self.model != "lc-atomic" else {}),
-                **({"reads": self.reads} if self.reads != "atomic" else {})}
-
-
-LC_ATOMIC = Timing()
 
 
 def read_options(state: "AsyncState", s: int, palette, reads: str) -> tuple:
@@ -469,7 +404,7 @@ class FaithfulEvents:
             raise GatherlabError(f"robot {r}: a Compute ends at its Look in {self.timing.model}")
         self._one_step(f"robot {r} cannot end a Compute")
         state = compute(state, r)
-        if self.timing.model == "cm-atomic":
+        if self.timing.compute_moves:
             self._cm = r
         return state
 
@@ -746,13 +681,13 @@ class RandomAsync:
         self.check_events(n, fairness_bound=bound)
         self.due_after = bound or 4 * n  # a robot left out this many events is due to act
         # robots due at once act in turn, each in one event (in cm-atomic two: its Compute's end and its move)
-        self.bound = self.due_after + (n - 1) * (2 if timing.model == "cm-atomic" else 1) + (
+        self.bound = self.due_after + (n - 1) * (2 if timing.compute_moves else 1) + (
             2 * n if self.kbound.bounded else 0)
         self.idle_for = np.zeros(n, dtype=np.int64)
         self.crashed: set = set()  # crash faults: set by the run
         # the ASYNC model: split Computes are ended by events of their own, cm-atomic's with the whole move
         self.timing, self.palette = timing, tuple(palette or ())
-        self._joint, self._reads, self._cm = timing.joint_looks, timing.reads != "atomic", timing.model == "cm-atomic"
+        self._joint, self._reads, self._cm = timing.joint_looks, timing.reads != "atomic", timing.compute_moves
         self._atomic_moves = timing.atomic_moves
         self.forced: int | None = None
 
@@ -869,7 +804,7 @@ class RoundRobinAsync:
             r = (r + 1) % self.n
         self.turn = (r + 1) % self.n
         if state.robots[r].computing:
-            if self.timing.model == "cm-atomic":
+            if self.timing.compute_moves:
                 self.forced = r
             return ("compute", r)
         if state.robots[r].moving:

@@ -173,7 +173,7 @@ def check_async_scheduler(cls) -> list[SchedulerCheck]:
                                                                  f"event 5: {type(e).__name__}: {str(e)[:120]}")
                         continue
                     # in cm-atomic a crash due inside one step of a Compute's end and its Move comes after it
-                    at = 6 if timing.model == "cm-atomic" and len(crashed) > 4 and crashed[4][0] == "compute" else 5
+                    at = 6 if timing.compute_moves and len(crashed) > 4 and crashed[4][0] == "compute" else 5
                     late = next((i for i, ev in enumerate(crashed) if i >= at and 0 in _robots(ev)), None)
                     if late is not None:
                         fail("ASYNC: crashed robots left alone", f"{where}, seed {seed}: robot 0 crashed before "

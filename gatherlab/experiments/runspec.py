@@ -38,7 +38,7 @@ from ..engine.backends import ENGINES, choose_engine
 from ..errors import GatherlabError, suggest
 from ..geometry.kernel import KERNELS, MAX_TOLERANCE, exact_str
 from ..inputs import check_robots, load_json, parse_number, plain, read_json, read_text
-from ..engine.asynchrony import ASYNC_MODELS, READS, SPLIT_MODELS, Timing
+from ..policies.timing import ASYNC_MODELS, READS, Timing, split_models
 from ..model.frames import FRAME_POLICIES
 from ..model.visibility import check_visibility
 from ..policies.movement import STOP_POLICIES, expand_sigma
@@ -115,7 +115,7 @@ _HELP: dict[str, Any] = {
     "async_model": lambda: f"--timing async: the ASYNC model, {_joined(ASYNC_MODELS)} (default "
                            f"{DEFAULTS['async_model']}; docs/model.md).",
     "reads": lambda: f"--timing async, luminous robots: what a Look reads of a light being changed, "
-                     f"{_joined(READS)} (default {DEFAULTS['reads']}), in the split models {', '.join(SPLIT_MODELS)}.",
+                     f"{_joined(READS)} (default {DEFAULTS['reads']}), in the split models {', '.join(split_models())}.",
     "events": "--timing async --scheduler replay: the events to play, a JSON list or an ASYNC certificate "
               "(docs/formats.md).",
     "colours": "Luminous robots (viglietta-*): the initial colours, one for all, one per robot (a,b) or random "

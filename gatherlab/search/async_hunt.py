@@ -316,10 +316,10 @@ def episode(alg, n: int, rng, *, frames: str = "random", rigid: bool = False, si
         if state.robots[r].computing:  # the end of its Compute: its new light shown (cm-atomic: and its move)
             state = compute(state, r)
             events.append({"compute": r})
-            if sched is not None and timing.model == "cm-atomic":
+            if sched is not None and timing.compute_moves:
                 cm_next = r  # its whole move is the scheduler's next event
                 continue
-            if timing.model != "cm-atomic":
+            if not timing.compute_moves:
                 continue
         ph = state.robots[r]
         d2 = K.sq_dist(ph.origin, ph.target)

@@ -253,7 +253,8 @@ def test_the_replay_scheduler_plays_only_what_the_model_allows(model, events, me
     (lambda c: c["events"][first(c, "look")].update(junk=1), "'junk' is not a field of a look event"),
     (lambda c: c["events"][first(c, "look")].update(reads={"01": "white"}), "reads"),
     (lambda c: c.update(junk=1), "a key the ASYNC certificate format does not have"),
-    (lambda c: c["model"].update(async_model=["cm-atomic"]), "model.async_model must be one of"),
+    (lambda c: c["model"].update(async_model=["cm-atomic"]), "model.async_model: .* is not of type 'string'"),
+    (lambda c: c["model"].update(async_model="cm-atomc"), "model.async_model must be one of lc-atomic"),
     (lambda c: c["model"].update(reads={"a": 1}), "model.reads must be one of"),
     (lambda c: c.update(scale_squared="1"), "scale_squared is 1, but the similarity's is 1/4"),
     (lambda c: c.update(claim="closure"), "a non-gathering certificate's claim is non-gathering"),
@@ -302,3 +303,44 @@ def test_no_look_reads_the_light_of_a_crashed_robot():
             pass  # viglietta-3 is for two robots; what matters is what was read until then
         assert not [ev for e, ev in enumerate(sim.played) if e >= 2 and ev[0] == "look" and len(ev) > 2
                     and 1 in dict(ev[2])], seed
+
+
+def test_a_timing_model_of_your_own_is_one_call_and_every_command_takes_it(tmp_path, capsys):
+    """A model registered from this file (Look and Compute one event, each Move one
+    event, no joint Looks): run, its replay's checks, the hunt and the certifier."""
+    from gatherlab.cli import main
+    from gatherlab.claims.certify import certify_file
+    from gatherlab.policies import timing_model
+
+    name = "test-lc-move-atomic"
+    timing_model(name, "Look and Compute one event, each Move one event (a test model)", atomic_moves=True)
+    assert Timing(name).atomic_moves and not Timing(name).split and not Timing(name).joint_looks
+    r = gatherlab.simulate(n=5, timing="async", async_model=name, arithmetic="exact", seed=3)
+    assert r.parameters["async_model"] == name and r.outcome == "gathered"
+    with pytest.raises(GatherlabError, match=f"in {name} a Move is one event"):
+        gatherlab.simulate(config=[("3", "0"), ("2", "0"), ("0", "1")], timing="async", scheduler="replay",
+                           events=[["look", 0], ["move", 0, "1/2", False]], arithmetic="exact", async_model=name)
+    out = tmp_path / "h"
+    with pytest.raises(SystemExit) as e:
+        main(["hunt", "--algorithm", "dieudonne-petit", "--n", "4", "--timing", "async", "--async-model", name,
+              "--scheduler", "round-robin", "--movement", "rigid", "--episodes", "20", "--seed", "1", "--out",
+              str(out)])
+    said = capsys.readouterr().out
+    assert e.value.code == 0 and f"ASYNC episodes ({name})" in said, said
+    cert = json.loads((out / "async-non-gathering-n4.json").read_text())
+    assert cert["model"]["async_model"] == name
+    ok, words = certify_file(out / "async-non-gathering-n4.json")
+    assert ok and f"a fair ASYNC loop ({name})" in words, words
+    # the certifier holds the events to the model: a move cut part-way is refused
+    cut = copy.deepcopy(cert)
+    del cut["model"]["scheduler"]  # (else the scheduler's own events refuse it first)
+    i = next(j for j, ev in enumerate(cut["events"]) if "move" in ev)
+    cut["events"][i:i + 1] = [{"move": cut["events"][i]["move"], "to": "1/2", "end": False}, cut["events"][i]]
+    (tmp_path / "cut.json").write_text(json.dumps(cut))
+    ok, words = certify_file(tmp_path / "cut.json")
+    assert not ok and f"in {name} a Move is one event" in words, words
+    # a combination the events cannot play is refused in one line
+    for switches, message in (({"compute_moves": True}, "needs split and atomic_moves"),
+                              ({"split": True, "joint_looks": True}, "joint_looks goes without split")):
+        with pytest.raises(GatherlabError, match=message):
+            timing_model("test-bad", "a model the events cannot play", **switches)
