@@ -39,7 +39,8 @@ from ..model.configuration import Configuration
 from ..model.frames import FrameSource
 from ..policies.check import CHECKS as SSYNC_CHECKS
 from ..policies.check import SchedulerCheck, SchedulerReport, check_ssync_scheduler, scheduler_class
-from .asynchrony import AsyncSimulation, Timing
+from ..policies.timing import Timing
+from .asynchrony import AsyncSimulation
 from .outcome import Outcome
 
 ASYNC_CHECKS = ("ASYNC: events the model allows", "ASYNC: fairness bound kept", "ASYNC: deterministic for a seed",

@@ -30,12 +30,13 @@ from ..algorithms.base import capabilities, check_detection, get_algorithm
 from ..claims.certify import Invalid
 from ..claims.certificate import FORMAT_3
 from ..claims.certify_async import check_async
-from ..engine.asynchrony import (LC_ATOMIC, AsyncState, KBound, Phase, Timing, well_formed, compute, draw_reads,
-                                 look, look_together, may_end, move, read_options)
+from ..engine.asynchrony import (AsyncState, KBound, Phase, compute, draw_reads, look, look_together, may_end, move,
+                                 read_options, well_formed)
 from ..errors import GatherlabError
 from ..geometry.kernel import ExactKernel, exact_str
 from ..model.configuration import Configuration
 from ..policies.schedulers import SCHEDULERS
+from ..policies.timing import LC_ATOMIC, Timing
 from ..model.visibility import bottleneck2, check_visibility, components, sqrt_up
 from .adversary import make_frame, palette
 from .against import claims_of
@@ -140,7 +141,7 @@ def episode(alg, n: int, rng, *, frames: str = "random", rigid: bool = False, si
     visibility graph is connected with its longest needed link just within V.
     ``crash``: f crash faults; f robots drawn at random crash before events drawn
     in [0, 4n) (between instants in SSYNC), and the claims are of the correct robots.
-    ``timing``: the ASYNC model (:class:`~gatherlab.engine.asynchrony.Timing`): in
+    ``timing``: the ASYNC model (:class:`~gatherlab.policies.timing.Timing`): in
     the split models a Look leaves the robot computing, and a later event ends
     its Compute and shows its new light (cm-atomic: with its whole move); Looks
     read a light being changed as the model's reads allow (the adversary's
