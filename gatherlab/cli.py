@@ -326,6 +326,7 @@ def summary(r, plot_file=None, held=None) -> str:
         lines.append("cases: " + " -> ".join(r.cases))
     if p.get("crash"):
         lines.append("crash faults: " + ", ".join(f"robot {rb} before event {ev}" for rb, ev in p["crash"])
+                     + (f" (fault model {p['fault_model']}: each when it allows it)" if "fault_model" in p else "")
                      + "; gathering is of the correct robots")
     if r.visibility is not None:
         graph = r.visibility["components"]
@@ -487,6 +488,7 @@ def _pt(p) -> str:
 @click.option("--k-fair", "k_fair", type=INT, default=None, help="--timing async: k-fair.")
 @_spec_option("async_model")
 @_spec_option("reads")
+@_spec_option("fault_model")
 @click.option("--visibility", default=None,
               help="Limited visibility V: random episodes (SSYNC as instants of events, or --timing async) from "
                    "starts scaled to a connected visibility graph, connectivity watched where claimed.")
@@ -503,11 +505,13 @@ def hunt(algorithm, ns, movement, sigma, frames, multiplicity, force, fairness_b
          episodes, max_steps, out_dir, overwrite, search, systematic_only, box, start_kind, depth, partial_depth,
          max_states,
          stops, lookahead, jobs, executor, address, seed_from, lattice, timing, k_async, k_fair, async_model, reads,
-         visibility, crash, as_json):
+         fault_model, visibility, crash, as_json):
     """Search adversarially for executions that break a claim or never gather."""
     if timing not in ("ssync", "async"):
         raise GatherlabError(f"--timing is ssync or async, got {timing!r}")
     alg = get_algorithm(algorithm)
+    if fault_model is not None and crash is None:
+        raise GatherlabError("--fault-model applies to crash faults: give --crash f")
     if timing == "async" or capabilities(alg).luminous or visibility is not None or \
             capabilities(alg).needs_visibility or crash is not None:
         if timing != "async" and (async_model is not None or reads is not None):
@@ -515,7 +519,7 @@ def hunt(algorithm, ns, movement, sigma, frames, multiplicity, force, fairness_b
                                  f"--timing async only")
         return _hunt_async(algorithm, ns, movement, frames, seed, episodes, out_dir, k_async, k_fair, as_json,
                            timing, multiplicity, visibility, crash, async_model or "lc-atomic", reads or "atomic",
-                           hunt_scheduler, fairness_bound,
+                           hunt_scheduler, fairness_bound, fault_model,
                            refused={"--systematic": systematic_only, "--lattice": lattice, "--from": seed_from,
                                     "--box": box, "--depth": depth, "--search": search != "auto",
                                     "--stops": stops != "full", "--sigma": sigma,
@@ -555,7 +559,8 @@ def hunt(algorithm, ns, movement, sigma, frames, multiplicity, force, fairness_b
 
 
 def _hunt_async(algorithm, ns, movement, frames, seed, episodes, out_dir, k, k_fair, as_json, timing,
-                multiplicity, visibility, crash, async_model, reads, scheduler, fairness_bound, refused) -> None:
+                multiplicity, visibility, crash, async_model, reads, scheduler, fairness_bound, fault_model,
+                refused) -> None:
     """``hunt --timing async``: random ASYNC episodes (closure, loops), their certificates in OUT; for
     luminous robots also SSYNC, as instants of events."""
     bad = [name for name, given in refused.items() if given]
@@ -567,7 +572,7 @@ def _hunt_async(algorithm, ns, movement, frames, seed, episodes, out_dir, k, k_f
                     seed=0 if seed is None else seed, k=k, k_fair=k_fair, frames=frames, movement=movement,
                     instants=timing == "ssync", multiplicity=multiplicity or "strong", visibility=visibility,
                     crash=crash, async_model=async_model, reads=reads, scheduler=scheduler,
-                    fairness_bound=fairness_bound).run()
+                    fairness_bound=fairness_bound, fault_model=fault_model).run()
     out = Path(out_dir)
     try:
         out.mkdir(parents=True, exist_ok=True)

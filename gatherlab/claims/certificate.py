@@ -254,7 +254,7 @@ def schema_valid(document) -> bool:
 
 # the ASYNC model options (the keys of the event form's model)
 ASYNC_MODEL_KEYS = {"timing", "k", "k_fair", "movement", "sigma", "multiplicity", "frames", "instants", "visibility",
-                    "crash", "async_model", "reads", "scheduler", "scheduler_options"}
+                    "crash", "async_model", "reads", "scheduler", "scheduler_options", "fault_model"}
 _EVENT_KEYS = {"look": {"look", "frame", "reads"}, "looks": {"looks", "frames"}, "compute": {"compute"},
                "move": {"move", "to", "end"}, "crash": {"crash"}}
 # fields of the event form whose own checks (in the certifier) say more than the schema
@@ -441,6 +441,8 @@ class Model:
     reads: str | None = None
     #: the event form: the options the scheduler that chose the events was built with
     scheduler_options: dict | None = None
+    #: the event form with crash faults: their fault model, when not the default ``crash``
+    fault_model: str | None = None
 
     def to_dict(self) -> dict:
         """The JSON form, σ as strings: with ``timing`` ``ssync``, the scheduler
@@ -453,7 +455,8 @@ class Model:
         if self.k_fair is not None:
             d["k_fair"] = self.k_fair
         d.update(common)
-        for key in ("instants", "visibility", "crash", "async_model", "reads", "scheduler", "scheduler_options"):
+        for key in ("instants", "visibility", "crash", "fault_model", "async_model", "reads", "scheduler",
+                    "scheduler_options"):
             v = getattr(self, key)
             if v is not None:
                 d[key] = _num_str(v) if isinstance(v, Fraction) else v
@@ -809,7 +812,7 @@ class Certificate:
                       instants=m.get("instants"),
                       visibility=None if "visibility" not in m else num(m["visibility"], ("model", "visibility")),
                       crash=m.get("crash"), async_model=m.get("async_model"), reads=m.get("reads"),
-                      scheduler_options=m.get("scheduler_options"))
+                      scheduler_options=m.get("scheduler_options"), fault_model=m.get("fault_model"))
         events = []
         for i, e in enumerate(d["events"]):
             at = ("events", i)

@@ -39,6 +39,7 @@ from ..geometry.kernel import ExactKernel
 from ..inputs import check_number_text, check_robots
 from ..model.configuration import Configuration
 from ..model.view import detection_at_least
+from ..policies.faults import get_fault_model
 from ..policies.schedulers import SCHEDULERS
 from .certificate import ASYNC_MODEL_KEYS, async_schema_error
 from .exact import Invalid, resolve_algorithm, exact, frame_allowed, frame_of, to_global, view_of
@@ -236,6 +237,7 @@ class _Setting:
     instants: bool
     scheduler: str | None = None
     scheduler_options: dict = field(default_factory=dict)
+    fault_model: Any = None
 
 
 def _setting(cert) -> _Setting:
@@ -344,11 +346,17 @@ def _setting(cert) -> _Setting:
     if instants:  # (connectivity is of configurations: at an instant's end)
         _check_instants(events, n, L, complete=kind == "non-gathering" or claim == "connectivity"
                         or str(claim or "").startswith("invariant-"))
+    if "fault_model" in model and f is None:
+        raise Invalid("model.fault_model without crash faults (model.crash)")
+    try:
+        faults = get_fault_model(model.get("fault_model", "crash"))
+    except GatherlabError as e:
+        raise Invalid(f"model.fault_model: {e}") from None
     if model.get("scheduler_options") is not None and "scheduler" not in model:
         raise Invalid("model.scheduler_options without model.scheduler")
     return _Setting(kind, alg, n, pos, events, L, model.get("movement") == "rigid", sigma, detection,
                     model.get("frames", "random"), vis, k, k_fair, f, lights, colours, timing, instants,
-                    model.get("scheduler"), dict(model.get("scheduler_options") or {}))
+                    model.get("scheduler"), dict(model.get("scheduler_options") or {}), faults)
 
 
 class _Replay:
@@ -422,6 +430,16 @@ class _Replay:
         if r in self.crashed or len(self.crashed) >= s.faults:
             raise Invalid(f"event {i}: robot {r} " + ("has crashed already" if r in self.crashed else
                                                       f"crashes, beyond the model's f = {s.faults}"))
+        try:
+            why = s.fault_model.allows(r, tuple(self.pos), set(self.crashed))
+        except GatherlabError:
+            raise
+        except Exception as e:  # noqa: BLE001 - the fault model's own code: one line, never a traceback
+            raise GatherlabError(f"fault model {s.fault_model.name} raised {type(e).__name__}: {str(e)[:120]}") \
+                from None
+        if why is not None:
+            raise Invalid(f"event {i}: robot {r} may not crash here in fault model {s.fault_model.name}: "
+                          f"{str(why)[:120]}")
         self.crashed.add(r)
         self.phase[r] = None  # under way, it stays where it is; it never acts again
         self.computing[r], self.pending[r] = False, None

@@ -38,6 +38,7 @@ from ..algorithms.base import Decision, capabilities
 from ..errors import GatherlabError
 from ..model.configuration import Configuration
 from ..model.visibility import components
+from ..policies.faults import Crashes
 from ..policies.schedulers import add_events
 from ..policies.timing import ASYNC_MODELS, LC_ATOMIC, READS, Timing, split_models  # noqa: F401 (re-exported)
 from ..geometry.arrays import extent, occupied
@@ -954,8 +955,9 @@ class AsyncSimulation:
                                    colours=colours, visibility=visibility, timing=timing)
         self.timing = timing
         self.visibility = visibility
-        #: crash faults: event -> the robots that crash before it (they never act again, are still seen)
-        self.crashes = {int(e): sorted(rs) for e, rs in (crashes or {}).items()}
+        #: crash faults (:class:`~gatherlab.policies.faults.Crashes`, or a plan {event: robots} of the default
+        #: fault model): the robots that crash before each event (they never act again, are still seen)
+        self.crashes = crashes if isinstance(crashes, Crashes) else Crashes(None, crashes)
         self.crashed: set = set()
         scheduler.crashed = self.crashed  # the contract: the run keeps the scheduler's crashed set
         # the built-in event schedulers give well-formed events; any other's are checked one by one
@@ -1041,7 +1043,7 @@ class AsyncSimulation:
                 # as the SSYNC loop has it: a gathering the budget cuts inside its closure window is a gathering
                 outcome = Outcome.GATHERED if gathered_at is not None else Outcome.BUDGET
                 break
-            if repeats and gathered_at is None and not any(at >= e for at in self.crashes):
+            if repeats and gathered_at is None and not self.crashes.pending():
                 phase = key_of()
                 if phase is not None:
                     cycle = cycles.before(e, (_state_key(state), tuple(sorted(self.crashed)), phase))
@@ -1049,11 +1051,8 @@ class AsyncSimulation:
                         outcome = Outcome.CYCLE
                         break
             crash_ended = False
-            due = self.crashes.get(e, ())
-            if due and ev_._cm is not None:
-                # cm-atomic: nothing comes between the end of a Compute and its move; a crash due here comes after it
-                self.crashes.setdefault(e + 1, []).extend(due)
-                due = ()
+            # (cm-atomic: nothing comes between the end of a Compute and its move; a crash due here comes after it)
+            due = self.crashes.due(e, ev_.positions(state), self.crashed) if self.crashes and ev_._cm is None else ()
             for r in due:  # crash faults, before this event
                 if r not in self.crashed:
                     self.crashed.add(r)
@@ -1187,7 +1186,7 @@ class AsyncSimulation:
             if fixed and epoch_closed and outcome is None:  # (judged between instants, as the rest)
                 epoch_closed = False
                 found = cycles.epoch_end(e, gathered_at is not None)
-                if found and not any(at >= e for at in self.crashes):
+                if found and not self.crashes.pending():
                     cycle, outcome = found, Outcome.CYCLE
         done = outcome == Outcome.GATHERED
         for o in self.observers:

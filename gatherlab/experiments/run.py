@@ -7,7 +7,7 @@ from typing import Any, Sequence
 
 from .._random import streams
 from ..claims.monitors import ClaimMonitor
-from ..engine.asynchrony import AsyncSimulation, InstantEvents, Timing, async_engine
+from ..engine.asynchrony import AsyncSimulation, InstantEvents, async_engine
 from ..engine.backends import choose_engine
 from ..engine.loop import Observer, Simulation, check_record
 from ..engine.outcome import RunResult
@@ -15,8 +15,10 @@ from ..errors import GatherlabError, ModelWarning
 from ..geometry.kernel import make_kernel
 from ..model.configuration import Configuration
 from ..model.frames import FrameSource
+from ..policies.faults import Crashes, get_fault_model
 from ..policies.movement import expand_sigma, make_stop_policy
 from ..policies.schedulers import SCHEDULERS, make_scheduler
+from ..policies.timing import Timing
 from .generators import generate, generate_array
 from .runspec import RunSpec
 from ..algorithms.base import capabilities
@@ -120,17 +122,12 @@ def build(spec: RunSpec, *, record: bool = False,
                       spec=spec_dict, seed=spec.seed, observers=observers, engine=engine)
 
 
-def _crashes(crash, n: int, rng) -> dict:
-    """Crash faults as {event: robots}: given, or f robots drawn from the seed,
-    each crashing before an event drawn from [0, 4n)."""
-    if crash is None:
-        return {}
-    pairs = crash if not isinstance(crash, int) else [
-        (int(r), int(e)) for r, e in zip(rng.permutation(n)[:crash], rng.integers(0, 4 * n, size=crash))]
-    out: dict = {}
-    for r, e in pairs:
-        out.setdefault(int(e), []).append(int(r))
-    return out
+def _crashes(spec: RunSpec, n: int, rng) -> Crashes:
+    """The run's crash faults, as its fault model plans them (none without crash)."""
+    if spec.crash is None:
+        return Crashes()
+    model = get_fault_model(spec.value("fault_model"))
+    return Crashes(model, model.plan(spec.crash, n, rng))
 
 
 def initial_colours(alg: Any, given, n: int, rng) -> list | None:
@@ -167,7 +164,7 @@ def _build_async(spec: RunSpec, st, alg, kernel, start, observers, record, engin
     max_events = spec.value("max_instants") * (n + 1 if spec.engine == "events" else 1) + (spec.engine == "events")
     sigma = [kernel.num(1)] * n if rigid else [kernel.num(s) for s in expand_sigma(spec.value("sigma"), n)]
     colours = initial_colours(alg, spec.value("colours"), n, st.init)
-    crashes = _crashes(spec.crash, n, st.init)
+    crashes = _crashes(spec, n, st.init)
     frames = FrameSource(spec.frames, kernel, st.frames_key)
     out = kernel.to_output
     parameters = {
@@ -175,7 +172,9 @@ def _build_async(spec: RunSpec, st, alg, kernel, start, observers, record, engin
         "timing": spec.value("timing"), **timing.to_dict(), "scheduler": sched.name,
         **({"colours": colours} if colours is not None else {}),
         **({"visibility": spec.visibility} if spec.visibility is not None else {}),
-        **({"crash": [[r, e] for e, rs in sorted(crashes.items()) for r in rs]} if crashes else {}), **({"k": k} if k is not None else {}),
+        **({"crash": crashes.pairs()} if crashes else {}),
+        **({"fault_model": spec.fault_model} if crashes and spec.value("fault_model") != "crash" else {}),
+        **({"k": k} if k is not None else {}),
         **({"k_fair": k_fair} if k_fair is not None else {}),
         "fairness_bound": sched.bound, "movement": "rigid" if rigid else "non-rigid",
         **({} if rigid else {"sigma": [out(s) for s in sigma]}), "arithmetic": kernel.name,

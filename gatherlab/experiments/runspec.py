@@ -38,6 +38,7 @@ from ..engine.backends import ENGINES, choose_engine
 from ..errors import GatherlabError, suggest
 from ..geometry.kernel import KERNELS, MAX_TOLERANCE, exact_str
 from ..inputs import check_robots, load_json, parse_number, plain, read_json, read_text
+from ..policies.faults import FAULT_MODELS, get_fault_model
 from ..policies.timing import ASYNC_MODELS, READS, Timing, split_models
 from ..model.frames import FRAME_POLICIES
 from ..model.visibility import check_visibility
@@ -50,7 +51,7 @@ DEFAULTS: dict[str, Any] = {
     "algorithm": "dieudonne-petit", "n": 11, "init": "disk", "scheduler": "random", "p": 0.5,
     "movement": "random", "sigma": "0.05", "frames": "random", "multiplicity": "strong",
     "arithmetic": "float", "tolerance": 1e-9, "max_bits": 4096, "max_instants": 100_000,
-    "engine": "auto", "timing": "ssync", "async_model": "lc-atomic", "reads": "atomic",
+    "engine": "auto", "timing": "ssync", "async_model": "lc-atomic", "reads": "atomic", "fault_model": "crash",
 }
 
 #: The timing models: SSYNC (its schedulers include fsync) and ASYNC (CORDA).
@@ -124,6 +125,8 @@ _HELP: dict[str, Any] = {
                   "visibility graph's components are reported.",
     "crash": "Crash faults: f (f robots crash at events drawn from the seed) or robot@event,... (robot 3 crashes "
              "before event 12: 3@12); crashed robots never act again and are still seen.",
+    "fault_model": lambda: f"With crash: the fault model, who may crash when: {_joined(FAULT_MODELS)} (default "
+                           f"{DEFAULTS['fault_model']}; docs/model.md).",
 }
 #: fields whose value on the command line is a file, and the parameter it is read into
 _FILES = {"config": "config_file", "replay": "replay", "events": "events_file"}
@@ -182,6 +185,7 @@ class RunSpec:
     colours: Any = None
     visibility: Any = None
     crash: Any = None
+    fault_model: str | None = None
     _alg: Any = field(default=None, repr=False, compare=False)
     _replay_source: str = field(default="<list>", repr=False, compare=False)
     _applicable: frozenset | None = field(default=None, repr=False, compare=False, init=False)
@@ -189,7 +193,7 @@ class RunSpec:
     # -- validation ---------------------------------------------------------
     def __post_init__(self):
         set_ = lambda k, v: object.__setattr__(self, k, v)  # noqa: E731 - frozen
-        for name in ("init", "scheduler", "movement", "frames", "multiplicity", "arithmetic", "engine"):
+        for name in ("init", "scheduler", "movement", "frames", "multiplicity", "arithmetic", "engine", "fault_model"):
             v = getattr(self, name)
             if v is not None and not isinstance(v, str):
                 raise GatherlabError(f"{name} must be a name (a string), got {v!r}")
@@ -268,8 +272,10 @@ class RunSpec:
             raise GatherlabError(f"{alg.name} is an algorithm of limited visibility: give visibility V (--visibility)")
         if capabilities(alg).float_only and self.arithmetic == "exact":
             raise GatherlabError(f"{alg.name} computes square roots: it runs in float arithmetic, not exact")
+        if self.fault_model is not None and self.crash is None:
+            raise GatherlabError("fault_model applies to crash faults: give crash (--crash)")
         if self.crash is not None:
-            set_("crash", _crash(self.crash, self.robots))
+            set_("crash", get_fault_model(self.value("fault_model")).parse(self.crash, self.robots))
             if self.engine == "fast":
                 raise GatherlabError("engine fast does not apply to crash faults (they run on the faithful event "
                                      "engine)")
@@ -290,7 +296,7 @@ class RunSpec:
         # validated: which options belong to this model is fixed from here on (the same
         # for every spec of this model: computed once per model, not per run)
         key = (self.config is None, self.init, self.timing, self.scheduler, self.movement, self.arithmetic,
-               capabilities(alg).luminous, len(SCHEDULERS), id(SCHEDULERS[self.scheduler]), len(STOP_POLICIES),
+               capabilities(alg).luminous, self.crash is not None, len(SCHEDULERS), id(SCHEDULERS[self.scheduler]), len(STOP_POLICIES),
                id(STOP_POLICIES[self.movement]))
         known = _APPLICABLE.get(key)
         if known is None:
@@ -434,6 +440,8 @@ class RunSpec:
             return self.value("timing") == "async"
         if name == "events":
             return self.value("timing") == "async" and self.scheduler == "replay"
+        if name == "fault_model":
+            return self.crash is not None
         if name == "colours":
             return capabilities(self._alg).luminous
         if name in _FLOAT_ONLY:
@@ -477,7 +485,8 @@ class RunSpec:
                                          "k_fair", "events", "colours",
                                          "visibility", "crash"):
                 continue
-            if f.name == "timing" and v == "ssync" or f.name in ("async_model", "reads") and v == DEFAULTS[f.name]:
+            if f.name == "timing" and v == "ssync" or f.name in ("async_model", "reads", "fault_model") and \
+                    v == DEFAULTS[f.name]:
                 continue  # the default model: specs written before read the same
             if isinstance(v, tuple):
                 v = [list(x) if isinstance(x, tuple) else x for x in v]
@@ -679,37 +688,6 @@ def _colour_list(c, n: int):
         parts = c.replace(" ", "").split(",")
         return parts * n if len(parts) == 1 else parts
     return list(c)
-
-
-def _crash(crash, n: int):
-    """Crash faults: a number f (< n: f robots drawn from the seed crash at
-    events drawn from it) or robots and events, "3@0,5@12" (robot 3 crashes before
-    event 0, robot 5 before event 12), as a text or a list of pairs."""
-    if isinstance(crash, bool):
-        raise GatherlabError(f"crash must be a number of robots f or a list robot@event, got {crash!r}")
-    if isinstance(crash, int) or (isinstance(crash, str) and crash.strip().isdigit()):
-        f = int(crash)
-        if not 0 <= f < n:
-            raise GatherlabError(f"crash: f must be from 0 to n - 1 = {n - 1} (some robot must be correct), got {f}")
-        return f
-    pairs = crash
-    if isinstance(crash, str):
-        pairs = []
-        for part in (t for t in crash.replace(" ", "").split(",") if t):
-            robot, at, event = part.partition("@")
-            if not at or not robot.isdigit() or not event.isdigit():
-                raise GatherlabError(f"crash: {part[:30]!r} is not robot@event (e.g. 3@12)")
-            pairs.append((int(robot), int(event)))
-    if not isinstance(pairs, (list, tuple)) or not all(
-            isinstance(p, (list, tuple)) and len(p) == 2 and all(isinstance(x, int) and not isinstance(x, bool)
-                                                                for x in p) for p in pairs):
-        raise GatherlabError("crash must be a number of robots f or a list robot@event")
-    robots = [r for r, _ in pairs]
-    if any(not 0 <= r < n for r in robots) or any(e < 0 for _, e in pairs):
-        raise GatherlabError(f"crash: robots are from 0 to {n - 1} and events >= 0, got {str(list(pairs))[:60]}")
-    if len(set(robots)) != len(robots) or len(robots) >= n:
-        raise GatherlabError("crash: each robot crashes once, and at least one robot is correct")
-    return tuple(tuple(p) for p in sorted(pairs, key=lambda p: (p[1], p[0])))
 
 
 def _same_points(config, initial) -> bool:

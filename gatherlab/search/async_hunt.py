@@ -35,6 +35,7 @@ from ..engine.asynchrony import (AsyncState, KBound, Phase, compute, draw_reads,
 from ..errors import GatherlabError
 from ..geometry.kernel import ExactKernel, exact_str
 from ..model.configuration import Configuration
+from ..policies.faults import Crashes, get_fault_model
 from ..policies.schedulers import SCHEDULERS
 from ..policies.timing import LC_ATOMIC, Timing
 from ..model.visibility import bottleneck2, check_visibility, components, sqrt_up
@@ -129,7 +130,7 @@ def episode(alg, n: int, rng, *, frames: str = "random", rigid: bool = False, si
             claims=("closure",), k_fair: int | None = None, instants: bool = False,
             visibility: Fraction | None = None, crash: int | None = None,
             timing: Timing = LC_ATOMIC, invariants=(), scheduler: str | None = None,
-            options: dict | None = None) -> tuple[dict | None, int, bool]:
+            options: dict | None = None, fault_model: str = "crash") -> tuple[dict | None, int, bool]:
     """One episode: (a certificate of a broken claim, or None; the events played;
     whether it stopped because its numbers grew past :data:`MAX_BITS`).
 
@@ -139,8 +140,10 @@ def episode(alg, n: int, rng, *, frames: str = "random", rigid: bool = False, si
     arbitrary start, as the self-stabilizing claims allow).
     ``visibility``: limited visibility V; the start shape is scaled so that its
     visibility graph is connected with its longest needed link just within V.
-    ``crash``: f crash faults; f robots drawn at random crash before events drawn
-    in [0, 4n) (between instants in SSYNC), and the claims are of the correct robots.
+    ``crash``: f crash faults, drawn by ``fault_model``
+    (:mod:`gatherlab.policies.faults`; the default: f robots drawn at random crash
+    before events drawn in [0, 4n)), between instants in SSYNC; a planned crash the
+    model does not allow yet waits. The claims are of the correct robots.
     ``timing``: the ASYNC model (:class:`~gatherlab.policies.timing.Timing`): in
     the split models a Look leaves the robot computing, and a later event ends
     its Compute and shows its new light (cm-atomic: with its whole move); Looks
@@ -168,9 +171,9 @@ def episode(alg, n: int, rng, *, frames: str = "random", rigid: bool = False, si
     state = AsyncState.start(Configuration(tuple(start)), colours0)
     queue: list = []
     crashed: set = set()
-    # crash faults (none drawn without them, so fault-free episodes stay what they were)
-    doomed = [int(r) for r in rng.permutation(n)[:crash]] if crash else []
-    crash_at = sorted((int(rng.integers(4 * n)), r) for r in doomed)
+    # crash faults, as the fault model draws them (none drawn without them: fault-free episodes stay what they were)
+    faults = get_fault_model(fault_model)
+    crashes = Crashes(faults, faults.episode(crash, n, rng) if crash else {})
 
     sched = None if scheduler is None else _build(scheduler, n, rng, timing, lights, rigid, options or {})
     if sched is not None:
@@ -198,7 +201,7 @@ def episode(alg, n: int, rng, *, frames: str = "random", rigid: bool = False, si
     ctx = dict(alg=alg, n=n, bounds={"k": k, **({"k_fair": k_fair} if k_fair is not None else {})}, rigid=rigid,
                sigma=sigma, detection=detection, frames=frames, shape=shape, start=start, colours=colours0,
                instants=instants, visibility=visibility, crash=crash, timing=timing, scheduler=scheduler,
-               options=options)
+               options=options, fault_model=fault_model)
     kb = KBound(n, k, k_fair)
     # limited visibility: a connected visibility graph must stay connected (for the algorithms that claim it)
     linked = visibility is not None and "connectivity" in claims and components(start, visibility) == 1
@@ -218,8 +221,9 @@ def episode(alg, n: int, rng, *, frames: str = "random", rigid: bool = False, si
     cm_next: int | None = None  # cm-atomic under a scheduler: the robot whose whole move must come next
     ev: tuple = ()
     for _ in range(max_events):
-        while crash_at and crash_at[0][0] <= len(events) and not (instants and queue):  # a crash, between instants
-            r = crash_at.pop(0)[1]
+        due = crashes.due(len(events), state.config.positions, crashed) if crashes and not (
+            instants and queue) and cm_next is None else ()  # (a crash, between instants; not inside cm's one step)
+        for r in due:
             crashed.add(r)
             if state.robots[r].moving:  # under way, it stays where it is
                 state = AsyncState(state.config, state.robots[:r] + (Phase(cycles=state.robots[r].cycles),)
@@ -460,7 +464,7 @@ def _certificate(ctx: dict, events, r, claim, loop=None) -> dict:
     """The certificate of what an episode found; ``ctx`` is the episode's model
     and start."""
     body = {k: v for k, v in ctx.items() if k not in ("colours", "instants", "visibility", "crash", "timing",
-                                                      "scheduler", "options")}
+                                                      "scheduler", "options", "fault_model")}
     cert = _certificate_body(**body, events=events, r=r, claim=claim, loop=loop)
     if ctx["colours"] is not None:
         cert["colours"] = list(ctx["colours"])
@@ -471,6 +475,8 @@ def _certificate(ctx: dict, events, r, claim, loop=None) -> dict:
         cert["model"]["visibility"] = exact_str(ctx["visibility"])
     if ctx["crash"]:
         cert["model"]["crash"] = ctx["crash"]
+        if ctx["fault_model"] != "crash":
+            cert["model"]["fault_model"] = ctx["fault_model"]
     if ctx["scheduler"] is not None:  # the scheduler that chose the events, with the options it was built with
         cert["model"]["scheduler"] = ctx["scheduler"]
         if ctx["options"]:
@@ -515,7 +521,7 @@ class AsyncHunt:
                  frames: str = "random", movement: str = "non-rigid", max_events: int = 400,
                  k_fair: int | None = None, instants: bool = False, multiplicity: str = "strong",
                  visibility=None, crash: int | None = None, async_model: str = "lc-atomic", reads: str = "atomic",
-                 scheduler: str | None = None, fairness_bound: int | None = None):
+                 scheduler: str | None = None, fairness_bound: int | None = None, fault_model: str | None = None):
         self.alg = get_algorithm(algorithm)
         self.timing = Timing(async_model, reads)
         if reads != "atomic" and not capabilities(self.alg).luminous:
@@ -562,6 +568,10 @@ class AsyncHunt:
                                      "ends, which the bounds would have to wait for)")
             self.claims = tuple(c for c in self.claims if c != "cas1")  # Algorithm 1's lemma is fault-free
         self.crash = crash
+        if fault_model is not None and crash is None:
+            raise GatherlabError("--fault-model applies to crash faults: give --crash f")
+        self.fault_model = fault_model or "crash"
+        get_fault_model(self.fault_model)  # a known one
         self.unlooped = False
         self.scheduler, self.options = scheduler, self._scheduler_options(scheduler, k, k_fair, fairness_bound)
         if self.visibility is not None:  # Lemma cas1 is a claim of robots that see everything
@@ -616,7 +626,8 @@ class AsyncHunt:
                                        max_events=self.max_events, claims=self.claims, k_fair=self.k_fair,
                                        instants=self.instants, detection=self.detection,
                                        visibility=self.visibility, crash=self.crash, timing=self.timing,
-                                       invariants=self.invariants, scheduler=self.scheduler, options=self.options)
+                                       invariants=self.invariants, scheduler=self.scheduler, options=self.options,
+                                       fault_model=self.fault_model)
                 events += played
                 too_large += large
                 if cert is not None and (cert["claim"], n) not in found:
@@ -646,8 +657,10 @@ class AsyncHunt:
         lit = (" with random initial lights" if capabilities(self.alg).luminous else "") + (
             f" with visibility V = {exact_str(self.visibility)} (each start scaled so that its visibility graph is "
             f"connected, its longest needed link just within V)" if self.visibility is not None else "") + (
-            f" with {self.crash} crash fault(s) (robots and events drawn at random; the claims are of the correct "
-            f"robots)" if self.crash else "")
+            (f" with {self.crash} crash fault(s) (robots and events drawn at random; the claims are of the correct "
+             f"robots)" if self.fault_model == "crash" else f" with {self.crash} crash fault(s) of fault model "
+             f"{self.fault_model} (drawn at random, each when the model allows it; the claims are of the correct "
+             f"robots)") if self.crash else "")
         words = [f"n = {v['n']}: {v['episodes']} random {kind}{lit} of at most {v['max_events']} events "
                  f"({v['events']} in all) from the hunt's start shapes, "
                  f"{'k = ' + str(self.k) + ', ' if self.k else ''}"

@@ -308,12 +308,26 @@ def test_no_look_reads_the_light_of_a_crashed_robot():
 def test_a_timing_model_of_your_own_is_one_call_and_every_command_takes_it(tmp_path, capsys):
     """A model registered from this file (Look and Compute one event, each Move one
     event, no joint Looks): run, its replay's checks, the hunt and the certifier."""
-    from gatherlab.cli import main
-    from gatherlab.claims.certify import certify_file
     from gatherlab.policies import timing_model
 
     name = "test-lc-move-atomic"
     timing_model(name, "Look and Compute one event, each Move one event (a test model)", atomic_moves=True)
+    try:
+        _run_a_model_of_your_own(name, tmp_path, capsys)
+    finally:
+        ASYNC_MODELS.pop(name)  # (the flags' help lists the models registered when the CLI was built)
+    # a combination the events cannot play is refused in one line
+    for switches, message in (({"compute_moves": True}, "needs split and atomic_moves"),
+                              ({"split": True, "joint_looks": True}, "joint_looks goes without split")):
+        with pytest.raises(GatherlabError, match=message):
+            timing_model("test-bad", "a model the events cannot play", **switches)
+    assert "test-bad" not in ASYNC_MODELS
+
+
+def _run_a_model_of_your_own(name, tmp_path, capsys):
+    from gatherlab.cli import main
+    from gatherlab.claims.certify import certify_file
+
     assert Timing(name).atomic_moves and not Timing(name).split and not Timing(name).joint_looks
     r = gatherlab.simulate(n=5, timing="async", async_model=name, arithmetic="exact", seed=3)
     assert r.parameters["async_model"] == name and r.outcome == "gathered"
@@ -339,8 +353,3 @@ def test_a_timing_model_of_your_own_is_one_call_and_every_command_takes_it(tmp_p
     (tmp_path / "cut.json").write_text(json.dumps(cut))
     ok, words = certify_file(tmp_path / "cut.json")
     assert not ok and f"in {name} a Move is one event" in words, words
-    # a combination the events cannot play is refused in one line
-    for switches, message in (({"compute_moves": True}, "needs split and atomic_moves"),
-                              ({"split": True, "joint_looks": True}, "joint_looks goes without split")):
-        with pytest.raises(GatherlabError, match=message):
-            timing_model("test-bad", "a model the events cannot play", **switches)
