@@ -32,10 +32,9 @@ from .certificate import FORMAT_1, FORMAT_2, FORMAT_3, Certificate, form, schema
 from ..errors import GatherlabError
 from ..inputs import check_robots, integral, plain, read_json
 from ..policies.schedulers import SCHEDULERS, make_scheduler
-from ..geometry.kernel import ExactKernel
 from ..model.configuration import Configuration
-from .certify_async import check_async
-from .exact import Invalid, resolve_algorithm, counts, exact, frame_allowed, frame_of, pair, to_global, view_of
+from .certify_async import check_async, play_instants
+from .exact import Invalid, resolve_algorithm, counts, exact, pair
 
 
 # -- plain geometry ---------------------------------------------------------
@@ -143,12 +142,11 @@ def _on_hull(p, pts):
 
 
 def replay(cert: dict):
-    """Replays the steps; returns (configurations, destinations per step, stops per step)."""
+    """Replays the steps with the certifier's one replay (SSYNC as its instants,
+    :func:`~gatherlab.claims.certify_async.play_instants`); returns
+    (configurations, destinations per step, stops per step, σ per robot)."""
     alg = get_algorithm(resolve_algorithm(cert["algorithm"], cert.get("format")))
     model = cert.get("model", {})
-    detection = model.get("multiplicity", "strong")
-    policy = model.get("frames", "any")
-    fixed: dict = {}
     positions = [pair(p, f"initial[{i}]") for i, p in enumerate(cert["initial"])]
     n = len(positions)
     if n != cert.get("n", n) or n == 0:
@@ -157,44 +155,9 @@ def replay(cert: dict):
     sigma = [exact(s, "sigma") for s in (sig if isinstance(sig, list) else [sig] * n)]
     if len(sigma) != n or any(s <= 0 for s in sigma):
         raise Invalid("model.sigma must give one σ > 0 per robot")
-    rigid = model.get("movement") == "rigid"
-    kernel = ExactKernel()
-    configs, dests, stops = [tuple(positions)], [], []
-    for t, step in enumerate(cert["steps"]):
-        active = step.get("active")
-        if not isinstance(active, list) or not active or any(
-                not isinstance(r, int) or not 0 <= r < n for r in active) or len(set(active)) != len(active):
-            raise Invalid(f"step {t}: active must be a non-empty list of distinct robot indices")
-        new = list(positions)
-        d_t, s_t = {}, {}
-        for r in active:
-            frame = frame_of(step.get("frames", {}).get(str(r)), f"step {t}, frame of robot {r}")
-            frame_allowed(policy, frame, fixed.setdefault(r, frame), t, r)
-            view, sources = view_of(positions, r, frame, detection)
-            decision = alg.compute(view, kernel)
-            q = positions[r]
-            d = sources[decision.target] if isinstance(decision.target, int) else to_global(decision.target, q, frame)
-            raw = step.get("stops", {}).get(str(r), "1" if d == q else None)
-            if raw is None:
-                raise Invalid(f"step {t}: robot {r} moves but its stop is missing")
-            lam = exact(raw, f"step {t}, stop of robot {r}")
-            dist2 = _d2(q, d)
-            if not 0 < lam <= 1:
-                raise Invalid(f"step {t}: robot {r} stops at λ = {lam}, outside (0, 1]")
-            if lam < 1 and d != q:
-                if rigid:
-                    raise Invalid(f"step {t}: robot {r} stops short (λ = {lam}) under rigid movement")
-                if dist2 <= sigma[r] ** 2:
-                    raise Invalid(f"step {t}: robot {r} is within σ of its destination and must reach it, "
-                                  f"but stops at λ = {lam}")
-                if lam * lam * dist2 < sigma[r] ** 2:
-                    raise Invalid(f"step {t}: robot {r} stops at λ = {lam}, short of σ = {sigma[r]}")
-            new[r] = d if lam == 1 else (q[0] + lam * (d[0] - q[0]), q[1] + lam * (d[1] - q[1]))
-            d_t[r], s_t[r] = d, lam
-        positions = new
-        configs.append(tuple(positions))
-        dests.append(d_t)
-        stops.append(s_t)
+    configs, dests, stops = play_instants(alg, positions, cert["steps"], sigma, rigid=model.get("movement") == "rigid",
+                                          detection=model.get("multiplicity", "strong"),
+                                          policy=model.get("frames", "any"))
     return configs, dests, stops, sigma
 
 

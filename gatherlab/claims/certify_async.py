@@ -359,6 +359,52 @@ def _setting(cert) -> _Setting:
                     model.get("scheduler"), dict(model.get("scheduler_options") or {}), faults)
 
 
+def play_instants(alg, initial, steps, sigma, *, rigid: bool, detection: str, policy: str):
+    """SSYNC instants (a certificate's ``steps``), replayed by the one replay of
+    executions (:class:`_Replay`, SSYNC as its instants): each instant's active
+    robots look together at one snapshot through their frames, then each moves to
+    its stop (λ in (0, 1], the whole way when left out and it stays put) and ends
+    its cycle. Returns the configurations between instants, each instant's
+    destinations and stops; a refusal names the step."""
+    n = len(initial)
+    s = _Setting("trace", alg, n, list(initial), [], None, rigid, list(sigma), detection, policy, None, None, None,
+                 None, None, None, Timing(), True)
+    replay = _Replay(s)
+
+    def play(t: int, ev: dict) -> None:
+        try:
+            replay.event(t, ev)
+        except Invalid as e:  # the replay speaks of events; an execution of instants, of steps
+            text = str(e)
+            raise Invalid(f"step {t}:{text[len(f'event {t}:'):]}" if text.startswith(f"event {t}:") else text) \
+                from None
+
+    configs, dests, stops = [tuple(replay.pos)], [], []
+    for t, step in enumerate(steps):
+        active = step.get("active") if isinstance(step, dict) else None
+        if not isinstance(active, list) or not active or any(
+                not isinstance(r, int) or isinstance(r, bool) or not 0 <= r < n for r in active) or \
+                len(set(active)) != len(active):
+            raise Invalid(f"step {t}: active must be a non-empty list of distinct robot indices")
+        frames = step.get("frames", {})
+        play(t, {"looks": list(active), "frames": {str(r): frames[str(r)] for r in active if str(r) in frames}})
+        d_t, s_t = {}, {}
+        for r in active:
+            q, d, _ = replay.phase[r]
+            raw = step.get("stops", {}).get(str(r), "1" if d == q else None)
+            if raw is None:
+                raise Invalid(f"step {t}: robot {r} moves but its stop is missing")
+            lam = exact(raw, f"step {t}, stop of robot {r}")
+            if not 0 < lam <= 1:
+                raise Invalid(f"step {t}: robot {r} stops at λ = {lam}, outside (0, 1]")
+            play(t, {"move": r, "to": lam, "end": True})
+            d_t[r], s_t[r] = d, lam
+        configs.append(tuple(replay.pos))
+        dests.append(d_t)
+        stops.append(s_t)
+    return configs, dests, stops
+
+
 class _Replay:
     """The state of an execution of events, replayed with the certifier's own
     arithmetic: :meth:`event` checks one event against the model and plays it."""
@@ -373,8 +419,11 @@ class _Replay:
         self.pending: list = [None] * n           # the light a computing robot will show (None: unchanged)
         self.colours = None if s.colours is None else list(s.colours)
         self.cm_move = None                       # cm-atomic: the robot whose Compute just ended and must move now
-        self.starts = [[0] * n for _ in range(n)]  # starts[r][s]: Looks of s during r's cycle
-        self.since = [[0] * n for _ in range(n)]   # since[r][s]: Looks of s since r's last Look
+        # the bounds' counters, kept only when the model states a bound (n² of them)
+        self._counted = s.k is not None or s.k_fair is not None
+        m = n if self._counted else 0
+        self.starts = [[0] * n for _ in range(m)]  # starts[r][s]: Looks of s during r's cycle
+        self.since = [[0] * n for _ in range(m)]   # since[r][s]: Looks of s since r's last Look
         self.first_frames: dict = {}
         self.crashed: set = set()
         self.before = list(self.pos)
@@ -523,13 +572,14 @@ class _Replay:
         self.decisions[r] = d
         target = sources[d.target] if isinstance(d.target, int) else to_global(d.target, before[r], frame)
         self.phase[r] = (before[r], (Fraction(target[0]), Fraction(target[1])), Fraction(0))
-        for q in range(n):
-            if q != r and self.phase[q] is not None:
-                self.starts[q][r] += 1
-            if q != r:
-                self.since[q][r] += 1
-        self.starts[r] = [0] * n
-        self.since[r] = [0] * n
+        if self._counted:
+            for q in range(n):
+                if q != r and self.phase[q] is not None:
+                    self.starts[q][r] += 1
+                if q != r:
+                    self.since[q][r] += 1
+            self.starts[r] = [0] * n
+            self.since[r] = [0] * n
 
     def move(self, i: int, ev: dict) -> None:
         s = self.s
@@ -556,8 +606,11 @@ class _Replay:
         if end and lam != 1 and d2 != 0:
             if s.rigid:
                 raise Invalid(f"event {i}: with rigid moves, robot {r}'s move ends only at its destination")
-            if not (d2 > s.sigma[r] ** 2 and lam * lam * d2 >= s.sigma[r] ** 2):
-                raise Invalid(f"event {i}: robot {r}'s move ends before σ = {s.sigma[r]}")
+            if not d2 > s.sigma[r] ** 2:
+                raise Invalid(f"event {i}: robot {r} is within σ = {s.sigma[r]} of its destination and must reach "
+                              f"it, but its move ends at λ = {lam}")
+            if lam * lam * d2 < s.sigma[r] ** 2:
+                raise Invalid(f"event {i}: robot {r}'s move ends at λ = {lam}, short of σ = {s.sigma[r]}")
             if in_loop:
                 self.partial_ends.append((i, r, lam * lam * d2))
         self.pos[r] = t if lam == 1 else (q[0] + lam * (t[0] - q[0]), q[1] + lam * (t[1] - q[1]))
