@@ -43,7 +43,8 @@ from ..policies.schedulers import add_events
 from ..policies.timing import ASYNC_MODELS, LC_ATOMIC, READS, Timing, split_models  # noqa: F401 (re-exported)
 from ..geometry.arrays import extent, occupied
 from .backends import fast_unavailable
-from .loop import CycleDetector, FairnessCheck, Observer, Trajectory, check_record, float_verdict
+from .loop import (ClosureWindow, CycleDetector, EpochClock, FairnessCheck, Observer, Trajectory, check_record,
+                   float_verdict)
 from .outcome import Outcome, RunResult
 from .transition import RobotStep, Step, _Snap, decide
 
@@ -322,45 +323,6 @@ def _moving(state) -> np.ndarray:
     if isinstance(state, ArrayState):
         return state.moving
     return np.array([p.moving for p in state.robots], dtype=bool)
-
-
-class AsyncEpochs:
-    """An epoch: the shortest stretch of events in which every robot completes a
-    whole cycle (its Look and the end of its move inside the stretch)."""
-
-    def __init__(self, n: int):
-        self.n = n
-        self.done = 0
-        self.crashed: set = set()  # crash faults: the crashed robots are not waited for
-        self._reset(0)
-
-    def _reset(self, at: int) -> None:
-        self.since = at
-        self.looked_at: dict[int, int] = {}
-        self.pending = set(range(self.n)) - self.crashed
-
-    def crash(self, r: int, event: int) -> bool:
-        """Robot r crashed: no epoch waits for it; True when that ends one."""
-        self.crashed.add(r)
-        self.pending.discard(r)
-        if not self.pending:
-            self.done += 1
-            self._reset(event)
-            return True
-        return False
-
-    def look(self, r: int, event: int) -> None:
-        self.looked_at[r] = event
-
-    def end(self, r: int, event: int) -> bool:
-        """Robot r ended a cycle at ``event``; True when an epoch ends here."""
-        if self.looked_at.get(r, -1) >= self.since:
-            self.pending.discard(r)
-        if not self.pending:
-            self.done += 1
-            self._reset(event + 1)
-            return True
-        return False
 
 
 # -- how events are computed: the faithful reference, and arrays -------------------------
@@ -993,7 +955,7 @@ class AsyncSimulation:
         wall = time.perf_counter()
         k, ev_ = self.kernel, self.events
         state = ev_.start(self.initial)
-        epochs = AsyncEpochs(self.initial.n)
+        epochs = EpochClock(self.initial.n)
         cases: list[str] = []
         case_counts: dict[str, int] = {}
         distance = 0.0
@@ -1014,7 +976,7 @@ class AsyncSimulation:
         fixed = capabilities(self.algorithm).frame_invariant and not capabilities(self.algorithm).luminous
         cycles = CycleDetector(repeats=repeats, fixed_points=fixed, period=1)
         cycle = None
-        gathered_at = closure_epochs = None
+        window = ClosureWindow(self.initial.n)  # closure, confirmed as the SSYNC loop confirms it
         self.played: list[tuple] = []
         violations: list[dict] = []
         biggest = 0
@@ -1025,7 +987,6 @@ class AsyncSimulation:
         for o in self.observers:
             violations.extend(o.start(watched, ev_))
         trajectory = Trajectory(self.initial.n, watched) if self.record else None
-        confirm = 1
         epoch_closed = False  # an epoch ended since the last judgement of a fixed point
         instant_steps: dict = {}  # SSYNC as instants: the instant's decisions and destinations, by robot
         instant_stops: dict = {}  # ... and where each stopped, with its fraction
@@ -1035,15 +996,15 @@ class AsyncSimulation:
             # as the SSYNC loop has it: a scheduler that stands for any fair one keeps a bivalent start apart
             outcome = Outcome.BIVALENT
         elif self._gathered(state):
-            gathered_at, closure_epochs = 0, 0
+            window.open(0, 0)
         elif not k.exact:
             outcome = float_verdict(ev_.positions(state), k.rel_tol)
         while outcome is None:
             if e >= self.max_events:
                 # as the SSYNC loop has it: a gathering the budget cuts inside its closure window is a gathering
-                outcome = Outcome.GATHERED if gathered_at is not None else Outcome.BUDGET
+                outcome = Outcome.GATHERED if window.at is not None else Outcome.BUDGET
                 break
-            if repeats and gathered_at is None and not self.crashes.pending():
+            if repeats and window.at is None and not self.crashes.pending():
                 phase = key_of()
                 if phase is not None:
                     cycle = cycles.before(e, (_state_key(state), tuple(sorted(self.crashed)), phase))
@@ -1058,6 +1019,7 @@ class AsyncSimulation:
                     self.crashed.add(r)
                     self.scheduler.crashed = self.crashed
                     crash_ended = epochs.crash(r, e) or crash_ended
+                    window.crash(r)
                     ph = state.robots[r]
                     if ph.moving and isinstance(state, AsyncState):
                         # it stays where it is, its cycle never ends and its light never changes again
@@ -1072,7 +1034,7 @@ class AsyncSimulation:
                 raise GatherlabError(f"event {e}: scheduler {getattr(self.scheduler, 'name', '?')} raised "
                                      f"{type(err).__name__}: {str(err)[:120]}") from None
             if ev is None:  # a replay or the budget of instants ran out, or every robot crashed
-                outcome = Outcome.GATHERED if gathered_at is not None else Outcome.BUDGET
+                outcome = Outcome.GATHERED if window.at is not None else Outcome.BUDGET
                 break
             if not self._trusted:
                 well_formed(ev, self.initial.n, e, self.scheduler)
@@ -1091,10 +1053,8 @@ class AsyncSimulation:
                              ev_.look_together, e, state, group,
                              # SSYNC instants: each robot's frame is that instant's, as the SSYNC engine draws it
                              self.scheduler.instant if instants else e))
-                if gathered_at is not None and not instants and not self._gathered(state):
-                    violations.append({"claim": "closure", "instant": e, "detail": f"robot {r} looked at the "
-                                       f"gathered robots and heads away"})
-                    gathered_at = closure_epochs = None
+                if window.at is not None and not instants and not self._gathered(state):
+                    violations.append(window.broken(e, f"robot {r} looked at the gathered robots and heads away"))
                 if instants and self.observers:  # the instant's decisions, for its Step
                     instant_steps = {r: (state.robots[r].decision, state.robots[r].target) for r in group}
                 for r in group:
@@ -1104,7 +1064,7 @@ class AsyncSimulation:
                             state.robots[r].decision is not None and state.robots[r].decision.tie)):
                         cycles.note(e, EventReport(ev, ev[0], tuple(group), False, 0.0, "", tie=True))
                     case = last_case = ev_.case(state, r)
-                    if gathered_at is None:
+                    if window.at is None:
                         if not cases or cases[-1] != case:
                             cases.append(case)
                         case_counts[case] = case_counts.get(case, 0) + 1
@@ -1120,6 +1080,7 @@ class AsyncSimulation:
                     cycles.epoch_moved = True
                 if ev[3]:
                     ended = epochs.end(r, e)
+                    window.cycle(r, int(epochs.looked[r]))
                 if k.exact:
                     biggest = max(biggest, *(max(x.numerator.bit_length(), x.denominator.bit_length())
                                              for x in after))
@@ -1170,22 +1131,18 @@ class AsyncSimulation:
                         violations.append({"claim": "connectivity", "instant": e - 1, "detail": f"robot {r}'s move "
                                            f"splits the connected visibility graph into {now} components"})
                     graph.append([e, now])
-            if gathered_at is None and gathered:
-                # confirmed by a whole epoch begun at the gathering or after it (every robot's Look, then the
-                # end of its move): the epoch under way may hold Looks of the configuration before it
-                gathered_at, closure_epochs = e, epochs.done
-                confirm = epochs.done + (1 if epochs.since >= e else 2)
-            elif gathered_at is not None and not gathered:
-                # a gathered state came apart: closure broken
-                violations.append({"claim": "closure", "instant": e - 1, "detail": f"robot {r} left the gathering "
-                                   f"point at event {e - 1}"})
-                gathered_at = closure_epochs = None
-            if gathered_at is not None and (ended or crash_ended) and epochs.done >= confirm:
+            if window.at is None and gathered:
+                # confirmed once every correct robot has looked at the gathered state and ended its move (a
+                # cycle begun at the gathering or after it): Looks under way may be of the configuration before it
+                window.open(e, epochs.done, self.crashed)
+            elif window.at is not None and not gathered:  # a gathered state came apart: closure broken
+                violations.append(window.broken(e - 1, f"robot {r} left the gathering point at event {e - 1}"))
+            if window.complete:
                 outcome = Outcome.GATHERED
             epoch_closed = epoch_closed or ended or crash_ended
             if fixed and epoch_closed and outcome is None:  # (judged between instants, as the rest)
                 epoch_closed = False
-                found = cycles.epoch_end(e, gathered_at is not None)
+                found = cycles.epoch_end(e, window.at is not None)
                 if found and not self.crashes.pending():
                     cycle, outcome = found, Outcome.CYCLE
         done = outcome == Outcome.GATHERED
@@ -1197,8 +1154,8 @@ class AsyncSimulation:
         first = min(set(range(self.initial.n)) - self.crashed, default=0)  # the gathering point: a correct robot's
         colours = list(state.colours) if getattr(state, "colours", None) is not None else None
         return RunResult(
-            outcome=outcome, gathered=done, instants=gathered_at if done else e,
-            epochs=closure_epochs if done else epochs.done,
+            outcome=outcome, gathered=done, instants=window.at if done else e,
+            epochs=window.epochs if done else epochs.done,
             point=[out(final[first][0]), out(final[first][1])] if done else None, n=self.initial.n, seed=self.seed,
             cases=cases, case_instants=case_counts, distance=distance, activations=looks, violations=violations,
             cycle=cycle, fairness={"bound": fairness.bound, "max_idle": fairness.max_idle},

@@ -49,14 +49,27 @@ class Observer(Protocol):
 
 
 class EpochClock:
-    """Epochs: an epoch ends at the first instant by which every robot has been
-    activated at least once since it began."""
+    """Epochs, for both loops: an epoch ends once every correct robot has completed
+    a whole cycle begun inside it. In SSYNC an activation is a whole cycle
+    (:meth:`tick`, one instant's active robots); in the event loop a cycle is a
+    Look (:meth:`look`) and, later, the end of its move (:meth:`end`); a crashed
+    robot is not waited for (:meth:`crash`)."""
 
     def __init__(self, n: int):
         self.n = n
         self.pending = np.ones(n, dtype=bool)
         self.left = n
         self.done = 0
+        self.since = 0                                    # the unit (instant, event) the epoch began at
+        self.looked = np.full(n, -1, dtype=np.int64)      # each robot's last Look (the event loop)
+        self.crashed = np.zeros(n, dtype=bool)
+
+    def _ended(self, at: int) -> bool:
+        self.done += 1
+        self.since = at
+        self.pending[:] = ~self.crashed
+        self.left = self.n - int(np.count_nonzero(self.crashed))
+        return True
 
     def tick(self, active: np.ndarray) -> bool:
         """Count the activations of one instant; True when an epoch ends now."""
@@ -68,6 +81,24 @@ class EpochClock:
         self.pending[:] = True
         self.left = self.n
         return True
+
+    def look(self, r: int, e: int) -> None:
+        self.looked[r] = e
+
+    def end(self, r: int, e: int) -> bool:
+        """Robot r's move ended at event ``e``, ending its cycle; True when an epoch ends here."""
+        if self.pending[r] and self.looked[r] >= self.since:
+            self.pending[r] = False
+            self.left -= 1
+        return self.left == 0 and self._ended(e + 1)
+
+    def crash(self, r: int, e: int) -> bool:
+        """Robot r crashed before event ``e``: no epoch waits for it; True when that ends one."""
+        self.crashed[r] = True
+        if self.pending[r]:
+            self.pending[r] = False
+            self.left -= 1
+        return self.left == 0 and self._ended(e)
 
     @property
     def started(self) -> int:
@@ -154,21 +185,25 @@ class CycleDetector:
 
 
 class ClosureWindow:
-    """Lemma clos, watched: once gathered, every robot must be activated once more
-    (a whole epoch) with the configuration still gathered."""
+    """Lemma clos, watched, for both loops: once gathered, every correct robot must
+    complete one more whole cycle begun at the gathering or after it (in SSYNC:
+    be activated once more; in the event loop: look at the gathered state, then end
+    its move) with the robots still gathered; then the run says ``gathered``."""
 
     label = "Lemma clos: a gathered configuration stays gathered"
 
     def __init__(self, n: int):
         self.n = n
-        self.at: int | None = None       # the instant it gathered
-        self.epochs = 0                  # epochs begun when it gathered
+        self.at: int | None = None       # the instant (event) it gathered
+        self.epochs = 0                  # epochs begun (SSYNC) or done (events) when it gathered
         self.pending: np.ndarray | None = None
         self.left = 0
 
-    def open(self, t: int, epochs: int) -> None:
+    def open(self, t: int, epochs: int, crashed=()) -> None:
         self.at, self.epochs = t, epochs
-        self.pending, self.left = np.ones(self.n, dtype=bool), self.n
+        self.pending = np.ones(self.n, dtype=bool)
+        self.pending[list(crashed)] = False
+        self.left = int(np.count_nonzero(self.pending))
 
     @property
     def complete(self) -> bool:
@@ -179,13 +214,26 @@ class ClosureWindow:
         if self.at is None:
             return None
         if not gathered:
-            self.at, self.pending, self.left = None, None, 0
-            return {"claim": "closure", "label": self.label, "instant": t,
-                    "detail": "a gathered configuration did not stay gathered"}
+            return self.broken(t, "a gathered configuration did not stay gathered")
         assert self.pending is not None  # open() made it
         self.left -= int(np.count_nonzero(self.pending[active]))
         self.pending[active] = False
         return None
+
+    def cycle(self, r: int, looked: int) -> None:
+        """The event loop: robot r ended a cycle whose Look was at event ``looked``."""
+        if self.at is not None and looked >= self.at and self.pending is not None and self.pending[r]:
+            self.pending[r] = False
+            self.left -= 1
+
+    def crash(self, r: int) -> None:
+        """Robot r crashed: the window does not wait for it."""
+        self.cycle(r, self.at if self.at is not None else 0)
+
+    def broken(self, t: int, detail: str) -> dict:
+        """The gathered state came apart at ``t``: the window closes, and the violation."""
+        self.at, self.pending, self.left = None, None, 0
+        return {"claim": "closure", "label": self.label, "instant": t, "detail": detail}
 
 
 #: A recorded trajectory holds at most this many positions (robots × kept

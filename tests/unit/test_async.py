@@ -8,8 +8,9 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from gatherlab.algorithms import get_algorithm
-from gatherlab.engine.asynchrony import (AsyncEpochs, AsyncState, KBound, RandomAsync, RoundRobinAsync, look, move,
+from gatherlab.engine.asynchrony import (AsyncState, KBound, RandomAsync, RoundRobinAsync, look, move,
                                          run_async, ssync_instant)
+from gatherlab.engine.loop import EpochClock
 from gatherlab.engine.transition import transition
 from gatherlab.errors import GatherlabError
 from gatherlab.geometry.kernel import ExactKernel
@@ -158,11 +159,17 @@ def test_round_robin_by_event_and_epochs():
                     max_events=100)
     assert out["played"][:4] == [("look", 0), ("look", 1), ("move", 0, 1, True), ("move", 1, 1, True)]
     assert out["outcome"] == "gathered" and out["events"] == 4 and out["epochs"] == 1
-    ep = AsyncEpochs(2)
+    # the one epoch clock of both loops: in events, a cycle is a Look and the end of its move
+    ep = EpochClock(2)
     ep.look(0, 0)
     assert not ep.end(0, 1)
     ep.look(1, 2)
     assert ep.end(1, 3) and ep.done == 1
+    ep.look(0, 2)  # a Look before the epoch began (at event 4) does not count in it
+    assert not ep.end(0, 5)
+    assert not ep.crash(0, 6)  # robot 1 is still owed its cycle; robot 0, crashed, no longer
+    ep.look(1, 7)
+    assert ep.end(1, 8) and ep.done == 2
 
 
 # -- through RunSpec, simulate and the CLI ---------------------------------------------
