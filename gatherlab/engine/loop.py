@@ -1,4 +1,6 @@
-"""The run loop, in small named parts, and the :class:`Simulation` shell.
+"""The run loop, in small named parts, and the :class:`Simulation` shell (the loop
+of the SSYNC instant backends; the event loop,
+:class:`~gatherlab.engine.asynchrony.AsyncSimulation`, is composed of the same parts).
 
 Each part has one job and is a few lines: the :class:`EpochClock`, the
 :class:`FairnessCheck`, the :class:`CycleDetector` (Brent's algorithm, constant
