@@ -2,12 +2,15 @@
 
     .venv/bin/python scripts/make_finding_certificates.py [hunt-results]
     .venv/bin/python scripts/make_finding_certificates.py --upgrade
+    .venv/bin/python scripts/make_finding_certificates.py --async
 
 With ``--upgrade``, every certificate already in ``docs/certificates``,
 ``docs/certificates/async`` and ``docs/verdicts`` (and the certificate inside each
 artefact) is read through :class:`Certificate` and written again in the current
 format, unchanged otherwise (the searches that made them take hours; reading a
-file upgrades it, and ``certify`` checks the result).
+file upgrades it, and ``certify`` checks the result). With ``--async``, every
+certificate of ``docs/certificates/async`` is written again by the hunt that
+found it (:data:`ASYNC_HUNTS`: seconds each).
 
 The right-isosceles loop of the paper's algorithm is written for n = 3 (as the
 hunt found it) and for n = 9 and n = 15 (three co-located groups of 3 and 5),
@@ -22,7 +25,7 @@ from pathlib import Path
 
 from gatherlab.algorithms import get_algorithm
 from gatherlab.claims.certificate import Certificate
-from gatherlab.claims.certify import check
+from gatherlab.claims.certify import certify_file, check
 from gatherlab.engine.transition import transition
 from gatherlab.geometry.frames import identity_frame
 from gatherlab.geometry.kernel import ExactKernel
@@ -111,8 +114,45 @@ def upgrade() -> None:
         print(f"{path}: {data.get('format', data.get('certificate', {}).get('format'))}")
 
 
+#: docs/certificates/async: each file and the one command that made it (as docs/findings.md and
+#: docs/model.md name them), with the certificate of its output folder it keeps
+ASYNC_HUNTS = {
+    "dieudonne-petit-cas1-n3": ("hunt --timing async --algorithm dieudonne-petit --n 3 --episodes 100 --seed 1",
+                                "async-cas1-n3"),
+    "dieudonne-petit-non-gathering-n3": ("hunt --timing async --algorithm dieudonne-petit --n 3 --episodes 100 "
+                                         "--seed 0", "async-non-gathering-n3"),
+    "gather-r2-non-gathering-n3": ("hunt --timing async --algorithm gather-r2 --n 3 --episodes 100 --seed 0",
+                                   "async-non-gathering-n3"),
+    "viglietta-2-cm-atomic-rigid-n2": ("hunt --algorithm viglietta-2 --n 2 --timing async --async-model cm-atomic "
+                                       "--movement rigid --episodes 500 --seed 1", "async-non-gathering-n2"),
+    "gather-r2-crash-non-gathering-n3": ("hunt --algorithm gather-r2 --n 3 --crash 1 --episodes 20 --seed 0",
+                                         "async-non-gathering-n3"),
+}
+
+
+def async_certificates() -> None:
+    """Every certificate of docs/certificates/async, written again by the command
+    that found it (seconds each: their searches are random ASYNC episodes with a
+    seed), and checked."""
+    import shutil
+    import subprocess
+    import tempfile
+
+    target = DOCS / "async"
+    for name, (command, found) in ASYNC_HUNTS.items():
+        with tempfile.TemporaryDirectory() as tmp:
+            subprocess.run([sys.executable, "-m", "gatherlab", *command.split(), "--out", tmp], check=True,
+                           capture_output=True)
+            shutil.copyfile(Path(tmp) / f"{found}.json", target / f"{name}.json")
+        ok, words = certify_file(target / f"{name}.json")
+        assert ok, (name, words)
+        print(f"{name}: gatherlab {command}: {words}")
+
+
 if __name__ == "__main__":
     if sys.argv[1:] == ["--upgrade"]:
         upgrade()
+    elif sys.argv[1:] == ["--async"]:
+        async_certificates()
     else:
         main(Path(sys.argv[1] if len(sys.argv) > 1 else "hunt-results"))
