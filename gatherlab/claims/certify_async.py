@@ -149,6 +149,19 @@ class _OwnEvents:
         if extra:
             raise Invalid(f"model.scheduler_options.{extra[0][:40]} is not an ASYNC option of scheduler {name} (it "
                           f"takes {', '.join(takes) or 'none'})")
+        for bound in ("k", "k_fair"):  # a bound the scheduler kept is the model's
+            if bound in s.scheduler_options and s.scheduler_options[bound] != getattr(s, bound):
+                raise Invalid(f"model.scheduler_options.{bound} is {s.scheduler_options[bound]!r} but model.{bound} "
+                              f"is {getattr(s, bound)!r}")
+        check = getattr(sc, "check_events", None)
+        if check is not None:
+            try:
+                check(s.n, **s.scheduler_options)
+            except GatherlabError as e:
+                raise Invalid(f"model.scheduler_options: {e}") from None
+            except Exception as e:  # noqa: BLE001 - the scheduler's own code: one line, never a traceback
+                raise GatherlabError(f"the model's scheduler {name} raised {type(e).__name__} on its options: "
+                                     f"{str(e)[:120]}") from None
         if not getattr(sc, "deterministic", False):
             return None
         try:
@@ -202,6 +215,9 @@ class _OwnEvents:
             raise Invalid(f"under the deterministic {self.name} scheduler a loop must map every robot onto itself "
                           f"(it schedules robots by name): the permutation is {str(perm)[:60]}")
         now = self.key()
+        if now is None or key_at_loop is None:
+            raise Invalid(f"the {self.name} scheduler's cycle_key() is None at the loop's "
+                          f"{'start' if key_at_loop is None else 'end'}: it does not say that the scheduler repeats")
         if now != key_at_loop:
             raise Invalid(f"the {self.name} scheduler's cycle_key() is {str(now)[:40]} after the loop and "
                           f"{str(key_at_loop)[:40]} at its start: the scheduler does not repeat it")
@@ -331,8 +347,8 @@ def _setting(cert) -> _Setting:
     if model.get("instants") not in (None, False, True):
         raise Invalid("model.instants must be true or false")
     for key, allowed in (("async_model", ASYNC_MODELS), ("reads", READS)):
-        if key in model and model[key] not in allowed:
-            raise Invalid(f"model.{key} must be one of {', '.join(allowed)}, got {str(model[key])[:40]!r}")
+        if key in model and model[key] not in allowed:  # (a name this gatherlab does not know: exit 2)
+            raise GatherlabError(f"model.{key} must be one of {', '.join(allowed)}, got {str(model[key])[:40]!r}")
     try:
         timing = Timing(model.get("async_model", "lc-atomic"), model.get("reads", "atomic"))
     except GatherlabError as e:
@@ -350,8 +366,8 @@ def _setting(cert) -> _Setting:
         raise Invalid("model.fault_model without crash faults (model.crash)")
     try:
         faults = get_fault_model(model.get("fault_model", "crash"))
-    except GatherlabError as e:
-        raise Invalid(f"model.fault_model: {e}") from None
+    except GatherlabError as e:  # (a name this gatherlab does not know: exit 2, as an unknown model)
+        raise GatherlabError(f"model.fault_model: {e}") from None
     if model.get("scheduler_options") is not None and "scheduler" not in model:
         raise Invalid("model.scheduler_options without model.scheduler")
     return _Setting(kind, alg, n, pos, events, L, model.get("movement") == "rigid", sigma, detection,
@@ -376,8 +392,10 @@ def play_instants(alg, initial, steps, sigma, *, rigid: bool, detection: str, po
             replay.event(t, ev)
         except Invalid as e:  # the replay speaks of events; an execution of instants, of steps
             text = str(e)
-            raise Invalid(f"step {t}:{text[len(f'event {t}:'):]}" if text.startswith(f"event {t}:") else text) \
-                from None
+            for said, step in ((f"event {t}:", f"step {t}:"), (f"event {t}'s", f"step {t}'s")):
+                if text.startswith(said):
+                    text = step + text[len(said):]
+            raise Invalid(text) from None
 
     configs, dests, stops = [tuple(replay.pos)], [], []
     for t, step in enumerate(steps):

@@ -221,18 +221,23 @@ def episode(alg, n: int, rng, *, frames: str = "random", rigid: bool = False, si
     cm_next: int | None = None  # cm-atomic under a scheduler: the robot whose whole move must come next
     ev: tuple = ()
     for _ in range(max_events):
-        due = crashes.due(len(events), state.config.positions, crashed) if crashes and not (
-            instants and queue) and cm_next is None else ()  # (a crash, between instants; not inside cm's one step)
-        for r in due:
-            crashed.add(r)
-            if state.robots[r].moving:  # under way, it stays where it is
-                state = AsyncState(state.config, state.robots[:r] + (Phase(cycles=state.robots[r].cycles),)
-                                   + state.robots[r + 1:], state.colours)
-            crash_events.append(len(events))
-            events.append({"crash": r})
+        # crashes, between instants and not inside cm-atomic's one step; each crash is an event, so a crash
+        # planned at the next one is due at once
+        while crashes and not (instants and queue) and cm_next is None:
+            due = crashes.due(len(events), state.config.positions, crashed)
+            if not due:
+                break
+            for r in due:
+                crashed.add(r)
+                if state.robots[r].moving:  # under way, it stays where it is
+                    state = AsyncState(state.config, state.robots[:r] + (Phase(cycles=state.robots[r].cycles),)
+                                       + state.robots[r + 1:], state.colours)
+                crash_events.append(len(events))
+                events.append({"crash": r})
         if len(crashed) == n:
             return None, len(events), False
-        if loops and not (instants and queue):  # SSYNC instants: states between instants only
+        # loops: between instants with SSYNC as instants, never inside cm-atomic's one step
+        if loops and not (instants and queue) and cm_next is None:
             t = len(events)
             form = state_form(state, crashed)
             if gath(state):
@@ -242,8 +247,8 @@ def episode(alg, n: int, rng, *, frames: str = "random", rigid: bool = False, si
                 # move ending part-way only in a loop that does not shrink
                 s2 = scale2(compose(inverse(form[1]), oform[1])) if form[1] is not None and oform[1] is not None \
                     else None
-                if key_of is not None and counts[2] != key_of():  # a deterministic scheduler: it must repeat too
-                    continue
+                if key_of is not None and (counts[2] is None or counts[2] != key_of()):
+                    continue  # a deterministic scheduler must repeat too (a key of None says nothing)
                 if t0 <= min(last_end[i] for i in range(n) if i not in crashed) and not any(
                         g >= t0 for g in gathered_at + crash_events) and not (
                         visibility is not None and s2 is not None and s2 != 1) and not (
@@ -583,17 +588,17 @@ class AsyncHunt:
         given = {"k": k, "k_fair": k_fair, "fairness_bound": fairness_bound}
         if name is None:
             if fairness_bound is not None:
-                raise GatherlabError("--fairness-bound in an ASYNC hunt is an option of --scheduler (the hunt's own "
-                                     "adversary keeps no bound: its loops are fair by their cycles)")
+                raise GatherlabError("--fairness-bound in this hunt is an option of --scheduler with --timing async "
+                                     "(the hunt's own adversary keeps no bound: its loops are fair by their cycles)")
             return {}
+        if self.instants:
+            raise GatherlabError("--scheduler in this hunt chooses ASYNC events; SSYNC instants of luminous robots, "
+                                 "limited visibility or crash faults are drawn by the hunt (give --timing async)")
         if name not in SCHEDULERS:
             raise GatherlabError(f"unknown scheduler {name!r} (gatherlab schedulers lists them)")
         cls = SCHEDULERS[name]
         if "async" not in cls.timings:
             raise GatherlabError(f"scheduler {name} has no ASYNC side (its timings: {', '.join(cls.timings)})")
-        if self.instants:
-            raise GatherlabError("--scheduler in this hunt chooses ASYNC events; SSYNC instants of luminous robots, "
-                                 "limited visibility or crash faults are drawn by the hunt (give --timing async)")
         takes = tuple(getattr(cls, "event_options", ()))
         for opt, v in given.items():
             if v is not None and opt not in takes:

@@ -122,7 +122,6 @@ def first(cert, key):
 
 
 @pytest.mark.parametrize("change, message", [
-    (lambda c: c["model"].update(async_model="lc-atomc"), "model.async_model must be one of"),
     (lambda c: c["model"].update(reads="regular", async_model="lc-atomic"), "a light changes at the Look"),
     (lambda c: c["model"].update(async_model="lc-strict"), "a Compute ends at its Look in lc-strict"),
     (lambda c: c["events"].insert(first(c, "compute") + 1, {"look": 1 - c["events"][first(c, "compute")]["compute"],
@@ -254,7 +253,6 @@ def test_the_replay_scheduler_plays_only_what_the_model_allows(model, events, me
     (lambda c: c["events"][first(c, "look")].update(reads={"01": "white"}), "reads"),
     (lambda c: c.update(junk=1), "a key the ASYNC certificate format does not have"),
     (lambda c: c["model"].update(async_model=["cm-atomic"]), "model.async_model: .* is not of type 'string'"),
-    (lambda c: c["model"].update(async_model="cm-atomc"), "model.async_model must be one of lc-atomic"),
     (lambda c: c["model"].update(reads={"a": 1}), "model.reads must be one of"),
     (lambda c: c.update(scale_squared="1"), "scale_squared is 1, but the similarity's is 1/4"),
     (lambda c: c.update(claim="closure"), "a non-gathering certificate's claim is non-gathering"),
@@ -263,6 +261,12 @@ def test_the_replay_scheduler_plays_only_what_the_model_allows(model, events, me
 def test_the_schema_refuses_what_the_format_does_not_have(loop, change, message):
     with pytest.raises(Invalid, match=message):
         check_async(tampered(loop, change))
+
+
+def test_a_model_this_gatherlab_does_not_know_is_refused_as_a_malformed_file_is(loop):
+    """(exit 2, as the schema refused it when the models were a fixed list: models are registered now)"""
+    with pytest.raises(GatherlabError, match="model.async_model must be one of lc-atomic"):
+        check_async(tampered(loop, lambda c: c["model"].update(async_model="cm-atomc")))
 
 
 def test_reads_need_lights():

@@ -660,3 +660,55 @@ def test_a_registered_scheduler_chooses_the_events_of_the_async_hunt_and_the_cer
                   "--episodes", "1", "--out", str(tmp_path / "x")])
         err = capsys.readouterr().err
         assert e.value.code == 2 and said in err and len(err.strip().splitlines()) == 1, err
+
+
+def test_review_findings_of_the_async_hunt_with_a_scheduler(tmp_path, monkeypatch):
+    """Three defects a review found, each failing before its fix."""
+    from gatherlab.policies.faults import Crash
+    from gatherlab.search.async_hunt import AsyncHunt, episode
+    from gatherlab.algorithms import get_algorithm
+
+    # 1. cm-atomic under a scheduler: no loop starts or ends inside the one step of a Compute's end and its Move
+    #    (the hunt wrote a certificate the certifier refuses: a RuntimeError)
+    rep = AsyncHunt("dp-halfway", [3], episodes=1, seed=9, async_model="cm-atomic", crash=1,
+                    scheduler="round-robin").run()
+    assert rep["found"], rep["words"]
+    # 2. a cycle_key() of None says nothing: the certifier does not take it for a repeat
+    if "test-none-key" not in SCHEDULERS:
+        base_rr = SCHEDULERS["round-robin"]
+
+        @scheduler("test-none-key")
+        class NoneKey:
+            summary = "round-robin events with a cycle_key of None (a test scheduler)"
+            timings = ("async",)
+            event_options = ()
+            deterministic = True
+
+            @classmethod
+            def create_events(cls, n, rng, **parts):
+                sched = base_rr.create_events(n, rng, **parts)
+                sched.cycle_key = lambda: None
+                return sched
+    cert = copy.deepcopy(next(iter(rep["found"].values())))
+    cert["model"]["scheduler"] = "test-none-key"
+    (tmp_path / "none.json").write_text(json.dumps(cert))
+    ok, words = certify_file(tmp_path / "none.json")
+    assert not ok and "cycle_key() is None" in words, words
+    # 3. a crash planned at the event after another's is due at once (each crash is an event)
+    monkeypatch.setattr(Crash, "episode", lambda self, f, n, rng: {0: [1], 1: [2]})
+
+    class Never:  # an invariant broken by the first move: the certificate shows the events up to it
+        claim = "invariant-never"
+
+        def holds(self, before, after):
+            return False
+    cert, _, _ = episode(get_algorithm("gather-r2"), 5, np.random.default_rng(0), crash=2, invariants=(Never(),))
+    assert cert["events"][:2] == [{"crash": 1}, {"crash": 2}], cert["events"][:3]
+    # 4. the options of a scheduler that is not replayed are still its own, and a bound it kept is the model's
+    for options, said in (({"fairness_bound": 1}, "fairness_bound 1 is below n = 3"),
+                          ({"k": 2}, "model.scheduler_options.k is 2 but model.k is None")):
+        other = copy.deepcopy(next(iter(rep["found"].values())))
+        other["model"]["scheduler"], other["model"]["scheduler_options"] = "random", options
+        (tmp_path / "other.json").write_text(json.dumps(other))
+        ok, words = certify_file(tmp_path / "other.json")
+        assert not ok and said in words, words

@@ -89,14 +89,17 @@ def test_the_hunt_draws_crashes_of_the_model_and_the_certifier_holds_them_to_it(
     (tmp_path / "default.json").write_text(json.dumps(bad))
     ok, words = certify_file(tmp_path / "default.json")
     assert "may not crash here" not in words, words
-    # a model the certifier does not know, or one without crash faults: refused
-    for change, message in ((lambda c: c["model"].update(fault_model="nosuch"), "unknown fault model 'nosuch'"),
-                            (lambda c: c["model"].pop("crash"), "model.fault_model without crash faults")):
-        other = copy.deepcopy(cert)
-        change(other)
-        (tmp_path / "other.json").write_text(json.dumps(other))
-        ok, words = certify_file(tmp_path / "other.json")
-        assert not ok and message in words, words
+    # a fault model without crash faults is invalid; one this gatherlab does not know is exit 2 (as a model is)
+    other = copy.deepcopy(cert)
+    other["model"].pop("crash")
+    (tmp_path / "other.json").write_text(json.dumps(other))
+    ok, words = certify_file(tmp_path / "other.json")
+    assert not ok and "model.fault_model without crash faults" in words, words
+    other = copy.deepcopy(cert)
+    other["model"]["fault_model"] = "nosuch"
+    (tmp_path / "other.json").write_text(json.dumps(other))
+    with pytest.raises(GatherlabError, match="unknown fault model 'nosuch'"):
+        certify_file(tmp_path / "other.json")
     # the flag without crash faults is one line
     with pytest.raises(SystemExit) as e:
         main(["hunt", "--n", "4", "--timing", "async", "--fault-model", one_point, "--out", str(tmp_path / "x")])
