@@ -198,6 +198,12 @@ def episode(alg, n: int, rng, *, frames: str = "random", rigid: bool = False, si
             return state, _certificate(ctx, events, group[0], "closure")
         return state, None
 
+    def joint(state, group):
+        """ASYNC Looks at the same instant (lights): counted by the k bounds, then :func:`together`."""
+        for s in group:
+            kb.looked(state, s)
+        return together(state, group)
+
     ctx = dict(alg=alg, n=n, bounds={"k": k, **({"k_fair": k_fair} if k_fair is not None else {})}, rigid=rigid,
                sigma=sigma, detection=detection, frames=frames, shape=shape, start=start, colours=colours0,
                instants=instants, visibility=visibility, crash=crash, timing=timing, scheduler=scheduler,
@@ -283,10 +289,7 @@ def episode(alg, n: int, rng, *, frames: str = "random", rigid: bool = False, si
                 return None, len(events), False
             r, cm_next = int(ev[1]) if ev[0] != "looks" else int(ev[1][0]), None
             if ev[0] == "looks":
-                group = tuple(sorted(int(s) for s in ev[1]))
-                for s in group:
-                    kb.looked(state, s)
-                state, found_cert = together(state, group)
+                state, found_cert = joint(state, tuple(sorted(int(s) for s in ev[1])))
                 if found_cert is not None:
                     return found_cert, len(events), False
                 continue
@@ -301,9 +304,7 @@ def episode(alg, n: int, rng, *, frames: str = "random", rigid: bool = False, si
                                         and not state.robots[s].moving
                                         and kb.may_look(state, s) and rng.random() < 0.5]))
             if len(group) > 1:
-                for s in group:
-                    kb.looked(state, s)
-                state, found_cert = together(state, group)
+                state, found_cert = joint(state, group)
                 if found_cert is not None:
                     return found_cert, len(events), False
                 continue
