@@ -32,7 +32,7 @@ from typing import Any
 import numpy as np
 
 from ..algorithms.base import capabilities, get_algorithm
-from ..engine.asynchrony import COMPUTING, MOVING, AsyncState, Phase
+from ..engine.asynchrony import COMPUTING, MOVING, AsyncState, Phase, well_formed
 from ..policies.timing import ASYNC_MODELS, READS, Timing, split_models
 from ..errors import GatherlabError
 from ..geometry.kernel import ExactKernel
@@ -190,6 +190,7 @@ class _OwnEvents:
         want = self._call(lambda: self.sched.next(replay.engine_state(), list(replay.s.sigma), replay.kern))
         if want is None:
             raise Invalid(f"event {i}: the {self.name} scheduler gives no event here")
+        well_formed(want, replay.s.n, i, self.sched)  # (a malformed one is the scheduler's bug: one line, exit 2)
         kind = next((k for k in ("looks", "look", "compute", "move") if k in ev), None)
         same = isinstance(want, tuple) and len(want) >= 2 and want[0] == kind
         if same and kind == "looks":
