@@ -38,7 +38,9 @@ from .inputs import MAX_DIGITS, Limits, check_number_text, parse_size, set_limit
 from .literature import load_cases, run_case, table
 from .policies.movement import STOP_POLICIES
 from .engine.schedule_check import check_scheduler
+from .policies.faults import FAULT_MODELS
 from .policies.schedulers import SCHEDULERS
+from .policies.timing import ASYNC_MODELS
 from .search import Hunt, format_report
 from .search.against import against_file
 from .search.compare import Compare, markdown
@@ -790,7 +792,7 @@ def algorithms_cmd():
 
 @cli.command("schedulers")
 def schedulers_cmd():
-    """List the schedulers and the stop policies."""
+    """List the schedulers, the stop policies, the ASYNC timing models and the fault models."""
     def flags(opts) -> str:
         return ", ".join("--" + o.replace("_", "-") for o in opts)
 
@@ -804,6 +806,12 @@ def schedulers_cmd():
     click.echo("")
     for name, cls in STOP_POLICIES.items():
         click.echo(f"{name:12} {cls.summary}")
+    click.echo("")
+    for name, model in ASYNC_MODELS.items():  # --async-model
+        click.echo(f"{name:12} ASYNC: {model.summary}")
+    click.echo("")
+    for name, cls in FAULT_MODELS.items():  # --fault-model
+        click.echo(f"{name:12} faults: {cls.summary}")
 
 
 def main(argv=None) -> int:

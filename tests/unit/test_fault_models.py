@@ -115,3 +115,14 @@ def test_run_shows_the_fault_model(one_point, capsys):
     assert e.value.code == 0 and f"(fault model {one_point}: each when it allows it)" in out, out
     assert gatherlab.simulate(n=5, timing="async", crash="1@0", fault_model=one_point, arithmetic="exact",
                               seed=1).parameters["fault_model"] == one_point
+
+
+def test_gatherlab_schedulers_lists_the_timing_and_fault_models(one_point, capsys):
+    with pytest.raises(SystemExit) as e:
+        main(["schedulers"])
+    out = capsys.readouterr().out
+    assert e.value.code == 0
+    for name in ("lc-atomic", "cm-atomic", "move-atomic"):
+        assert any(line.startswith(name) and "ASYNC:" in line for line in out.splitlines()), name
+    assert any(line.startswith(one_point) and "faults: the crashed robots all at one point" in line
+               for line in out.splitlines())
