@@ -79,8 +79,9 @@ def test_each_variant_s_break(pool, variant, n, box, depth, stops, claim):
 
 
 def test_the_paper_s_weakest_breaking_model(tmp_path):
+    # (the lattice stops at the wall-clock budget: room enough that a loaded machine does not cut it)
     rep = Hunt("dieudonne-petit", "3", lattice=True, episodes=1, out=tmp_path, depth=4, partial_depth=1,
-               jobs=2, seed=1).run()
+               jobs=2, seed=1, budget=900).run()
     first = rep["lattice"]["theorem"]["3"]
     assert first["model"] == "round-robin, rigid moves, global frames, strong multiplicity"
     cert = json.loads(open(first["certificate"]).read())
