@@ -393,7 +393,8 @@ def play_instants(alg, initial, steps, sigma, *, rigid: bool, detection: str, po
             replay.event(t, ev)
         except Invalid as e:  # the replay speaks of events; an execution of instants, of steps
             text = str(e)
-            for said, step in ((f"event {t}:", f"step {t}:"), (f"event {t}'s", f"step {t}'s")):
+            for said, step in ((f"event {t}:", f"step {t}:"), (f"event {t}'s", f"step {t}'s"),
+                               (f"event {t},", f"step {t},")):
                 if text.startswith(said):
                     text = step + text[len(said):]
             raise Invalid(text) from None
@@ -568,7 +569,7 @@ class _Replay:
             for key in ("cos", "sin", "scale"):
                 if key in spec:
                     _num(spec[key], f"event {i}'s frame")
-        frame = frame_of(spec, f"event {i}'s frame")
+        frame = frame_of(spec, f"event {i}, frame of robot {r}")
         frame_allowed(s.policy, frame, self.first_frames.setdefault(r, frame), i, r)
         view, sources = view_of(before, r, frame, s.detection, s.vis)
         read = _reads(ev, i, r, n, s.timing, seen, s.lights, self.computing, self.pending)
@@ -624,7 +625,8 @@ class _Replay:
         in_loop = s.loop_start is not None and i >= s.loop_start
         if end and lam != 1 and d2 != 0:
             if s.rigid:
-                raise Invalid(f"event {i}: with rigid moves, robot {r}'s move ends only at its destination")
+                raise Invalid(f"event {i}: with rigid moves, robot {r}'s move ends only at its destination, but it "
+                              f"stops short (λ = {lam})")
             if not d2 > s.sigma[r] ** 2:
                 raise Invalid(f"event {i}: robot {r} is within σ = {s.sigma[r]} of its destination and must reach "
                               f"it, but its move ends at λ = {lam}")

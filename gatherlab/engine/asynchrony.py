@@ -977,6 +977,7 @@ class AsyncSimulation:
         cycles = CycleDetector(repeats=repeats, fixed_points=fixed, period=1)
         cycle = None
         window = ClosureWindow(self.initial.n)  # closure, confirmed as the SSYNC loop confirms it
+        lit = capabilities(self.algorithm).luminous and isinstance(state, AsyncState)
         self.played: list[tuple] = []
         violations: list[dict] = []
         biggest = 0
@@ -1093,6 +1094,9 @@ class AsyncSimulation:
             if self.on_event is not None:
                 self.on_event(e, ev, state_before, state, ev_)
             e += 1
+            if lit and window.at is not None and state.colours != state_before.colours:
+                # a light changed while the robots are gathered: a new state, which each must see
+                window.restart(e, self.crashed)
             # with SSYNC as instants, the configurations of the execution are those between instants
             between = not (instants and self.scheduler.queue)
             if watched is not None and between:

@@ -190,7 +190,10 @@ class ClosureWindow:
     """Lemma clos, watched, for both loops: once gathered, every correct robot must
     complete one more whole cycle begun at the gathering or after it (in SSYNC:
     be activated once more; in the event loop: look at the gathered state, then end
-    its move) with the robots still gathered; then the run says ``gathered``."""
+    its move) with the robots still gathered; then the run says ``gathered``. For
+    luminous robots a light that changes while they are gathered is a new state
+    that each must see (:meth:`restart`): then every robot has looked at the state
+    that stays, and decided to keep it."""
 
     label = "Lemma clos: a gathered configuration stays gathered"
 
@@ -198,11 +201,18 @@ class ClosureWindow:
         self.n = n
         self.at: int | None = None       # the instant (event) it gathered
         self.epochs = 0                  # epochs begun (SSYNC) or done (events) when it gathered
+        self.since = 0                   # the Looks that count: at this event or after it
         self.pending: np.ndarray | None = None
         self.left = 0
 
     def open(self, t: int, epochs: int, crashed=()) -> None:
         self.at, self.epochs = t, epochs
+        self.restart(t, crashed)
+
+    def restart(self, t: int, crashed=()) -> None:
+        """Every correct robot again, with a Look at ``t`` or after it (the gathering's
+        instant and epochs kept)."""
+        self.since = t
         self.pending = np.ones(self.n, dtype=bool)
         self.pending[list(crashed)] = False
         self.left = int(np.count_nonzero(self.pending))
@@ -224,13 +234,13 @@ class ClosureWindow:
 
     def cycle(self, r: int, looked: int) -> None:
         """The event loop: robot r ended a cycle whose Look was at event ``looked``."""
-        if self.at is not None and looked >= self.at and self.pending is not None and self.pending[r]:
+        if self.at is not None and looked >= self.since and self.pending is not None and self.pending[r]:
             self.pending[r] = False
             self.left -= 1
 
     def crash(self, r: int) -> None:
         """Robot r crashed: the window does not wait for it."""
-        self.cycle(r, self.at if self.at is not None else 0)
+        self.cycle(r, self.since)
 
     def broken(self, t: int, detail: str) -> dict:
         """The gathered state came apart at ``t``: the window closes, and the violation."""

@@ -408,3 +408,53 @@ def test_a_gathering_is_confirmed_by_an_epoch_begun_after_it():
     for options in ({"engine": "events"}, {"timing": "async"}):
         r = gatherlab.simulate(init="gathered", n=4, algorithm="dp-restless", seed=1, max_instants=1500, **options)
         assert r.outcome != "gathered" and any(v["claim"] == "closure" for v in r.violations), options
+
+
+FICKLE = '''
+from gatherlab.algorithms.base import Decision
+from gatherlab.algorithms.viglietta import Viglietta3
+
+
+class Fickle(Viglietta3):
+    """viglietta-3's rules off one point; on one point a robot stays and turns red,
+    but a red robot that sees the other red leaves (a review's plugin)."""
+    name = "fickle-3"
+    summary = "viglietta-3, but red robots on one point with a red robot leave"
+    frame_invariant = False
+
+    def compute(self, view, kernel):
+        if len(view.points) == 1:
+            seen = [c for cs in view.colours for c in cs]
+            rest = list(seen)
+            rest.remove(view.my_colour)
+            if view.my_colour == "red" and rest[0] == "red":
+                return Decision((kernel.num(1), kernel.num(0)), "red-red", "leave")
+            return Decision(view.me, "on-one-point", "stay", colour="red")
+        return super().compute(view, kernel)
+
+
+ALG = Fickle()
+'''
+
+
+@pytest.mark.parametrize("model", ["lc-atomic", "full"])
+def test_a_gathering_whose_lights_change_is_confirmed_only_once_every_robot_saw_the_last_lights(tmp_path, model):
+    """Lights that change while the robots are gathered make a new state: a robot
+    that looked before the change may decide otherwise now. Here red lights on
+    one point make a robot leave, so no run may end 'gathered' with both lights
+    red (a review found the event loop confirming such a gathering)."""
+    from gatherlab.experiments.run import build
+    from gatherlab.experiments.runspec import RunSpec
+
+    (tmp_path / "fickle.py").write_text(FICKLE)
+    confirmed = 0
+    for seed in range(20):
+        sim = build(RunSpec(n=2, algorithm=f"{tmp_path / 'fickle.py'}:ALG", timing="async", async_model=model,
+                            arithmetic="exact", seed=seed, max_instants=400))
+        r = sim.run()
+        if r.outcome == "gathered" and len(sim.played) < 400:  # confirmed, not cut by the budget
+            confirmed += 1
+            assert r.colours != ["red", "red"], (seed, r.instants, r.colours)
+        # the red robot that sees red leaves: every run breaks its gathering again
+        assert any(v["claim"] == "closure" for v in r.violations) or r.outcome != "gathered", seed
+    assert confirmed == 0  # (no gathering of these robots lasts: one whose lights settle is left)
