@@ -978,6 +978,8 @@ class AsyncSimulation:
         cycle = None
         window = ClosureWindow(self.initial.n)  # closure, confirmed as the SSYNC loop confirms it
         lit = capabilities(self.algorithm).luminous and isinstance(state, AsyncState)
+        gathered_at = 0  # the event (with SSYNC as instants, the instant) at which the robots gathered
+        gathered_states: set = set()  # luminous robots gathered under a deterministic schedule: their states
         self.played: list[tuple] = []
         violations: list[dict] = []
         biggest = 0
@@ -997,7 +999,8 @@ class AsyncSimulation:
             # as the SSYNC loop has it: a scheduler that stands for any fair one keeps a bivalent start apart
             outcome = Outcome.BIVALENT
         elif self._gathered(state):
-            window.open(0, 0)
+            window.open(0, 0, lights=state.colours if lit else None)
+            gathered_at = 0
         elif not k.exact:
             outcome = float_verdict(ev_.positions(state), k.rel_tol)
         while outcome is None:
@@ -1012,6 +1015,16 @@ class AsyncSimulation:
                     if cycle:
                         outcome = Outcome.CYCLE
                         break
+            elif repeats and lit and window.at is not None and not self.crashes.pending():
+                # gathered luminous robots whose whole state repeats under a deterministic schedule: the
+                # execution is periodic from here, every robot on the one point for ever
+                phase = key_of()
+                if phase is not None:
+                    key = (_state_key(state), tuple(sorted(self.crashed)), phase)
+                    if key in gathered_states:
+                        outcome = Outcome.GATHERED
+                        break
+                    gathered_states.add(key)
             crash_ended = False
             # (cm-atomic: nothing comes between the end of a Compute and its move; a crash due here comes after it)
             due = self.crashes.due(e, ev_.positions(state), self.crashed) if self.crashes and ev_._cm is None else ()
@@ -1061,6 +1074,8 @@ class AsyncSimulation:
                 for r in group:
                     epochs.look(r, e)
                     looks += 1
+                    if lit:  # the lights it looked at (their vector as shown: the state of the gathering)
+                        window.look(r, state_before.colours)
                     if (repeats or fixed) and (getattr(ev_, "tied", False) or (
                             state.robots[r].decision is not None and state.robots[r].decision.tie)):
                         cycles.note(e, EventReport(ev, ev[0], tuple(group), False, 0.0, "", tie=True))
@@ -1095,8 +1110,8 @@ class AsyncSimulation:
                 self.on_event(e, ev, state_before, state, ev_)
             e += 1
             if lit and window.at is not None and state.colours != state_before.colours:
-                # a light changed while the robots are gathered: a new state, which each must see
-                window.restart(e, self.crashed)
+                # a light changed while the robots are gathered: a vector not shown before is owed a Look by each
+                window.lights(state.colours)
             # with SSYNC as instants, the configurations of the execution are those between instants
             between = not (instants and self.scheduler.queue)
             if watched is not None and between:
@@ -1138,7 +1153,11 @@ class AsyncSimulation:
             if window.at is None and gathered:
                 # confirmed once every correct robot has looked at the gathered state and ended its move (a
                 # cycle begun at the gathering or after it): Looks under way may be of the configuration before it
-                window.open(e, epochs.done, self.crashed)
+                # (with SSYNC as instants, the epochs begun, as the SSYNC loop counts them)
+                window.open(e, epochs.started if instants else epochs.done, self.crashed,
+                            lights=state.colours if lit else None)
+                # (with SSYNC as instants, the run's instants are counted in instants: this one ended instant i)
+                gathered_at = self.scheduler.instant + 1 if instants else e
             elif window.at is not None and not gathered:  # a gathered state came apart: closure broken
                 violations.append(window.broken(e - 1, f"robot {r} left the gathering point at event {e - 1}"))
             if window.complete:
@@ -1150,6 +1169,7 @@ class AsyncSimulation:
                 if found and not self.crashes.pending():
                     cycle, outcome = found, Outcome.CYCLE
         done = outcome == Outcome.GATHERED
+        played = self.scheduler.instant + 1 if instants else e  # (SSYNC as instants: the instants played)
         for o in self.observers:
             violations.extend(o.finish(outcome, e, cycle, list(case_counts)))
         self.state = state
@@ -1158,8 +1178,8 @@ class AsyncSimulation:
         first = min(set(range(self.initial.n)) - self.crashed, default=0)  # the gathering point: a correct robot's
         colours = list(state.colours) if getattr(state, "colours", None) is not None else None
         return RunResult(
-            outcome=outcome, gathered=done, instants=window.at if done else e,
-            epochs=window.epochs if done else epochs.done,
+            outcome=outcome, gathered=done, instants=gathered_at if done else played,
+            epochs=window.epochs if done else epochs.started if instants else epochs.done,
             point=[out(final[first][0]), out(final[first][1])] if done else None, n=self.initial.n, seed=self.seed,
             cases=cases, case_instants=case_counts, distance=distance, activations=looks, violations=violations,
             cycle=cycle, fairness={"bound": fairness.bound, "max_idle": fairness.max_idle},

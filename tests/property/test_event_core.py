@@ -42,6 +42,10 @@ def test_an_ssync_run_on_the_event_core_is_the_same_execution(alg, n, seed, sche
     assert a[:m] == b[:m]
     if ssync.gathered:  # the same point (the event core confirms it after its own closure epoch)
         assert core.gathered and core.point == ssync.point
+    if ssync.outcome == same.outcome and ssync.outcome != "exact numbers too large":
+        # counted alike: the instant it gathered (or the instants played) and the epochs begun then
+        # (numbers that outgrow the bound stop the core at the move that made them, inside its instant)
+        assert (same.instants, same.epochs) == (ssync.instants, ssync.epochs)
     # a repeated state under a deterministic schedule: both loops' CycleDetector finds it (the core's
     # budget covers as many instants), and a cycle the core finds is no execution the SSYNC engine gathers
     if ssync.outcome == "cycle detected" and ssync.cycle["kind"] == "exact repeat":
@@ -68,3 +72,9 @@ def test_the_event_core_counts_an_ssync_budget_in_instants():
               n=5, max_instants=300)
     ssync, core = gatherlab.simulate(engine="faithful", **kw), gatherlab.simulate(engine="events", **kw)
     assert ssync.outcome == core.outcome == "gathered" and ssync.point == core.point
+    # in instants, not events: both say at which instant the robots gathered, and the epochs begun then
+    assert (core.instants, core.epochs) == (ssync.instants, ssync.epochs)
+    cut = dict(kw, max_instants=7)
+    ssync, core = gatherlab.simulate(engine="faithful", **cut), gatherlab.simulate(engine="events", **cut)
+    assert ssync.outcome == core.outcome == "not gathered within budget"
+    assert (core.instants, core.epochs) == (ssync.instants, ssync.epochs) == (7, 2)

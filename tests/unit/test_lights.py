@@ -106,9 +106,11 @@ def test_the_new_colour_shows_from_the_end_of_compute_and_ssync_looks_see_one_sn
 def test_runs_with_lights_through_the_api():
     r = gatherlab.simulate([(0, 0), (2, 0)], algorithm="viglietta-2", scheduler="fsync", movement="rigid",
                            colours="white", arithmetic="exact", seed=0)
-    # FSYNC: both see white-white, both go to the midpoint and turn black; the closure epoch
-    # after it (both see black-black on one point: stay, turn white) ends the run
-    assert r.gathered and r.point == ["1", "0"] and r.cases == ["white-white"] and r.colours == ["white", "white"]
+    # FSYNC: both see white-white, both go to the midpoint and turn black (gathered at instant 1); then
+    # both see black-black on one point (stay, turn white), then white-white there (stay, turn black):
+    # the lights alternate for ever, and the run ends once each robot has seen both states of the gathering
+    assert r.gathered and r.point == ["1", "0"] and r.cases == ["white-white"] and r.colours == ["black", "black"]
+    assert (r.instants, r.activations) == (1, 6)
     assert r.parameters["colours"] == ["white", "white"] and r.spec["colours"] == ["white", "white"]
     again = gatherlab.simulate(spec=gatherlab.RunSpec.from_dict(r.spec))
     assert again.to_dict() | {"wall_seconds": 0} == r.to_dict() | {"wall_seconds": 0}
