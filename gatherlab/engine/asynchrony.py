@@ -829,6 +829,38 @@ class InstantEvents:
 _KINDS = {"look": (2, 3), "compute": (2,), "looks": (2,), "move": (4,)}
 
 
+def lights_keep_gathering(state, algorithm, kernel, detection: str, crashed=(), limit: int = 5000) -> bool:
+    """Whether luminous robots gathered at one point stay there whatever lights they
+    show: every view a robot can have there (its own light and the multiset of the
+    others', each a colour of the algorithm's palette) decides a destination on the
+    point. Then no schedule, no read of a light being changed and no light the
+    robots choose breaks the gathering, and the closure window need not wait for the
+    lights. False when some view leaves (or is not judged: crashed robots, a
+    palette unknown, more than ``limit`` views).
+
+    All robots are on one point, so a view is the same in every frame: the
+    identity frame decides it."""
+    from itertools import combinations_with_replacement
+
+    from ..geometry.frames import identity_frame
+
+    palette = tuple(capabilities(algorithm).palette or ())
+    config = state.config
+    n = config.n
+    if crashed or not palette or getattr(state, "colours", None) is None or len(set(config.positions)) != 1:
+        return False
+    views = [(own, others) for own in palette for others in combinations_with_replacement(palette, n - 1)]
+    if len(views) > limit:
+        return False
+    point = config.positions[0]
+    frame = identity_frame(point, kernel)
+    for own, others in views:
+        _, dest = decide(config, 0, frame, algorithm, kernel, detection, (own, *others))
+        if not kernel.same(dest, point):
+            return False
+    return True
+
+
 def well_formed(ev, n: int, e: int, scheduler) -> None:
     """An event as the contract states it (the engine then checks that the model allows it)."""
     def robot(r) -> bool:
@@ -980,6 +1012,7 @@ class AsyncSimulation:
         lit = capabilities(self.algorithm).luminous and isinstance(state, AsyncState)
         gathered_at = 0  # the event (with SSYNC as instants, the instant) at which the robots gathered
         gathered_states: set = set()  # luminous robots gathered under a deterministic schedule: their states
+        restarts = False  # luminous robots gathered, some of whose lights there would make a robot leave
         self.played: list[tuple] = []
         violations: list[dict] = []
         biggest = 0
@@ -999,8 +1032,9 @@ class AsyncSimulation:
             # as the SSYNC loop has it: a scheduler that stands for any fair one keeps a bivalent start apart
             outcome = Outcome.BIVALENT
         elif self._gathered(state):
-            window.open(0, 0, lights=state.colours if lit else None)
+            window.open(0, 0)
             gathered_at = 0
+            restarts = lit and not lights_keep_gathering(state, self.algorithm, k, self.detection, self.crashed)
         elif not k.exact:
             outcome = float_verdict(ev_.positions(state), k.rel_tol)
         while outcome is None:
@@ -1015,7 +1049,7 @@ class AsyncSimulation:
                     if cycle:
                         outcome = Outcome.CYCLE
                         break
-            elif repeats and lit and window.at is not None and not self.crashes.pending():
+            elif repeats and restarts and window.at is not None and not self.crashes.pending():
                 # gathered luminous robots whose whole state repeats under a deterministic schedule: the
                 # execution is periodic from here, every robot on the one point for ever
                 phase = key_of()
@@ -1074,11 +1108,10 @@ class AsyncSimulation:
                 for r in group:
                     epochs.look(r, e)
                     looks += 1
-                    if lit:  # the lights it looked at (their vector as shown: the state of the gathering)
-                        window.look(r, state_before.colours)
                     if (repeats or fixed) and (getattr(ev_, "tied", False) or (
                             state.robots[r].decision is not None and state.robots[r].decision.tie)):
                         cycles.note(e, EventReport(ev, ev[0], tuple(group), False, 0.0, "", tie=True))
+                        gathered_states.clear()  # (a tie taken: no repeat of the states before it)
                     case = last_case = ev_.case(state, r)
                     if window.at is None:
                         if not cases or cases[-1] != case:
@@ -1109,9 +1142,10 @@ class AsyncSimulation:
             if self.on_event is not None:
                 self.on_event(e, ev, state_before, state, ev_)
             e += 1
-            if lit and window.at is not None and state.colours != state_before.colours:
-                # a light changed while the robots are gathered: a vector not shown before is owed a Look by each
-                window.lights(state.colours)
+            if restarts and window.at is not None and state.colours != state_before.colours:
+                # a light changed while the robots are gathered, and some lights there would make a robot leave:
+                # a new state, which each must see
+                window.restart(e, self.crashed)
             # with SSYNC as instants, the configurations of the execution are those between instants
             between = not (instants and self.scheduler.queue)
             if watched is not None and between:
@@ -1154,8 +1188,9 @@ class AsyncSimulation:
                 # confirmed once every correct robot has looked at the gathered state and ended its move (a
                 # cycle begun at the gathering or after it): Looks under way may be of the configuration before it
                 # (with SSYNC as instants, the epochs begun, as the SSYNC loop counts them)
-                window.open(e, epochs.started if instants else epochs.done, self.crashed,
-                            lights=state.colours if lit else None)
+                window.open(e, epochs.started if instants else epochs.done, self.crashed)
+                gathered_states.clear()
+                restarts = lit and not lights_keep_gathering(state, self.algorithm, k, self.detection, self.crashed)
                 # (with SSYNC as instants, the run's instants are counted in instants: this one ended instant i)
                 gathered_at = self.scheduler.instant + 1 if instants else e
             elif window.at is not None and not gathered:  # a gathered state came apart: closure broken

@@ -65,9 +65,11 @@ class EpochClock:
         self.since = 0                                    # the unit (instant, event) the epoch began at
         self.looked = np.full(n, -1, dtype=np.int64)      # each robot's last Look (the event loop)
         self.crashed = np.zeros(n, dtype=bool)
+        self.begun = False                                # a cycle completed in the current epoch
 
     def _ended(self, at: int) -> bool:
         self.done += 1
+        self.begun = False
         self.since = at
         self.pending[:] = ~self.crashed
         self.left = self.n - int(np.count_nonzero(self.crashed))
@@ -78,8 +80,10 @@ class EpochClock:
         self.left -= int(np.count_nonzero(self.pending[active]))
         self.pending[active] = False
         if self.left:
+            self.begun = True
             return False
         self.done += 1
+        self.begun = False
         self.pending[:] = True
         self.left = self.n
         return True
@@ -92,6 +96,7 @@ class EpochClock:
         if self.pending[r] and self.looked[r] >= self.since:
             self.pending[r] = False
             self.left -= 1
+            self.begun = True
         return self.left == 0 and self._ended(e + 1)
 
     def crash(self, r: int, e: int) -> bool:
@@ -105,8 +110,8 @@ class EpochClock:
     @property
     def started(self) -> int:
         """Epochs begun so far (the current one counted once it has an activation: in
-        the event loop, once a correct robot has completed a cycle in it)."""
-        return self.done + (0 if self.left == self.n - int(np.count_nonzero(self.crashed)) else 1)
+        the event loop, once a robot has completed a cycle in it)."""
+        return self.done + (1 if self.begun else 0)
 
 
 class FairnessCheck:
@@ -193,13 +198,12 @@ class ClosureWindow:
     be activated once more; in the event loop: look at the gathered state, then end
     its move) with the robots still gathered; then the run says ``gathered``.
 
-    Luminous robots (:meth:`lights`): the state at one point is its lights, which
-    may keep changing while the robots stay. Every light vector shown while they
-    are gathered must then be looked at by every correct robot, in a cycle it
-    completed there: each has seen every state of the gathering and decided to keep
-    it. (A light that alternates for ever, as Viglietta's at the rendezvous point
-    in FSYNC, is confirmed once each robot has seen both; the event loop also
-    confirms a gathered state that repeats exactly under a deterministic schedule.)"""
+    Luminous robots may change their lights while they stay. When the algorithm
+    keeps every robot on the point whatever lights they show there (the event
+    loop asks it, :func:`~gatherlab.engine.asynchrony.lights_keep_gathering`),
+    that is the window. Otherwise a light that changes while they are gathered is
+    a new state that each must see (:meth:`restart`), and the event loop also
+    confirms a gathered state that repeats exactly under a deterministic schedule."""
 
     label = "Lemma clos: a gathered configuration stays gathered"
 
@@ -210,40 +214,18 @@ class ClosureWindow:
         self.since = 0                   # the Looks that count: at this event or after it
         self.pending: np.ndarray | None = None
         self.left = 0
-        # luminous robots: the light vectors shown since the gathering, and for each robot those
-        # it looked at in a cycle it completed (None: robots without lights)
-        self.shown: set | None = None
-        self.seen: list[set] = []
-        self.read: list = []
-        self.crashed: set = set()
 
-    def open(self, t: int, epochs: int, crashed=(), lights: tuple | None = None) -> None:
-        self.at, self.epochs, self.since = t, epochs, t
-        self.crashed = set(crashed)
+    def open(self, t: int, epochs: int, crashed=()) -> None:
+        self.at, self.epochs = t, epochs
+        self.restart(t, crashed)
+
+    def restart(self, t: int, crashed=()) -> None:
+        """Every correct robot again, with a Look at ``t`` or after it (the gathering's
+        instant and epochs kept)."""
+        self.since = t
         self.pending = np.ones(self.n, dtype=bool)
         self.pending[list(crashed)] = False
         self.left = int(np.count_nonzero(self.pending))
-        if lights is not None:
-            self.shown = {tuple(lights)}
-            self.seen = [set() for _ in range(self.n)]
-            self.read = [None] * self.n
-
-    def lights(self, vector: tuple) -> None:
-        """The lights shown now, while the robots are gathered: a vector not shown
-        before is owed a Look by every correct robot."""
-        if self.at is None or self.shown is None or vector in self.shown:
-            return
-        self.shown.add(tuple(vector))
-        assert self.pending is not None
-        for r in range(self.n):
-            if not self.pending[r] and r not in self.crashed:
-                self.pending[r] = True
-                self.left += 1
-
-    def look(self, r: int, vector: tuple) -> None:
-        """Robot r looked at the gathered robots showing ``vector`` (luminous robots)."""
-        if self.at is not None and self.shown is not None:
-            self.read[r] = tuple(vector)
 
     @property
     def complete(self) -> bool:
@@ -262,30 +244,17 @@ class ClosureWindow:
 
     def cycle(self, r: int, looked: int) -> None:
         """The event loop: robot r ended a cycle whose Look was at event ``looked``."""
-        if self.at is None or looked < self.since or self.pending is None or not self.pending[r]:
-            return
-        if self.shown is not None:
-            if self.read[r] is None:
-                return
-            self.seen[r].add(self.read[r])
-            self.read[r] = None
-            if not self.shown <= self.seen[r]:
-                return
-        self.pending[r] = False
-        self.left -= 1
-
-    def crash(self, r: int) -> None:
-        """Robot r crashed: the window does not wait for it."""
-        if self.at is None or self.pending is None:
-            return
-        self.crashed.add(r)
-        if self.pending[r]:
+        if self.at is not None and looked >= self.since and self.pending is not None and self.pending[r]:
             self.pending[r] = False
             self.left -= 1
 
+    def crash(self, r: int) -> None:
+        """Robot r crashed: the window does not wait for it."""
+        self.cycle(r, self.since)
+
     def broken(self, t: int, detail: str) -> dict:
         """The gathered state came apart at ``t``: the window closes, and the violation."""
-        self.at, self.pending, self.left, self.shown = None, None, 0, None
+        self.at, self.pending, self.left = None, None, 0
         return {"claim": "closure", "label": self.label, "instant": t, "detail": detail}
 
 

@@ -106,11 +106,11 @@ def test_the_new_colour_shows_from_the_end_of_compute_and_ssync_looks_see_one_sn
 def test_runs_with_lights_through_the_api():
     r = gatherlab.simulate([(0, 0), (2, 0)], algorithm="viglietta-2", scheduler="fsync", movement="rigid",
                            colours="white", arithmetic="exact", seed=0)
-    # FSYNC: both see white-white, both go to the midpoint and turn black (gathered at instant 1); then
-    # both see black-black on one point (stay, turn white), then white-white there (stay, turn black):
-    # the lights alternate for ever, and the run ends once each robot has seen both states of the gathering
-    assert r.gathered and r.point == ["1", "0"] and r.cases == ["white-white"] and r.colours == ["black", "black"]
-    assert (r.instants, r.activations) == (1, 6)
+    # FSYNC: both see white-white, both go to the midpoint and turn black (gathered at instant 1); the
+    # closure epoch after it (both see black-black on one point: stay, turn white) ends the run, the
+    # algorithm keeping robots on one point whatever their lights (their lights alternate there for ever)
+    assert r.gathered and r.point == ["1", "0"] and r.cases == ["white-white"] and r.colours == ["white", "white"]
+    assert (r.instants, r.activations) == (1, 4)
     assert r.parameters["colours"] == ["white", "white"] and r.spec["colours"] == ["white", "white"]
     again = gatherlab.simulate(spec=gatherlab.RunSpec.from_dict(r.spec))
     assert again.to_dict() | {"wall_seconds": 0} == r.to_dict() | {"wall_seconds": 0}
@@ -272,3 +272,58 @@ def test_ssync_instants_in_certificates():
         _check_instants([looks, {"move": 0, "to": "1", "end": True}], 2, None, complete=True)
     with pytest.raises(Invalid, match="not one SSYNC instant"):
         _check_instants([looks, {"move": 0, "to": "1", "end": True}, looks], 2, None, complete=False)
+
+
+LEAVE_RETURN = '''
+from gatherlab.algorithms import Decision
+
+
+def leave_return(view, kernel):
+    """Two robots: on one point a turns c and stays, b turns d and leaves; apart, c turns a and
+    stays, d turns b and comes back (a review's plugin)."""
+    me = view.my_colour
+    if len(view.points) == 1:
+        if me == "a":
+            return Decision(view.me, "one", "stay", colour="c")
+        if me == "b":
+            return Decision((kernel.num(1), kernel.num(0)), "one", "leave", colour="d")
+        return Decision(view.me, "one", "stay")
+    if me == "c":
+        return Decision(view.me, "two", "stay", colour="a")
+    if me == "d":
+        return Decision(1 - view.me, "two", "back", colour="b")
+    return Decision(view.me, "two", "stay")
+
+
+leave_return.luminous = True
+leave_return.colours = ("a", "b", "c", "d")
+leave_return.initial = "a"
+leave_return.requires = "none"
+'''
+
+
+def test_the_closure_window_asks_the_algorithm_whether_lights_can_break_a_gathering(tmp_path):
+    from gatherlab.algorithms import get_algorithm
+    from gatherlab.engine.asynchrony import AsyncState, lights_keep_gathering
+    from gatherlab.geometry.kernel import ExactKernel
+    from gatherlab.model.configuration import Configuration
+
+    k = ExactKernel()
+    one = AsyncState.start(Configuration(((k.num(1), k.num(0)),) * 2), ("white", "white"))
+    # Viglietta's rules keep two robots on one point whatever they show; a robot that leaves on some
+    # lights (b, here) does not, nor are crashed robots judged
+    assert lights_keep_gathering(one, get_algorithm("viglietta-2"), k, "strong")
+    assert lights_keep_gathering(one, get_algorithm("viglietta-3"), k, "strong")
+    assert not lights_keep_gathering(one, get_algorithm("viglietta-2"), k, "strong", crashed={1})
+    (tmp_path / "lr.py").write_text(LEAVE_RETURN)
+    mine = get_algorithm(f"{tmp_path / 'lr.py'}:leave_return")
+    assert not lights_keep_gathering(AsyncState.start(one.config, ("a", "a")), mine, k, "none")
+    # a gathering left and found again is no confirmation of the first: both loops find the repeat
+    for kw in ({"scheduler": "fsync"}, {"timing": "async", "scheduler": "round-robin"}):
+        r = gatherlab.simulate([(0, 0), (0, 0)], algorithm=f"{tmp_path / 'lr.py'}:leave_return", frames="global",
+                               movement="rigid", arithmetic="exact", colours=["a", "b"], seed=0, max_instants=200, **kw)
+        assert r.outcome == "cycle detected" and any(v["claim"] == "closure" for v in r.violations), kw
+    # the random SSYNC scheduler: a light shown once at the gathering never holds the run up
+    r = gatherlab.simulate([(0, 0), (2, 0)], algorithm="viglietta-2", movement="rigid", arithmetic="exact", seed=8,
+                           colours="random", scheduler="random")
+    assert r.gathered and r.activations < 20
