@@ -34,7 +34,7 @@ from typing import Callable, Sequence
 
 import numpy as np
 
-from ..algorithms.base import Decision, capabilities
+from ..algorithms.base import Decision, Plugin, capabilities
 from ..errors import GatherlabError
 from ..model.configuration import Configuration
 from ..model.visibility import components
@@ -849,16 +849,28 @@ def lights_keep_gathering(state, algorithm, kernel, detection: str, crashed=(), 
     n = config.n
     if crashed or not palette or getattr(state, "colours", None) is None or len(set(config.positions)) != 1:
         return False
+    # a built-in algorithm's answer is the same on every point (a view on one point is the same
+    # anywhere): asked once per process (a plugin, whose code may change, at every gathering)
+    builtin = type(algorithm).__module__.startswith("gatherlab.algorithms.") and not isinstance(algorithm, Plugin)
+    key = (type(algorithm), n, detection, kernel.exact, palette) if builtin else None
+    if key is not None and key in _KEEPS:
+        return _KEEPS[key]
     views = [(own, others) for own in palette for others in combinations_with_replacement(palette, n - 1)]
-    if len(views) > limit:
-        return False
+    keeps = len(views) <= limit
     point = config.positions[0]
     frame = identity_frame(point, kernel)
-    for own, others in views:
+    for own, others in views if keeps else ():
         _, dest = decide(config, 0, frame, algorithm, kernel, detection, (own, *others))
         if not kernel.same(dest, point):
-            return False
-    return True
+            keeps = False
+            break
+    if key is not None:
+        _KEEPS[key] = keeps
+    return keeps
+
+
+#: :func:`lights_keep_gathering` of the built-in algorithms, by (class, n, detection, exact, palette)
+_KEEPS: dict = {}
 
 
 def well_formed(ev, n: int, e: int, scheduler) -> None:
