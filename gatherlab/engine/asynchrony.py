@@ -29,6 +29,7 @@ import math
 
 import time
 from dataclasses import dataclass, replace
+from itertools import combinations_with_replacement
 from fractions import Fraction
 from typing import Callable, Sequence
 
@@ -42,6 +43,7 @@ from ..policies.faults import Crashes
 from ..policies.schedulers import add_events
 from ..policies.timing import ASYNC_MODELS, LC_ATOMIC, READS, Timing, split_models  # noqa: F401 (re-exported)
 from ..geometry.arrays import extent, occupied
+from ..geometry.frames import identity_frame
 from .backends import fast_unavailable
 from .loop import (ClosureWindow, CycleDetector, EpochClock, FairnessCheck, Observer, Trajectory, check_record,
                    float_verdict)
@@ -840,10 +842,6 @@ def lights_keep_gathering(state, algorithm, kernel, detection: str, crashed=(), 
 
     All robots are on one point, so a view is the same in every frame: the
     identity frame decides it."""
-    from itertools import combinations_with_replacement
-
-    from ..geometry.frames import identity_frame
-
     palette = tuple(capabilities(algorithm).palette or ())
     config = state.config
     n = config.n

@@ -7,6 +7,8 @@ import time
 from fractions import Fraction
 from pathlib import Path
 
+import pytest
+
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -61,11 +63,19 @@ def test_an_unfair_schedule_is_reported_before_the_schema_and_the_replay(tmp_pat
              steps=[{"active": list(range(n - 1)), "stops": {}, "frames": {}}])
     d["model"]["sigma"] = ["1"] * n
     (tmp_path / "c.json").write_text(json.dumps(d))
-    t = time.monotonic()
     p = subprocess.run([str(BIN), "certify", "c.json"], cwd=tmp_path, capture_output=True, text=True, timeout=120)
     assert p.returncode == 1 and p.stdout.strip() == (
         f"invalid: robot {n - 1} is never activated in the loop: repeating it is not fair")
-    assert time.monotonic() - t < 30
+    # before the schema and the replay (no clock: neither is reached)
+    import gatherlab.claims.certify as certify_module
+
+    def not_reached(*args, **kwargs):
+        raise AssertionError("the schema or the replay ran before the schedule's check")
+
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setattr(certify_module.Certificate, "from_dict", not_reached)
+        mp.setattr(certify_module, "certify", not_reached)
+        assert certify_module.certify_file(tmp_path / "c.json") == (False, p.stdout.strip())
     p = subprocess.run([str(BIN), "certify", "c.json", "--max-robots", "1000"], cwd=tmp_path, capture_output=True,
                        text=True, timeout=120)
     assert p.returncode == 2 and "n = 200000 robots is above the limit of 1000" in p.stderr
