@@ -1043,7 +1043,6 @@ class AsyncSimulation:
             outcome = Outcome.BIVALENT
         elif self._gathered(state):
             window.open(0, 0)
-            gathered_at = 0
             restarts = lit and not lights_keep_gathering(state, self.algorithm, k, self.detection, self.crashed)
         elif not k.exact:
             outcome = float_verdict(ev_.positions(state), k.rel_tol)
@@ -1052,23 +1051,22 @@ class AsyncSimulation:
                 # as the SSYNC loop has it: a gathering the budget cuts inside its closure window is a gathering
                 outcome = Outcome.GATHERED if window.at is not None else Outcome.BUDGET
                 break
-            if repeats and window.at is None and not self.crashes.pending():
-                phase = key_of()
-                if phase is not None:
-                    cycle = cycles.before(e, (_state_key(state), tuple(sorted(self.crashed)), phase))
-                    if cycle:
-                        outcome = Outcome.CYCLE
-                        break
-            elif repeats and restarts and window.at is not None and not self.crashes.pending():
-                # gathered luminous robots whose whole state repeats under a deterministic schedule: the
-                # execution is periodic from here, every robot on the one point for ever
+            if repeats and (window.at is None or restarts) and not self.crashes.pending():
                 phase = key_of()
                 if phase is not None:
                     key = (_state_key(state), tuple(sorted(self.crashed)), phase)
-                    if key in gathered_states:
+                    if window.at is None:
+                        cycle = cycles.before(e, key)
+                        if cycle:
+                            outcome = Outcome.CYCLE
+                            break
+                    elif key in gathered_states:
+                        # gathered luminous robots whose whole state repeats under a deterministic schedule: the
+                        # execution is periodic from here, every robot on the one point for ever
                         outcome = Outcome.GATHERED
                         break
-                    gathered_states.add(key)
+                    else:
+                        gathered_states.add(key)
             crash_ended = False
             # (cm-atomic: nothing comes between the end of a Compute and its move; a crash due here comes after it)
             due = self.crashes.due(e, ev_.positions(state), self.crashed) if self.crashes and ev_._cm is None else ()

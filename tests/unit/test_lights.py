@@ -327,3 +327,33 @@ def test_the_closure_window_asks_the_algorithm_whether_lights_can_break_a_gather
     r = gatherlab.simulate([(0, 0), (2, 0)], algorithm="viglietta-2", movement="rigid", arithmetic="exact", seed=8,
                            colours="random", scheduler="random")
     assert r.gathered and r.activations < 20
+
+
+FLIP = '''
+from gatherlab.algorithms import Decision
+
+
+def flip(view, kernel):
+    """On one point a and b swap and stay, c leaves (c is never shown); apart, to the other."""
+    if len(view.points) == 1:
+        if view.my_colour == "c":
+            return Decision((kernel.num(1), kernel.num(0)), "one", "leave")
+        return Decision(view.me, "one", "stay", colour="b" if view.my_colour == "a" else "a")
+    return Decision(1 - view.me, "two", "meet")
+
+
+flip.luminous = True
+flip.colours = ("a", "b", "c")
+flip.initial = "a"
+flip.requires = "none"
+'''
+
+
+def test_gathered_lights_that_repeat_under_a_deterministic_schedule_are_confirmed(tmp_path):
+    # some lights on the point would make a robot leave, so every light change restarts the closure
+    # window; the lights flip for ever, and round-robin repeats the whole gathered state: confirmed
+    (tmp_path / "flip.py").write_text(FLIP)
+    r = gatherlab.simulate([(0, 0), (0, 0)], algorithm=f"{tmp_path / 'flip.py'}:flip", frames="global",
+                           movement="rigid", arithmetic="exact", colours=["a", "a"], seed=0, max_instants=2000,
+                           timing="async", scheduler="round-robin")
+    assert r.outcome == "gathered" and not r.violations and r.activations < 20, (r.outcome, r.activations)
