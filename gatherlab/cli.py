@@ -451,8 +451,11 @@ def _pt(p) -> str:
 @click.option("--fairness-bound", type=INT, default=None,
               help="No robot idles this many instants (default 2n); --timing async: the option of --scheduler.")
 @click.option("--seed", type=INT, default=None, help="Seed of the search (default: drawn and reported).")
-@click.option("--budget", type=FLOAT, default=30.0, show_default=True, help="Seconds of search.")
-@click.option("--episodes", type=INT, default=None, help="Stop after this many episodes (reproducible counts).")
+@click.option("--budget", type=FLOAT, default=None,
+              help="An outer guard in seconds of wall time (default: none). The volume searched is counted "
+                   "(--episodes, --max-states, --depth); a search the budget cuts says so in its first line and "
+                   "its JSON (complete: false).")
+@click.option("--episodes", type=INT, default=None, help="Random episodes (default 200).")
 @click.option("--max-steps", type=INT, default=40, show_default=True, help="Instants per episode.")
 @click.option("--out", "out_dir", type=click.Path(file_okay=False), default="hunt-out", show_default=True,
               help="Folder for certificates and artefacts.")
@@ -521,7 +524,7 @@ def hunt(algorithm, ns, movement, sigma, frames, multiplicity, force, fairness_b
                                  f"--timing async only")
         return _hunt_async(algorithm, ns, movement, frames, seed, episodes, out_dir, k_async, k_fair, as_json,
                            timing, multiplicity, visibility, crash, async_model or "lc-atomic", reads or "atomic",
-                           hunt_scheduler, fairness_bound, fault_model,
+                           hunt_scheduler, fairness_bound, fault_model, budget,
                            refused={"--systematic": systematic_only, "--lattice": lattice, "--from": seed_from,
                                     "--box": box, "--depth": depth, "--search": search != "auto",
                                     "--stops": stops != "full", "--sigma": sigma,
@@ -561,7 +564,7 @@ def hunt(algorithm, ns, movement, sigma, frames, multiplicity, force, fairness_b
 
 
 def _hunt_async(algorithm, ns, movement, frames, seed, episodes, out_dir, k, k_fair, as_json, timing,
-                multiplicity, visibility, crash, async_model, reads, scheduler, fairness_bound, fault_model,
+                multiplicity, visibility, crash, async_model, reads, scheduler, fairness_bound, fault_model, budget,
                 refused) -> None:
     """``hunt --timing async``: random ASYNC episodes (closure, loops), their certificates in OUT; for
     luminous robots also SSYNC, as instants of events."""
@@ -574,7 +577,7 @@ def _hunt_async(algorithm, ns, movement, frames, seed, episodes, out_dir, k, k_f
                     seed=0 if seed is None else seed, k=k, k_fair=k_fair, frames=frames, movement=movement,
                     instants=timing == "ssync", multiplicity=multiplicity or "strong", visibility=visibility,
                     crash=crash, async_model=async_model, reads=reads, scheduler=scheduler,
-                    fairness_bound=fairness_bound, fault_model=fault_model).run()
+                    fairness_bound=fairness_bound, fault_model=fault_model, budget=budget).run()
     out = Path(out_dir)
     try:
         out.mkdir(parents=True, exist_ok=True)
@@ -586,7 +589,7 @@ def _hunt_async(algorithm, ns, movement, frames, seed, episodes, out_dir, k, k_f
         click.echo(json.dumps({k_: v for k_, v in rep.items() if k_ != "found"}
                               | {"certificates": {t: str(out / f"async-{t}.json") for t in rep["found"]}}))
     else:
-        click.echo("\n".join(rep["words"]))
+        click.echo("\n".join([rep["head"], *rep["words"]]))
         for tag in rep["found"]:
             click.echo(f"certificate: {out / f'async-{tag}.json'}")
 

@@ -22,6 +22,8 @@ those episodes.
 """
 from __future__ import annotations
 
+import math
+import time
 from fractions import Fraction
 
 import numpy as np
@@ -520,6 +522,10 @@ def _certificate_body(alg, n, bounds, rigid, sigma, detection, frames, shape, st
             "events": events, "instant": len(events) - 1, "detail": detail}
 
 
+def _count(v: dict) -> str:
+    return str(v["episodes"]) if v["episodes_run"] == v["episodes"] else f"{v['episodes_run']} (of {v['episodes']})"
+
+
 class AsyncHunt:
     """Random ASYNC episodes for each n; see the module docstring."""
 
@@ -527,8 +533,15 @@ class AsyncHunt:
                  frames: str = "random", movement: str = "non-rigid", max_events: int = 400,
                  k_fair: int | None = None, instants: bool = False, multiplicity: str = "strong",
                  visibility=None, crash: int | None = None, async_model: str = "lc-atomic", reads: str = "atomic",
-                 scheduler: str | None = None, fairness_bound: int | None = None, fault_model: str | None = None):
+                 scheduler: str | None = None, fairness_bound: int | None = None, fault_model: str | None = None,
+                 budget: float | None = None, deadline: float | None = None):
         self.alg = get_algorithm(algorithm)
+        # the wall budget (seconds, or an absolute deadline from a hunt that runs this one) is an
+        # outer guard: the volume is the episodes, and an answer the budget cut says so
+        if budget is not None and (isinstance(budget, bool) or not isinstance(budget, (int, float))
+                                   or not 0 < budget < math.inf):
+            raise GatherlabError(f"--budget must be a finite number of seconds > 0, got {budget!r}")
+        self.budget, self.deadline = budget, deadline
         self.timing = Timing(async_model, reads)
         if reads != "atomic" and not capabilities(self.alg).luminous:
             raise GatherlabError(f"--reads {reads} are of lights, and {self.alg.name} has none")
@@ -624,9 +637,14 @@ class AsyncHunt:
     def run(self) -> dict:
         found: dict = {}
         volume = []
+        deadline = min(math.inf if self.budget is None else time.time() + self.budget,
+                       math.inf if self.deadline is None else self.deadline)
         for n in self.ns:
-            events = too_large = 0
+            events = too_large = run = 0
             for ep in range(self.episodes):
+                if time.time() > deadline:
+                    break
+                run += 1
                 rng = np.random.default_rng(np.random.SeedSequence(self.seed, spawn_key=(n, ep)))
                 cert, played, large = episode(self.alg, n, rng, frames=self.frames, rigid=self.rigid, k=self.k,
                                        max_events=self.max_events, claims=self.claims, k_fair=self.k_fair,
@@ -643,7 +661,8 @@ class AsyncHunt:
                         raise RuntimeError(f"the ASYNC hunt wrote a certificate the certifier rejects: {e}") from e
                     cert["episode"] = ep
                     found[(cert["claim"], n)] = cert
-            volume.append({"n": n, "episodes": self.episodes, "events": events, "max_events": self.max_events,
+            volume.append({"n": n, "episodes": self.episodes, "episodes_run": run, "events": events,
+                           "max_events": self.max_events,
                            "too_large": too_large,
                            "found": sorted(c for c, m in found if m == n)})
         names = {"closure": "closure", "non-gathering": "loops up to similarity", "cas1": "Lemma cas1",
@@ -667,7 +686,7 @@ class AsyncHunt:
              f"robots)" if self.fault_model == "crash" else f" with {self.crash} crash fault(s) of fault model "
              f"{self.fault_model} (drawn at random, each when the model allows it; the claims are of the correct "
              f"robots)") if self.crash else "")
-        words = [f"n = {v['n']}: {v['episodes']} random {kind}{lit} of at most {v['max_events']} events "
+        words = [f"n = {v['n']}: {_count(v)} random {kind}{lit} of at most {v['max_events']} events "
                  f"({v['events']} in all) from the hunt's start shapes, "
                  f"{'k = ' + str(self.k) + ', ' if self.k else ''}"
                  f"{'k-fair with k = ' + str(self.k_fair) + ', ' if self.k_fair else ''}{'rigid' if self.rigid else 'non-rigid'} moves, "
@@ -675,10 +694,20 @@ class AsyncHunt:
                  f"{watched} watched: "
                  + (", ".join(said[c] for c in v["found"]) if v["found"] else
                     "nothing broken (nothing is claimed beyond these episodes)")
+                 + ("" if v["episodes_run"] == v["episodes"] else
+                    f"; the wall budget ran out after {v['episodes_run']} of the {v['episodes']} episodes")
                  + (f"; {v['too_large']} of the episodes stopped early, their numbers past {MAX_BITS} bits"
                     if v["too_large"] else "")
                  for v in volume]
+        short = [f"n = {v['n']}: {v['episodes_run']} of {v['episodes']} episodes" for v in volume
+                 if v["episodes_run"] < v["episodes"]]
+        complete = not short
+        head = (f"hunt: {self.alg.name}, seed {self.seed}: complete (every volume below was searched)" if complete
+                else f"hunt: {self.alg.name}, seed {self.seed}: INCOMPLETE ("
+                     f"{'the wall budget' if self.budget is None else f'the --budget of {self.budget:g} s'} ran out): "
+                     f"{'; '.join(short)}; run it again without --budget (or with a larger one)")
         return {"algorithm": self.alg.name, "timing": "ssync" if self.instants else "async",
+                "complete": complete, "head": head, "budget_seconds": self.budget,
                 **({} if self.instants else {"async_model": t.model, "reads": t.reads}),
                 **({} if self.scheduler is None else {"scheduler": self.scheduler, "scheduler_options": self.options}),
                 "seed": self.seed, "claims": list(self.claims),

@@ -43,7 +43,7 @@ def state_key(positions, labels, isometry: bool = False) -> tuple:
     ``labels`` (the scheduler's state: idle counters or turns), up to similarity,
     or up to isometry (the form and the squared distance of its unit point, which
     fixes the scale) when ``isometry``."""
-    form, _, unit2 = _canonical(positions, labels)
+    form, _, unit2 = _canonical(positions, labels, similarity=False)
     return (form, unit2) if isometry else form
 
 
@@ -60,10 +60,15 @@ def canonical(positions, labels=None) -> tuple[tuple, tuple | None]:
     return form, sim
 
 
-def _canonical(positions, labels):
+def _canonical(positions, labels, similarity: bool = True):
+    """(form, similarity or None when not asked for, squared unit distance)."""
     marks: dict = {}
     for i, (x, y) in enumerate(positions):
-        marks.setdefault((Fraction(x), Fraction(y)), []).append(1 if labels is None else labels[i])
+        if type(x) is not Fraction:
+            x = Fraction(x)
+        if type(y) is not Fraction:
+            y = Fraction(y)
+        marks.setdefault((x, y), []).append(1 if labels is None else labels[i])
     n = len(positions)
     if len(marks) == 1:
         return (GATHERED, n), None, Fraction(0)
@@ -97,6 +102,8 @@ def _canonical(positions, labels):
     for a, b, _ in best:
         g = math.gcd(g, a, b)
     form_t = (far // g, tuple((a // g, b // g, m) for a, b, m in best))
+    if not similarity:
+        return form_t, None, Fraction(far, scale * scale)
     reflect, ux, uy = choice
     # the similarity x -> (f(x) - f(c)) / f(u), in the configuration's own numbers
     c = (Fraction(cx, scale), Fraction(-cy if reflect else cy, scale))

@@ -52,6 +52,7 @@ from .systematic import STOPS, Adversary, Systematic, default_depth, expand_chun
 SEARCHES = ("auto", "systematic", "random")
 AUTO_SYSTEMATIC_MAX_N = 3  # the default search is systematic first for n up to this
 AUTO_MAX_STATES = 3000  # and expands at most this many states
+DEFAULT_EPISODES = 200  # random episodes when --episodes is not given
 EXECUTORS = ("process", "dask")
 CHUNK = 4  # episodes a worker runs per task
 MAX_JOBS = 256
@@ -87,6 +88,7 @@ class Stats:
     too_large: int = 0
     cycles: int = 0
     bivalent: int = 0
+    cut: int = 0  # episodes the wall budget ended before their end (counted in episodes too)
 
 
 def parse_ns(text) -> list[int]:
@@ -192,7 +194,7 @@ class Interrupted(Exception):
 class Hunt:
     def __init__(self, algorithm="dieudonne-petit", ns="3-9", *, movement="non-rigid", sigma=None,
                  frames="random", multiplicity="strong", force=False, fairness_bound=None,
-                 seed=None, budget=30.0, episodes=None, out=None, max_steps=40, max_bits=512,
+                 seed=None, budget=None, episodes=None, out=None, max_steps=40, max_bits=512,
                  shapes=None, tries=4, lookahead=1, progress=None, overwrite=False, search="auto",
                  box=None, depth=None, max_states=200_000, stops="full", jobs=1, executor="process",
                  address=None, lattice=False, starts="box", seed_from=None, partial_depth=2, scheduler=None):
@@ -224,12 +226,15 @@ class Hunt:
         # a registered SSYNC scheduler gives every instant's active robots (the adversary keeps
         # the frames and the stops); None: the adversary chooses them too
         self.scheduler = None if scheduler is None else _hunt_scheduler(scheduler, search, lattice, fairness_bound)
-        if budget is None or not 0 < budget < math.inf:
+        # the wall budget is an outer guard only: the volume searched is counted
+        # (episodes, states, depth), and an answer the budget cut says so
+        if budget is not None and (isinstance(budget, bool) or not isinstance(budget, (int, float))
+                                   or not 0 < budget < math.inf):
             raise GatherlabError(f"--budget must be a finite number of seconds > 0, got {budget!r}")
-        self.budget = float(budget)
-        if episodes is not None and episodes < 1:
-            raise GatherlabError(f"--episodes must be >= 1, got {episodes}")
-        self.episodes = episodes
+        self.budget = None if budget is None else float(budget)
+        if episodes is not None and (isinstance(episodes, bool) or not isinstance(episodes, int) or episodes < 1):
+            raise GatherlabError(f"--episodes must be an integer >= 1, got {episodes!r}")
+        self.episodes = DEFAULT_EPISODES if episodes is None else int(episodes)
         self.seed = draw_seed() if seed is None else check_seed(seed)
         self.rng = self._episode_rng(0)
         if search not in SEARCHES:
@@ -280,6 +285,7 @@ class Hunt:
         # an unusable folder fails now, not after the search; files go out as found
         self.store = Store(self.out, overwrite=overwrite, about=self.parameters) if self.out else None
         self.deadline = float("inf")
+        self.cut: list[str] = []  # what the wall budget left unsearched (empty: the answer is complete)
         self.interrupted: int | None = None
         self.max_steps, self.max_bits = int(max_steps), int(max_bits)
         if not self.seed_starts:
@@ -380,7 +386,8 @@ class Hunt:
         sched = None if self.scheduler is None else self._make_scheduler(n, rng)
         for t in range(self.max_steps):
             if time.time() > self.deadline:  # the budget holds inside an episode too
-                ep.end = "unfinished"
+                ep.end = "cut by the budget"
+                stats.cut += 1
                 break
             if config.is_gathered:
                 gathered_for += 1
@@ -575,16 +582,19 @@ class Hunt:
 
     # -- the search ------------------------------------------------------------
     def run(self) -> dict:
-        """Search until the budget or the episode count is spent, or an interrupt
-        (KeyboardInterrupt, :class:`Interrupted`) ends it: what was found is on
-        disk as it was found, and the summary is written either way.
+        """Search the counted volume (the systematic search's starts, depth and
+        states, then ``episodes`` random episodes), unless the wall budget (an
+        outer guard, none by default) or an interrupt (KeyboardInterrupt,
+        :class:`Interrupted`) ends it first: what was found is on disk as it was
+        found, the summary is written either way, and an answer cut short says so
+        (``complete`` is false, ``cut`` says what was not searched).
 
         First the systematic search of every odd n it applies to (``search``:
-        auto for n <= 3, systematic for every odd n, random for none; in auto mode it gets
-        at most half of the time budget), then random episodes for the rest of the
-        budget (none when ``search="systematic"``)."""
+        auto for n <= 3 with at most AUTO_MAX_STATES states, systematic for every
+        odd n, random for none), then the random episodes (none when
+        ``search="systematic"``)."""
         t0 = time.monotonic()
-        self.deadline = time.time() + self.budget
+        self.deadline = float("inf") if self.budget is None else time.time() + self.budget
         self.t0 = t0
         pool = None
         try:
@@ -599,13 +609,10 @@ class Hunt:
                 raise _Done
             systematic = [n for n in self.ns if n % 2 == 1 and self.scheduler is None and (
                 self.search == "systematic" or (self.search == "auto" and n <= AUTO_SYSTEMATIC_MAX_N))]
-            # in auto mode the systematic search gets at most half of the time and
-            # AUTO_MAX_STATES states, so that it leaves time to the episodes (its
-            # answer is the same on any machine unless the time cuts it, and then
-            # it says so); --systematic has the whole budget
-            share = self.deadline if self.search == "systematic" else time.time() + self.budget / 2
+            # in auto mode the systematic search expands at most AUTO_MAX_STATES
+            # states (a counted volume: the same answer on any machine)
             for n in systematic:
-                self.run_systematic(n, pool, share)
+                self.run_systematic(n, pool, self.deadline)
             if self.search != "systematic":
                 self.run_episodes(pool)
             for cert in list(self.found.values()):
@@ -652,6 +659,7 @@ class Hunt:
                             progress=self._systematic_progress, starts=self.start_kind,
                             extra_starts=self.seed_starts.get(n, ()))
             rep = sy.run()
+            self._time_cut(rep, f"the systematic search of n = {n}{', every stop kind' if stops == 'all' else ''}")
             self.systematic.append({**rep["volume"], "words": rep["words"],
                                     "found": sorted(rep["found"]), "seconds": round(sy.elapsed, 2)})
             for claim, cert in rep["found"].items():
@@ -666,22 +674,27 @@ class Hunt:
         todo = [(n, m) for n in ns for m in models]
         # non-rigid models: whole moves first (deep, up to similarity), then every stop kind
         todo = [(n, m, stops) for n, m in todo for stops in (["full"] if m[1] == "rigid" else ["full", "all"])]
-        for j, (n, (sched, movement, frames, mult), stops) in enumerate(todo):
+        for n, (sched, movement, frames, mult), stops in todo:
             adv = Adversary(scheduler=sched, stops=stops, movement=movement, frames=frames, multiplicity=mult,
                             fairness_bound=self.fairness_bound, sigma=self.sigma)
             mapper = None if pool is None else (lambda chunks, adv=adv, name=self.alg.name: pool.map(
                 expand_chunk, [(name, adv, c) for c in chunks]))
-            now = time.time()
-            deadline = now + (self.deadline - now) / (len(todo) - j)
+            if time.time() > self.deadline:
+                self.cut.append(f"the models of the walk from {model_name(sched, movement, frames, mult)} "
+                                f"(n = {n}{', every stop kind' if stops == 'all' else ''}) on")
+                return
             depth = self.partial_depth if stops == "all" else (
                 self.depth if self.depth is not None else default_depth(n))
             box = self.box if self.box is not None else (None if stops == "full" else 1)
             states = self.max_states if self.search == "systematic" else min(self.max_states, AUTO_MAX_STATES)
             sy = Systematic(self.alg, n, adv, box=box, depth=depth, max_states=states,
-                            deadline=deadline, mapper=mapper, seed=self.seed, progress=self._systematic_progress,
+                            deadline=self.deadline, mapper=mapper, seed=self.seed,
+                            progress=self._systematic_progress,
                             starts=self.start_kind, extra_starts=self.seed_starts.get(n, ()))
             rep = sy.run()
             name = model_name(sched, movement, frames, mult)
+            self._time_cut(rep, f"the systematic search of n = {n} in {name}"
+                                f"{', every stop kind' if stops == 'all' else ''}")
             broken = []
             for claim, cert in rep["found"].items():
                 broken += [claim] + list(cert.get("claims", []))
@@ -699,6 +712,14 @@ class Hunt:
                                     "found": sorted(set(broken)), "seconds": round(sy.elapsed, 2)})
         self.run_async_rungs(ns)
 
+    def _time_cut(self, rep: dict, what: str) -> None:
+        """Notes a systematic search the wall budget cut (its words say how deep it got)."""
+        stopped = rep["volume"].get("stopped") or ""
+        if stopped.startswith("the time budget"):
+            d = rep["volume"]["complete_depth"]
+            self.cut.append(f"{what} ({'its starts not all enumerated' if d < 0 else f'complete to depth {d}'}"
+                            f" of {rep['volume']['depth']})")
+
     #: the ASYNC rungs of the lattice: random ASYNC episodes per odd n
     ASYNC_EPISODES = 100
 
@@ -707,11 +728,16 @@ class Hunt:
         frames; the ASYNC hunt's random episodes, their volume stated)."""
         for n in ns:
             for k in (1, None):
+                name = f"{'1-ASYNC' if k == 1 else 'ASYNC'}, non-rigid moves, any frames, strong multiplicity"
                 if time.time() > self.deadline:
+                    self.cut.append(f"the ASYNC rungs from {name} (n = {n}) on")
                     return
                 t0 = time.monotonic()
-                rep = AsyncHunt(self.alg, [n], episodes=self.ASYNC_EPISODES, seed=self.seed or 0, k=k).run()
-                name = f"{'1-ASYNC' if k == 1 else 'ASYNC'}, non-rigid moves, any frames, strong multiplicity"
+                rep = AsyncHunt(self.alg, [n], episodes=self.ASYNC_EPISODES, seed=self.seed or 0, k=k,
+                                deadline=self.deadline).run()
+                if not rep["complete"]:
+                    self.cut.append(f"{name} (n = {n}): {rep['volume'][0]['episodes_run']} of "
+                                    f"{self.ASYNC_EPISODES} episodes")
                 for tag, cert in rep["found"].items():
                     if (cert["claim"], n) not in self.first_failure:
                         file = None
@@ -737,7 +763,7 @@ class Hunt:
         last = time.monotonic()
         k = 0
         if pool is None:
-            while time.time() < self.deadline and (self.episodes is None or k < self.episodes):
+            while time.time() < self.deadline and k < self.episodes:
                 self._merge(run_episodes_here(self, [k]))
                 k += 1
                 if self.progress and time.monotonic() - last >= 2:
@@ -746,9 +772,8 @@ class Hunt:
             return
         pending: deque = deque()
         while True:
-            while len(pending) < 2 * pool.size and time.time() < self.deadline and (
-                    self.episodes is None or k < self.episodes):
-                ks = list(range(k, k + CHUNK if self.episodes is None else min(k + CHUNK, self.episodes)))
+            while len(pending) < 2 * pool.size and time.time() < self.deadline and k < self.episodes:
+                ks = list(range(k, min(k + CHUNK, self.episodes)))
                 pending.append(pool.submit(episode_chunk, self.params, ks, self.deadline))
                 k = ks[-1] + 1
             if not pending:
@@ -797,7 +822,22 @@ class Hunt:
                              "certificate": files.get(key), "detail": cert.get("detail", "")}
             else:
                 claims[c] = {"status": "held" if c in SAFETY or c not in CLAIMS else "no counterexample found"}
+        cut = list(self.cut)
+        if not self.lattice and self.search != "systematic":
+            done = sum(s.episodes for s in self.stats.values())
+            inside = sum(s.cut for s in self.stats.values())
+            if done < self.episodes or inside:
+                cut.append(f"the random episodes: {done - inside} of {self.episodes} run to their end"
+                           + (f", {inside} cut inside" if inside else ""))
+        complete = not cut and self.interrupted is None
+        why = None if complete else ("interrupted" if self.interrupted is not None else
+                                     f"the --budget of {self.budget:g} s ran out")
         return {"algorithm": self.alg.name, "seed": self.seed, "budget_seconds": self.budget,
+                "complete": complete, "cut": None if complete else {
+                    "by": why, "incomplete": cut,
+                    "to_complete": "run it again without --budget (or with a larger one)"
+                    if self.interrupted is None else "run it again to its end"},
+                "episodes": None if self.lattice or self.search == "systematic" else self.episodes,
                 "elapsed_seconds": round(elapsed, 2),
                 "model": self.model(0) | {"sigma": _s(self.sigma),
                                           "fairness_bound": self.fairness_bound or "2n"},
@@ -913,7 +953,13 @@ class DaskPool:
 
 
 def format_report(rep: dict) -> str:
-    lines = [f"hunt: {rep['algorithm']}, {rep['elapsed_seconds']} s, seed {rep['seed']}",
+    if rep.get("complete", True):
+        head = f"hunt: {rep['algorithm']}, seed {rep['seed']}: complete (every volume below was searched)"
+    else:
+        c = rep["cut"]
+        head = (f"hunt: {rep['algorithm']}, seed {rep['seed']}: INCOMPLETE ({c['by']}): "
+                f"{'; '.join(c['incomplete']) or 'stopped before its end'}; {c['to_complete']}")
+    lines = [head, f"  ({rep['elapsed_seconds']} s)",
              "", f"{'n':>3} {'episodes':>9} {'instants':>9} {'gathered':>9} {'unfinished':>10} "
                  f"{'too large':>9} {'loops':>6}"]
     for n, s in rep["by_n"].items():

@@ -190,6 +190,9 @@ def grid_starts(n: int, box: int, kind: str = "box", identify: str = "similarity
     r2 = parse_starts(kind)
     if box < 1:
         raise GatherlabError(f"--box must be >= 1, got {box}")
+    known = _GRID.get((n, box, kind, identify))
+    if known is not None:  # the same starts for every model of a walk (counted once per process)
+        return list(known[0]), known[1], True
     translate = r2 is None and identify != "exact"
     pts = circle_points(r2) if r2 is not None else [(x, y) for x in range(-box, box + 1)
                                                      for y in range(-box, box + 1)]
@@ -205,7 +208,11 @@ def grid_starts(n: int, box: int, kind: str = "box", identify: str = "similarity
         key = identity_key(positions, None, identify)
         if key not in seen:
             seen[key] = positions
+    _GRID[(n, box, kind, identify)] = (tuple(seen.values()), looked)
     return list(seen.values()), looked, True
+
+
+_GRID: dict = {}  # (n, box, kind, identify) -> (the starts, multisets looked at) of a finished enumeration
 
 
 # -- the adversary's choices at one state --------------------------------------
@@ -646,11 +653,14 @@ class Systematic:
     # -- the answer ------------------------------------------------------------------
     def volume(self) -> dict:
         g = self.graph
-        shapes = {state_key(p, None) for p, k in zip(g.positions, g.keys) if k[0] != GATHERED}
+        if getattr(self, "_shapes", (None,))[0] != len(g.keys):  # counted once per graph size
+            self._shapes = (len(g.keys), len({state_key(p, None) for p, k in zip(g.positions, g.keys)
+                                              if k[0] != GATHERED}))
+        shapes = self._shapes[1]
         return {"n": self.n, "starts": self.start_kind, "box": self.box if parse_starts(self.start_kind) is None else None,
                 "start_classes": len(self.starts), "multisets": self.looked,
                 "depth": self.depth, "complete_depth": self.stats["complete_depth"],
-                "states": len(g.keys), "shapes": len(shapes), "transitions": self.stats["transitions"],
+                "states": len(g.keys), "shapes": shapes, "transitions": self.stats["transitions"],
                 "scheduler": self.adv.scheduler, "fairness_bound": self.adv.bound(self.n),
                 "stops": self.adv.stops, "movement": self.adv.movement, "frames": self.adv.frames,
                 "multiplicity": self.adv.multiplicity,

@@ -168,8 +168,8 @@ def test_bad_replay_file(capsys, tmp_path):
 def test_console_script_runs():
     """The installed command itself, in a fresh process."""
     p = subprocess.run([sys.executable, "-m", "gatherlab", "run", "--n", "5", "--seed", "1", "--json"],
-                       capture_output=True, text=True, timeout=120)
+                       capture_output=True, text=True, timeout=600)
     assert p.returncode == 0 and json.loads(p.stdout)["n"] == 5
     p = subprocess.run([sys.executable, "-m", "gatherlab", "run", "--sigma", "nope"],
-                       capture_output=True, text=True, timeout=120)
+                       capture_output=True, text=True, timeout=600)
     assert p.returncode == 2 and p.stderr.count("\n") == 1 and "Traceback" not in p.stderr

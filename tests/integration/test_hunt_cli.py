@@ -15,7 +15,7 @@ def run(capsys, *argv):
 
 def test_hunt_prints_progress_and_table(capsys, tmp_path):
     code, out, err = run(capsys, "hunt", "--n", "3-4", "--episodes", "12", "--seed", "1",
-                         "--out", str(tmp_path), "--budget", "120", "--search", "random")
+                         "--out", str(tmp_path), "--search", "random")
     assert code == 0
     assert "episodes" in out and "claim" in out and "closure" in out and "theorem" in out
     assert "even n = 4" in out and (tmp_path / "bivalent-n4.json").exists()
@@ -78,16 +78,16 @@ def _hunt_until_a_file(tmp_path, sig):
     exe = str(Path(sys.executable).parent / "gatherlab")
     out = tmp_path / "found"
     # as from a terminal: SIGINT at its default (a test run in the background inherits it ignored)
-    proc = subprocess.Popen([exe, "hunt", "--n", "3", "--movement", "rigid", "--seed", "1", "--budget", "600",
+    proc = subprocess.Popen([exe, "hunt", "--n", "3", "--movement", "rigid", "--seed", "1", "--episodes", "100000",
                              "--out", str(out), "--json"], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
                             text=True, env=os.environ,
                             preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
-    deadline = time.monotonic() + 120
+    deadline = time.monotonic() + 600  # a hang guard
     while not (out / "non-gathering-n3.json").exists() and time.monotonic() < deadline:
         time.sleep(0.2)
     assert (out / "non-gathering-n3.json").exists(), "the hunt wrote nothing while it ran"
     proc.send_signal({"TERM": signal.SIGTERM, "INT": signal.SIGINT}[sig])
-    stdout, stderr = proc.communicate(timeout=120)
+    stdout, stderr = proc.communicate(timeout=600)
     return proc.returncode, stdout, out
 
 
@@ -113,22 +113,51 @@ def test_a_second_hunt_adds_to_the_folder(tmp_path):
     from gatherlab.search import Hunt
 
     for seed in (1, 2):
-        Hunt("dieudonne-petit", "3", movement="rigid", seed=seed, episodes=400, budget=600, out=tmp_path,
+        Hunt("dieudonne-petit", "3", movement="rigid", seed=seed, episodes=400, out=tmp_path,
              search="random").run()
     names = sorted(p.name for p in tmp_path.glob("non-gathering-n3*.json"))
     assert names == ["non-gathering-n3-2.json", "non-gathering-n3.json"]
     hunts = json.loads((tmp_path / "index.json").read_text())["hunts"]
     assert [h["seed"] for h in hunts] == [1, 2] and hunts[1]["files"]["non-gathering-n3"] == names[0]
-    Hunt("dieudonne-petit", "3", movement="rigid", seed=3, episodes=400, budget=600, out=tmp_path, search="random",
+    Hunt("dieudonne-petit", "3", movement="rigid", seed=3, episodes=400, out=tmp_path, search="random",
          overwrite=True).run()
     assert sorted(p.name for p in tmp_path.glob("non-gathering-n3*.json")) == names
 
 
-def test_the_budget_holds_inside_an_episode():
-    import time
+def test_the_budget_holds_inside_an_episode_and_the_answer_says_it_was_cut():
+    """The wall budget is an outer guard: an episode it ends is counted as cut, and the
+    answer says it is incomplete, what was not searched and how to complete it."""
+    from gatherlab.search import Hunt
+    from gatherlab.search.hunt import format_report
+
+    rep = Hunt("dieudonne-petit", "201", seed=0, budget=1.0, max_steps=10_000, episodes=3).run()
+    assert rep["by_n"][201]["episodes"] >= 1 and rep["by_n"][201]["cut"] >= 1
+    assert rep["complete"] is False and rep["cut"]["by"] == "the --budget of 1 s ran out"
+    assert any(line.startswith("the random episodes: ") and "of 3 run to their end" in line
+               for line in rep["cut"]["incomplete"])
+    first = format_report(rep).splitlines()[0]
+    assert first.startswith("hunt: dieudonne-petit-v1, seed 0: INCOMPLETE (the --budget of 1 s ran out): ")
+    assert first.endswith("run it again without --budget (or with a larger one)")
+
+
+def test_a_hunt_without_budget_runs_its_episodes_and_is_complete():
     from gatherlab.search import Hunt
 
-    h = Hunt("dieudonne-petit", "201", seed=0, budget=1.0, max_steps=10_000)
-    t = time.monotonic()
-    rep = h.run()
-    assert time.monotonic() - t < 20 and rep["by_n"][201]["episodes"] >= 1
+    rep = Hunt("dieudonne-petit", "5", seed=4, episodes=7, search="random").run()
+    assert rep["by_n"][5]["episodes"] == 7 and rep["complete"] is True and rep["cut"] is None
+    assert rep["budget_seconds"] is None and rep["episodes"] == 7
+
+
+def test_the_async_hunt_honours_the_budget_and_says_it_was_cut(capsys, tmp_path):
+    """--budget was silently ignored by the ASYNC hunt: now it is its outer guard,
+    and the first line of the answer says the search is incomplete."""
+    code, out, _ = run(capsys, "hunt", "--timing", "async", "--n", "3", "--episodes", "1000000", "--budget", "0.5",
+                       "--seed", "1", "--out", str(tmp_path))
+    first = out.splitlines()[0]
+    assert code == 0 and first.startswith("hunt: dieudonne-petit-v1, seed 1: INCOMPLETE (the --budget of 0.5 s "
+                                          "ran out): n = 3: ") and "of 1000000 episodes" in first
+    code, out, _ = run(capsys, "hunt", "--timing", "async", "--n", "3", "--episodes", "3", "--seed", "1",
+                       "--out", str(tmp_path), "--json")
+    import json
+    rep = json.loads(out)
+    assert rep["complete"] is True and rep["volume"][0]["episodes_run"] == 3

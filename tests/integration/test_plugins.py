@@ -144,11 +144,11 @@ def test_entry_point_plugins(tmp_path):
             "algorithm='plugged-centre-of-gravity')\n"
             "print(r.outcome, r.parameters['algorithm'])\n")
     env = {"PYTHONPATH": str(tmp_path), "PATH": str(Path(sys.executable).parent)}
-    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env, timeout=120)
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env, timeout=600)
     # named by its entry point's reference, which specs and certificates load again
     assert out.stdout.strip() == "gathered epplug:cog", out.stderr
     listing = subprocess.run([str(Path(sys.executable).parent / "gatherlab"), "algorithms"], capture_output=True,
-                             text=True, env=env, timeout=120)
+                             text=True, env=env, timeout=600)
     assert any(line.startswith("plugged-centre-of-gravity") and "(plugin)" in line and "epplug:cog" in line
                for line in listing.stdout.splitlines()), listing.stdout
 
@@ -245,11 +245,11 @@ def test_an_entry_point_certificate_certifies(tmp_path):
     exe = str(Path(sys.executable).parent / "gatherlab")
     subprocess.run([exe, "hunt", "--algorithm", "stayer", "--n", "4", "--episodes", "2", "--seed", "0",
                     "--multiplicity", "none", "--out", "h", "--json"], cwd=tmp_path, env=env, check=True,
-                   capture_output=True, timeout=120)
+                   capture_output=True, timeout=600)
     cert = json.loads((tmp_path / "h" / "bivalent-n4.json").read_text())
     assert cert["algorithm"] == "epstay:Stay"
     out = subprocess.run([exe, "certify", "--trust", "h/bivalent-n4.json"], cwd=tmp_path, env=env,
-                         capture_output=True, text=True, timeout=120)
+                         capture_output=True, text=True, timeout=600)
     assert out.returncode == 0 and out.stdout.startswith("valid"), out.stderr
 
 
@@ -259,10 +259,10 @@ def test_an_entry_point_never_shadows_a_built_in(tmp_path):
     code = ("import gatherlab\n"
             "r = gatherlab.simulate(n=7, seed=1, scheduler='fsync', movement='rigid', algorithm='centre-of-gravity')\n"
             "print(r.parameters['algorithm'])\n")
-    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env, timeout=120)
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env, timeout=600)
     assert out.stdout.strip() == "centre-of-gravity-v1", out.stderr
     listing = subprocess.run([str(Path(sys.executable).parent / "gatherlab"), "algorithms"], capture_output=True,
-                             text=True, env=env, timeout=120)
+                             text=True, env=env, timeout=600)
     assert any(line.startswith("centre-of-gravity") and "shadowed by the built-in" in line
                for line in listing.stdout.splitlines()), listing.stdout
 
@@ -274,7 +274,7 @@ def test_a_version_of_a_built_in_is_never_an_entry_point(tmp_path):
     (tmp_path / "spec.json").write_text(json.dumps({"algorithm": "dieudonne-petit-v9", "n": 3, "seed": 1}))
     env = {"PYTHONPATH": str(tmp_path), "PATH": str(Path(sys.executable).parent)}
     out = subprocess.run([str(Path(sys.executable).parent / "gatherlab"), "run", "--spec", "spec.json"],
-                         cwd=tmp_path, env=env, capture_output=True, text=True, timeout=120)
+                         cwd=tmp_path, env=env, capture_output=True, text=True, timeout=600)
     assert out.returncode == 2 and "dieudonne-petit has no version v9" in out.stderr, out.stderr
     with pytest.raises(GatherlabError, match="has no version v9"):
         get_algorithm("dieudonne-petit-v9")

@@ -20,7 +20,7 @@ def run(capsys, *argv):
 @pytest.mark.slow
 @pytest.mark.parametrize("seed, movement", [(0, "non-rigid"), (5, "non-rigid"), (6, "non-rigid"), (5, "rigid")])
 def test_the_default_hunt_finds_the_n3_loop_from_any_seed(capsys, tmp_path, seed, movement):
-    code, out, _ = run(capsys, "hunt", "--n", "3", "--seed", str(seed), "--movement", movement, "--budget", "30",
+    code, out, _ = run(capsys, "hunt", "--n", "3", "--seed", str(seed), "--movement", movement,
                        "--episodes", "1", "--out", str(tmp_path), "--json", "--jobs", "1")
     rep = json.loads(out)
     assert code == 0 and rep["claims"]["theorem"]["status"] == "broken"

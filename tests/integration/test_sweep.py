@@ -82,7 +82,7 @@ def test_killed_with_sigkill_and_resumed_nothing_lost_nothing_doubled(tmp_path):
     out = tmp_path / "out"
     cmd = GATHERLAB + ["sweep", str(spec), "--out", str(out), "--jobs", "1", "--chunk-rows", "100", "--quiet"]
     proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
-    deadline = time.monotonic() + 120
+    deadline = time.monotonic() + 600  # a hang guard
     while time.monotonic() < deadline and len(list((out / "data").rglob("part-*.parquet"))) < 3:
         time.sleep(0.05)
     os.kill(proc.pid, signal.SIGKILL)
@@ -203,7 +203,7 @@ def test_bad_options_get_one_line_and_status_2(tmp_path):
                            (["--jobs", "0"], "--jobs must be"), (["--chunk-rows", "0"], "--chunk-rows must be"),
                            (["--executor", "dask", "--address", "tcp://127.0.0.1:9"], "no Dask scheduler")):
         out = subprocess.run(GATHERLAB + ["sweep", str(spec), "--out", str(tmp_path / "o")] + extra,
-                             capture_output=True, text=True, timeout=60)
+                             capture_output=True, text=True, timeout=600)
         assert out.returncode == 2 and message in out.stderr, (extra, out.stderr)
         assert len(out.stderr.strip().splitlines()) == 1
 

@@ -3,7 +3,6 @@ its brute force, and the certifier's cheap checks before its expensive ones."""
 import json
 import subprocess
 import sys
-import time
 from fractions import Fraction
 from pathlib import Path
 
@@ -41,16 +40,27 @@ def test_the_minimality_check_refuses_a_larger_circle():
     assert not _is_sec((Fraction(1), Fraction(0)), Fraction(1, 2), pts)  # does not enclose
 
 
-def test_a_large_configuration_in_expected_linear_time():
+def test_a_large_configuration_in_expected_linear_time(monkeypatch):
     """The brute force took over two minutes at 120 points."""
     import random
 
     rng = random.Random(3)
     pts = [(Fraction(rng.randint(-10 ** 6, 10 ** 6), 7), Fraction(rng.randint(-10 ** 6, 10 ** 6), 3))
            for _ in range(5000)]
-    t = time.process_time()
+    import gatherlab.claims.certify as certify_module
+
+    plain, calls = certify_module._d2, [0]
+
+    def counted(a, b):
+        calls[0] += 1
+        return plain(a, b)
+
+    monkeypatch.setattr(certify_module, "_d2", counted)
     c, r2 = _sec(pts)
-    assert time.process_time() - t < 30  # a hang guard, not a benchmark
+    # work counted, not timed: about 5 to 20 distances a point (Welzl's expected linear
+    # time), against millions for anything quadratic
+    assert calls[0] < len(pts) ** 2 // 20, calls[0]
+    monkeypatch.undo()
     assert max((p[0] - c[0]) ** 2 + (p[1] - c[1]) ** 2 for p in pts) == r2
 
 
@@ -63,7 +73,7 @@ def test_an_unfair_schedule_is_reported_before_the_schema_and_the_replay(tmp_pat
              steps=[{"active": list(range(n - 1)), "stops": {}, "frames": {}}])
     d["model"]["sigma"] = ["1"] * n
     (tmp_path / "c.json").write_text(json.dumps(d))
-    p = subprocess.run([str(BIN), "certify", "c.json"], cwd=tmp_path, capture_output=True, text=True, timeout=120)
+    p = subprocess.run([str(BIN), "certify", "c.json"], cwd=tmp_path, capture_output=True, text=True, timeout=600)
     assert p.returncode == 1 and p.stdout.strip() == (
         f"invalid: robot {n - 1} is never activated in the loop: repeating it is not fair")
     # before the schema and the replay (no clock: neither is reached)
@@ -77,5 +87,5 @@ def test_an_unfair_schedule_is_reported_before_the_schema_and_the_replay(tmp_pat
         mp.setattr(certify_module, "certify", not_reached)
         assert certify_module.certify_file(tmp_path / "c.json") == (False, p.stdout.strip())
     p = subprocess.run([str(BIN), "certify", "c.json", "--max-robots", "1000"], cwd=tmp_path, capture_output=True,
-                       text=True, timeout=120)
+                       text=True, timeout=600)
     assert p.returncode == 2 and "n = 200000 robots is above the limit of 1000" in p.stderr

@@ -29,7 +29,7 @@ CASES = [  # (variant, n, claim it breaks, episodes, start shapes or None for al
 @pytest.mark.parametrize("variant, ns, claim, episodes, shapes", CASES)
 def test_hunt_finds_the_claim_each_variant_breaks(tmp_path, variant, ns, claim, episodes, shapes):
     assert get_algorithm(variant).breaks == claim
-    rep = Hunt(variant, ns, seed=1, episodes=episodes, budget=900, out=tmp_path, shapes=shapes,
+    rep = Hunt(variant, ns, seed=1, episodes=episodes, out=tmp_path, shapes=shapes,
                search="random").run()
     found = rep["claims"][claim]
     assert found["status"] == "broken", rep["claims"]
@@ -42,7 +42,7 @@ def test_hunt_finds_the_claim_each_variant_breaks(tmp_path, variant, ns, claim, 
 
 
 def test_every_certificate_the_hunt_writes_is_valid(tmp_path):
-    Hunt("dp-ignore-closest", "4-6", seed=3, episodes=60, budget=900, out=tmp_path, search="random").run()
+    Hunt("dp-ignore-closest", "4-6", seed=3, episodes=60, out=tmp_path, search="random").run()
     files = sorted(tmp_path.glob("*.json"))
     assert files
     for f in files:
@@ -55,7 +55,7 @@ def test_every_certificate_the_hunt_writes_is_valid(tmp_path):
                                        "dp-ignore-closest", "dp-restless"])
 @pytest.mark.parametrize("n", [2, 4, 6])
 def test_even_n_bivalent_impossibility_for_every_algorithm(algorithm, n):
-    rep_hunt = Hunt(algorithm, str(n), seed=0, episodes=1, budget=900, force=True)
+    rep_hunt = Hunt(algorithm, str(n), seed=0, episodes=1, force=True)
     cert = rep_hunt.bivalent_adversary(n)
     assert cert["kind"] == "non-gathering" and cert["start_shape"] == "bivalent"
     assert check(cert).startswith("valid")
@@ -65,7 +65,7 @@ def test_even_n_bivalent_impossibility_for_every_algorithm(algorithm, n):
 
 def test_report_table_and_even_n(tmp_path, capsys):
     from gatherlab.search import format_report
-    rep = Hunt("dieudonne-petit", "4,5", seed=2, episodes=40, budget=900, out=tmp_path, search="random").run()
+    rep = Hunt("dieudonne-petit", "4,5", seed=2, episodes=40, out=tmp_path, search="random").run()
     text = format_report(rep)
     assert "episodes" in text and "even n = 4" in text and "claim" in text
     assert rep["by_n"][4]["episodes"] + rep["by_n"][5]["episodes"] == 40

@@ -78,10 +78,25 @@ def test_each_variant_s_break(pool, variant, n, box, depth, stops, claim):
         assert "cas1-convergence" in rep["found"][claim]["claims"]
 
 
+def _volumes(rep):
+    return [{k: v for k, v in s.items() if k != "seconds"} for s in rep["systematic"]]
+
+
 def test_the_paper_s_weakest_breaking_model(tmp_path):
-    # (the lattice stops at the wall-clock budget: room enough that a loaded machine does not cut it)
-    rep = Hunt("dieudonne-petit", "3", lattice=True, episodes=1, out=tmp_path, depth=4, partial_depth=1,
-               jobs=2, seed=1, budget=900).run()
+    """The walk's answer, with one job or two: the same models, volumes and certificates
+    (every volume is counted, none timed)."""
+    rep = Hunt("dieudonne-petit", "3", lattice=True, out=tmp_path / "two", depth=2, partial_depth=1,
+               jobs=2, seed=1).run()
+    one = Hunt("dieudonne-petit", "3", lattice=True, out=tmp_path / "one", depth=2, partial_depth=1,
+               jobs=1, seed=1).run()
+    assert rep["complete"] and one["complete"]
+    assert _volumes(rep) == _volumes(one)
+    strip = lambda lat: {c: {n: {**v, "certificate": None} for n, v in by.items()}  # noqa: E731
+                         for c, by in lat.items()}
+    assert strip(rep["lattice"]) == strip(one["lattice"])
+    for c, by in rep["lattice"].items():
+        for n, v in by.items():
+            assert json.loads(open(v["certificate"]).read()) == json.loads(open(one["lattice"][c][n]["certificate"]).read())
     first = rep["lattice"]["theorem"]["3"]
     assert first["model"] == "round-robin, rigid moves, global frames, strong multiplicity"
     cert = json.loads(open(first["certificate"]).read())
@@ -102,7 +117,7 @@ def _findings(rep_hunt):
 
 
 def _hunt(**kw):
-    h = Hunt("dieudonne-petit", "3-5", seed=11, episodes=24, budget=900, box=1, depth=3, **kw)
+    h = Hunt("dieudonne-petit", "3-5", seed=11, episodes=24, box=1, depth=3, **kw)
     h.run()
     return h
 

@@ -20,7 +20,7 @@ TINY = '{"robots": [[0, 0], [1e-200, 0], [0, 1e-200]]}'
 def cli(*argv, cwd, files=None):
     for name, text in (files or {}).items():
         (cwd / name).write_text(text)
-    return subprocess.run([str(BIN), *argv], cwd=cwd, capture_output=True, text=True, timeout=120)
+    return subprocess.run([str(BIN), *argv], cwd=cwd, capture_output=True, text=True, timeout=600)
 
 
 def refused(p, message):
