@@ -11,8 +11,15 @@ see the same load (medians of the repeats, wall and CPU time):
 * the random hunt's episodes and instants per second (n = 3-9, 120 episodes,
   the base revision's only search and this one's ``search="random"``), on one
   process and, for this tree, with ``jobs=2``;
-* this tree's systematic search of n = 3 (its default box and depth): states per
-  second on one process and with ``jobs=2``.
+* the systematic search of n = 3 (its default box and depth): states per second
+  on one process and with ``jobs=2``, both revisions;
+* this tree's exhaustive search of the event model (``--timing async --search
+  exhaustive``): states per second of ASYNC lc-atomic (n = 3, the starts of
+  [-1, 1]², rigid moves) and of the split model (viglietta-2, n = 2, non-rigid
+  moves cut at {σ, 1/2, whole}), 3,000 states each, on one process, with
+  ``jobs=2`` and on a local Dask cluster of 2 workers (its workers' CPU is not
+  in the CPU column), with the store's counted bytes per state and the
+  process's measured peak-memory growth per state.
 
 Writes ``benchmarks/search.json`` and prints the markdown table recorded in
 ``benchmarks/RESULTS.md``.
@@ -72,6 +79,27 @@ elif kind == "systematic":
     w1, c1, ch1 = *clock(), children()
     states = sum(v["states"] for v in rep["systematic"])
     print(json.dumps({"wall": w1 - w, "cpu": c1 - c + ch1 - ch, "value": states / (w1 - w), "count": states}))
+elif kind == "exhaustive":
+    import resource
+    from gatherlab.search.exhaustive import Exhaustive, run_exhaustive
+    how, alg, n, model, movement, states = args
+    rss0 = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+    cluster, kw = None, {"jobs": how if isinstance(how, int) else 1}
+    if how == "dask":
+        import distributed
+        cluster = distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, host="127.0.0.1",
+                                           dashboard_address=None)
+        kw = {"executor": "dask", "address": cluster.scheduler_address}
+    w, c, ch = *clock(), children()
+    rep = run_exhaustive([Exhaustive(alg, n, async_model=model, movement=movement, box=1, max_states=states)], **kw)
+    w1, c1, ch1 = *clock(), children()
+    if cluster is not None:
+        cluster.close()
+    v = rep["volume"][0]
+    rss = (resource.getrusage(resource.RUSAGE_SELF).ru_maxrss - rss0) * 1024
+    print(json.dumps({"wall": w1 - w, "cpu": c1 - c + ch1 - ch, "value": v["states"] / (w1 - w),
+                      "count": v["states"], "bytes_per_state": v["memory_bytes"] / v["states"],
+                      "rss_per_state": rss / v["states"]}))
 '''
 
 PROBES = [  # (label, spec, both revisions?)
@@ -79,8 +107,20 @@ PROBES = [  # (label, spec, both revisions?)
     ("exact instants / s, n = 101 (faithful)", ("exact", 101, 8), True),
     ("hunt episodes / s, n = 3-9, 1 process", ("hunt", 1, 120), True),
     ("hunt episodes / s, n = 3-9, jobs = 2", ("hunt", 2, 120), False),
-    ("systematic states / s, n = 3, 1 process", ("systematic", 1), False),
-    ("systematic states / s, n = 3, jobs = 2", ("systematic", 2), False),
+    ("systematic states / s, n = 3, 1 process", ("systematic", 1), True),
+    ("systematic states / s, n = 3, jobs = 2", ("systematic", 2), True),
+    ("exhaustive ASYNC lc-atomic states / s, n = 3 rigid, 1 process",
+     ("exhaustive", 1, "dieudonne-petit", 3, "lc-atomic", "rigid", 3000), False),
+    ("exhaustive ASYNC lc-atomic states / s, n = 3 rigid, jobs = 2",
+     ("exhaustive", 2, "dieudonne-petit", 3, "lc-atomic", "rigid", 3000), False),
+    ("exhaustive ASYNC lc-atomic states / s, n = 3 rigid, Dask 2 workers",
+     ("exhaustive", "dask", "dieudonne-petit", 3, "lc-atomic", "rigid", 3000), False),
+    ("exhaustive ASYNC split states / s, n = 2 non-rigid, 1 process",
+     ("exhaustive", 1, "viglietta-2", 2, "full", "non-rigid", 3000), False),
+    ("exhaustive ASYNC split states / s, n = 2 non-rigid, jobs = 2",
+     ("exhaustive", 2, "viglietta-2", 2, "full", "non-rigid", 3000), False),
+    ("exhaustive ASYNC split states / s, n = 2 non-rigid, Dask 2 workers",
+     ("exhaustive", "dask", "viglietta-2", 2, "full", "non-rigid", 3000), False),
 ]
 
 
@@ -131,8 +171,9 @@ def _med(runs, key):
 def report(out) -> str:
     lines = [f"base {out['base']}, {out['repeats']} repeats (medians), load average "
              f"{out['load_before'][0]:.2f} before, {out['load_after'][0]:.2f} after", "",
-             "| measure | base | current | current / base | wall s (base, current) | CPU s (base, current) |",
-             "| --- | ---: | ---: | ---: | ---: | ---: |"]
+             "| measure | base | current | current / base | wall s (base, current) | CPU s (base, current) "
+             "| bytes / state (counted, measured) |",
+             "| --- | ---: | ---: | ---: | ---: | ---: | ---: |"]
     for label, runs in out["results"].items():
         cur = runs["current"]
         b = runs.get("base")
@@ -140,7 +181,9 @@ def report(out) -> str:
         ratio = f"{_med(cur, 'value') / _med(b, 'value'):.2f}" if b else "—"
         walls = (f"{_med(b, 'wall'):.2f}, " if b else "—, ") + f"{_med(cur, 'wall'):.2f}"
         cpus = (f"{_med(b, 'cpu'):.2f}, " if b else "—, ") + f"{_med(cur, 'cpu'):.2f}"
-        lines.append(f"| {label} | {bv} | {_med(cur, 'value'):.1f} | {ratio} | {walls} | {cpus} |")
+        mem = (f"{_med(cur, 'bytes_per_state'):.0f}, {_med(cur, 'rss_per_state'):.0f}"
+               if "bytes_per_state" in cur[0] else "—")
+        lines.append(f"| {label} | {bv} | {_med(cur, 'value'):.1f} | {ratio} | {walls} | {cpus} | {mem} |")
     return "\n".join(lines)
 
 

@@ -461,7 +461,13 @@ def _pt(p) -> str:
               help="Folder for certificates and artefacts.")
 @click.option("--overwrite", is_flag=True, help="Replace files of an earlier hunt in --out (default: add to them).")
 @click.option("--search", default="auto", show_default=True,
-              help="auto (systematic for n = 3, then random episodes), systematic or random.")
+              help="auto (systematic for n = 3, then random episodes), systematic or random; with --timing async, "
+                   "random (episodes) or exhaustive (every event order of the model, docs/search.md).")
+@click.option("--cuts", default=None,
+              help="--search exhaustive: the points a move may stop at, e.g. sigma,1/2,whole (default: whole for "
+                   "rigid moves, sigma,1/2,whole for non-rigid; occupied: every occupied point of the path).")
+@click.option("--max-memory", type=FLOAT, default=None,
+              help="--search exhaustive: stop when the state store (counted) reaches this many megabytes.")
 @click.option("--systematic", "systematic_only", is_flag=True, help="The same as --search systematic.")
 @click.option("--box", type=INT, default=None,
               help="Systematic: starts with integer coordinates in [-B, B]^2 (default by n: 2 for n = 3, else 1).")
@@ -507,7 +513,8 @@ def _pt(p) -> str:
                    "(default: the adversary chooses everything).")
 @click.option("--json", "as_json", is_flag=True, help="Print the final table as one JSON object.")
 def hunt(algorithm, ns, movement, sigma, frames, multiplicity, force, fairness_bound, seed, budget, hunt_scheduler,
-         episodes, max_steps, out_dir, overwrite, search, systematic_only, box, start_kind, depth, partial_depth,
+         episodes, max_steps, out_dir, overwrite, search, cuts, max_memory, systematic_only, box, start_kind, depth,
+         partial_depth,
          max_states,
          stops, lookahead, jobs, executor, address, seed_from, lattice, timing, k_async, k_fair, async_model, reads,
          fault_model, visibility, crash, as_json):
@@ -517,6 +524,19 @@ def hunt(algorithm, ns, movement, sigma, frames, multiplicity, force, fairness_b
     alg = get_algorithm(algorithm)
     if fault_model is not None and crash is None:
         raise GatherlabError("--fault-model applies to crash faults: give --crash f")
+    if search == "exhaustive" or cuts is not None or max_memory is not None:
+        if timing != "async":
+            raise GatherlabError(f"{'--search exhaustive' if search == 'exhaustive' else '--cuts' if cuts else '--max-memory'}"
+                                 f" searches the event model: give --timing async (SSYNC's exhaustive search is "
+                                 f"--search systematic)")
+        if search != "exhaustive":
+            raise GatherlabError(f"{'--cuts' if cuts is not None else '--max-memory'} applies to --search exhaustive")
+        return _hunt_exhaustive(alg, ns, movement, sigma, frames, multiplicity, out_dir, as_json, k_async, k_fair,
+                                async_model or "lc-atomic", reads or "atomic", visibility, crash, cuts, box,
+                                start_kind, depth, max_states, max_memory, jobs, executor, address, budget,
+                                refused={"--scheduler": hunt_scheduler, "--fault-model": fault_model,
+                                         "--episodes": episodes, "--lattice": lattice, "--from": seed_from,
+                                         "--fairness-bound": fairness_bound, "--systematic": systematic_only})
     if timing == "async" or capabilities(alg).luminous or visibility is not None or \
             capabilities(alg).needs_visibility or crash is not None:
         if timing != "async" and (async_model is not None or reads is not None):
@@ -526,7 +546,7 @@ def hunt(algorithm, ns, movement, sigma, frames, multiplicity, force, fairness_b
                            timing, multiplicity, visibility, crash, async_model or "lc-atomic", reads or "atomic",
                            hunt_scheduler, fairness_bound, fault_model, budget,
                            refused={"--systematic": systematic_only, "--lattice": lattice, "--from": seed_from,
-                                    "--box": box, "--depth": depth, "--search": search != "auto",
+                                    "--box": box, "--depth": depth, "--search " + search: search not in ("auto", "random"),
                                     "--stops": stops != "full", "--sigma": sigma,
                                     "--executor": executor != "process", "--address": address})
     for flag, given in (("--k", k_async), ("--k-fair", k_fair), ("--async-model", async_model), ("--reads", reads)):
@@ -563,6 +583,46 @@ def hunt(algorithm, ns, movement, sigma, frames, multiplicity, force, fairness_b
         sys.exit(rep["interrupted"])
 
 
+def _hunt_exhaustive(alg, ns, movement, sigma, frames, multiplicity, out_dir, as_json, k, k_fair, async_model, reads,
+                     visibility, crash, cuts, box, start_kind, depth, max_states, max_memory, jobs, executor, address,
+                     budget, refused) -> None:
+    """``hunt --timing async --search exhaustive``: every event order of the model for each n, its
+    certificates in OUT."""
+    from .search.exhaustive import Exhaustive, run_exhaustive
+
+    bad = [name for name, given in refused.items() if given]
+    if bad:
+        raise GatherlabError(f"{bad[0]} does not apply to --search exhaustive (it searches every schedule)")
+    if k is not None or k_fair is not None:
+        raise GatherlabError(f"{'--k' if k is not None else '--k-fair'} is not searched exhaustively yet (its "
+                             f"counters are not part of the state): use the random ASYNC hunt")
+    if budget is not None and not 0 < budget < float("inf"):
+        raise GatherlabError(f"--budget must be a finite number of seconds > 0, got {budget!r}")
+    searches = [Exhaustive(alg, n, async_model=async_model, reads=reads, movement=movement,
+                           sigma="1/64" if sigma is None else sigma, cuts=cuts, frames=frames,
+                           multiplicity=multiplicity or "strong", visibility=visibility, crash=crash, starts=start_kind,
+                           box=box, depth=depth, max_states=max_states, max_memory=max_memory)
+                for n in parse_ns(ns)]
+    if jobs is None:
+        jobs = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else (os.cpu_count() or 1)
+    rep = run_exhaustive(searches, jobs=jobs, executor=executor, address=address, budget=budget)
+    out = Path(out_dir)
+    files = {}
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+        for tag, cert in rep["found"].items():
+            files[tag] = str(out / f"exhaustive-{tag}.json")
+            (out / f"exhaustive-{tag}.json").write_text(json.dumps(cert, indent=1) + "\n")
+    except OSError as e:
+        raise GatherlabError(f"--out: cannot write to folder {out}: {e.strerror or e}") from None
+    if as_json:
+        click.echo(json.dumps({k_: v for k_, v in rep.items() if k_ != "found"} | {"certificates": files}))
+    else:
+        click.echo("\n".join([rep["head"], *rep["words"]]))
+        for tag in rep["found"]:
+            click.echo(f"certificate: {files[tag]}")
+
+
 def _hunt_async(algorithm, ns, movement, frames, seed, episodes, out_dir, k, k_fair, as_json, timing,
                 multiplicity, visibility, crash, async_model, reads, scheduler, fairness_bound, fault_model, budget,
                 refused) -> None:
@@ -572,7 +632,8 @@ def _hunt_async(algorithm, ns, movement, frames, seed, episodes, out_dir, k, k_f
     if bad:
         what = "--timing async" if timing == "async" else "--visibility" if visibility is not None else \
             "--crash" if crash is not None else "luminous robots"
-        raise GatherlabError(f"{bad[0]} does not apply to {what} (its hunt is random episodes only, for now)")
+        raise GatherlabError(f"{bad[0]} does not apply to {what} (its hunt is random episodes"
+                             + (", or every event order with --search exhaustive)" if timing == "async" else ")"))
     rep = AsyncHunt(algorithm, parse_ns(ns), episodes=200 if episodes is None else episodes,
                     seed=0 if seed is None else seed, k=k, k_fair=k_fair, frames=frames, movement=movement,
                     instants=timing == "ssync", multiplicity=multiplicity or "strong", visibility=visibility,

@@ -1,0 +1,814 @@
+"""The exhaustive search of the event model: every start of a stated class, every
+event order of an ASYNC timing model, every tie outcome, every read of a light
+being changed, every crash, and moves cut at the points of a stated finite set —
+breadth-first over the states of the event core, each state once up to
+similarity (up to isometry when σ or a visibility radius fixes a scale).
+
+A **state** is the event core's (:class:`~gatherlab.engine.asynchrony.AsyncState`):
+every robot's position, its phase (idle; computing, with the light its Compute
+will show; under way, with its Look's origin, its destination and the exact
+fraction travelled), the lights, and the crashed robots. Its key is the canonical
+form of all of that as labelled points (:func:`~gatherlab.search.async_hunt.state_form`'s
+construction), hashed: the store keeps 16 bytes a state, its parent and the event
+that reached it; the full state only for the frontier being expanded (any other
+is rebuilt by replaying its path from its start when a certificate needs it).
+
+The **events** of a state, for each correct robot: idle, a Look in every frame of
+the frame policy's palette (and with lights, every read the model allows of a
+light being changed; in lc-atomic with lights also every group of idle robots
+looking at the same instant); computing (split models), the end of its Compute
+(cm-atomic: with its whole move); under way, a move to every cut point ahead
+(``whole``, ``1/2`` or any fraction p/q, ``sigma`` the σ floor, ``occupied``
+every occupied point of the path) — ending there where the model lets a move end
+(rigid: only at its destination; non-rigid: after σ), and, except where Moves are
+one event, also stopping there without ending (seen mid-path); with ``crash`` f,
+every correct robot may crash at any event while fewer than f have.
+
+**Safety** claims (closure; Lemma cas1 for Algorithm 1 and its kin; connectivity
+with limited visibility where claimed; the algorithm's own invariants) are checked
+on every transition expanded. **Loops**: a non-gathering execution is a cycle of
+the state graph through states that are not gathered in which every robot ends a
+cycle. The search finds the strongly connected components of the explored graph
+(without gathered states), and in each one that holds an edge ending some robot's
+cycle it walks a closed path through every such edge, replays it from a concrete
+state (again, up to n times, until every robot has ended a cycle: the loop's
+relabelling may hand the turns on) and writes it as the lasso certificate
+``certify`` replays; a component whose walk is not a valid certificate (a
+reflection under chirality, a shrinking loop with moves ending part-way) is
+searched for simple cycles as well. Every certificate is re-checked by the
+independent certifier before it is reported.
+
+The answer states its volume: the starts, the model, the cuts, the states, and
+the depth to which it is complete ("every depth" when no new state was left).
+"""
+from __future__ import annotations
+
+import hashlib
+import itertools
+import math
+import pickle
+import time
+from collections import deque
+from fractions import Fraction
+from typing import Any
+
+from ..algorithms.base import capabilities, check_detection, get_algorithm
+from ..claims.certify import Invalid
+from ..claims.certify_async import check_async
+from ..engine.asynchrony import AsyncState, Phase, compute, look, look_together, may_end, move, read_options
+from ..errors import GatherlabError
+from ..geometry.kernel import exact_str
+from ..model.configuration import Configuration
+from ..model.visibility import bottleneck2, check_visibility, components, sqrt_up
+from ..policies.movement import sigma_lambda
+from ..policies.timing import Timing
+from .adversary import fraction_on, make_frame, palette
+from .against import claims_of
+from .async_hunt import K, MAX_BITS, _bits, _certificate, _extended, _maxp, state_form, state_similarity
+from .canonical import state_key
+from .systematic import grid_starts, parse_starts, starts_words
+
+#: the cut tokens (module docstring)
+CUT_WORDS = {"whole": "whole moves", "sigma": "the σ floor", "occupied": "every occupied point of the path"}
+DEFAULT_CUTS = {"rigid": ("whole",), "non-rigid": ("sigma", "1/2", "whole")}
+#: what one stored state costs, counted (not measured): a 16-byte digest in the index, its
+#: parent, depth and event, and its out-edges (8 bytes each, counted separately)
+STATE_BYTES = 160
+EDGE_BYTES = 8
+
+
+def parse_cuts(text, rigid: bool) -> tuple:
+    """``"sigma,1/2,whole"`` as a tuple of cut tokens (Fractions for p/q); ``whole`` is always one."""
+    if text is None:
+        return tuple(Fraction(c) if "/" in c else c for c in DEFAULT_CUTS["rigid" if rigid else "non-rigid"])
+    if not isinstance(text, str) or len(text) > 200:
+        raise GatherlabError(f"--cuts is a list such as sigma,1/2,whole, got {str(text)[:40]!r}")
+    out: list = []
+    for tok in (t.strip() for t in text.split(",")):
+        if tok in CUT_WORDS:
+            out.append(tok)
+            continue
+        try:
+            f = Fraction(tok)
+        except (ValueError, ZeroDivisionError):
+            raise GatherlabError(f"--cuts: {tok[:20]!r} is not whole, sigma, occupied or a fraction p/q in (0, 1)"
+                                 ) from None
+        if not 0 < f < 1 or "/" not in tok:
+            raise GatherlabError(f"--cuts: a fraction of the path is p/q strictly between 0 and 1, got {tok[:20]!r}")
+        out.append(f)
+    if "whole" not in out:
+        out.append("whole")  # every move may reach its destination
+    return tuple(dict.fromkeys(out))
+
+
+def cuts_words(cuts) -> str:
+    return "{" + ", ".join(exact_str(c) if isinstance(c, Fraction) else ("σ" if c == "sigma" else c)
+                           for c in cuts) + "}"
+
+
+def _digest(key) -> bytes:
+    return hashlib.blake2b(pickle.dumps(key, protocol=4), digest_size=16).digest()
+
+
+def _frame_json(spec) -> dict:
+    return {"cos": str(spec[0]), "sin": str(spec[1]), "scale": "1", "mirror": bool(spec[2])}
+
+
+class Model:
+    """The searched model: what :func:`successors` needs (picklable, for workers)."""
+
+    def __init__(self, alg, n, timing: Timing, rigid: bool, cuts, frames: str, sigma, detection: str,
+                 visibility, crash: int | None, claims, invariants):
+        self.alg_name, self.n, self.timing, self.rigid, self.cuts = alg.name, n, timing, rigid, cuts
+        self.frames, self.sigma, self.detection, self.visibility, self.crash = frames, sigma, detection, visibility, crash
+        self.claims, self.invariants = claims, invariants
+        self.palette = palette(frames)
+        self.lights = capabilities(alg).palette
+        self.invariant = capabilities(alg).frame_invariant
+        # partial moves and V fix a scale: states are identified up to isometry then
+        self.identify = ("similarity" if visibility is None and set(cuts) == {"whole"} else "isometry") \
+            if self.invariant else "exact"
+        self._alg = alg
+
+    def __getstate__(self):
+        d = dict(self.__dict__)
+        d["_alg"] = None
+        return d
+
+    @property
+    def alg(self):
+        if self._alg is None:
+            self._alg = get_algorithm(self.alg_name)
+        return self._alg
+
+    def key(self, state: AsyncState, crashed) -> bytes:
+        pts, labels = _extended(state, crashed)
+        if self.identify == "exact":
+            return _digest((tuple(pts), tuple(labels)))
+        return _digest(state_key(pts, labels, isometry=self.identify == "isometry"))
+
+    def gathered(self, state: AsyncState, crashed) -> bool:
+        return state.gathered(K, crashed)
+
+    # -- the events of one state -----------------------------------------------------
+    def stops(self, state: AsyncState, r: int) -> list[tuple[Fraction, bool]]:
+        """(λ, end) of every move robot r (under way) may make now."""
+        ph = state.robots[r]
+        q, d = ph.origin, ph.target
+        assert q is not None and d is not None  # under way
+        one = Fraction(1)
+        if q == d:
+            return [(one, True)]
+        d2 = K.sq_dist(q, d)
+        lams: set = {one}
+        for c in self.cuts:
+            if c == "sigma":
+                lams.add(sigma_lambda(d2, self.sigma, K))
+            elif c == "occupied":
+                for p in state.config.counts:
+                    t = fraction_on(p, q, d) if p not in (q, d) else None
+                    if t is not None:
+                        lams.add(t)
+            elif isinstance(c, Fraction):
+                lams.add(c)
+        out = []
+        for lam in sorted(x for x in lams if x > ph.done):
+            if self.timing.atomic_moves and ph.done != 0:
+                continue
+            if lam == 1:
+                out.append((one, True))
+                continue
+            if not self.rigid and may_end(lam, d2, self.sigma, K):
+                out.append((lam, True))
+            if not self.timing.atomic_moves:
+                out.append((lam, False))  # stopped there, seen mid-path, the move going on later
+        return out
+
+    def read_choices(self, state: AsyncState, r: int) -> list[dict]:
+        """Every reads dict robot r's Look may take (lights being changed)."""
+        if not self.lights or self.timing.reads == "atomic":
+            return [{}]
+        opts = []
+        for s in range(len(state.robots)):
+            o = read_options(state, s, self.lights, self.timing.reads) if s != r else ()
+            if len(o) > 1:
+                opts.append([(s, c) for c in o])
+        shown = state.colours or ()
+        return [{s: c for s, c in combo if c != shown[s]} for combo in itertools.product(*opts)] or [{}]
+
+    def successors(self, state: AsyncState, crashed: frozenset, kinds=None):
+        """Every (event record, new state, new crashed set, key) of the state, one
+        per distinct new state (the first event, in a fixed order, that reaches
+        it); ``kinds``: only events of these kinds (look, looks, compute, move, crash)."""
+        out, seen = [], set()
+        kinds = kinds or ("look", "looks", "compute", "move", "crash")
+
+        def add(rec, st, cr):
+            k = self.key(st, cr)
+            if k not in seen:
+                seen.add(k)
+                out.append((rec, st, cr, k))
+
+        n, alg = self.n, self.alg
+        joint = bool(self.lights and self.timing.joint_looks and "looks" in kinds)
+        single: dict[int, list] = {}  # idle robot -> its distinct Looks (frame, phase, light) for joint Looks
+        for r in range(n):
+            if r in crashed:
+                continue
+            ph = state.robots[r]
+            if not ph.moving:
+                if "look" not in kinds and not joint:
+                    continue
+                mine: dict = {}
+                for spec in self.palette:
+                    for reads in self.read_choices(state, r):
+                        st = look(state, r, make_frame(state.config.positions[r], spec), alg, K, self.detection,
+                                  self.visibility, split=self.timing.split, reads=reads)
+                        rec = {"look": r, "frame": _frame_json(spec),
+                               **({"reads": {str(s): c for s, c in sorted(reads.items())}} if reads else {})}
+                        if "look" in kinds:
+                            add(rec, st, crashed)
+                        if not reads:
+                            mine.setdefault((st.robots[r], st.colours and st.colours[r]), spec)
+                single[r] = [(spec, phase, colour) for (phase, colour), spec in mine.items()]
+            elif "compute" not in kinds and "move" not in kinds:
+                continue
+            elif ph.computing:
+                st = compute(state, r)
+                if self.timing.compute_moves:  # its whole move is the same step
+                    for lam, end in self.stops(st, r):
+                        if end:
+                            add([{"compute": r}, {"move": r, "to": exact_str(lam), "end": True}],
+                                move(st, r, lam, True, self.sigma, K), crashed)
+                else:
+                    add({"compute": r}, st, crashed)
+            else:
+                for lam, end in self.stops(state, r):
+                    add({"move": r, "to": exact_str(lam), "end": end}, move(state, r, lam, end, self.sigma, K),
+                        crashed)
+        if joint:  # idle robots looking at the same instant: one snapshot, each its own frame
+            idle = sorted(single)
+            for size in range(2, len(idle) + 1):
+                for group in itertools.combinations(idle, size):
+                    for choice in itertools.product(*(single[r] for r in group)):
+                        robots, colours = list(state.robots), list(state.colours or ())
+                        for r, (_, phase, colour) in zip(group, choice):
+                            robots[r] = phase
+                            if colours:
+                                colours[r] = colour
+                        st = AsyncState(state.config, tuple(robots), tuple(colours) if colours else state.colours)
+                        add({"looks": list(group), "frames": {str(r): _frame_json(c[0]) for r, c in zip(group, choice)}},
+                            st, crashed)
+        if self.crash and len(crashed) < self.crash and "crash" in kinds:  # any correct robot, at any event
+            for r in range(n):
+                if r in crashed:
+                    continue
+                st = state
+                if st.robots[r].moving:  # under way, it stays where it is
+                    st = AsyncState(st.config, st.robots[:r] + (Phase(cycles=st.robots[r].cycles),)
+                                    + st.robots[r + 1:], st.colours)
+                add({"crash": r}, st, crashed | {r})
+        return out
+
+    def broken(self, before: AsyncState, rec, after: AsyncState, crashed, linked: bool) -> list[str]:
+        """The safety claims a transition breaks."""
+        out = []
+        if "closure" in self.claims and self.gathered(before, crashed) and not self.gathered(after, crashed):
+            out.append("closure")
+        last = rec[-1] if isinstance(rec, list) else rec
+        if "move" in last:
+            if "cas1" in self.claims:
+                mb = _maxp(before.config)
+                if len(mb) == 1 and _maxp(after.config) != mb:
+                    out.append("cas1")
+            if linked and components(after.config.positions, self.visibility) > 1:
+                out.append("connectivity")
+            for inv in self.invariants:
+                if not inv.holds(before.config, after.config):
+                    out.append(inv.claim)
+        return out
+
+
+def expand(model: Model, items) -> list:
+    """A worker's task: the successors of each (state, crashed) of ``items``."""
+    return [model.successors(st, cr) for st, cr in items]
+
+
+def _flat(rec) -> list:
+    return rec if isinstance(rec, list) else [rec]
+
+
+class Exhaustive:
+    """The exhaustive search of one n in one ASYNC timing model (module docstring)."""
+
+    def __init__(self, algorithm, n: int, *, async_model: str = "lc-atomic", reads: str = "atomic",
+                 movement: str = "non-rigid", cuts=None, frames: str = "random", sigma=Fraction(1, 64),
+                 multiplicity: str = "strong", visibility=None, crash: int | None = None, starts: str = "box",
+                 box: int | None = None, depth: int | None = None, max_states: int = 200_000,
+                 max_memory: int | None = None, mapper=None, chunk: int = 64, deadline: float = math.inf,
+                 until=()):
+        self.alg = get_algorithm(algorithm) if isinstance(algorithm, str) else algorithm
+        if capabilities(self.alg).float_only:
+            raise GatherlabError(f"{self.alg.name} runs in float arithmetic only, and the exhaustive search is exact")
+        for name, v, lo in (("--n", n, 2), ("--max-states", max_states, 1)):
+            if isinstance(v, bool) or not isinstance(v, int) or v < lo:
+                raise GatherlabError(f"{name} must be a whole number >= {lo}, got {v!r}")
+        if n > 6:
+            raise GatherlabError(f"the exhaustive search is for small n (at most 6), got n = {n}")
+        if movement not in ("rigid", "non-rigid"):
+            raise GatherlabError(f"--movement is non-rigid or rigid, got {movement!r}")
+        if frames not in ("random", "chirality", "global"):
+            raise GatherlabError(f"--frames for the exhaustive search is random, chirality or global, got {frames!r}")
+        rigid = movement == "rigid"
+        self.cuts = cuts if isinstance(cuts, tuple) else parse_cuts(cuts, rigid)
+        check_detection(self.alg, multiplicity, False)
+        vis = None if visibility is None else check_visibility(visibility)
+        if capabilities(self.alg).needs_visibility and vis is None:
+            raise GatherlabError(f"{self.alg.name} is an algorithm of limited visibility: give --visibility V")
+        if crash is not None and (isinstance(crash, bool) or not isinstance(crash, int) or not 1 <= crash <= n - 2):
+            raise GatherlabError(f"--crash must be a whole number in [1, n - 2] (two robots stay correct), got {crash!r}")
+        timing = Timing(async_model, reads)
+        if reads != "atomic" and not capabilities(self.alg).luminous:
+            raise GatherlabError(f"--reads {reads} are of lights, and {self.alg.name} has none")
+        claims = ("closure", "non-gathering") + (("cas1",) if "cas1" in claims_of(self.alg) and vis is None
+                                                 and not crash else ()) + (
+            ("connectivity",) if vis is not None and capabilities(self.alg).keeps_connectivity else ()) + tuple(
+            inv.claim for inv in capabilities(self.alg).invariants)
+        self.model = Model(self.alg, n, timing, rigid, self.cuts, frames, Fraction(sigma), multiplicity, vis, crash,
+                           claims, capabilities(self.alg).invariants)
+        self.n, self.start_kind = n, starts
+        parse_starts(starts)
+        if box is not None and (isinstance(box, bool) or not isinstance(box, int) or not 1 <= box <= 6):
+            raise GatherlabError(f"--box must be a whole number in [1, 6], got {box!r}")
+        self.box = box if box is not None else (2 if n <= 3 else 1)
+        if depth is not None and (isinstance(depth, bool) or not isinstance(depth, int) or depth < 1):
+            raise GatherlabError(f"--depth must be a whole number >= 1, got {depth!r}")
+        self.depth = depth if depth is not None else 40
+        self.max_states = max_states
+        if max_memory is not None and (isinstance(max_memory, bool) or not isinstance(max_memory, (int, float))
+                                       or not 0 < max_memory < math.inf):
+            raise GatherlabError(f"--max-memory must be a number of megabytes > 0, got {max_memory!r}")
+        self.max_memory = max_memory
+        self.mapper, self.chunk, self.deadline, self.until = mapper, chunk, deadline, set(until)
+        self.found: dict[str, dict] = {}
+        self.stats: dict[str, Any] = {"transitions": 0, "complete_depth": 0, "stopped": None, "closed": False,
+                                      "components": 0,
+                      "fair_components": 0, "too_large": 0}
+
+    # -- the starts ------------------------------------------------------------------
+    def start_states(self) -> list[tuple[str, tuple, tuple | None]]:
+        """(shape, positions, colours) of every start: the class's positions (the
+        two-robot start for n = 2) with every assignment of the algorithm's lights."""
+        m = self.model
+        if self.n == 2:
+            shapes = [("two robots apart", ((Fraction(0), Fraction(0)), (Fraction(1), Fraction(0))))]
+        else:
+            grid, _, _ = grid_starts(self.n, self.box, self.start_kind, m.identify if m.identify != "isometry"
+                                     else "similarity")
+            shapes = [(f"{starts_shape(self.start_kind, self.box)}, class {i}", p) for i, p in enumerate(grid)]
+        if m.visibility is not None:  # scaled so that the visibility graph is connected, its longest link V
+            scaled: list = []
+            for label, pos in shapes:
+                v0 = sqrt_up(bottleneck2(list(pos)))
+                scaled.append((label, tuple((x * m.visibility / v0, y * m.visibility / v0) for x, y in pos)))
+            shapes = scaled
+        out = []
+        for label, pos in shapes:
+            for colours in (itertools.product(m.lights, repeat=self.n) if m.lights else [None]):
+                out.append((label, pos, None if colours is None else tuple(colours)))
+        return out
+
+    # -- the search ------------------------------------------------------------------
+    def run(self) -> dict:
+        t0 = time.monotonic()
+        m = self.model
+        self.index: dict[bytes, int] = {}
+        self.parent: list[int] = []
+        self.event: list = []          # the event (record) that reached each state from its parent
+        self.depth_of: list[int] = []
+        self.root: list[int] = []      # each state's start
+        self.gath: list[bool] = []
+        self.edges: list[list[int]] = []
+        self.ends: list[list[int | None]] = []  # for each edge, the robot whose cycle it ends (or None)
+        self.kinds: list[list[tuple]] = []  # for each edge, the kinds of its event(s)
+        self.roots: list[tuple] = []   # (shape, positions, colours, crashed) of each start state
+        frontier: list = []
+        for label, pos, colours in self.start_states():
+            st = AsyncState.start(Configuration(tuple(pos)), colours)
+            if st.config.is_gathered:
+                continue
+            k = m.key(st, frozenset())
+            if k in self.index:
+                continue
+            linked = m.visibility is not None and components(list(pos), m.visibility) == 1
+            i = self._add(k, None, None, 0, len(self.roots), m.gathered(st, frozenset()))
+            self.roots.append((label, pos, colours, linked))
+            frontier.append((i, st, frozenset()))
+        self.start_count = len(self.roots)
+        for d in range(self.depth):
+            if not frontier:
+                self.stats["closed"] = True
+                self.stats["complete_depth"] = self.depth
+                break
+            nxt = []
+            complete = True
+            for s in range(0, len(frontier), self.chunk * 4):
+                if len(self.parent) >= self.max_states:
+                    self.stats["stopped"] = f"the state budget ({self.max_states:,}) was spent"
+                elif self.max_memory is not None and self.memory() > self.max_memory * 2 ** 20:
+                    self.stats["stopped"] = f"the memory bound ({self.max_memory:g} MB, counted) was reached"
+                elif time.time() > self.deadline:
+                    self.stats["stopped"] = "the time budget was spent"
+                elif self.until & set(self.found):
+                    self.stats["stopped"] = f"{', '.join(sorted(self.until & set(self.found)))} was found"
+                if self.stats["stopped"]:
+                    complete = False
+                    break
+                block = frontier[s:s + self.chunk * 4]
+                items = [(st, cr) for _, st, cr in block]
+                chunks = [items[j:j + self.chunk] for j in range(0, len(items), self.chunk)]
+                results = self.mapper(m, chunks) if self.mapper else [expand(m, c) for c in chunks]
+                flat = [x for res in results for x in res]
+                for (i, st, _cr), succs in zip(block, flat):
+                    linked = self.roots[self.root[i]][3]
+                    for rec, st2, cr2, k in succs:
+                        self.stats["transitions"] += 1
+                        for claim in m.broken(st, rec, st2, cr2, linked):
+                            self._safety(i, rec, claim)
+                        if any(_bits(p) > MAX_BITS for p in st2.config.positions):
+                            self.stats["too_large"] += 1  # counted: numbers past MAX_BITS are not searched
+                            continue
+                        j = self.index.get(k)
+                        if j is None:
+                            j = self._add(k, i, rec, d + 1, self.root[i], m.gathered(st2, cr2))
+                            nxt.append((j, st2, cr2))
+                        last = _flat(rec)[-1]
+                        self.edges[i].append(j)
+                        self.ends[i].append(last["move"] if "move" in last and last["end"] else None)
+                        self.kinds[i].append(tuple(next(iter(e)) for e in _flat(rec)))
+            if not complete:
+                break
+            frontier = nxt
+            self.stats["complete_depth"] = d + 1
+        else:
+            if not frontier:
+                self.stats["closed"] = True
+        if "non-gathering" in m.claims and m.frames != "global":
+            self._fair_cycles()
+        self.elapsed = time.monotonic() - t0
+        return self.report()
+
+    def _add(self, k, parent, rec, depth, root, gathered) -> int:
+        i = len(self.parent)
+        self.index[k] = i
+        self.parent.append(-1 if parent is None else parent)
+        self.event.append(rec)
+        self.depth_of.append(depth)
+        self.root.append(root)
+        self.gath.append(gathered)
+        self.edges.append([])
+        self.ends.append([])
+        self.kinds.append([])
+        return i
+
+    def memory(self) -> int:
+        """The store's size in bytes, counted (STATE_BYTES a state, EDGE_BYTES an edge)."""
+        return STATE_BYTES * len(self.parent) + EDGE_BYTES * self.stats["transitions"]
+
+    # -- rebuilding concrete executions ---------------------------------------------------
+    def path(self, i: int) -> list:
+        recs = []
+        while self.parent[i] >= 0:
+            recs.append(self.event[i])
+            i = self.parent[i]
+        return [e for rec in reversed(recs) for e in _flat(rec)]
+
+    def _start(self, root: int) -> tuple[AsyncState, frozenset]:
+        _, pos, colours, _ = self.roots[root]
+        return AsyncState.start(Configuration(tuple(pos)), colours), frozenset()
+
+    def _apply(self, st: AsyncState, cr: frozenset, ev: dict) -> tuple[AsyncState, frozenset]:
+        m = self.model
+        if "crash" in ev:
+            r = ev["crash"]
+            if st.robots[r].moving:
+                st = AsyncState(st.config, st.robots[:r] + (Phase(cycles=st.robots[r].cycles),) + st.robots[r + 1:],
+                                st.colours)
+            return st, cr | {r}
+        if "looks" in ev:
+            group = ev["looks"]
+            specs = [ev["frames"][str(r)] for r in group]
+            return look_together(st, group, [make_frame(st.config.positions[r], _spec(f)) for r, f in
+                                             zip(group, specs)], m.alg, K, m.detection, m.visibility), cr
+        if "look" in ev:
+            r = ev["look"]
+            reads = {int(s): c for s, c in ev.get("reads", {}).items()}
+            return look(st, r, make_frame(st.config.positions[r], _spec(ev["frame"])), m.alg, K, m.detection,
+                        m.visibility, split=m.timing.split, reads=reads), cr
+        if "compute" in ev:
+            return compute(st, ev["compute"]), cr
+        return move(st, ev["move"], Fraction(ev["to"]), ev["end"], m.sigma, K), cr
+
+    def concrete(self, i: int) -> tuple[list, AsyncState, frozenset]:
+        """The events from its start to state i, and the concrete state they reach."""
+        st, cr = self._start(self.root[i])
+        events = self.path(i)
+        for ev in events:
+            st, cr = self._apply(st, cr, ev)
+        return events, st, cr
+
+    # -- certificates ------------------------------------------------------------------
+    def ctx(self, root: int) -> dict:
+        m = self.model
+        label, pos, colours, _ = self.roots[root]
+        return dict(alg=self.alg, n=self.n, bounds={"k": None}, rigid=m.rigid, sigma=m.sigma, detection=m.detection,
+                    frames=m.frames, shape=label, start=list(pos), colours=colours, instants=False,
+                    visibility=m.visibility, crash=m.crash, timing=m.timing, scheduler=None, options=None,
+                    fault_model="crash")
+
+    def _keep(self, claim: str, cert: dict) -> None:
+        old = self.found.get(claim)
+        if old is None or len(cert["events"]) < len(old["events"]):
+            self.found[claim] = cert
+
+    def _safety(self, i: int, rec, claim: str) -> None:
+        events = self.path(i) + _flat(rec)
+        if claim in self.found and len(self.found[claim]["events"]) <= len(events):
+            return
+        last = events[-1]
+        r = last.get("move", last.get("look", last.get("compute", (last.get("looks") or [None])[0])))
+        cert = _certificate(self.ctx(self.root[i]), events, r, claim)
+        try:
+            cert["verdict"] = check_async(cert)
+        except Invalid as e:  # the search's own transition and the certifier's replay disagree: a bug
+            raise RuntimeError(f"the exhaustive search wrote a certificate the certifier rejects: {e}") from e
+        self._keep(claim, cert)
+
+    # -- fair cycles ---------------------------------------------------------------------
+    def components(self) -> list[list[int]]:
+        """The strongly connected components of the explored graph without its
+        gathered states that hold a cycle (Tarjan's algorithm, iterative), in the
+        order of their shallowest state."""
+        N = len(self.parent)
+        index = [-1] * N
+        low = [0] * N
+        on = [False] * N
+        stack: list[int] = []
+        out = []
+        counter = 0
+        for s in range(N):
+            if index[s] >= 0 or self.gath[s]:
+                continue
+            work = [(s, 0)]
+            index[s] = low[s] = counter
+            counter += 1
+            stack.append(s)
+            on[s] = True
+            while work:
+                v, k = work[-1]
+                edges = self.edges[v]
+                if k < len(edges):
+                    work[-1] = (v, k + 1)
+                    w = edges[k]
+                    if self.gath[w]:
+                        continue
+                    if index[w] < 0:
+                        index[w] = low[w] = counter
+                        counter += 1
+                        stack.append(w)
+                        on[w] = True
+                        work.append((w, 0))
+                    elif on[w]:
+                        low[v] = min(low[v], index[w])
+                    continue
+                work.pop()
+                if work:
+                    u = work[-1][0]
+                    low[u] = min(low[u], low[v])
+                if low[v] == index[v]:
+                    comp = []
+                    while True:
+                        w = stack.pop()
+                        on[w] = False
+                        comp.append(w)
+                        if w == v:
+                            break
+                    if len(comp) > 1 or v in self.edges[v]:
+                        out.append(sorted(comp))
+        out.sort(key=lambda c: (min(self.depth_of[v] for v in c), c[0]))
+        return out
+
+    def _route(self, comp: set, a: int, b: int) -> list[int] | None:
+        """The states of a shortest path a -> b inside the component (a first, b last)."""
+        if a == b:
+            return [a]
+        prev = {a: -1}
+        q = deque([a])
+        while q:
+            v = q.popleft()
+            for w in self.edges[v]:
+                if w in comp and w not in prev:
+                    prev[w] = v
+                    if w == b:
+                        out = [b]
+                        while out[-1] != a:
+                            out.append(prev[out[-1]])
+                        return out[::-1]
+                    q.append(w)
+        return None
+
+    def _walks(self, comp: list[int]):
+        """Closed walks (lists of states, first == last) of the component: its
+        shortest cycles through one edge that ends a robot's cycle (shortest
+        first), then one walk through every such edge."""
+        cs = set(comp)
+        ending = [(v, w) for v in comp for w, e in zip(self.edges[v], self.ends[v]) if w in cs and e is not None]
+        if not ending:
+            return
+        simple = []
+        for v, w in ending[:40]:
+            back = self._route(cs, w, v)
+            if back is not None:
+                simple.append([v] + back)
+        simple.sort(key=lambda c: (len(c), c))
+        yield from simple
+        v0 = min(comp, key=lambda v: (self.depth_of[v], v))
+        walk, at = [v0], v0
+        for v, w in dict.fromkeys(ending):
+            leg = self._route(cs, at, v)
+            if leg is None:  # (impossible inside a strongly connected component)
+                return
+            walk += leg[1:] + [w]
+            at = w
+        back = self._route(cs, at, v0)
+        if back is not None:
+            yield walk + back[1:]
+
+    def _fair_cycles(self) -> None:
+        comps = self.components()
+        self.stats["components"] = len(comps)
+        m = self.model
+        for comp in comps:
+            if "non-gathering" in self.found:
+                return
+            tried = False
+            for walk in self._walks(comp):
+                tried = True
+                cert = self._lasso(walk)
+                if cert is not None:
+                    self._keep("non-gathering", cert)
+                    break
+            self.stats["fair_components"] += tried
+        del m
+
+    def _lasso(self, walk: list[int]) -> dict | None:
+        """The walk (states of the graph, closed) replayed concretely from its first
+        state, again until every correct robot has ended a cycle, as a certified lasso."""
+        m = self.model
+        v = walk[0]
+        stem, st, cr = self.concrete(v)
+        start_state = st
+        events = list(stem)
+        L = len(events)
+        ended: set = set()
+        for _ in range(self.n):
+            for u, w in zip(walk, walk[1:]):
+                want = self._key_of(w)
+                kinds = self.kinds[u][self.edges[u].index(w)]
+                for rec, st2, cr2, k in m.successors(st, cr, kinds):
+                    if k == want:
+                        events += _flat(rec)
+                        last = _flat(rec)[-1]
+                        if "move" in last and last["end"]:
+                            ended.add(last["move"])
+                        st, cr = st2, cr2
+                        break
+                else:
+                    return None
+            if ended | set(cr) >= set(range(self.n)):
+                break
+        else:
+            return None
+        fa, fb = state_form(start_state, cr), state_form(st, cr)
+        found = state_similarity(start_state, fa, st, fb, cr)
+        if found is None:
+            return None
+        sim, perm = found
+        cert = _certificate(self.ctx(self.root[v]), events, None, "non-gathering", loop=(L, sim, list(perm)))
+        try:
+            cert["verdict"] = check_async(cert)
+        except (Invalid, GatherlabError):
+            return None
+        return cert
+
+    def _key_of(self, i: int) -> bytes:
+        if not hasattr(self, "_keys"):
+            self._keys = [b""] * len(self.parent)
+            for k, j in self.index.items():
+                self._keys[j] = k
+        return self._keys[i]
+
+    # -- the answer ----------------------------------------------------------------------
+    def volume(self) -> dict:
+        m = self.model
+        return {"n": self.n, "starts": self.start_kind, "box": self.box if self.n > 2 else None,
+                "start_states": self.start_count, "timing": m.timing.model, "reads": m.timing.reads,
+                "movement": "rigid" if m.rigid else "non-rigid", "cuts": [exact_str(c) if isinstance(c, Fraction)
+                                                                           else c for c in self.cuts],
+                "frames": m.frames, "multiplicity": m.detection, "sigma": exact_str(m.sigma),
+                "visibility": None if m.visibility is None else exact_str(m.visibility), "crash": m.crash,
+                "identified_up_to": m.identify, "depth": self.depth, "complete_depth": self.stats["complete_depth"],
+                "closed": self.stats["closed"], "states": len(self.parent), "transitions": self.stats["transitions"],
+                "memory_bytes": self.memory(), "components": self.stats["components"],
+                "too_large": self.stats["too_large"], "stopped": self.stats["stopped"], "claims": list(m.claims)}
+
+    def words(self) -> str:
+        v, m = self.volume(), self.model
+        starts = ("the two-robot start" if self.n == 2 else
+                  f"{starts_words(self.start_kind, self.box)} up to {m.identify if m.identify != 'exact' else 'nothing'}")
+        lights = f" with every assignment of its {len(m.lights)} lights" if m.lights else ""
+        reads = f", {m.timing.reads} reads" if m.lights else ""
+        extra = (f", visibility V = {v['visibility']}" if m.visibility is not None else "") + (
+            f", {m.crash} crash fault(s) at any event" if m.crash else "")
+        d = v["complete_depth"]
+        reach = (f"every depth (no new state after {max(self.depth_of, default=0)} events)" if v["closed"] else
+                 f"complete to depth {d}" if d == v["depth"] else
+                 f"complete to depth {d} only (asked {v['depth']}: {v['stopped']})")
+        found = ", ".join(f"{c} ({len(cert['events'])} events)" for c, cert in sorted(self.found.items()))
+        loops = (f"; {v['components']} cycle component(s) searched for a fair cycle"
+                 if "non-gathering" in m.claims and m.frames != "global" else "") + (
+            f"; {v['too_large']} transition(s) not followed, their numbers past {MAX_BITS} bits"
+            if v["too_large"] else "")
+        return (f"n = {self.n}: {starts}{lights} ({v['start_states']} start states); ASYNC {m.timing.model}{reads}, "
+                f"{v['movement']} moves cut at {cuts_words(self.cuts)}, {m.frames} frames (every tie outcome)"
+                f"{extra}; {v['states']:,} states up to {m.identify if m.identify != 'exact' else 'equality'}, "
+                f"{v['transitions']:,} transitions, about {v['memory_bytes'] / 2 ** 20:.1f} MB, {reach}{loops}: "
+                + (f"found {found}" if found else "nothing found"))
+
+    def report(self) -> dict:
+        return {"volume": self.volume(), "words": self.words(), "found": dict(self.found),
+                "complete": not (self.stats["stopped"] or "").startswith("the time budget")}
+
+
+def _spec(f: dict) -> tuple:
+    return (Fraction(f["cos"]), Fraction(f["sin"]), bool(f["mirror"]))
+
+
+def starts_shape(kind: str, box: int) -> str:
+    from .systematic import starts_shape as shape
+
+    return shape(kind, box)
+
+
+def run_exhaustive(searches: list[Exhaustive], *, jobs: int = 1, executor: str = "process", address=None,
+                   budget: float | None = None) -> dict:
+    """Run each search (one per n), on ``jobs`` processes or the Dask cluster at
+    ``address``: the same states, transitions and certificates whatever the
+    workers (the frontier is cut into chunks of a fixed size, expanded anywhere,
+    merged in order). ``budget``: seconds of wall time, an outer guard only (an
+    answer it cuts says so)."""
+    from .hunt import EXECUTORS, MAX_JOBS, DaskPool, ProcessPool
+
+    if isinstance(jobs, bool) or not isinstance(jobs, int) or not 1 <= jobs <= MAX_JOBS:
+        raise GatherlabError(f"--jobs must be an integer in [1, {MAX_JOBS}], got {jobs!r}")
+    if executor not in EXECUTORS:
+        raise GatherlabError(f"--executor is process or dask, got {executor!r}")
+    if executor == "dask" and not address:
+        raise GatherlabError("--executor dask needs --address tcp://HOST:PORT of a Dask scheduler")
+    if address and executor != "dask":
+        raise GatherlabError("--address is the Dask scheduler's: use it with --executor dask")
+    deadline = math.inf if budget is None else time.time() + budget
+    registered = all(_registered(s.alg) for s in searches)
+    pool = (DaskPool(address) if executor == "dask" else ProcessPool(jobs) if jobs > 1 else None) \
+        if registered else None
+    found, words, volumes = {}, [], []
+    try:
+        for s in searches:
+            s.deadline = deadline
+            if pool is not None:
+                s.mapper = lambda m, chunks: pool.map(expand, [(m, c) for c in chunks])  # noqa: B023
+            rep = s.run()
+            words.append(rep["words"])
+            volumes.append({**rep["volume"], "found": sorted(rep["found"]), "seconds": round(s.elapsed, 2)})
+            for claim, cert in rep["found"].items():
+                found[f"{claim}-n{s.n}"] = cert
+    finally:
+        if pool is not None:
+            pool.close()
+    cut = [f"n = {v['n']} (complete to depth {v['complete_depth']} of {v['depth']})" for v in volumes
+           if (v["stopped"] or "").startswith("the time budget")]
+    alg = searches[0].alg.name if searches else "?"
+    head = (f"exhaustive search: {alg}: complete (every volume below was searched)" if not cut else
+            f"exhaustive search: {alg}: INCOMPLETE (the --budget of {budget:g} s ran out): {'; '.join(cut)}; "
+            f"run it again without --budget (or with a larger one)")
+    return {"algorithm": alg, "search": "exhaustive", "complete": not cut, "head": head, "budget_seconds": budget,
+            "jobs": jobs if executor == "process" else None, "executor": executor, "volume": volumes,
+            "words": words, "found": found}
+
+
+def _registered(alg) -> bool:
+    """Whether workers can build the algorithm by its name (a plugin runs in this process)."""
+    try:
+        return get_algorithm(alg.name) is alg
+    except GatherlabError:
+        return False

@@ -1,0 +1,50 @@
+"""``gatherlab hunt --timing async --search exhaustive``: its answer, its
+certificates, its refusals."""
+import json
+
+import pytest
+
+from gatherlab.cli import main
+
+
+def run(capsys, *argv):
+    with pytest.raises(SystemExit) as e:
+        main(list(argv))
+    out = capsys.readouterr()
+    return e.value.code, out.out, out.err
+
+
+def test_the_exhaustive_hunt_writes_a_certificate_certify_accepts(capsys, tmp_path):
+    code, out, _ = run(capsys, "hunt", "--algorithm", "viglietta-2", "--n", "2", "--timing", "async",
+                       "--async-model", "full", "--movement", "rigid", "--search", "exhaustive", "--jobs", "1",
+                       "--out", str(tmp_path))
+    lines = out.splitlines()
+    assert code == 0 and lines[0] == "exhaustive search: viglietta-2-v1: complete (every volume below was searched)"
+    assert lines[1].startswith("n = 2: the two-robot start with every assignment of its 2 lights")
+    assert "every depth" in lines[1] and lines[1].endswith("found non-gathering (18 events)")
+    cert = tmp_path / "exhaustive-non-gathering-n2.json"
+    assert lines[2] == f"certificate: {cert}"
+    code, out, _ = run(capsys, "certify", str(cert))
+    assert code == 0 and out.startswith("valid: a fair ASYNC loop (full)")
+    code, out, _ = run(capsys, "hunt", "--algorithm", "viglietta-3", "--n", "2", "--timing", "async",
+                       "--async-model", "full", "--movement", "rigid", "--search", "exhaustive", "--jobs", "1",
+                       "--out", str(tmp_path), "--json")
+    rep = json.loads(out)
+    assert code == 0 and rep["complete"] and rep["certificates"] == {}
+    assert rep["volume"][0]["closed"] and rep["volume"][0]["timing"] == "full"
+
+
+@pytest.mark.parametrize("argv, message", [
+    (["--search", "exhaustive"], "--search exhaustive searches the event model: give --timing async"),
+    (["--timing", "async", "--cuts", "1/2"], "--cuts applies to --search exhaustive"),
+    (["--timing", "async", "--search", "exhaustive", "--cuts", "3/2"], "strictly between 0 and 1"),
+    (["--timing", "async", "--search", "exhaustive", "--k", "1"], "--k is not searched exhaustively yet"),
+    (["--timing", "async", "--search", "exhaustive", "--episodes", "5"], "--episodes does not apply to --search "
+                                                                         "exhaustive"),
+    (["--timing", "async", "--search", "exhaustive", "--max-memory", "0"], "--max-memory must be a number"),
+    (["--timing", "async", "--search", "systematic"], "--search systematic does not apply to --timing async"),
+    (["--timing", "async", "--search", "exhaustive", "--n", "9"], "at most 6"),
+])
+def test_refused_in_one_line(capsys, tmp_path, argv, message):
+    code, _, err = run(capsys, "hunt", "--n", "3", *argv, "--out", str(tmp_path))
+    assert code == 2 and message in err and err.count("\n") == 1, err

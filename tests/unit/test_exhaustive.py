@@ -1,0 +1,52 @@
+"""The exhaustive search's parts: its cuts, its strongly connected components, its
+stated stops, and its refusals."""
+from fractions import Fraction
+
+import pytest
+
+from gatherlab.errors import GatherlabError
+from gatherlab.search.exhaustive import Exhaustive, parse_cuts
+
+
+def test_cuts_parse_and_always_hold_whole_moves():
+    assert parse_cuts("sigma,1/2", rigid=False) == ("sigma", Fraction(1, 2), "whole")
+    assert parse_cuts(None, rigid=True) == ("whole",)
+    assert parse_cuts(None, rigid=False) == ("sigma", Fraction(1, 2), "whole")
+    for bad, msg in [("1/0", "not whole"), ("3/2", "strictly between 0 and 1"), ("0.5", "p/q"), ("half", "not whole")]:
+        with pytest.raises(GatherlabError, match=msg):
+            parse_cuts(bad, rigid=False)
+
+
+def test_components_are_the_cycles_of_the_graph_without_gathered_states():
+    e = Exhaustive("viglietta-2", 2, movement="rigid")
+    # 0 -> 1 -> 2 -> 1 (a cycle), 2 -> 3 (gathered) -> 3, 0 -> 4 -> 4 (a self-loop), 5 alone
+    e.edges = [[1, 4], [2], [1, 3], [3], [4], []]
+    e.gath = [False, False, False, True, False, False]
+    e.depth_of = [0, 1, 2, 3, 1, 0]
+    e.parent = [-1, 0, 1, 2, 0, -1]
+    assert e.components() == [[1, 2], [4]]
+
+
+def test_the_state_budget_is_a_stated_stop():
+    rep = Exhaustive("dieudonne-petit", 3, movement="rigid", box=1, max_states=50).run()
+    v = rep["volume"]
+    assert v["stopped"] == "the state budget (50) was spent" and not v["closed"]
+    assert f"complete to depth {v['complete_depth']} only (asked 40: the state budget (50) was spent)" in rep["words"]
+
+
+def test_the_memory_bound_is_a_stated_stop():
+    rep = Exhaustive("dieudonne-petit", 3, movement="rigid", box=1, max_memory=0.05).run()
+    v = rep["volume"]
+    assert v["stopped"] == "the memory bound (0.05 MB, counted) was reached" and v["memory_bytes"] > 0.05 * 2 ** 20
+
+
+@pytest.mark.parametrize("kw, msg", [
+    ({"n": 7}, "at most 6"), ({"n": 1}, "--n must be a whole number >= 2"),
+    ({"movement": "jumpy"}, "non-rigid or rigid"), ({"frames": "fixed"}, "random, chirality or global"),
+    ({"crash": 2}, r"\[1, n - 2\]"), ({"max_states": 0}, ">= 1"), ({"depth": 0}, ">= 1"),
+    ({"box": 9}, r"\[1, 6\]"), ({"reads": "safe", "async_model": "full"}, "of lights"), ({"max_memory": -1}, "megabytes > 0"),
+])
+def test_bad_options_are_refused(kw, msg):
+    args = {"n": 3, **kw}
+    with pytest.raises(GatherlabError, match=msg):
+        Exhaustive("dieudonne-petit", args.pop("n"), **args)
