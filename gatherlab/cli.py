@@ -525,13 +525,13 @@ def hunt(algorithm, ns, movement, sigma, frames, multiplicity, force, fairness_b
     if fault_model is not None and crash is None:
         raise GatherlabError("--fault-model applies to crash faults: give --crash f")
     if search == "exhaustive" or cuts is not None or max_memory is not None:
-        if timing != "async":
-            raise GatherlabError(f"{'--search exhaustive' if search == 'exhaustive' else '--cuts' if cuts else '--max-memory'}"
-                                 f" searches the event model: give --timing async (SSYNC's exhaustive search is "
-                                 f"--search systematic)")
         if search != "exhaustive":
             raise GatherlabError(f"{'--cuts' if cuts is not None else '--max-memory'} applies to --search exhaustive")
+        if timing == "ssync" and (async_model is not None or reads is not None):
+            raise GatherlabError(f"{'--async-model' if async_model is not None else '--reads'} applies to "
+                                 f"--timing async only")
         return _hunt_exhaustive(alg, ns, movement, sigma, frames, multiplicity, out_dir, as_json, k_async, k_fair,
+                                timing,
                                 async_model or "lc-atomic", reads or "atomic", visibility, crash, cuts, box,
                                 start_kind, depth, max_states, max_memory, jobs, executor, address, budget,
                                 refused={"--scheduler": hunt_scheduler, "--fault-model": fault_model,
@@ -583,11 +583,12 @@ def hunt(algorithm, ns, movement, sigma, frames, multiplicity, force, fairness_b
         sys.exit(rep["interrupted"])
 
 
-def _hunt_exhaustive(alg, ns, movement, sigma, frames, multiplicity, out_dir, as_json, k, k_fair, async_model, reads,
+def _hunt_exhaustive(alg, ns, movement, sigma, frames, multiplicity, out_dir, as_json, k, k_fair, timing,
+                     async_model, reads,
                      visibility, crash, cuts, box, start_kind, depth, max_states, max_memory, jobs, executor, address,
                      budget, refused) -> None:
-    """``hunt --timing async --search exhaustive``: every event order of the model for each n, its
-    certificates in OUT."""
+    """``hunt --search exhaustive``: every event order of the model for each n (``--timing ssync``: every
+    SSYNC instant, as events of the core), its certificates in OUT."""
     from .search.exhaustive import Exhaustive, run_exhaustive
 
     bad = [name for name, given in refused.items() if given]
@@ -601,7 +602,8 @@ def _hunt_exhaustive(alg, ns, movement, sigma, frames, multiplicity, out_dir, as
     searches = [Exhaustive(alg, n, async_model=async_model, reads=reads, movement=movement,
                            sigma="1/64" if sigma is None else sigma, cuts=cuts, frames=frames,
                            multiplicity=multiplicity or "strong", visibility=visibility, crash=crash, starts=start_kind,
-                           box=box, depth=depth, max_states=max_states, max_memory=max_memory)
+                           box=box, depth=depth, max_states=max_states, max_memory=max_memory,
+                           instants="ssync" if timing == "ssync" else None)
                 for n in parse_ns(ns)]
     if jobs is None:
         jobs = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else (os.cpu_count() or 1)

@@ -118,8 +118,9 @@ class Model:
     """The searched model: what :func:`successors` needs (picklable, for workers)."""
 
     def __init__(self, alg, n, timing: Timing, rigid: bool, cuts, frames: str, sigma, detection: str,
-                 visibility, crash: int | None, claims, invariants):
+                 visibility, crash: int | None, claims, invariants, instants: str | None = None):
         self.alg_name, self.n, self.timing, self.rigid, self.cuts = alg.name, n, timing, rigid, cuts
+        self.instants = instants  # None: ASYNC events; "ssync" or "fsync": instants of events
         self.frames, self.sigma, self.detection, self.visibility, self.crash = frames, sigma, detection, visibility, crash
         self.claims, self.invariants = claims, invariants
         self.palette = palette(frames)
@@ -142,7 +143,13 @@ class Model:
         return self._alg
 
     def key(self, state: AsyncState, crashed) -> bytes:
-        pts, labels = _extended(state, crashed)
+        """The state's key: its canonical form with every point labelled by its
+        robot's name too (a similarity identifies two states only if it maps each
+        robot onto itself, so that a cycle of the graph is a loop of the robots by
+        name and its fairness can be read off its edges), hashed."""
+        pts, anonymous = _extended(state, crashed)
+        names = [i for i, ph in enumerate(state.robots) for _ in range(3 if ph.moving else 1)]
+        labels = [(i, *lab) for i, lab in zip(names, anonymous)]
         if self.identify == "exact":
             return _digest((tuple(pts), tuple(labels)))
         return _digest(state_key(pts, labels, isometry=self.identify == "isometry"))
@@ -196,18 +203,17 @@ class Model:
         shown = state.colours or ()
         return [{s: c for s, c in combo if c != shown[s]} for combo in itertools.product(*opts)] or [{}]
 
-    def successors(self, state: AsyncState, crashed: frozenset, kinds=None):
-        """Every (event record, new state, new crashed set, key) of the state, one
-        per distinct new state (the first event, in a fixed order, that reaches
-        it); ``kinds``: only events of these kinds (look, looks, compute, move, crash)."""
-        out, seen = [], set()
+    def successors(self, state: AsyncState, crashed: frozenset, kinds=None, every: bool = False):
+        """Every (event record, new state, new crashed set, key, robots whose
+        cycle it ends) of the state, one per distinct new state (the first event,
+        in a fixed order, that reaches it; the robots are those of every event that
+        reaches it), or with ``every`` one per event; ``kinds``: only events of
+        these kinds (look, looks, compute, move, crash)."""
         kinds = kinds or ("look", "looks", "compute", "move", "crash")
-
-        def add(rec, st, cr):
-            k = self.key(st, cr)
-            if k not in seen:
-                seen.add(k)
-                out.append((rec, st, cr, k))
+        c = _Collect(self, every)
+        if self.instants:
+            return self._instants(state, crashed, c)
+        add = c.add
 
         n, alg = self.n, self.alg
         joint = bool(self.lights and self.timing.joint_looks and "looks" in kinds)
@@ -268,7 +274,46 @@ class Model:
                     st = AsyncState(st.config, st.robots[:r] + (Phase(cycles=st.robots[r].cycles),)
                                     + st.robots[r + 1:], st.colours)
                 add({"crash": r}, st, crashed | {r})
-        return out
+        return c.result()
+
+    def _instants(self, state: AsyncState, crashed: frozenset, c: "_Collect") -> list:
+        """Every SSYNC instant (FSYNC: of every correct robot) from a state between
+        instants: the robots of a non-empty set look at one snapshot, each in every
+        frame of the palette, then each moves once to a cut where it may end, and
+        ends its cycle (the certificate's events: one Looks, then the moves)."""
+        alg, n = self.alg, self.n
+        correct = [r for r in range(n) if r not in crashed]
+        options: dict[int, list] = {}
+        for r in correct:
+            mine: dict = {}
+            for spec in self.palette:
+                st = look(state, r, make_frame(state.config.positions[r], spec), alg, K, self.detection,
+                          self.visibility)
+                mine.setdefault((st.robots[r], st.colours and st.colours[r]), spec)
+            options[r] = [(spec, phase, colour) for (phase, colour), spec in mine.items()]
+        groups = [tuple(correct)] if self.instants == "fsync" else [
+            g for size in range(1, len(correct) + 1) for g in itertools.combinations(correct, size)]
+        for group in groups:
+            for choice in itertools.product(*(options[r] for r in group)):
+                robots, colours = list(state.robots), list(state.colours or ())
+                for r, (_, phase, colour) in zip(group, choice):
+                    robots[r] = phase
+                    if colours:
+                        colours[r] = colour
+                looked = AsyncState(state.config, tuple(robots), tuple(colours) if colours else state.colours)
+                head = {"looks": list(group), "frames": {str(r): _frame_json(c[0]) for r, c in zip(group, choice)}}
+                stops = [[(lam, True) for lam, end in self.stops(looked, r) if end] for r in group]
+                for cut in itertools.product(*stops):
+                    st = looked
+                    rec: list[dict] = [head]
+                    for r, (lam, _) in zip(group, cut):
+                        st = move(st, r, lam, True, self.sigma, K)
+                        rec.append({"move": r, "to": exact_str(lam), "end": True})
+                    c.add(rec, st, crashed)
+        if self.crash and len(crashed) < self.crash:  # between instants
+            for r in correct:
+                c.add({"crash": r}, state, crashed | {r})
+        return c.result()
 
     def broken(self, before: AsyncState, rec, after: AsyncState, crashed, linked: bool) -> list[str]:
         """The safety claims a transition breaks."""
@@ -289,6 +334,28 @@ class Model:
         return out
 
 
+class _Collect:
+    """The successors of one state, by key (see :meth:`Model.successors`)."""
+
+    def __init__(self, model: Model, every: bool):
+        self.model, self.every = model, every
+        self.out: list[list] = []
+        self.at: dict[bytes, int] = {}
+
+    def add(self, rec, st: AsyncState, cr: frozenset) -> None:
+        k = self.model.key(st, cr)
+        ends = frozenset(e["move"] for e in _flat(rec) if "move" in e and e["end"])
+        j = self.at.get(k)
+        if j is None or self.every:
+            self.at.setdefault(k, len(self.out))
+            self.out.append([rec, st, cr, k, ends])
+        else:
+            self.out[j][4] |= ends
+
+    def result(self) -> list[tuple]:
+        return [tuple(x) for x in self.out]
+
+
 def expand(model: Model, items) -> list:
     """A worker's task: the successors of each (state, crashed) of ``items``."""
     return [model.successors(st, cr) for st, cr in items]
@@ -305,8 +372,8 @@ class Exhaustive:
                  movement: str = "non-rigid", cuts=None, frames: str = "random", sigma=Fraction(1, 64),
                  multiplicity: str = "strong", visibility=None, crash: int | None = None, starts: str = "box",
                  box: int | None = None, depth: int | None = None, max_states: int = 200_000,
-                 max_memory: int | None = None, mapper=None, chunk: int = 64, deadline: float = math.inf,
-                 until=()):
+                 max_memory: float | None = None, mapper=None, chunk: int = 64, deadline: float = math.inf,
+                 until=(), instants: str | None = None):
         self.alg = get_algorithm(algorithm) if isinstance(algorithm, str) else algorithm
         if capabilities(self.alg).float_only:
             raise GatherlabError(f"{self.alg.name} runs in float arithmetic only, and the exhaustive search is exact")
@@ -317,8 +384,11 @@ class Exhaustive:
             raise GatherlabError(f"the exhaustive search is for small n (at most 6), got n = {n}")
         if movement not in ("rigid", "non-rigid"):
             raise GatherlabError(f"--movement is non-rigid or rigid, got {movement!r}")
-        if frames not in ("random", "chirality", "global"):
-            raise GatherlabError(f"--frames for the exhaustive search is random, chirality or global, got {frames!r}")
+        if frames != "random":
+            # states are identified up to every similarity, which only disoriented robots allow: under a
+            # common chirality or a global frame a turned or mirrored state breaks its ties otherwise
+            raise GatherlabError(f"--frames for the exhaustive search is random (states are identified up to "
+                                 f"similarity, which {frames} frames do not allow), got {frames!r}")
         rigid = movement == "rigid"
         self.cuts = cuts if isinstance(cuts, tuple) else parse_cuts(cuts, rigid)
         check_detection(self.alg, multiplicity, False)
@@ -327,15 +397,20 @@ class Exhaustive:
             raise GatherlabError(f"{self.alg.name} is an algorithm of limited visibility: give --visibility V")
         if crash is not None and (isinstance(crash, bool) or not isinstance(crash, int) or not 1 <= crash <= n - 2):
             raise GatherlabError(f"--crash must be a whole number in [1, n - 2] (two robots stay correct), got {crash!r}")
+        if instants not in (None, "ssync", "fsync"):
+            raise GatherlabError(f"instants are ssync or fsync, got {instants!r}")
+        if instants and (async_model != "lc-atomic" or reads != "atomic"):
+            raise GatherlabError("--async-model and --reads are ASYNC models; SSYNC instants have their own")
         timing = Timing(async_model, reads)
         if reads != "atomic" and not capabilities(self.alg).luminous:
             raise GatherlabError(f"--reads {reads} are of lights, and {self.alg.name} has none")
+        # (Lemma cas1 of SSYNC instants is the systematic search's: here it is watched between ASYNC events)
         claims = ("closure", "non-gathering") + (("cas1",) if "cas1" in claims_of(self.alg) and vis is None
-                                                 and not crash else ()) + (
+                                                 and not crash and not instants else ()) + (
             ("connectivity",) if vis is not None and capabilities(self.alg).keeps_connectivity else ()) + tuple(
             inv.claim for inv in capabilities(self.alg).invariants)
         self.model = Model(self.alg, n, timing, rigid, self.cuts, frames, Fraction(sigma), multiplicity, vis, crash,
-                           claims, capabilities(self.alg).invariants)
+                           claims, capabilities(self.alg).invariants, instants)
         self.n, self.start_kind = n, starts
         parse_starts(starts)
         if box is not None and (isinstance(box, bool) or not isinstance(box, int) or not 1 <= box <= 6):
@@ -353,7 +428,7 @@ class Exhaustive:
         self.found: dict[str, dict] = {}
         self.stats: dict[str, Any] = {"transitions": 0, "complete_depth": 0, "stopped": None, "closed": False,
                                       "components": 0,
-                      "fair_components": 0, "too_large": 0}
+                      "fair_components": 0, "too_large": 0, "unreplayed": 0}
 
     # -- the starts ------------------------------------------------------------------
     def start_states(self) -> list[tuple[str, tuple, tuple | None]]:
@@ -389,7 +464,7 @@ class Exhaustive:
         self.root: list[int] = []      # each state's start
         self.gath: list[bool] = []
         self.edges: list[list[int]] = []
-        self.ends: list[list[int | None]] = []  # for each edge, the robot whose cycle it ends (or None)
+        self.ends: list[list[tuple | None]] = []  # for each edge, the robots whose cycle it ends (or None)
         self.kinds: list[list[tuple]] = []  # for each edge, the kinds of its event(s)
         self.roots: list[tuple] = []   # (shape, positions, colours, crashed) of each start state
         frontier: list = []
@@ -431,7 +506,7 @@ class Exhaustive:
                 flat = [x for res in results for x in res]
                 for (i, st, _cr), succs in zip(block, flat):
                     linked = self.roots[self.root[i]][3]
-                    for rec, st2, cr2, k in succs:
+                    for rec, st2, cr2, k, ends in succs:
                         self.stats["transitions"] += 1
                         for claim in m.broken(st, rec, st2, cr2, linked):
                             self._safety(i, rec, claim)
@@ -442,9 +517,8 @@ class Exhaustive:
                         if j is None:
                             j = self._add(k, i, rec, d + 1, self.root[i], m.gathered(st2, cr2))
                             nxt.append((j, st2, cr2))
-                        last = _flat(rec)[-1]
                         self.edges[i].append(j)
-                        self.ends[i].append(last["move"] if "move" in last and last["end"] else None)
+                        self.ends[i].append(tuple(sorted(ends)) or None)
                         self.kinds[i].append(tuple(next(iter(e)) for e in _flat(rec)))
             if not complete:
                 break
@@ -453,7 +527,7 @@ class Exhaustive:
         else:
             if not frontier:
                 self.stats["closed"] = True
-        if "non-gathering" in m.claims and m.frames != "global":
+        if "non-gathering" in m.claims:
             self._fair_cycles()
         self.elapsed = time.monotonic() - t0
         return self.report()
@@ -522,7 +596,7 @@ class Exhaustive:
         m = self.model
         label, pos, colours, _ = self.roots[root]
         return dict(alg=self.alg, n=self.n, bounds={"k": None}, rigid=m.rigid, sigma=m.sigma, detection=m.detection,
-                    frames=m.frames, shape=label, start=list(pos), colours=colours, instants=False,
+                    frames=m.frames, shape=label, start=list(pos), colours=colours, instants=bool(m.instants),
                     visibility=m.visibility, crash=m.crash, timing=m.timing, scheduler=None, options=None,
                     fault_model="crash")
 
@@ -533,6 +607,13 @@ class Exhaustive:
 
     def _safety(self, i: int, rec, claim: str) -> None:
         events = self.path(i) + _flat(rec)
+        if self.model.instants and claim == "closure":  # an instant breaks it at its Looks, or at a move
+            _, st, cr = self.concrete(i)
+            for j, ev in enumerate(_flat(rec)):
+                st, cr = self._apply(st, cr, ev)
+                if not self.model.gathered(st, cr):
+                    events = events[:len(events) - len(_flat(rec)) + j + 1]
+                    break
         if claim in self.found and len(self.found[claim]["events"]) <= len(events):
             return
         last = events[-1]
@@ -617,78 +698,87 @@ class Exhaustive:
                     q.append(w)
         return None
 
-    def _walks(self, comp: list[int]):
-        """Closed walks (lists of states, first == last) of the component: its
-        shortest cycles through one edge that ends a robot's cycle (shortest
-        first), then one walk through every such edge."""
+    def _internal(self, comp: list[int]):
+        """The edges (v, w, robots whose cycle it ends) inside the component."""
         cs = set(comp)
-        ending = [(v, w) for v in comp for w, e in zip(self.edges[v], self.ends[v]) if w in cs and e is not None]
-        if not ending:
-            return
+        return [(v, w, e) for v in comp for w, e in zip(self.edges[v], self.ends[v]) if w in cs]
+
+    def _walks(self, comp: list[int], need: set):
+        """Closed walks (lists of states, first == last) of a component whose edges
+        end the cycle of every robot of ``need``: its shortest cycles through one
+        ending edge that are fair on their own (shortest first), then one walk
+        through an ending edge of each robot."""
+        cs = set(comp)
+        ending = [(v, w, e) for v, w, e in self._internal(comp) if e]
         simple = []
-        for v, w in ending[:40]:
+        for v, w, _ in ending[:40]:
             back = self._route(cs, w, v)
             if back is not None:
-                simple.append([v] + back)
+                cyc = [v] + back
+                if need <= set().union(*(self._ends_on(a, b) for a, b in zip(cyc, cyc[1:]))):
+                    simple.append(cyc)
         simple.sort(key=lambda c: (len(c), c))
         yield from simple
         v0 = min(comp, key=lambda v: (self.depth_of[v], v))
-        walk, at = [v0], v0
-        for v, w in dict.fromkeys(ending):
+        walk, at, left = [v0], v0, set(need)
+        for v, w, e in ending:
+            if not left & set(e):
+                continue
             leg = self._route(cs, at, v)
             if leg is None:  # (impossible inside a strongly connected component)
                 return
             walk += leg[1:] + [w]
             at = w
+            left -= set(e)
         back = self._route(cs, at, v0)
-        if back is not None:
+        if back is not None and not left:
             yield walk + back[1:]
 
+    def _ends_on(self, v: int, w: int) -> set:
+        e = self.ends[v][self.edges[v].index(w)]
+        return set(e or ())
+
     def _fair_cycles(self) -> None:
+        """The fair cycles of the explored graph: a component (without gathered
+        states) is fair when its edges end the cycle of every correct robot (the
+        robots are named in the keys, so this is exact); the first fair component
+        whose walk the certifier accepts gives the certificate."""
         comps = self.components()
         self.stats["components"] = len(comps)
-        m = self.model
         for comp in comps:
             if "non-gathering" in self.found:
                 return
-            tried = False
-            for walk in self._walks(comp):
-                tried = True
+            _, st, cr = self.concrete(comp[0])
+            need = set(range(self.n)) - set(cr)
+            ends = set().union(*(set(e or ()) for _, _, e in self._internal(comp)))
+            if not need <= ends:
+                continue
+            self.stats["fair_components"] += 1
+            for walk in self._walks(comp, need):
                 cert = self._lasso(walk)
                 if cert is not None:
                     self._keep("non-gathering", cert)
                     break
-            self.stats["fair_components"] += tried
-        del m
+            else:
+                self.stats["unreplayed"] += 1  # a fair component whose walks the certifier did not accept
 
     def _lasso(self, walk: list[int]) -> dict | None:
         """The walk (states of the graph, closed) replayed concretely from its first
-        state, again until every correct robot has ended a cycle, as a certified lasso."""
+        state, as a certified lasso."""
         m = self.model
         v = walk[0]
         stem, st, cr = self.concrete(v)
         start_state = st
         events = list(stem)
         L = len(events)
-        ended: set = set()
-        for _ in range(self.n):
-            for u, w in zip(walk, walk[1:]):
-                want = self._key_of(w)
-                kinds = self.kinds[u][self.edges[u].index(w)]
-                for rec, st2, cr2, k in m.successors(st, cr, kinds):
-                    if k == want:
-                        events += _flat(rec)
-                        last = _flat(rec)[-1]
-                        if "move" in last and last["end"]:
-                            ended.add(last["move"])
-                        st, cr = st2, cr2
-                        break
-                else:
-                    return None
-            if ended | set(cr) >= set(range(self.n)):
-                break
-        else:
-            return None
+        for u, w in zip(walk, walk[1:]):
+            want = self._key_of(w)
+            kinds = self.kinds[u][self.edges[u].index(w)]
+            match = next((x for x in m.successors(st, cr, kinds) if x[3] == want), None)
+            if match is None:
+                return None
+            rec, st, cr = match[0], match[1], match[2]
+            events += _flat(rec)
         fa, fb = state_form(start_state, cr), state_form(st, cr)
         found = state_similarity(start_state, fa, st, fb, cr)
         if found is None:
@@ -712,7 +802,7 @@ class Exhaustive:
     def volume(self) -> dict:
         m = self.model
         return {"n": self.n, "starts": self.start_kind, "box": self.box if self.n > 2 else None,
-                "start_states": self.start_count, "timing": m.timing.model, "reads": m.timing.reads,
+                "start_states": self.start_count, "timing": m.instants or m.timing.model, "reads": m.timing.reads,
                 "movement": "rigid" if m.rigid else "non-rigid", "cuts": [exact_str(c) if isinstance(c, Fraction)
                                                                            else c for c in self.cuts],
                 "frames": m.frames, "multiplicity": m.detection, "sigma": exact_str(m.sigma),
@@ -720,6 +810,7 @@ class Exhaustive:
                 "identified_up_to": m.identify, "depth": self.depth, "complete_depth": self.stats["complete_depth"],
                 "closed": self.stats["closed"], "states": len(self.parent), "transitions": self.stats["transitions"],
                 "memory_bytes": self.memory(), "components": self.stats["components"],
+                "fair_components": self.stats["fair_components"], "unreplayed": self.stats["unreplayed"],
                 "too_large": self.stats["too_large"], "stopped": self.stats["stopped"], "claims": list(m.claims)}
 
     def words(self) -> str:
@@ -735,13 +826,17 @@ class Exhaustive:
                  f"complete to depth {d}" if d == v["depth"] else
                  f"complete to depth {d} only (asked {v['depth']}: {v['stopped']})")
         found = ", ".join(f"{c} ({len(cert['events'])} events)" for c, cert in sorted(self.found.items()))
-        loops = (f"; {v['components']} cycle component(s) searched for a fair cycle"
-                 if "non-gathering" in m.claims and m.frames != "global" else "") + (
+        loops = (f"; {v['components']} cycle component(s), {v['fair_components']} of them fair (every correct "
+                 f"robot ends a cycle in it)" if "non-gathering" in m.claims else "") + (
+            f", {v['unreplayed']} of those without a certified walk (not claimed either way)"
+            if v["unreplayed"] else "") + (
             f"; {v['too_large']} transition(s) not followed, their numbers past {MAX_BITS} bits"
             if v["too_large"] else "")
-        return (f"n = {self.n}: {starts}{lights} ({v['start_states']} start states); ASYNC {m.timing.model}{reads}, "
+        timing = f"{m.instants.upper()} instants (each robot's Look and Move in the instant)" if m.instants else \
+            f"ASYNC {m.timing.model}{reads}"
+        return (f"n = {self.n}: {starts}{lights} ({v['start_states']} start states); {timing}, "
                 f"{v['movement']} moves cut at {cuts_words(self.cuts)}, {m.frames} frames (every tie outcome)"
-                f"{extra}; {v['states']:,} states up to {m.identify if m.identify != 'exact' else 'equality'}, "
+                f"{extra}; {v['states']:,} states up to {m.identify if m.identify != 'exact' else 'equality'} (robots by name), "
                 f"{v['transitions']:,} transitions, about {v['memory_bytes'] / 2 ** 20:.1f} MB, {reach}{loops}: "
                 + (f"found {found}" if found else "nothing found"))
 
@@ -767,16 +862,11 @@ def run_exhaustive(searches: list[Exhaustive], *, jobs: int = 1, executor: str =
     workers (the frontier is cut into chunks of a fixed size, expanded anywhere,
     merged in order). ``budget``: seconds of wall time, an outer guard only (an
     answer it cuts says so)."""
-    from .hunt import EXECUTORS, MAX_JOBS, DaskPool, ProcessPool
+    from .hunt import MAX_JOBS, DaskPool, ProcessPool, check_executor
 
     if isinstance(jobs, bool) or not isinstance(jobs, int) or not 1 <= jobs <= MAX_JOBS:
         raise GatherlabError(f"--jobs must be an integer in [1, {MAX_JOBS}], got {jobs!r}")
-    if executor not in EXECUTORS:
-        raise GatherlabError(f"--executor is process or dask, got {executor!r}")
-    if executor == "dask" and not address:
-        raise GatherlabError("--executor dask needs --address tcp://HOST:PORT of a Dask scheduler")
-    if address and executor != "dask":
-        raise GatherlabError("--address is the Dask scheduler's: use it with --executor dask")
+    check_executor(executor, address)
     deadline = math.inf if budget is None else time.time() + budget
     registered = all(_registered(s.alg) for s in searches)
     pool = (DaskPool(address) if executor == "dask" else ProcessPool(jobs) if jobs > 1 else None) \

@@ -183,6 +183,16 @@ def _hunt_scheduler(name, search: str, lattice: bool, fairness_bound) -> str:
     return name
 
 
+def check_executor(executor: str, address) -> None:
+    """``--executor`` and ``--address``, checked together."""
+    if executor not in EXECUTORS:
+        raise GatherlabError(f"--executor is process or dask, got {executor!r}")
+    if executor == "dask" and not address:
+        raise GatherlabError("--executor dask needs --address tcp://HOST:PORT of a Dask scheduler")
+    if address and executor != "dask":
+        raise GatherlabError("--address is the Dask scheduler's: use it with --executor dask")
+
+
 class Interrupted(Exception):
     """Ends a hunt from outside (the CLI raises it on SIGTERM) with an exit code."""
 
@@ -258,12 +268,7 @@ class Hunt:
             raise GatherlabError(f"--partial-depth must be an integer >= 1, got {partial_depth!r}")
         self.partial_depth = partial_depth
         self.jobs = int(jobs)
-        if executor not in EXECUTORS:
-            raise GatherlabError(f"--executor is process or dask, got {executor!r}")
-        if executor == "dask" and not address:
-            raise GatherlabError("--executor dask needs --address tcp://HOST:PORT of a Dask scheduler")
-        if address and executor != "dask":
-            raise GatherlabError("--address is the Dask scheduler's: use it with --executor dask")
+        check_executor(executor, address)
         self.executor, self.address = executor, address
         self.lattice = bool(lattice)
         if self.lattice and not any(n % 2 for n in self.ns):

@@ -21,7 +21,8 @@ def test_the_exhaustive_hunt_writes_a_certificate_certify_accepts(capsys, tmp_pa
     lines = out.splitlines()
     assert code == 0 and lines[0] == "exhaustive search: viglietta-2-v1: complete (every volume below was searched)"
     assert lines[1].startswith("n = 2: the two-robot start with every assignment of its 2 lights")
-    assert "every depth" in lines[1] and lines[1].endswith("found non-gathering (18 events)")
+    assert "every depth" in lines[1] and "1 of them fair" in lines[1] and lines[1].endswith(
+        "found non-gathering (18 events)")
     cert = tmp_path / "exhaustive-non-gathering-n2.json"
     assert lines[2] == f"certificate: {cert}"
     code, out, _ = run(capsys, "certify", str(cert))
@@ -32,10 +33,23 @@ def test_the_exhaustive_hunt_writes_a_certificate_certify_accepts(capsys, tmp_pa
     rep = json.loads(out)
     assert code == 0 and rep["complete"] and rep["certificates"] == {}
     assert rep["volume"][0]["closed"] and rep["volume"][0]["timing"] == "full"
+    assert rep["volume"][0]["components"] >= 1 and rep["volume"][0]["fair_components"] == 0
+
+
+def test_ssync_instants_of_the_event_core(capsys, tmp_path):
+    """--timing ssync --search exhaustive: every SSYNC instant as events of the core;
+    the right-isosceles loop of Algorithm 1 (one robot an instant) is a fair cycle."""
+    code, out, _ = run(capsys, "hunt", "--n", "3", "--search", "exhaustive", "--movement", "rigid", "--box", "1",
+                       "--jobs", "1", "--out", str(tmp_path))
+    lines = out.splitlines()
+    assert code == 0 and "SSYNC instants" in lines[1] and "every depth" in lines[1]
+    assert "found non-gathering" in lines[1]
+    code, out, _ = run(capsys, "certify", str(tmp_path / "exhaustive-non-gathering-n3.json"))
+    assert code == 0 and out.startswith("valid: ")
 
 
 @pytest.mark.parametrize("argv, message", [
-    (["--search", "exhaustive"], "--search exhaustive searches the event model: give --timing async"),
+    (["--search", "exhaustive", "--reads", "safe"], "--reads applies to --timing async only"),
     (["--timing", "async", "--cuts", "1/2"], "--cuts applies to --search exhaustive"),
     (["--timing", "async", "--search", "exhaustive", "--cuts", "3/2"], "strictly between 0 and 1"),
     (["--timing", "async", "--search", "exhaustive", "--k", "1"], "--k is not searched exhaustively yet"),
@@ -44,6 +58,7 @@ def test_the_exhaustive_hunt_writes_a_certificate_certify_accepts(capsys, tmp_pa
     (["--timing", "async", "--search", "exhaustive", "--max-memory", "0"], "--max-memory must be a number"),
     (["--timing", "async", "--search", "systematic"], "--search systematic does not apply to --timing async"),
     (["--timing", "async", "--search", "exhaustive", "--n", "9"], "at most 6"),
+    (["--search", "exhaustive", "--frames", "global"], "which global frames do not allow"),
 ])
 def test_refused_in_one_line(capsys, tmp_path, argv, message):
     code, _, err = run(capsys, "hunt", "--n", "3", *argv, "--out", str(tmp_path))

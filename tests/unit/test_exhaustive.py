@@ -42,7 +42,7 @@ def test_the_memory_bound_is_a_stated_stop():
 
 @pytest.mark.parametrize("kw, msg", [
     ({"n": 7}, "at most 6"), ({"n": 1}, "--n must be a whole number >= 2"),
-    ({"movement": "jumpy"}, "non-rigid or rigid"), ({"frames": "fixed"}, "random, chirality or global"),
+    ({"movement": "jumpy"}, "non-rigid or rigid"), ({"frames": "chirality"}, "which chirality frames do not allow"),
     ({"crash": 2}, r"\[1, n - 2\]"), ({"max_states": 0}, ">= 1"), ({"depth": 0}, ">= 1"),
     ({"box": 9}, r"\[1, 6\]"), ({"reads": "safe", "async_model": "full"}, "of lights"), ({"max_memory": -1}, "megabytes > 0"),
 ])
