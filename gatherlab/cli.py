@@ -464,7 +464,7 @@ def _pt(p) -> str:
               help="auto (systematic for n = 3, then random episodes), systematic or random; with --timing async, "
                    "random (episodes) or exhaustive (every event order of the model, docs/search.md).")
 @click.option("--cuts", default=None,
-              help="--search exhaustive: the points a move may stop at, e.g. sigma,1/2,whole (default: whole for "
+              help="--search exhaustive: the points a move may stop at, e.g. sigma,1/2,whole (default: 1/2,whole for "
                    "rigid moves, sigma,1/2,whole for non-rigid; occupied: every occupied point of the path).")
 @click.option("--max-memory", type=FLOAT, default=None,
               help="--search exhaustive: stop when the state store (counted) reaches this many megabytes.")
@@ -533,8 +533,11 @@ def hunt(algorithm, ns, movement, sigma, frames, multiplicity, force, fairness_b
         return _hunt_exhaustive(alg, ns, movement, sigma, frames, multiplicity, out_dir, as_json, k_async, k_fair,
                                 timing,
                                 async_model or "lc-atomic", reads or "atomic", visibility, crash, cuts, box,
-                                start_kind, depth, max_states, max_memory, jobs, executor, address, budget,
-                                refused={"--scheduler": hunt_scheduler, "--fault-model": fault_model,
+                                start_kind, depth, max_states, max_memory, jobs, executor, address, budget, overwrite,
+                                refused={"--seed": seed is not None, "--stops": stops != "full",
+                                         "--lookahead": lookahead != 2, "--partial-depth": partial_depth != 2,
+                                         "--max-steps": max_steps != 40,
+                                         "--scheduler": hunt_scheduler, "--fault-model": fault_model,
                                          "--episodes": episodes, "--lattice": lattice, "--from": seed_from,
                                          "--fairness-bound": fairness_bound, "--systematic": systematic_only})
     if timing == "async" or capabilities(alg).luminous or visibility is not None or \
@@ -586,7 +589,7 @@ def hunt(algorithm, ns, movement, sigma, frames, multiplicity, force, fairness_b
 def _hunt_exhaustive(alg, ns, movement, sigma, frames, multiplicity, out_dir, as_json, k, k_fair, timing,
                      async_model, reads,
                      visibility, crash, cuts, box, start_kind, depth, max_states, max_memory, jobs, executor, address,
-                     budget, refused) -> None:
+                     budget, overwrite, refused) -> None:
     """``hunt --search exhaustive``: every event order of the model for each n (``--timing ssync``: every
     SSYNC instant, as events of the core), its certificates in OUT."""
     from .search.exhaustive import Exhaustive, run_exhaustive
@@ -613,8 +616,13 @@ def _hunt_exhaustive(alg, ns, movement, sigma, frames, multiplicity, out_dir, as
     try:
         out.mkdir(parents=True, exist_ok=True)
         for tag, cert in rep["found"].items():
-            files[tag] = str(out / f"exhaustive-{tag}.json")
-            (out / f"exhaustive-{tag}.json").write_text(json.dumps(cert, indent=1) + "\n")
+            path, j = out / f"exhaustive-{tag}.json", 2
+            while path.exists() and not overwrite:  # an earlier search's finding is kept
+                path, j = out / f"exhaustive-{tag}-{j}.json", j + 1
+            files[tag] = str(path)
+            tmp = path.with_name(f".{path.name}.tmp")
+            tmp.write_text(json.dumps(cert, indent=1) + "\n")
+            tmp.replace(path)
     except OSError as e:
         raise GatherlabError(f"--out: cannot write to folder {out}: {e.strerror or e}") from None
     if as_json:

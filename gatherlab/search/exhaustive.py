@@ -28,14 +28,13 @@ every correct robot may crash at any event while fewer than f have.
 with limited visibility where claimed; the algorithm's own invariants) are checked
 on every transition expanded. **Loops**: a non-gathering execution is a cycle of
 the state graph through states that are not gathered in which every robot ends a
-cycle. The search finds the strongly connected components of the explored graph
-(without gathered states), and in each one that holds an edge ending some robot's
-cycle it walks a closed path through every such edge, replays it from a concrete
-state (again, up to n times, until every robot has ended a cycle: the loop's
-relabelling may hand the turns on) and writes it as the lasso certificate
-``certify`` replays; a component whose walk is not a valid certificate (a
-reflection under chirality, a shrinking loop with moves ending part-way) is
-searched for simple cycles as well. Every certificate is re-checked by the
+cycle. The robots are named in the state key (a similarity identifies two states
+only if it maps each robot onto itself), so a cycle of the graph is a loop of the
+robots by name: the search finds the strongly connected components of the
+explored graph without its gathered states, a component is fair exactly when its
+edges end the cycle of every correct robot, and a closed walk through one such
+edge of each robot (or a shorter fair cycle) is replayed from a concrete state
+and written as the lasso certificate ``certify`` replays. Every certificate is re-checked by the
 independent certifier before it is reported.
 
 The answer states its volume: the starts, the model, the cuts, the states, and
@@ -46,7 +45,6 @@ from __future__ import annotations
 import hashlib
 import itertools
 import math
-import pickle
 import time
 from collections import deque
 from fractions import Fraction
@@ -70,7 +68,7 @@ from .systematic import grid_starts, parse_starts, starts_words
 
 #: the cut tokens (module docstring)
 CUT_WORDS = {"whole": "whole moves", "sigma": "the σ floor", "occupied": "every occupied point of the path"}
-DEFAULT_CUTS = {"rigid": ("whole",), "non-rigid": ("sigma", "1/2", "whole")}
+DEFAULT_CUTS = {"rigid": ("1/2", "whole"), "non-rigid": ("sigma", "1/2", "whole")}
 #: what one stored state costs, counted (not measured): a 16-byte digest in the index, its
 #: parent, depth and event, and its out-edges (8 bytes each, counted separately)
 STATE_BYTES = 160
@@ -107,7 +105,9 @@ def cuts_words(cuts) -> str:
 
 
 def _digest(key) -> bytes:
-    return hashlib.blake2b(pickle.dumps(key, protocol=4), digest_size=16).digest()
+    """16 bytes of a key's value (its repr: ints, strings and Fractions print the same
+    whatever the objects' identity, unlike a pickle's back-references)."""
+    return hashlib.blake2b(repr(key).encode(), digest_size=16).digest()
 
 
 def _frame_json(spec) -> dict:
@@ -127,8 +127,10 @@ class Model:
         self.lights = capabilities(alg).palette
         self.invariant = capabilities(alg).frame_invariant
         # partial moves and V fix a scale: states are identified up to isometry then
-        self.identify = ("similarity" if visibility is None and set(cuts) == {"whole"} else "isometry") \
-            if self.invariant else "exact"
+        # a scale matters when a move may end part-way (σ) or stop at the σ point, or with V;
+        # rigid moves stopped (not ended) at fractions of their path are scale-free
+        scaled = visibility is not None or "sigma" in cuts or (not rigid and set(cuts) != {"whole"})
+        self.identify = ("isometry" if scaled else "similarity") if self.invariant else "exact"
         self._alg = alg
 
     def __getstate__(self):
@@ -152,6 +154,8 @@ class Model:
         labels = [(i, *lab) for i, lab in zip(names, anonymous)]
         if self.identify == "exact":
             return _digest((tuple(pts), tuple(labels)))
+        if len(set(pts)) == 1:  # every robot on one point, nobody headed elsewhere: the labels are the state
+            return _digest(("one point", tuple(sorted(labels))))
         return _digest(state_key(pts, labels, isometry=self.identify == "isometry"))
 
     def gathered(self, state: AsyncState, crashed) -> bool:
@@ -482,7 +486,7 @@ class Exhaustive:
         self.start_count = len(self.roots)
         for d in range(self.depth):
             if not frontier:
-                self.stats["closed"] = True
+                self.stats["closed"] = not self.stats["too_large"]
                 self.stats["complete_depth"] = self.depth
                 break
             nxt = []
@@ -527,6 +531,8 @@ class Exhaustive:
         else:
             if not frontier:
                 self.stats["closed"] = True
+        if self.stats["too_large"]:  # transitions not followed: the graph is not closed
+            self.stats["closed"] = False
         if "non-gathering" in m.claims:
             self._fair_cycles()
         self.elapsed = time.monotonic() - t0
@@ -745,8 +751,13 @@ class Exhaustive:
         whose walk the certifier accepts gives the certificate."""
         comps = self.components()
         self.stats["components"] = len(comps)
-        for comp in comps:
+        for j, comp in enumerate(comps):
             if "non-gathering" in self.found:
+                return
+            if time.time() > self.deadline:
+                self.stats["stopped"] = (f"the time budget was spent searching the components for fair cycles "
+                                         f"({j} of {len(comps)} searched)")
+                self.stats["closed"] = False
                 return
             _, st, cr = self.concrete(comp[0])
             need = set(range(self.n)) - set(cr)
@@ -815,7 +826,8 @@ class Exhaustive:
 
     def words(self) -> str:
         v, m = self.volume(), self.model
-        starts = ("the two-robot start" if self.n == 2 else
+        starts = ((f"the two-robot start at distance 1 (σ = {exact_str(m.sigma)})" if m.identify == "isometry"
+                   else "the two-robot start") if self.n == 2 else
                   f"{starts_words(self.start_kind, self.box)} up to {m.identify if m.identify != 'exact' else 'nothing'}")
         lights = f" with every assignment of its {len(m.lights)} lights" if m.lights else ""
         reads = f", {m.timing.reads} reads" if m.lights else ""
@@ -825,6 +837,8 @@ class Exhaustive:
         reach = (f"every depth (no new state after {max(self.depth_of, default=0)} events)" if v["closed"] else
                  f"complete to depth {d}" if d == v["depth"] else
                  f"complete to depth {d} only (asked {v['depth']}: {v['stopped']})")
+        if v["stopped"] and d == v["depth"]:
+            reach += f" ({v['stopped']})"
         found = ", ".join(f"{c} ({len(cert['events'])} events)" for c, cert in sorted(self.found.items()))
         loops = (f"; {v['components']} cycle component(s), {v['fair_components']} of them fair (every correct "
                  f"robot ends a cycle in it)" if "non-gathering" in m.claims else "") + (

@@ -63,3 +63,20 @@ def test_ssync_instants_of_the_event_core(capsys, tmp_path):
 def test_refused_in_one_line(capsys, tmp_path, argv, message):
     code, _, err = run(capsys, "hunt", "--n", "3", *argv, "--out", str(tmp_path))
     assert code == 2 and message in err and err.count("\n") == 1, err
+
+
+def test_a_second_search_keeps_the_first_s_certificate(capsys, tmp_path):
+    argv = ["hunt", "--algorithm", "viglietta-2", "--n", "2", "--timing", "async", "--async-model", "full",
+            "--movement", "rigid", "--search", "exhaustive", "--jobs", "1", "--out", str(tmp_path)]
+    assert run(capsys, *argv)[0] == 0 and run(capsys, *argv)[0] == 0
+    names = sorted(p.name for p in tmp_path.glob("exhaustive-*.json"))
+    assert names == ["exhaustive-non-gathering-n2-2.json", "exhaustive-non-gathering-n2.json"]
+    assert run(capsys, *argv, "--overwrite")[0] == 0
+    assert sorted(p.name for p in tmp_path.glob("exhaustive-*.json")) == names
+
+
+@pytest.mark.parametrize("flag", [["--seed", "3"], ["--stops", "all"], ["--lookahead", "3"], ["--max-steps", "9"],
+                                  ["--partial-depth", "1"]])
+def test_options_of_other_searches_are_refused(capsys, tmp_path, flag):
+    code, _, err = run(capsys, "hunt", "--timing", "async", "--search", "exhaustive", *flag, "--out", str(tmp_path))
+    assert code == 2 and f"{flag[0]} does not apply to --search exhaustive" in err

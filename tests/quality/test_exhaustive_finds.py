@@ -18,7 +18,7 @@ def test_viglietta_2_has_a_fair_loop_in_split_rigid_async():
     Look may read a light being computed; the search closes its state graph and finds
     the loop in a strongly connected component."""
     rep, v = _run("viglietta-2", 2, async_model="full", movement="rigid")
-    assert v["closed"] and v["states"] < 200, rep["words"]
+    assert v["closed"] and v["states"] < 500, rep["words"]
     cert = rep["found"]["non-gathering"]
     assert check_async(json.loads(json.dumps(cert))).startswith("valid: a fair ASYNC loop (full)")
     assert "every depth" in rep["words"] and "found non-gathering" in rep["words"]

@@ -10,7 +10,7 @@ from gatherlab.search.exhaustive import Exhaustive, parse_cuts
 
 def test_cuts_parse_and_always_hold_whole_moves():
     assert parse_cuts("sigma,1/2", rigid=False) == ("sigma", Fraction(1, 2), "whole")
-    assert parse_cuts(None, rigid=True) == ("whole",)
+    assert parse_cuts(None, rigid=True) == (Fraction(1, 2), "whole")
     assert parse_cuts(None, rigid=False) == ("sigma", Fraction(1, 2), "whole")
     for bad, msg in [("1/0", "not whole"), ("3/2", "strictly between 0 and 1"), ("0.5", "p/q"), ("half", "not whole")]:
         with pytest.raises(GatherlabError, match=msg):
@@ -50,3 +50,27 @@ def test_bad_options_are_refused(kw, msg):
     args = {"n": 3, **kw}
     with pytest.raises(GatherlabError, match=msg):
         Exhaustive("dieudonne-petit", args.pop("n"), **args)
+
+
+def test_a_key_is_a_function_of_the_state_s_value():
+    """The digest of a key is of its value: a state sent to a worker (pickled) and back
+    has the same key (a pickle's back-references made equal keys hash apart)."""
+    import pickle
+
+    e = Exhaustive("viglietta-2", 2, async_model="full", movement="rigid")
+    e.run()
+    m = e.model
+    for i in range(0, len(e.parent), 7):
+        _, st, cr = e.concrete(i)
+        assert m.key(pickle.loads(pickle.dumps(st)), cr) == m.key(st, cr) == e._key_of(i)
+
+
+def test_one_point_states_keep_their_lights_and_phases():
+    from gatherlab.engine.asynchrony import AsyncState
+    from gatherlab.model.configuration import Configuration
+
+    e = Exhaustive("viglietta-3", 2, movement="rigid")
+    here = Configuration(((Fraction(0), Fraction(0)), (Fraction(0), Fraction(0))))
+    keys = {e.model.key(AsyncState.start(here, colours), frozenset())
+            for colours in [("red", "red"), ("red", "white"), ("white", "white")]}
+    assert len(keys) == 3
