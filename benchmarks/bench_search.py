@@ -109,19 +109,11 @@ PROBES = [  # (label, spec, both revisions?)
     ("hunt episodes / s, n = 3-9, jobs = 2", ("hunt", 2, 120), False),
     ("systematic states / s, n = 3, 1 process", ("systematic", 1), True),
     ("systematic states / s, n = 3, jobs = 2", ("systematic", 2), True),
-    ("exhaustive ASYNC lc-atomic states / s, n = 3 rigid, 1 process",
-     ("exhaustive", 1, "dieudonne-petit", 3, "lc-atomic", "rigid", 3000), False),
-    ("exhaustive ASYNC lc-atomic states / s, n = 3 rigid, jobs = 2",
-     ("exhaustive", 2, "dieudonne-petit", 3, "lc-atomic", "rigid", 3000), False),
-    ("exhaustive ASYNC lc-atomic states / s, n = 3 rigid, Dask 2 workers",
-     ("exhaustive", "dask", "dieudonne-petit", 3, "lc-atomic", "rigid", 3000), False),
-    ("exhaustive ASYNC split states / s, n = 2 non-rigid, 1 process",
-     ("exhaustive", 1, "viglietta-2", 2, "full", "non-rigid", 3000), False),
-    ("exhaustive ASYNC split states / s, n = 2 non-rigid, jobs = 2",
-     ("exhaustive", 2, "viglietta-2", 2, "full", "non-rigid", 3000), False),
-    ("exhaustive ASYNC split states / s, n = 2 non-rigid, Dask 2 workers",
-     ("exhaustive", "dask", "viglietta-2", 2, "full", "non-rigid", 3000), False),
-]
+] + [(f"exhaustive ASYNC {what} states / s, n = {n} {movement}, {where}",
+       ("exhaustive", how, alg, n, model, movement, 3000), False)
+      for what, alg, n, model, movement in (("lc-atomic", "dieudonne-petit", 3, "lc-atomic", "rigid"),
+                                            ("split", "viglietta-2", 2, "full", "non-rigid"))
+      for how, where in ((1, "1 process"), (2, "jobs = 2"), ("dask", "Dask 2 workers"))]
 
 
 def probe(src: Path, spec) -> dict:
