@@ -911,8 +911,8 @@ def run_exhaustive(searches: list[Exhaustive], *, jobs: int = 1, executor: str =
 
 
 def _registered(alg) -> bool:
-    """Whether workers can build the algorithm by its name (a plugin runs in this process)."""
-    try:
-        return get_algorithm(alg.name) is alg
-    except GatherlabError:
-        return False
+    """Whether workers can build the algorithm by its name: a built-in one (a plugin's
+    code runs in this process only)."""
+    from ..algorithms.base import Plugin
+
+    return not isinstance(alg, Plugin)

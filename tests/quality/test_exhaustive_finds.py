@@ -60,3 +60,19 @@ def test_one_job_two_jobs_and_a_dask_cluster_search_the_same_states():
     with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, host="127.0.0.1",
                                   dashboard_address=None) as cluster:
         assert once(executor="dask", address=cluster.scheduler_address) == one
+
+
+def test_the_workers_do_expand_the_frontier(monkeypatch):
+    """jobs=2 hands the frontier to the pool (not a silent fall-back to this process)."""
+    import gatherlab.search.hunt as hunt
+
+    calls = []
+    real = hunt.ProcessPool.map
+
+    def counted(self, fn, arglists):
+        calls.append(len(arglists))
+        return real(self, fn, arglists)
+
+    monkeypatch.setattr(hunt.ProcessPool, "map", counted)
+    run_exhaustive([Exhaustive("viglietta-2", 2, async_model="full", movement="rigid")], jobs=2)
+    assert calls and sum(calls) >= 1
