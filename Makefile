@@ -25,7 +25,7 @@ test: $(STAMP)
 	scripts/system-deps
 	$(BIN)/ruff check gatherlab tests scripts benchmarks
 	$(BIN)/mypy
-	$(BIN)/python -m pytest -n $(JOBS) --dist loadfile
+	$(BIN)/python -m pytest -n $(JOBS) --dist worksteal --durations=15
 
 clean:
 	rm -rf $(VENV) build *.egg-info .pytest_cache .hypothesis
