@@ -45,6 +45,7 @@ from .search import Hunt, format_report
 from .search.against import against_file
 from .search.compare import Compare, markdown
 from .search.async_hunt import AsyncHunt
+from .search.exhaustive import Exhaustive, run_exhaustive
 from .search.hunt import Interrupted, parse_ns
 from .viz.animate import FORMATS, animate
 from .viz.plot import plot_certificate, plot_run
@@ -563,6 +564,9 @@ def hunt(algorithm, ns, movement, sigma, frames, multiplicity, force, fairness_b
         if search not in ("auto", "systematic"):
             raise GatherlabError(f"--systematic and --search {search} ask for different searches")
         search = "systematic"
+    if episodes is not None and (search == "systematic" or lattice):
+        raise GatherlabError(f"--episodes counts random episodes, and {'--lattice' if lattice else '--search systematic'}"
+                             f" runs none (its volume is --depth and --max-states)")
     if jobs is None:
         jobs = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else (os.cpu_count() or 1)
     progress = None if as_json else (lambda line: click.echo(line, err=True))
@@ -592,8 +596,6 @@ def _hunt_exhaustive(alg, ns, movement, sigma, frames, multiplicity, out_dir, as
                      budget, overwrite, refused) -> None:
     """``hunt --search exhaustive``: every event order of the model for each n (``--timing ssync``: every
     SSYNC instant, as events of the core), its certificates in OUT."""
-    from .search.exhaustive import Exhaustive, run_exhaustive
-
     bad = [name for name, given in refused.items() if given]
     if bad:
         raise GatherlabError(f"{bad[0]} does not apply to --search exhaustive (it searches every schedule)")

@@ -50,7 +50,7 @@ from collections import deque
 from fractions import Fraction
 from typing import Any
 
-from ..algorithms.base import capabilities, check_detection, get_algorithm
+from ..algorithms.base import Plugin, capabilities, check_detection, get_algorithm
 from ..claims.certify import Invalid
 from ..claims.certify_async import check_async
 from ..engine.asynchrony import AsyncState, Phase, compute, look, look_together, may_end, move, read_options
@@ -64,7 +64,8 @@ from .adversary import fraction_on, make_frame, palette
 from .against import claims_of
 from .async_hunt import K, MAX_BITS, _bits, _certificate, _extended, _maxp, state_form, state_similarity
 from .canonical import state_key
-from .systematic import grid_starts, parse_starts, starts_words
+from .hunt import MAX_JOBS, DaskPool, ProcessPool, check_executor
+from .systematic import grid_starts, parse_starts, starts_shape, starts_words
 
 #: the cut tokens (module docstring)
 CUT_WORDS = {"whole": "whole moves", "sigma": "the σ floor", "occupied": "every occupied point of the path"}
@@ -863,10 +864,6 @@ def _spec(f: dict) -> tuple:
     return (Fraction(f["cos"]), Fraction(f["sin"]), bool(f["mirror"]))
 
 
-def starts_shape(kind: str, box: int) -> str:
-    from .systematic import starts_shape as shape
-
-    return shape(kind, box)
 
 
 def run_exhaustive(searches: list[Exhaustive], *, jobs: int = 1, executor: str = "process", address=None,
@@ -876,8 +873,6 @@ def run_exhaustive(searches: list[Exhaustive], *, jobs: int = 1, executor: str =
     workers (the frontier is cut into chunks of a fixed size, expanded anywhere,
     merged in order). ``budget``: seconds of wall time, an outer guard only (an
     answer it cuts says so)."""
-    from .hunt import MAX_JOBS, DaskPool, ProcessPool, check_executor
-
     if isinstance(jobs, bool) or not isinstance(jobs, int) or not 1 <= jobs <= MAX_JOBS:
         raise GatherlabError(f"--jobs must be an integer in [1, {MAX_JOBS}], got {jobs!r}")
     check_executor(executor, address)
@@ -913,6 +908,4 @@ def run_exhaustive(searches: list[Exhaustive], *, jobs: int = 1, executor: str =
 def _registered(alg) -> bool:
     """Whether workers can build the algorithm by its name: a built-in one (a plugin's
     code runs in this process only)."""
-    from ..algorithms.base import Plugin
-
     return not isinstance(alg, Plugin)

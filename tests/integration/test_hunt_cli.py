@@ -35,6 +35,8 @@ def test_hunt_json(capsys, tmp_path):
     (["hunt", "--n", "x"], "--n must be"),
     (["hunt", "--n", "1"], "n >= 2"),
     (["hunt", "--budget", "0"], "--budget must be"),
+    (["hunt", "--systematic", "--episodes", "5"], "--episodes counts random episodes, and --search systematic runs none"),
+    (["hunt", "--lattice", "--episodes", "5"], "--episodes counts random episodes, and --lattice runs none"),
     (["hunt", "--movement", "sigma"], "non-rigid or rigid"),
     (["hunt", "--algorithm", "dieudone-petit"], "did you mean"),
     (["hunt", "--sigma", "-1"], "--sigma must be > 0"),

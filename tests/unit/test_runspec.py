@@ -185,7 +185,7 @@ def test_runspec_is_the_source_of_the_options_metadata():
             f in flags for f in ("--events", "--replay", "--config")), f"run has no flag {flag}"
 
 
-def test_the_flags_of_run_decide_and_hunt_are_built_from_runspec_metadata():
+def test_the_flags_of_run_decide_and_hunt_are_built_from_runspec_metadata(monkeypatch):
     """One source: a RunSpec field's flag, kind and help are RunSpec's, in every
     command that takes it."""
     import dataclasses
@@ -194,7 +194,13 @@ def test_the_flags_of_run_decide_and_hunt_are_built_from_runspec_metadata():
 
     from gatherlab.cli import decide, hunt, run
     from gatherlab.experiments.runspec import RunSpec, options
+    from gatherlab.policies import schedulers
 
+    # the CLI's help was written when gatherlab.cli was imported, from the registry of that moment: the
+    # schedulers other tests of this process registered since then are not in it (nor in this comparison)
+    for name, cls in list(schedulers.SCHEDULERS.items()):
+        if not cls.__module__.startswith("gatherlab."):
+            monkeypatch.delitem(schedulers.SCHEDULERS, name)
     meta = options()
     assert set(meta) == {f.name for f in dataclasses.fields(RunSpec) if not f.name.startswith("_")}
     for command, names in ((run, set(meta)), (decide, {"algorithm", "arithmetic", "tolerance", "frames",
