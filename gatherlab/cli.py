@@ -535,11 +535,13 @@ def hunt(algorithm, ns, movement, sigma, frames, multiplicity, force, fairness_b
                                 timing,
                                 async_model or "lc-atomic", reads or "atomic", visibility, crash, cuts, box,
                                 start_kind, depth, max_states, max_memory, jobs, executor, address, budget, overwrite,
+                                force,
                                 refused={"--seed": seed is not None, "--stops": stops != "full",
                                          "--lookahead": lookahead != 2, "--partial-depth": partial_depth != 2,
                                          "--max-steps": max_steps != 40,
                                          "--scheduler": hunt_scheduler, "--fault-model": fault_model,
-                                         "--episodes": episodes, "--lattice": lattice, "--from": seed_from,
+                                         "--episodes": episodes is not None, "--lattice": lattice,
+                                         "--from": seed_from,
                                          "--fairness-bound": fairness_bound, "--systematic": systematic_only})
     if timing == "async" or capabilities(alg).luminous or visibility is not None or \
             capabilities(alg).needs_visibility or crash is not None:
@@ -565,8 +567,9 @@ def hunt(algorithm, ns, movement, sigma, frames, multiplicity, force, fairness_b
             raise GatherlabError(f"--systematic and --search {search} ask for different searches")
         search = "systematic"
     if episodes is not None and (search == "systematic" or lattice):
-        raise GatherlabError(f"--episodes counts random episodes, and {'--lattice' if lattice else '--search systematic'}"
-                             f" runs none (its volume is --depth and --max-states)")
+        raise GatherlabError("--episodes counts random episodes, and " + (
+            "--lattice has a fixed volume (its SSYNC models: --depth and --max-states; its ASYNC rungs: 100 "
+            "episodes per n)" if lattice else "--search systematic runs none (its volume: --depth and --max-states)"))
     if jobs is None:
         jobs = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else (os.cpu_count() or 1)
     progress = None if as_json else (lambda line: click.echo(line, err=True))
@@ -593,7 +596,7 @@ def hunt(algorithm, ns, movement, sigma, frames, multiplicity, force, fairness_b
 def _hunt_exhaustive(alg, ns, movement, sigma, frames, multiplicity, out_dir, as_json, k, k_fair, timing,
                      async_model, reads,
                      visibility, crash, cuts, box, start_kind, depth, max_states, max_memory, jobs, executor, address,
-                     budget, overwrite, refused) -> None:
+                     budget, overwrite, force, refused) -> None:
     """``hunt --search exhaustive``: every event order of the model for each n (``--timing ssync``: every
     SSYNC instant, as events of the core), its certificates in OUT."""
     bad = [name for name, given in refused.items() if given]
@@ -608,7 +611,7 @@ def _hunt_exhaustive(alg, ns, movement, sigma, frames, multiplicity, out_dir, as
                            sigma="1/64" if sigma is None else sigma, cuts=cuts, frames=frames,
                            multiplicity=multiplicity or "strong", visibility=visibility, crash=crash, starts=start_kind,
                            box=box, depth=depth, max_states=max_states, max_memory=max_memory,
-                           instants="ssync" if timing == "ssync" else None)
+                           instants="ssync" if timing == "ssync" else None, force=force)
                 for n in parse_ns(ns)]
     if jobs is None:
         jobs = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else (os.cpu_count() or 1)

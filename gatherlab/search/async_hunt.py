@@ -48,6 +48,8 @@ from .similarity import apply, compose, inverse, scale2
 from .starts import SHAPES, hunt_start
 
 K = ExactKernel()
+#: the first line's word for an answer no wall budget or interrupt cut (every search's)
+COMPLETE = "complete (no budget cut it: every volume below was searched as stated)"
 MAX_BITS = 4096  # an episode whose coordinates need more bits than this stops (counted in the volume)
 
 
@@ -702,12 +704,16 @@ class AsyncHunt:
         short = [f"n = {v['n']}: {v['episodes_run']} of {v['episodes']} episodes" for v in volume
                  if v["episodes_run"] < v["episodes"]]
         complete = not short
-        head = (f"hunt: {self.alg.name}, seed {self.seed}: complete (every volume below was searched)" if complete
+        head = (f"hunt: {self.alg.name}, seed {self.seed}: {COMPLETE}" if complete
                 else f"hunt: {self.alg.name}, seed {self.seed}: INCOMPLETE ("
                      f"{'the wall budget' if self.budget is None else f'the --budget of {self.budget:g} s'} ran out): "
                      f"{'; '.join(short)}; run it again without --budget (or with a larger one)")
         return {"algorithm": self.alg.name, "timing": "ssync" if self.instants else "async",
                 "complete": complete, "head": head, "budget_seconds": self.budget,
+                "cut": None if complete else {
+                    "by": f"the --budget of {self.budget:g} s ran out" if self.budget is not None else
+                          "the wall budget ran out", "incomplete": short,
+                    "to_complete": "run it again without --budget (or with a larger one)"},
                 **({} if self.instants else {"async_model": t.model, "reads": t.reads}),
                 **({} if self.scheduler is None else {"scheduler": self.scheduler, "scheduler_options": self.options}),
                 "seed": self.seed, "claims": list(self.claims),

@@ -56,13 +56,14 @@ from ..claims.certify_async import check_async
 from ..engine.asynchrony import AsyncState, Phase, compute, look, look_together, may_end, move, read_options
 from ..errors import GatherlabError
 from ..geometry.kernel import exact_str
+from ..inputs import parse_number
 from ..model.configuration import Configuration
 from ..model.visibility import bottleneck2, check_visibility, components, sqrt_up
 from ..policies.movement import sigma_lambda
 from ..policies.timing import Timing
 from .adversary import fraction_on, make_frame, palette
 from .against import claims_of
-from .async_hunt import K, MAX_BITS, _bits, _certificate, _extended, _maxp, state_form, state_similarity
+from .async_hunt import COMPLETE, K, MAX_BITS, _bits, _certificate, _extended, _maxp, state_form, state_similarity
 from .canonical import state_key
 from .hunt import MAX_JOBS, DaskPool, ProcessPool, check_executor
 from .systematic import grid_starts, parse_starts, starts_shape, starts_words
@@ -350,20 +351,28 @@ class _Collect:
     def add(self, rec, st: AsyncState, cr: frozenset) -> None:
         k = self.model.key(st, cr)
         ends = frozenset(e["move"] for e in _flat(rec) if "move" in e and e["end"])
+        kinds = frozenset(next(iter(e)) for e in _flat(rec))
         j = self.at.get(k)
         if j is None or self.every:
             self.at.setdefault(k, len(self.out))
-            self.out.append([rec, st, cr, k, ends])
+            self.out.append([rec, st, cr, k, ends, kinds])
         else:
             self.out[j][4] |= ends
+            self.out[j][5] |= kinds
 
     def result(self) -> list[tuple]:
         return [tuple(x) for x in self.out]
 
 
-def expand(model: Model, items) -> list:
-    """A worker's task: the successors of each (state, crashed) of ``items``."""
-    return [model.successors(st, cr) for st, cr in items]
+def expand(model: Model, items, deadline: float = math.inf) -> list:
+    """A worker's task: the successors of each (state, crashed) of ``items``, in
+    order, until the wall deadline (an outer guard: a shorter list says it came)."""
+    out = []
+    for st, cr in items:
+        if time.time() > deadline:
+            break
+        out.append(model.successors(st, cr))
+    return out
 
 
 def _flat(rec) -> list:
@@ -378,8 +387,8 @@ class Exhaustive:
                  multiplicity: str = "strong", visibility=None, crash: int | None = None, starts: str = "box",
                  box: int | None = None, depth: int | None = None, max_states: int = 200_000,
                  max_memory: float | None = None, mapper=None, chunk: int = 64, deadline: float = math.inf,
-                 until=(), instants: str | None = None):
-        self.alg = get_algorithm(algorithm) if isinstance(algorithm, str) else algorithm
+                 until=(), instants: str | None = None, force: bool = False):
+        self.alg = get_algorithm(algorithm)
         if capabilities(self.alg).float_only:
             raise GatherlabError(f"{self.alg.name} runs in float arithmetic only, and the exhaustive search is exact")
         for name, v, lo in (("--n", n, 2), ("--max-states", max_states, 1)):
@@ -396,7 +405,19 @@ class Exhaustive:
                                  f"similarity, which {frames} frames do not allow), got {frames!r}")
         rigid = movement == "rigid"
         self.cuts = cuts if isinstance(cuts, tuple) else parse_cuts(cuts, rigid)
-        check_detection(self.alg, multiplicity, False)
+        if rigid and "sigma" in self.cuts:
+            raise GatherlabError("--cuts sigma: a rigid move never ends at the σ floor (give fractions p/q or "
+                                 "occupied for the points it is seen at mid-path)")
+        try:
+            sigma = parse_number(sigma, where="sigma")
+        except GatherlabError:
+            raise GatherlabError(f"--sigma must be a number such as 1/64, got {str(sigma)[:30]!r}") from None
+        if not sigma > 0:
+            raise GatherlabError(f"--sigma must be > 0, got {exact_str(sigma)}")
+        if n == 2 and (box is not None or starts != "box"):
+            raise GatherlabError(f"{'--box' if box is not None else '--starts'}: two robots have one start up to "
+                                 f"similarity (the search takes it)")
+        check_detection(self.alg, multiplicity, force)
         vis = None if visibility is None else check_visibility(visibility)
         if capabilities(self.alg).needs_visibility and vis is None:
             raise GatherlabError(f"{self.alg.name} is an algorithm of limited visibility: give --visibility V")
@@ -433,7 +454,7 @@ class Exhaustive:
         self.found: dict[str, dict] = {}
         self.stats: dict[str, Any] = {"transitions": 0, "complete_depth": 0, "stopped": None, "closed": False,
                                       "components": 0,
-                      "fair_components": 0, "too_large": 0, "unreplayed": 0}
+                      "fair_components": 0, "too_large": 0, "unreplayed": 0, "examined": 0}
 
     # -- the starts ------------------------------------------------------------------
     def start_states(self) -> list[tuple[str, tuple, tuple | None]]:
@@ -507,11 +528,16 @@ class Exhaustive:
                 block = frontier[s:s + self.chunk * 4]
                 items = [(st, cr) for _, st, cr in block]
                 chunks = [items[j:j + self.chunk] for j in range(0, len(items), self.chunk)]
-                results = self.mapper(m, chunks) if self.mapper else [expand(m, c) for c in chunks]
+                results = self.mapper(m, chunks, self.deadline) if self.mapper else [
+                    expand(m, c, self.deadline) for c in chunks]
                 flat = [x for res in results for x in res]
+                if len(flat) < len(block):  # the budget came inside the block: what was expanded is kept
+                    self.stats["stopped"] = "the time budget was spent"
+                    complete = False
+                    block = block[:len(flat)]
                 for (i, st, _cr), succs in zip(block, flat):
                     linked = self.roots[self.root[i]][3]
-                    for rec, st2, cr2, k, ends in succs:
+                    for rec, st2, cr2, k, ends, kinds in succs:
                         self.stats["transitions"] += 1
                         for claim in m.broken(st, rec, st2, cr2, linked):
                             self._safety(i, rec, claim)
@@ -524,7 +550,7 @@ class Exhaustive:
                             nxt.append((j, st2, cr2))
                         self.edges[i].append(j)
                         self.ends[i].append(tuple(sorted(ends)) or None)
-                        self.kinds[i].append(tuple(next(iter(e)) for e in _flat(rec)))
+                        self.kinds[i].append(tuple(sorted(kinds)))
             if not complete:
                 break
             frontier = nxt
@@ -711,35 +737,45 @@ class Exhaustive:
         return [(v, w, e) for v in comp for w, e in zip(self.edges[v], self.ends[v]) if w in cs]
 
     def _walks(self, comp: list[int], need: set):
-        """Closed walks (lists of states, first == last) of a component whose edges
-        end the cycle of every robot of ``need``: its shortest cycles through one
-        ending edge that are fair on their own (shortest first), then one walk
-        through an ending edge of each robot."""
+        """Closed walks of a component whose edges end the cycle of every robot of
+        ``need``, as (states, first == last; for each edge the robot whose cycle its
+        event must end, or None): its shortest cycles through one ending edge that
+        are fair on their own (shortest first), then one walk through an ending
+        edge of each robot. (Two events may lead to the same state: the edge's
+        robots are those of all of them, and the replay takes the one named.)"""
         cs = set(comp)
         ending = [(v, w, e) for v, w, e in self._internal(comp) if e]
         simple = []
         for v, w, _ in ending[:40]:
             back = self._route(cs, w, v)
-            if back is not None:
-                cyc = [v] + back
-                if need <= set().union(*(self._ends_on(a, b) for a, b in zip(cyc, cyc[1:]))):
-                    simple.append(cyc)
-        simple.sort(key=lambda c: (len(c), c))
+            if back is None:
+                continue
+            cyc, left, wants = [v] + back, set(need), []
+            walk = [v]
+            for _ in range(self.n):  # the cycle again, until it has ended every robot's cycle
+                for a, b in zip(cyc, cyc[1:]):
+                    r = min(self._ends_on(a, b) & left, default=None)
+                    wants.append(r)
+                    left.discard(r)
+                    walk.append(b)
+                if not left:
+                    simple.append((walk, wants))
+                    break
+        simple.sort(key=lambda c: (len(c[0]), c[0]))
         yield from simple
         v0 = min(comp, key=lambda v: (self.depth_of[v], v))
-        walk, at, left = [v0], v0, set(need)
-        for v, w, e in ending:
-            if not left & set(e):
-                continue
+        walk, wants, at = [v0], [], v0
+        for r in sorted(need):  # through an edge that ends robot r's cycle, for each robot
+            v, w, _ = next((v, w, e) for v, w, e in ending if r in e)
             leg = self._route(cs, at, v)
             if leg is None:  # (impossible inside a strongly connected component)
                 return
             walk += leg[1:] + [w]
+            wants += [None] * (len(leg) - 1) + [r]
             at = w
-            left -= set(e)
         back = self._route(cs, at, v0)
-        if back is not None and not left:
-            yield walk + back[1:]
+        if back is not None:
+            yield walk + back[1:], wants + [None] * (len(back) - 1)
 
     def _ends_on(self, v: int, w: int) -> set:
         e = self.ends[v][self.edges[v].index(w)]
@@ -748,45 +784,54 @@ class Exhaustive:
     def _fair_cycles(self) -> None:
         """The fair cycles of the explored graph: a component (without gathered
         states) is fair when its edges end the cycle of every correct robot (the
-        robots are named in the keys, so this is exact); the first fair component
-        whose walk the certifier accepts gives the certificate."""
+        robots are named in the keys, so this is exact); every component is
+        examined, then the fair ones' walks are tried until the certifier accepts one."""
         comps = self.components()
         self.stats["components"] = len(comps)
+        fair = []
         for j, comp in enumerate(comps):
+            if time.time() > self.deadline:
+                self._cut_cycles(f"{j} of {len(comps)} components examined")
+                return
+            self.stats["examined"] = j + 1
+            _, st, cr = self.concrete(comp[0])
+            need = set(range(self.n)) - set(cr)
+            if need <= set().union(*(set(e or ()) for _, _, e in self._internal(comp))):
+                fair.append((comp, need))
+        self.stats["fair_components"] = len(fair)
+        for j, (comp, need) in enumerate(fair):
             if "non-gathering" in self.found:
                 return
             if time.time() > self.deadline:
-                self.stats["stopped"] = (f"the time budget was spent searching the components for fair cycles "
-                                         f"({j} of {len(comps)} searched)")
-                self.stats["closed"] = False
+                self._cut_cycles(f"{j} of the {len(fair)} fair components' walks tried")
                 return
-            _, st, cr = self.concrete(comp[0])
-            need = set(range(self.n)) - set(cr)
-            ends = set().union(*(set(e or ()) for _, _, e in self._internal(comp)))
-            if not need <= ends:
-                continue
-            self.stats["fair_components"] += 1
-            for walk in self._walks(comp, need):
-                cert = self._lasso(walk)
+            for walk, wants in self._walks(comp, need):
+                cert = self._lasso(walk, wants)
                 if cert is not None:
                     self._keep("non-gathering", cert)
                     break
             else:
                 self.stats["unreplayed"] += 1  # a fair component whose walks the certifier did not accept
 
-    def _lasso(self, walk: list[int]) -> dict | None:
+    def _cut_cycles(self, done: str) -> None:
+        self.stats["stopped"] = f"the time budget was spent searching the components for fair cycles ({done})"
+        self.stats["closed"] = False
+
+    def _lasso(self, walk: list[int], wants: list) -> dict | None:
         """The walk (states of the graph, closed) replayed concretely from its first
-        state, as a certified lasso."""
+        state, each edge by an event that ends the cycle of the robot ``wants``
+        names for it (any event where None), as a certified lasso."""
         m = self.model
         v = walk[0]
         stem, st, cr = self.concrete(v)
         start_state = st
         events = list(stem)
         L = len(events)
-        for u, w in zip(walk, walk[1:]):
+        for u, w, r in zip(walk, walk[1:], wants):
             want = self._key_of(w)
             kinds = self.kinds[u][self.edges[u].index(w)]
-            match = next((x for x in m.successors(st, cr, kinds) if x[3] == want), None)
+            match = next((x for x in m.successors(st, cr, kinds, every=True)
+                          if x[3] == want and (r is None or r in x[4])), None)
             if match is None:
                 return None
             rec, st, cr = match[0], match[1], match[2]
@@ -823,6 +868,7 @@ class Exhaustive:
                 "closed": self.stats["closed"], "states": len(self.parent), "transitions": self.stats["transitions"],
                 "memory_bytes": self.memory(), "components": self.stats["components"],
                 "fair_components": self.stats["fair_components"], "unreplayed": self.stats["unreplayed"],
+                "examined": self.stats["examined"],
                 "too_large": self.stats["too_large"], "stopped": self.stats["stopped"], "claims": list(m.claims)}
 
     def words(self) -> str:
@@ -832,7 +878,8 @@ class Exhaustive:
                   f"{starts_words(self.start_kind, self.box)} up to {m.identify if m.identify != 'exact' else 'nothing'}")
         lights = f" with every assignment of its {len(m.lights)} lights" if m.lights else ""
         reads = f", {m.timing.reads} reads" if m.lights else ""
-        extra = (f", visibility V = {v['visibility']}" if m.visibility is not None else "") + (
+        extra = (f", {m.detection} multiplicity" if m.detection != "strong" else "") + (
+            f", visibility V = {v['visibility']}" if m.visibility is not None else "") + (
             f", {m.crash} crash fault(s) at any event" if m.crash else "")
         d = v["complete_depth"]
         reach = (f"every depth (no new state after {max(self.depth_of, default=0)} events)" if v["closed"] else
@@ -841,8 +888,9 @@ class Exhaustive:
         if v["stopped"] and d == v["depth"]:
             reach += f" ({v['stopped']})"
         found = ", ".join(f"{c} ({len(cert['events'])} events)" for c, cert in sorted(self.found.items()))
-        loops = (f"; {v['components']} cycle component(s), {v['fair_components']} of them fair (every correct "
-                 f"robot ends a cycle in it)" if "non-gathering" in m.claims else "") + (
+        examined = "" if v["examined"] == v["components"] else f" (of the {v['examined']} examined)"
+        loops = (f"; {v['components']} cycle component(s), {v['fair_components']} of them fair{examined} (every "
+                 f"correct robot ends a cycle in it)" if "non-gathering" in m.claims else "") + (
             f", {v['unreplayed']} of those without a certified walk (not claimed either way)"
             if v["unreplayed"] else "") + (
             f"; {v['too_large']} transition(s) not followed, their numbers past {MAX_BITS} bits"
@@ -885,7 +933,7 @@ def run_exhaustive(searches: list[Exhaustive], *, jobs: int = 1, executor: str =
         for s in searches:
             s.deadline = deadline
             if pool is not None:
-                s.mapper = lambda m, chunks: pool.map(expand, [(m, c) for c in chunks])  # noqa: B023
+                s.mapper = lambda m, chunks, dl: pool.map(expand, [(m, c, dl) for c in chunks])  # noqa: B023
             rep = s.run()
             words.append(rep["words"])
             volumes.append({**rep["volume"], "found": sorted(rep["found"]), "seconds": round(s.elapsed, 2)})
@@ -897,10 +945,12 @@ def run_exhaustive(searches: list[Exhaustive], *, jobs: int = 1, executor: str =
     cut = [f"n = {v['n']} (complete to depth {v['complete_depth']} of {v['depth']})" for v in volumes
            if (v["stopped"] or "").startswith("the time budget")]
     alg = searches[0].alg.name if searches else "?"
-    head = (f"exhaustive search: {alg}: complete (every volume below was searched)" if not cut else
+    head = (f"exhaustive search: {alg}: {COMPLETE}" if not cut else
             f"exhaustive search: {alg}: INCOMPLETE (the --budget of {budget:g} s ran out): {'; '.join(cut)}; "
             f"run it again without --budget (or with a larger one)")
     return {"algorithm": alg, "search": "exhaustive", "complete": not cut, "head": head, "budget_seconds": budget,
+            "cut": None if not cut else {"by": f"the --budget of {budget:g} s ran out", "incomplete": cut,
+                                         "to_complete": "run it again without --budget (or with a larger one)"},
             "jobs": jobs if executor == "process" else None, "executor": executor, "volume": volumes,
             "words": words, "found": found}
 

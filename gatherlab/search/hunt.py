@@ -40,7 +40,7 @@ from ..geometry.kernel import ExactKernel, exact_str, parse_number
 from ..model.configuration import Configuration
 from ..model.view import detection_at_least
 from .adversary import choose_active, choose_stops, make_frame, palette, step_record
-from .async_hunt import AsyncHunt
+from .async_hunt import COMPLETE, AsyncHunt
 from .bivalent import bivalent_certificate
 from ..claims.replay import compare_float
 from .canonical import canonical_form
@@ -53,6 +53,7 @@ SEARCHES = ("auto", "systematic", "random")
 AUTO_SYSTEMATIC_MAX_N = 3  # the default search is systematic first for n up to this
 AUTO_MAX_STATES = 3000  # and expands at most this many states
 DEFAULT_EPISODES = 200  # random episodes when --episodes is not given
+MAX_EPISODES = 10 ** 9
 EXECUTORS = ("process", "dask")
 CHUNK = 4  # episodes a worker runs per task
 MAX_JOBS = 256
@@ -242,13 +243,15 @@ class Hunt:
                                    or not 0 < budget < math.inf):
             raise GatherlabError(f"--budget must be a finite number of seconds > 0, got {budget!r}")
         self.budget = None if budget is None else float(budget)
-        if episodes is not None and (isinstance(episodes, bool) or not isinstance(episodes, int) or episodes < 1):
-            raise GatherlabError(f"--episodes must be an integer >= 1, got {episodes!r}")
+        if episodes is not None and (isinstance(episodes, bool) or not isinstance(episodes, int)
+                                     or not 1 <= episodes <= MAX_EPISODES):
+            raise GatherlabError(f"--episodes must be an integer in [1, {MAX_EPISODES:,}], got {str(episodes)[:30]}")
         self.episodes = DEFAULT_EPISODES if episodes is None else int(episodes)
         self.seed = draw_seed() if seed is None else check_seed(seed)
         self.rng = self._episode_rng(0)
         if search not in SEARCHES:
-            raise GatherlabError(f"--search is one of {', '.join(SEARCHES)}, got {search!r}")
+            raise GatherlabError(f"--search is one of {', '.join(SEARCHES)} (exhaustive: the event core's, "
+                                 f"hunt --search exhaustive), got {search!r}")
         self.search = search
         if stops not in STOPS:
             raise GatherlabError(f"--stops is full or all, got {stops!r}")
@@ -811,6 +814,19 @@ class Hunt:
         return (f"[{elapsed:5.1f}s] {eps} episodes, {len(self.seen_shapes)} shapes, {inst} instants "
                 f"({inst / max(elapsed, 1e-9):.0f}/s); found: {found}")
 
+    def _complete(self) -> bool:
+        return not self._cut_list() and self.interrupted is None
+
+    def _cut_list(self) -> list[str]:
+        cut = list(self.cut)
+        if not self.lattice and self.search != "systematic":
+            done = sum(s.episodes for s in self.stats.values())
+            inside = sum(s.cut for s in self.stats.values())
+            if done < self.episodes or inside:
+                cut.append(f"the random episodes: {done - inside} of {self.episodes} run to their end"
+                           + (f", {inside} cut inside" if inside else ""))
+        return cut
+
     def report(self, elapsed) -> dict:
         files = {}
         if self.store:
@@ -825,19 +841,15 @@ class Hunt:
                 key = (c, n) if (c, n) in self.found else ("non-gathering", n)
                 claims[c] = {"status": "broken", "n": [h[0] for h in hits], "instants": len(cert["steps"]),
                              "certificate": files.get(key), "detail": cert.get("detail", "")}
+            elif not self._complete():  # a cut search holds nothing beyond what it searched
+                claims[c] = {"status": "no counterexample in the part searched (incomplete)"}
             else:
                 claims[c] = {"status": "held" if c in SAFETY or c not in CLAIMS else "no counterexample found"}
-        cut = list(self.cut)
-        if not self.lattice and self.search != "systematic":
-            done = sum(s.episodes for s in self.stats.values())
-            inside = sum(s.cut for s in self.stats.values())
-            if done < self.episodes or inside:
-                cut.append(f"the random episodes: {done - inside} of {self.episodes} run to their end"
-                           + (f", {inside} cut inside" if inside else ""))
+        cut = self._cut_list()
         complete = not cut and self.interrupted is None
         why = None if complete else ("interrupted" if self.interrupted is not None else
                                      f"the --budget of {self.budget:g} s ran out")
-        return {"algorithm": self.alg.name, "seed": self.seed, "budget_seconds": self.budget,
+        out = {"algorithm": self.alg.name, "seed": self.seed, "budget_seconds": self.budget,
                 "complete": complete, "cut": None if complete else {
                     "by": why, "incomplete": cut,
                     "to_complete": "run it again without --budget (or with a larger one)"
@@ -856,6 +868,8 @@ class Hunt:
                 "impossibility": {n: files.get(("bivalent", n), "found") for n in self.impossibility},
                 "artefacts": len(self.artefacts), "interrupted": self.interrupted,
                 "out": str(self.out) if self.out else None}
+        out["head"] = hunt_head(out)
+        return out
 
 
 # -- running episodes anywhere -------------------------------------------------------
@@ -957,14 +971,18 @@ class DaskPool:
         self.client.close()
 
 
-def format_report(rep: dict) -> str:
+def hunt_head(rep: dict) -> str:
+    """The answer's first line: complete, or INCOMPLETE with what was cut and how to complete it."""
     if rep.get("complete", True):
-        head = f"hunt: {rep['algorithm']}, seed {rep['seed']}: complete (every volume below was searched)"
-    else:
-        c = rep["cut"]
-        head = (f"hunt: {rep['algorithm']}, seed {rep['seed']}: INCOMPLETE ({c['by']}): "
-                f"{'; '.join(c['incomplete']) or 'stopped before its end'}; {c['to_complete']}")
-    lines = [head, f"  ({rep['elapsed_seconds']} s)",
+        return f"hunt: {rep['algorithm']}, seed {rep['seed']}: {COMPLETE}"
+    c = rep["cut"]
+    return (f"hunt: {rep['algorithm']}, seed {rep['seed']}: INCOMPLETE ({c['by']}): "
+            f"{'; '.join(c['incomplete']) or 'stopped before its end'}; {c['to_complete']}")
+
+
+
+def format_report(rep: dict) -> str:
+    lines = [hunt_head(rep), f"  ({rep['elapsed_seconds']} s)",
              "", f"{'n':>3} {'episodes':>9} {'instants':>9} {'gathered':>9} {'unfinished':>10} "
                  f"{'too large':>9} {'loops':>6}"]
     for n, s in rep["by_n"].items():

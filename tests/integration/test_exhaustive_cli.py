@@ -19,7 +19,8 @@ def test_the_exhaustive_hunt_writes_a_certificate_certify_accepts(capsys, tmp_pa
                        "--async-model", "full", "--movement", "rigid", "--search", "exhaustive", "--jobs", "1",
                        "--out", str(tmp_path))
     lines = out.splitlines()
-    assert code == 0 and lines[0] == "exhaustive search: viglietta-2-v1: complete (every volume below was searched)"
+    assert code == 0 and lines[0] == ("exhaustive search: viglietta-2-v1: complete (no budget cut it: every volume "
+                                      "below was searched as stated)")
     assert lines[1].startswith("n = 2: the two-robot start with every assignment of its 2 lights")
     assert "every depth" in lines[1] and "1 of them fair" in lines[1] and lines[1].endswith(
         "found non-gathering (18 events)")

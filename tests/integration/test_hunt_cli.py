@@ -36,7 +36,7 @@ def test_hunt_json(capsys, tmp_path):
     (["hunt", "--n", "1"], "n >= 2"),
     (["hunt", "--budget", "0"], "--budget must be"),
     (["hunt", "--systematic", "--episodes", "5"], "--episodes counts random episodes, and --search systematic runs none"),
-    (["hunt", "--lattice", "--episodes", "5"], "--episodes counts random episodes, and --lattice runs none"),
+    (["hunt", "--lattice", "--episodes", "5"], "--episodes counts random episodes, and --lattice has a fixed volume"),
     (["hunt", "--movement", "sigma"], "non-rigid or rigid"),
     (["hunt", "--algorithm", "dieudone-petit"], "did you mean"),
     (["hunt", "--sigma", "-1"], "--sigma must be > 0"),
@@ -137,6 +137,9 @@ def test_the_budget_holds_inside_an_episode_and_the_answer_says_it_was_cut():
     assert rep["complete"] is False and rep["cut"]["by"] == "the --budget of 1 s ran out"
     assert any(line.startswith("the random episodes: ") and "of 3 run to their end" in line
                for line in rep["cut"]["incomplete"])
+    assert all(v["status"] in ("broken", "no counterexample in the part searched (incomplete)")
+               for v in rep["claims"].values())
+    assert rep["head"] == format_report(rep).splitlines()[0]
     first = format_report(rep).splitlines()[0]
     assert first.startswith("hunt: dieudonne-petit-v1, seed 0: INCOMPLETE (the --budget of 1 s ran out): ")
     assert first.endswith("run it again without --budget (or with a larger one)")

@@ -479,10 +479,11 @@ def test_a_registered_scheduler_runs_in_the_hunt_and_its_certificates_are_checke
     ok, words = certify_file(tmp_path / "bad.json")
     assert not ok and f"where the {cycles} scheduler activates [0]" in words, words
     # the hunts that do not take one say so, in one line
-    for extra, said in ((["--timing", "async", "--k", "2"], f"--k is not an ASYNC option of scheduler {cycles}"),
+    for extra, said in ((["--timing", "async", "--k", "2", "--episodes", "1"],
+                         f"--k is not an ASYNC option of scheduler {cycles}"),
                         (["--systematic"], "--scheduler is for the random episodes"),
-                        (["--scheduler", "nosuch"], "unknown scheduler")):
-        args = ["hunt", "--n", "3", "--scheduler", cycles, "--episodes", "1", "--out", str(tmp_path / "x")]
+                        (["--scheduler", "nosuch", "--episodes", "1"], "unknown scheduler")):
+        args = ["hunt", "--n", "3", "--scheduler", cycles, "--out", str(tmp_path / "x")]
         with pytest.raises(SystemExit) as e:
             main(args + extra)
         err = capsys.readouterr().err

@@ -44,6 +44,9 @@ def test_the_memory_bound_is_a_stated_stop():
     ({"n": 7}, "at most 6"), ({"n": 1}, "--n must be a whole number >= 2"),
     ({"movement": "jumpy"}, "non-rigid or rigid"), ({"frames": "chirality"}, "which chirality frames do not allow"),
     ({"crash": 2}, r"\[1, n - 2\]"), ({"max_states": 0}, ">= 1"), ({"depth": 0}, ">= 1"),
+    ({"sigma": "abc"}, "--sigma must be a number"), ({"sigma": "0"}, "--sigma must be > 0"),
+    ({"movement": "rigid", "cuts": "sigma"}, "a rigid move never ends at the σ floor"),
+    ({"n": 2, "box": 2}, "two robots have one start"),
     ({"box": 9}, r"\[1, 6\]"), ({"reads": "safe", "async_model": "full"}, "of lights"), ({"max_memory": -1}, "megabytes > 0"),
 ])
 def test_bad_options_are_refused(kw, msg):
@@ -74,3 +77,22 @@ def test_one_point_states_keep_their_lights_and_phases():
     keys = {e.model.key(AsyncState.start(here, colours), frozenset())
             for colours in [("red", "red"), ("red", "white"), ("white", "white")]}
     assert len(keys) == 3
+
+
+def test_a_loop_of_events_that_all_lead_to_one_state_is_certified():
+    """Robots that never move: every instant leads back to the same state, by as many
+    events as robots (one edge of the graph). The loop must take each robot's event
+    in turn to be fair; every component is counted, fair or not."""
+    rep = Exhaustive(stay, 3, instants="ssync", movement="rigid", box=1).run()
+    v = rep["volume"]
+    assert v["closed"] and v["components"] == v["fair_components"] == v["examined"] >= 1, rep["words"]
+    assert rep["found"]["non-gathering"]["verdict"].startswith("valid"), rep["words"]
+
+
+def stay(view, kernel):
+    """Never moves (a plugin the certifier finds again by its module and name)."""
+    return (0, 0)
+
+
+stay.requires = "none"  # type: ignore[attr-defined]
+stay.frame_invariant = True  # type: ignore[attr-defined]
