@@ -263,14 +263,7 @@ class Model:
             for size in range(2, len(idle) + 1):
                 for group in itertools.combinations(idle, size):
                     for choice in itertools.product(*(single[r] for r in group)):
-                        robots, colours = list(state.robots), list(state.colours or ())
-                        for r, (_, phase, colour) in zip(group, choice):
-                            robots[r] = phase
-                            if colours:
-                                colours[r] = colour
-                        st = AsyncState(state.config, tuple(robots), tuple(colours) if colours else state.colours)
-                        add({"looks": list(group), "frames": {str(r): _frame_json(c[0]) for r, c in zip(group, choice)}},
-                            st, crashed)
+                        add(*_joint(state, group, choice), crashed)
         if self.crash and len(crashed) < self.crash and "crash" in kinds:  # any correct robot, at any event
             for r in range(n):
                 if r in crashed:
@@ -301,13 +294,7 @@ class Model:
             g for size in range(1, len(correct) + 1) for g in itertools.combinations(correct, size)]
         for group in groups:
             for choice in itertools.product(*(options[r] for r in group)):
-                robots, colours = list(state.robots), list(state.colours or ())
-                for r, (_, phase, colour) in zip(group, choice):
-                    robots[r] = phase
-                    if colours:
-                        colours[r] = colour
-                looked = AsyncState(state.config, tuple(robots), tuple(colours) if colours else state.colours)
-                head = {"looks": list(group), "frames": {str(r): _frame_json(c[0]) for r, c in zip(group, choice)}}
+                head, looked = _joint(state, group, choice)
                 stops = [[(lam, True) for lam, end in self.stops(looked, r) if end] for r in group]
                 for cut in itertools.product(*stops):
                     st = looked
@@ -338,6 +325,18 @@ class Model:
                 if not inv.holds(before.config, after.config):
                     out.append(inv.claim)
         return out
+
+
+def _joint(state: AsyncState, group, choice) -> tuple[dict, AsyncState]:
+    """The record and the state of the robots of ``group`` looking at one snapshot,
+    each with its (frame, phase, light) of ``choice``."""
+    robots, colours = list(state.robots), list(state.colours or ())
+    for r, (_, phase, colour) in zip(group, choice):
+        robots[r] = phase
+        if colours:
+            colours[r] = colour
+    st = AsyncState(state.config, tuple(robots), tuple(colours) if colours else state.colours)
+    return {"looks": list(group), "frames": {str(r): _frame_json(c[0]) for r, c in zip(group, choice)}}, st
 
 
 class _Collect:
