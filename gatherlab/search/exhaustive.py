@@ -22,7 +22,10 @@ looking at the same instant); computing (split models), the end of its Compute
 every occupied point of the path) — ending there where the model lets a move end
 (rigid: only at its destination; non-rigid: after σ), and, except where Moves are
 one event, also stopping there without ending (seen mid-path); with ``crash`` f,
-every correct robot may crash at any event while fewer than f have.
+every correct robot may crash at any event while fewer than f have. With
+``instants`` ("ssync", "fsync") the transitions are SSYNC (FSYNC) instants of the
+same events instead: a non-empty set of robots (every correct robot) looks at one
+snapshot, then each moves once to a cut where it may end and ends its cycle.
 
 **Safety** claims (closure; Lemma cas1 for Algorithm 1 and its kin; connectivity
 with limited visibility where claimed; the algorithm's own invariants) are checked
@@ -34,8 +37,8 @@ robots by name: the search finds the strongly connected components of the
 explored graph without its gathered states, a component is fair exactly when its
 edges end the cycle of every correct robot, and a closed walk through one such
 edge of each robot (or a shorter fair cycle) is replayed from a concrete state
-and written as the lasso certificate ``certify`` replays. Every certificate is re-checked by the
-independent certifier before it is reported.
+and written as the lasso certificate ``certify`` replays. Every certificate is
+re-checked by the independent certifier before it is reported.
 
 The answer states its volume: the starts, the model, the cuts, the states, and
 the depth to which it is complete ("every depth" when no new state was left).
