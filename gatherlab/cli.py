@@ -602,16 +602,13 @@ def _hunt_exhaustive(alg, ns, movement, sigma, frames, multiplicity, out_dir, as
     bad = [name for name, given in refused.items() if given]
     if bad:
         raise GatherlabError(f"{bad[0]} does not apply to --search exhaustive (it searches every schedule)")
-    if k is not None or k_fair is not None:
-        raise GatherlabError(f"{'--k' if k is not None else '--k-fair'} is not searched exhaustively yet (its "
-                             f"counters are not part of the state): use the random ASYNC hunt")
     if budget is not None and not 0 < budget < float("inf"):
         raise GatherlabError(f"--budget must be a finite number of seconds > 0, got {budget!r}")
     searches = [Exhaustive(alg, n, async_model=async_model, reads=reads, movement=movement,
                            sigma="1/64" if sigma is None else sigma, cuts=cuts, frames=frames,
                            multiplicity=multiplicity or "strong", visibility=visibility, crash=crash, starts=start_kind,
                            box=box, depth=depth, max_states=max_states, max_memory=max_memory,
-                           instants="ssync" if timing == "ssync" else None, force=force)
+                           instants="ssync" if timing == "ssync" else None, force=force, k=k, k_fair=k_fair)
                 for n in parse_ns(ns)]
     if jobs is None:
         jobs = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else (os.cpu_count() or 1)

@@ -22,7 +22,10 @@ looking at the same instant); computing (split models), the end of its Compute
 every occupied point of the path) — ending there where the model lets a move end
 (rigid: only at its destination; non-rigid: after σ), and, except where Moves are
 one event, also stopping there without ending (seen mid-path); with ``crash`` f,
-every correct robot may crash at any event while fewer than f have. With
+every correct robot may crash at any event while fewer than f have. Under
+``k`` (k-ASYNC) or ``k_fair`` (k-fair) each robot's counters are part of the
+state (:meth:`Model.advance`, as the certifier counts) and a Look they forbid is
+not an event. With
 ``instants`` ("ssync", "fsync") the transitions are SSYNC (FSYNC) instants of the
 same events instead: a non-empty set of robots (every correct robot) looks at one
 snapshot, then each moves once to a cut where it may end and ends its cycle.
@@ -56,7 +59,7 @@ from typing import Any
 from ..algorithms.base import Plugin, capabilities, check_detection, get_algorithm
 from ..claims.certify import Invalid
 from ..claims.certify_async import check_async
-from ..engine.asynchrony import AsyncState, Phase, compute, look, look_together, may_end, move, read_options
+from ..engine.asynchrony import AsyncState, KBound, Phase, compute, look, look_together, may_end, move, read_options
 from ..errors import GatherlabError
 from ..geometry.kernel import exact_str
 from ..inputs import parse_number
@@ -66,8 +69,9 @@ from ..policies.movement import sigma_lambda
 from ..policies.timing import Timing
 from .adversary import fraction_on, make_frame, palette
 from .against import claims_of
-from .async_hunt import COMPLETE, K, MAX_BITS, _bits, _certificate, _extended, _maxp, state_form, state_similarity
-from .canonical import state_key
+from .async_hunt import COMPLETE, K, MAX_BITS, _bits, _certificate, _extended, _maxp
+from .canonical import canonical, state_key
+from .similarity import compose, inverse
 from .hunt import MAX_JOBS, DaskPool, ProcessPool, check_executor
 from .systematic import grid_starts, parse_starts, starts_shape, starts_words
 
@@ -123,11 +127,13 @@ class Model:
     """The searched model: what :func:`successors` needs (picklable, for workers)."""
 
     def __init__(self, alg, n, timing: Timing, rigid: bool, cuts, frames: str, sigma, detection: str,
-                 visibility, crash: int | None, claims, invariants, instants: str | None = None):
+                 visibility, crash: int | None, claims, invariants, instants: str | None = None,
+                 k: int | None = None, k_fair: int | None = None):
         self.alg_name, self.n, self.timing, self.rigid, self.cuts = alg.name, n, timing, rigid, cuts
         self.instants = instants  # None: ASYNC events; "ssync" or "fsync": instants of events
         self.frames, self.sigma, self.detection, self.visibility, self.crash = frames, sigma, detection, visibility, crash
         self.claims, self.invariants = claims, invariants
+        self.k, self.k_fair = k, k_fair  # k-ASYNC, k-fair: their counters are part of the state
         self.palette = palette(frames)
         self.lights = capabilities(alg).palette
         self.invariant = capabilities(alg).frame_invariant
@@ -149,14 +155,64 @@ class Model:
             self._alg = get_algorithm(self.alg_name)
         return self._alg
 
-    def key(self, state: AsyncState, crashed) -> bytes:
+    def counted(self) -> bool:
+        return self.k is not None or self.k_fair is not None
+
+    def start_counts(self):
+        """The bounds' counters at the start (None under no bound)."""
+        if not self.counted():
+            return None
+        zero = ((0,) * self.n,) * self.n
+        return zero, zero
+
+    def may_look(self, kc, moving, r: int) -> bool:
+        """Whether robot r may Look under the bounds (the certifier's rule): no
+        robot q under way has seen k starts of r in its cycle, none k_fair Looks
+        of r since its own last Look."""
+        if kc is None:
+            return True
+        starts, since = kc
+        return not any(q != r and ((self.k is not None and moving[q] and starts[q][r] >= self.k)
+                                   or (self.k_fair is not None and since[q][r] >= self.k_fair))
+                       for q in range(self.n))
+
+    def advance(self, kc, before: AsyncState, rec):
+        """The counters after the event(s) ``rec`` from state ``before``: a Look by
+        r counts a start of r in the cycle of every robot under way and a Look of r
+        for every other robot, and clears r's own; a cycle's end (or a crash)
+        clears the row of the robot whose cycle it was (it counts nothing idle)."""
+        if kc is None:
+            return None
+        starts, since = [list(row) for row in kc[0]], [list(row) for row in kc[1]]
+        moving = [ph.moving for ph in before.robots]
+        n = self.n
+        for ev in _flat(rec):
+            looked = ev["looks"] if "looks" in ev else [ev["look"]] if "look" in ev else []
+            for r in looked:
+                for q in range(n):
+                    if q != r:
+                        starts[q][r] += moving[q]
+                        since[q][r] += 1
+                starts[r], since[r] = [0] * n, [0] * n
+                moving[r] = True
+            if ev.get("end") or "crash" in ev:
+                r = ev.get("move", ev.get("crash"))
+                moving[r] = False
+                starts[r] = [0] * n
+        if self.k is None:
+            starts = [[0] * n for _ in range(n)]
+        if self.k_fair is None:
+            since = [[0] * n for _ in range(n)]
+        return tuple(map(tuple, starts)), tuple(map(tuple, since))
+
+    def key(self, state: AsyncState, crashed, kc=None) -> bytes:
         """The state's key: its canonical form with every point labelled by its
         robot's name too (a similarity identifies two states only if it maps each
         robot onto itself, so that a cycle of the graph is a loop of the robots by
         name and its fairness can be read off its edges), hashed."""
-        pts, anonymous = _extended(state, crashed)
-        names = [i for i, ph in enumerate(state.robots) for _ in range(3 if ph.moving else 1)]
-        labels = [(i, *lab) for i, lab in zip(names, anonymous)]
+        pts, labels = _named(state, crashed)
+        if kc is not None:  # each robot's counters, by name
+            labels = [(*lab, kc[0][lab[0]], kc[1][lab[0]]) for lab in labels]
         if self.identify == "exact":
             return _digest((tuple(pts), tuple(labels)))
         if len(set(pts)) == 1:  # every robot on one point, nobody headed elsewhere: the labels are the state
@@ -212,14 +268,16 @@ class Model:
         shown = state.colours or ()
         return [{s: c for s, c in combo if c != shown[s]} for combo in itertools.product(*opts)] or [{}]
 
-    def successors(self, state: AsyncState, crashed: frozenset, kinds=None, every: bool = False):
+    def successors(self, state: AsyncState, crashed: frozenset, kinds=None, every: bool = False, kc=None):
         """Every (event record, new state, new crashed set, key, robots whose
-        cycle it ends) of the state, one per distinct new state (the first event,
-        in a fixed order, that reaches it; the robots are those of every event that
+        cycle it ends, kinds of its events, new counters) of the state with the
+        bounds' counters ``kc``, one per distinct new state (the first event, in a
+        fixed order, that reaches it; the robots are those of every event that
         reaches it), or with ``every`` one per event; ``kinds``: only events of
         these kinds (look, looks, compute, move, crash)."""
         kinds = kinds or ("look", "looks", "compute", "move", "crash")
-        c = _Collect(self, every)
+        c = _Collect(self, every, state, kc)
+        moving = [ph.moving for ph in state.robots]
         if self.instants:
             return self._instants(state, crashed, c)
         add = c.add
@@ -232,7 +290,7 @@ class Model:
                 continue
             ph = state.robots[r]
             if not ph.moving:
-                if "look" not in kinds and not joint:
+                if ("look" not in kinds and not joint) or not self.may_look(kc, moving, r):
                     continue
                 mine: dict = {}
                 for spec in self.palette:
@@ -265,6 +323,8 @@ class Model:
             idle = sorted(single)
             for size in range(2, len(idle) + 1):
                 for group in itertools.combinations(idle, size):
+                    if kc is not None and not self._may_look_together(kc, state, group):
+                        continue
                     for choice in itertools.product(*(single[r] for r in group)):
                         add(*_joint(state, group, choice), crashed)
         if self.crash and len(crashed) < self.crash and "crash" in kinds:  # any correct robot, at any event
@@ -277,6 +337,17 @@ class Model:
                                     + st.robots[r + 1:], st.colours)
                 add({"crash": r}, st, crashed | {r})
         return c.result()
+
+    def _may_look_together(self, kc, state: AsyncState, group) -> bool:
+        """Whether the robots of ``group`` may look at one instant under the
+        bounds: one after the other, as the certifier counts a joint Look."""
+        moving = [ph.moving for ph in state.robots]
+        for r in group:
+            if not self.may_look(kc, moving, r):
+                return False
+            kc = self.advance(kc, state, {"looks": [r]})
+            moving[r] = True
+        return True
 
     def _instants(self, state: AsyncState, crashed: frozenset, c: "_Collect") -> list:
         """Every SSYNC instant (FSYNC: of every correct robot) from a state between
@@ -330,6 +401,13 @@ class Model:
         return out
 
 
+def _named(state: AsyncState, crashed) -> tuple[list, list]:
+    """The state as points labelled with their robot's name too (the key's form)."""
+    pts, anonymous = _extended(state, crashed)
+    names = [i for i, ph in enumerate(state.robots) for _ in range(3 if ph.moving else 1)]
+    return pts, [(i, *lab) for i, lab in zip(names, anonymous)]
+
+
 def _joint(state: AsyncState, group, choice) -> tuple[dict, AsyncState]:
     """The record and the state of the robots of ``group`` looking at one snapshot,
     each with its (frame, phase, light) of ``choice``."""
@@ -345,19 +423,20 @@ def _joint(state: AsyncState, group, choice) -> tuple[dict, AsyncState]:
 class _Collect:
     """The successors of one state, by key (see :meth:`Model.successors`)."""
 
-    def __init__(self, model: Model, every: bool):
-        self.model, self.every = model, every
+    def __init__(self, model: Model, every: bool, before: AsyncState, kc=None):
+        self.model, self.every, self.before, self.kc = model, every, before, kc
         self.out: list[list] = []
         self.at: dict[bytes, int] = {}
 
     def add(self, rec, st: AsyncState, cr: frozenset) -> None:
-        k = self.model.key(st, cr)
+        kc = None if self.kc is None else self.model.advance(self.kc, self.before, rec)
+        k = self.model.key(st, cr, kc)
         ends = frozenset(e["move"] for e in _flat(rec) if "move" in e and e["end"])
         kinds = frozenset(next(iter(e)) for e in _flat(rec))
         j = self.at.get(k)
         if j is None or self.every:
             self.at.setdefault(k, len(self.out))
-            self.out.append([rec, st, cr, k, ends, kinds])
+            self.out.append([rec, st, cr, k, ends, kinds, kc])
         else:
             self.out[j][4] |= ends
             self.out[j][5] |= kinds
@@ -367,13 +446,13 @@ class _Collect:
 
 
 def expand(model: Model, items, deadline: float = math.inf) -> list:
-    """A worker's task: the successors of each (state, crashed) of ``items``, in
+    """A worker's task: the successors of each (state, crashed, counters) of ``items``, in
     order, until the wall deadline (an outer guard: a shorter list says it came)."""
     out = []
-    for st, cr in items:
+    for st, cr, kc in items:
         if time.time() > deadline:
             break
-        out.append(model.successors(st, cr))
+        out.append(model.successors(st, cr, kc=kc))
     return out
 
 
@@ -389,7 +468,8 @@ class Exhaustive:
                  multiplicity: str = "strong", visibility=None, crash: int | None = None, starts: str = "box",
                  box: int | None = None, depth: int | None = None, max_states: int = 200_000,
                  max_memory: float | None = None, mapper=None, chunk: int = 64, deadline: float = math.inf,
-                 until=(), instants: str | None = None, force: bool = False):
+                 until=(), instants: str | None = None, force: bool = False, k: int | None = None,
+                 k_fair: int | None = None):
         self.alg = get_algorithm(algorithm)
         if capabilities(self.alg).float_only:
             raise GatherlabError(f"{self.alg.name} runs in float arithmetic only, and the exhaustive search is exact")
@@ -429,6 +509,12 @@ class Exhaustive:
             raise GatherlabError(f"instants are ssync or fsync, got {instants!r}")
         if instants and (async_model != "lc-atomic" or reads != "atomic"):
             raise GatherlabError("--async-model and --reads are ASYNC models; SSYNC instants have their own")
+        KBound(2, k, k_fair)  # checks k and k_fair
+        if instants and (k is not None or k_fair is not None):
+            raise GatherlabError("--k and --k-fair bound ASYNC cycles; SSYNC instants have none to bound")
+        if crash is not None and (k is not None or k_fair is not None):
+            raise GatherlabError("--crash with --k or --k-fair is not searched (a crashed robot's cycle never "
+                                 "ends, which the bounds would have to wait for)")
         timing = Timing(async_model, reads)
         if reads != "atomic" and not capabilities(self.alg).luminous:
             raise GatherlabError(f"--reads {reads} are of lights, and {self.alg.name} has none")
@@ -438,7 +524,7 @@ class Exhaustive:
             ("connectivity",) if vis is not None and capabilities(self.alg).keeps_connectivity else ()) + tuple(
             inv.claim for inv in capabilities(self.alg).invariants)
         self.model = Model(self.alg, n, timing, rigid, self.cuts, frames, Fraction(sigma), multiplicity, vis, crash,
-                           claims, capabilities(self.alg).invariants, instants)
+                           claims, capabilities(self.alg).invariants, instants, k, k_fair)
         self.n, self.start_kind = n, starts
         parse_starts(starts)
         if box is not None and (isinstance(box, bool) or not isinstance(box, int) or not 1 <= box <= 6):
@@ -500,13 +586,14 @@ class Exhaustive:
             st = AsyncState.start(Configuration(tuple(pos)), colours)
             if st.config.is_gathered:
                 continue
-            k = m.key(st, frozenset())
+            kc0 = m.start_counts()
+            k = m.key(st, frozenset(), kc0)
             if k in self.index:
                 continue
             linked = m.visibility is not None and components(list(pos), m.visibility) == 1
             i = self._add(k, None, None, 0, len(self.roots), m.gathered(st, frozenset()))
             self.roots.append((label, pos, colours, linked))
-            frontier.append((i, st, frozenset()))
+            frontier.append((i, st, frozenset(), kc0))
         self.start_count = len(self.roots)
         for d in range(self.depth):
             if not frontier:
@@ -528,7 +615,7 @@ class Exhaustive:
                     complete = False
                     break
                 block = frontier[s:s + self.chunk * 4]
-                items = [(st, cr) for _, st, cr in block]
+                items = [(st, cr, kc) for _, st, cr, kc in block]
                 chunks = [items[j:j + self.chunk] for j in range(0, len(items), self.chunk)]
                 results = self.mapper(m, chunks, self.deadline) if self.mapper else [
                     expand(m, c, self.deadline) for c in chunks]
@@ -537,9 +624,9 @@ class Exhaustive:
                     self.stats["stopped"] = "the time budget was spent"
                     complete = False
                     block = block[:len(flat)]
-                for (i, st, _cr), succs in zip(block, flat):
+                for (i, st, _cr, _kc), succs in zip(block, flat):
                     linked = self.roots[self.root[i]][3]
-                    for rec, st2, cr2, k, ends, kinds in succs:
+                    for rec, st2, cr2, k, ends, kinds, kc2 in succs:
                         self.stats["transitions"] += 1
                         for claim in m.broken(st, rec, st2, cr2, linked):
                             self._safety(i, rec, claim)
@@ -549,7 +636,7 @@ class Exhaustive:
                         j = self.index.get(k)
                         if j is None:
                             j = self._add(k, i, rec, d + 1, self.root[i], m.gathered(st2, cr2))
-                            nxt.append((j, st2, cr2))
+                            nxt.append((j, st2, cr2, kc2))
                         self.edges[i].append(j)
                         self.ends[i].append(tuple(sorted(ends)) or None)
                         self.kinds[i].append(tuple(sorted(kinds)))
@@ -592,9 +679,9 @@ class Exhaustive:
             i = self.parent[i]
         return [e for rec in reversed(recs) for e in _flat(rec)]
 
-    def _start(self, root: int) -> tuple[AsyncState, frozenset]:
+    def _start(self, root: int) -> tuple[AsyncState, frozenset, Any]:
         _, pos, colours, _ = self.roots[root]
-        return AsyncState.start(Configuration(tuple(pos)), colours), frozenset()
+        return AsyncState.start(Configuration(tuple(pos)), colours), frozenset(), self.model.start_counts()
 
     def _apply(self, st: AsyncState, cr: frozenset, ev: dict) -> tuple[AsyncState, frozenset]:
         m = self.model
@@ -618,19 +705,22 @@ class Exhaustive:
             return compute(st, ev["compute"]), cr
         return move(st, ev["move"], Fraction(ev["to"]), ev["end"], m.sigma, K), cr
 
-    def concrete(self, i: int) -> tuple[list, AsyncState, frozenset]:
-        """The events from its start to state i, and the concrete state they reach."""
-        st, cr = self._start(self.root[i])
+    def concrete(self, i: int) -> tuple[list, AsyncState, frozenset, Any]:
+        """The events from its start to state i, and the concrete state (and the
+        bounds' counters) they reach."""
+        st, cr, kc = self._start(self.root[i])
         events = self.path(i)
         for ev in events:
+            kc = self.model.advance(kc, st, ev)
             st, cr = self._apply(st, cr, ev)
-        return events, st, cr
+        return events, st, cr, kc
 
     # -- certificates ------------------------------------------------------------------
     def ctx(self, root: int) -> dict:
         m = self.model
         label, pos, colours, _ = self.roots[root]
-        return dict(alg=self.alg, n=self.n, bounds={"k": None}, rigid=m.rigid, sigma=m.sigma, detection=m.detection,
+        return dict(alg=self.alg, n=self.n, bounds={"k": m.k, **({"k_fair": m.k_fair} if m.k_fair is not None
+                                                                 else {})}, rigid=m.rigid, sigma=m.sigma, detection=m.detection,
                     frames=m.frames, shape=label, start=list(pos), colours=colours, instants=bool(m.instants),
                     visibility=m.visibility, crash=m.crash, timing=m.timing, scheduler=None, options=None,
                     fault_model="crash")
@@ -643,7 +733,7 @@ class Exhaustive:
     def _safety(self, i: int, rec, claim: str) -> None:
         events = self.path(i) + _flat(rec)
         if self.model.instants and claim == "closure":  # an instant breaks it at its Looks, or at a move
-            _, st, cr = self.concrete(i)
+            _, st, cr, _ = self.concrete(i)
             for j, ev in enumerate(_flat(rec)):
                 st, cr = self._apply(st, cr, ev)
                 if not self.model.gathered(st, cr):
@@ -796,7 +886,7 @@ class Exhaustive:
                 self._cut_cycles(f"{j} of {len(comps)} components examined")
                 return
             self.stats["examined"] = j + 1
-            _, st, cr = self.concrete(comp[0])
+            _, st, cr, _ = self.concrete(comp[0])
             need = set(range(self.n)) - set(cr)
             if need <= set().union(*(set(e or ()) for _, _, e in self._internal(comp))):
                 fair.append((comp, need))
@@ -825,21 +915,20 @@ class Exhaustive:
         names for it (any event where None), as a certified lasso."""
         m = self.model
         v = walk[0]
-        stem, st, cr = self.concrete(v)
+        stem, st, cr, kc = self.concrete(v)
         start_state = st
         events = list(stem)
         L = len(events)
         for u, w, r in zip(walk, walk[1:], wants):
             want = self._key_of(w)
             kinds = self.kinds[u][self.edges[u].index(w)]
-            match = next((x for x in m.successors(st, cr, kinds, every=True)
+            match = next((x for x in m.successors(st, cr, kinds, every=True, kc=kc)
                           if x[3] == want and (r is None or r in x[4])), None)
             if match is None:
                 return None
-            rec, st, cr = match[0], match[1], match[2]
+            rec, st, cr, kc = match[0], match[1], match[2], match[6]
             events += _flat(rec)
-        fa, fb = state_form(start_state, cr), state_form(st, cr)
-        found = state_similarity(start_state, fa, st, fb, cr)
+        found = self._named_similarity(start_state, st, cr)
         if found is None:
             return None
         sim, perm = found
@@ -849,6 +938,16 @@ class Exhaustive:
         except (Invalid, GatherlabError):
             return None
         return cert
+
+    @staticmethod
+    def _named_similarity(a: AsyncState, b: AsyncState, crashed):
+        """``(similarity, identity)`` mapping state ``a`` onto ``b`` robot by robot
+        (the keys name the robots: the loop maps each onto itself, and so keeps
+        the bounds' counters), or None."""
+        fa, fb = [canonical(*_named(st, crashed)) for st in (a, b)]
+        if fa[0] != fb[0] or fa[1] is None or fb[1] is None:
+            return None
+        return compose(inverse(fb[1]), fa[1]), list(range(len(a.robots)))
 
     def _key_of(self, i: int) -> bytes:
         if not hasattr(self, "_keys"):
@@ -866,6 +965,7 @@ class Exhaustive:
                                                                            else c for c in self.cuts],
                 "frames": m.frames, "multiplicity": m.detection, "sigma": exact_str(m.sigma),
                 "visibility": None if m.visibility is None else exact_str(m.visibility), "crash": m.crash,
+                "k": m.k, "k_fair": m.k_fair,
                 "identified_up_to": m.identify, "depth": self.depth, "complete_depth": self.stats["complete_depth"],
                 "closed": self.stats["closed"], "states": len(self.parent), "transitions": self.stats["transitions"],
                 "memory_bytes": self.memory(), "components": self.stats["components"],
@@ -897,8 +997,10 @@ class Exhaustive:
             if v["unreplayed"] else "") + (
             f"; {v['too_large']} transition(s) not followed, their numbers past {MAX_BITS} bits"
             if v["too_large"] else "")
+        bounds = (f"{m.k}-ASYNC" if m.k is not None else "ASYNC") + (
+            f", {m.k_fair}-fair," if m.k_fair is not None else "")
         timing = f"{m.instants.upper()} instants (each robot's Look and Move in the instant)" if m.instants else \
-            f"ASYNC {m.timing.model}{reads}"
+            f"{bounds} {m.timing.model}{reads}"
         return (f"n = {self.n}: {starts}{lights} ({v['start_states']} start states); {timing}, "
                 f"{v['movement']} moves cut at {cuts_words(self.cuts)}, {m.frames} frames (every tie outcome)"
                 f"{extra}; {v['states']:,} states up to {m.identify if m.identify != 'exact' else 'equality'} (robots by name), "

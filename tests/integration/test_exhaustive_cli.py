@@ -53,7 +53,10 @@ def test_ssync_instants_of_the_event_core(capsys, tmp_path):
     (["--search", "exhaustive", "--reads", "safe"], "--reads applies to --timing async only"),
     (["--timing", "async", "--cuts", "1/2"], "--cuts applies to --search exhaustive"),
     (["--timing", "async", "--search", "exhaustive", "--cuts", "3/2"], "strictly between 0 and 1"),
-    (["--timing", "async", "--search", "exhaustive", "--k", "1"], "--k is not searched exhaustively yet"),
+    (["--timing", "async", "--search", "exhaustive", "--k", "0"], "k (k-ASYNC) must be a whole number >= 1"),
+    (["--timing", "ssync", "--search", "exhaustive", "--k", "1"], "--k and --k-fair bound ASYNC cycles"),
+    (["--timing", "async", "--search", "exhaustive", "--k", "1", "--crash", "1", "--n", "3"],
+     "--crash with --k or --k-fair is not searched"),
     (["--timing", "async", "--search", "exhaustive", "--episodes", "5"], "--episodes does not apply to --search "
                                                                          "exhaustive"),
     (["--timing", "async", "--search", "exhaustive", "--max-memory", "0"], "--max-memory must be a number"),

@@ -64,8 +64,8 @@ def test_a_key_is_a_function_of_the_state_s_value():
     e.run()
     m = e.model
     for i in range(0, len(e.parent), 7):
-        _, st, cr = e.concrete(i)
-        assert m.key(pickle.loads(pickle.dumps(st)), cr) == m.key(st, cr) == e._key_of(i)
+        _, st, cr, kc = e.concrete(i)
+        assert m.key(pickle.loads(pickle.dumps(st)), cr, kc) == m.key(st, cr, kc) == e._key_of(i)
 
 
 def test_one_point_states_keep_their_lights_and_phases():
@@ -96,3 +96,51 @@ def stay(view, kernel):
 
 stay.requires = "none"  # type: ignore[attr-defined]
 stay.frame_invariant = True  # type: ignore[attr-defined]
+
+
+def _replay_bounds(e, i, k=None, k_fair=None):
+    """Replays state i's path through the engine's own bounds (KBound): False at
+    the first Look they refuse (the robots of a joint Look one after the other, as
+    the certifier counts them)."""
+    from gatherlab.engine.asynchrony import KBound
+
+    kb = KBound(e.n, k, k_fair)
+    st, cr, _ = e._start(e.root[i])
+    for ev in e.path(i):
+        seq = st
+        for r in ev.get("looks", [ev["look"]] if "look" in ev else []):
+            if not kb.may_look(seq, r):
+                return False
+            kb.looked(seq, r)
+            frame = ev["frames"][str(r)] if "looks" in ev else ev["frame"]
+            seq = e._apply(seq, cr, {"look": r, "frame": frame})[0]  # r under way for the next one
+        st, cr = e._apply(st, cr, ev)
+    return True
+
+
+@pytest.mark.parametrize("bound", [{"k": 1}, {"k": 2}, {"k_fair": 1}])
+def test_k_bounded_searches_keep_the_engine_s_bounds_and_lose_only_what_they_refuse(bound):
+    """Every state of a k-ASYNC (k-fair) search is reached by events the engine's
+    KBound allows; the bounded search reaches no configuration the unbounded one
+    does not; and the bound refuses something (a Look the unbounded search takes)."""
+    free = Exhaustive("viglietta-2", 2, async_model="full", movement="rigid")
+    free.run()
+    e = Exhaustive("viglietta-2", 2, async_model="full", movement="rigid", **bound)
+    rep = e.run()
+    assert rep["volume"]["k"] == bound.get("k") and rep["volume"]["k_fair"] == bound.get("k_fair")
+    assert all(_replay_bounds(e, i, **bound) for i in range(len(e.parent)))
+    m, mf = e.model, free.model
+
+    def plain(search, i):
+        _, st, cr, _ = search.concrete(i)
+        return mf.key(st, cr)
+
+    assert {plain(e, i) for i in range(len(e.parent))} <= {plain(free, i) for i in range(len(free.parent))}
+    refused = 0
+    for i in range(len(e.parent)):
+        _, st, cr, kc = e.concrete(i)
+        allowed = {x[3] for x in m.successors(st, cr, kc=kc)}
+        refused += len(mf.successors(st, cr)) > len(allowed)
+    assert refused > 0
+    cert = rep["found"].get("non-gathering")
+    assert cert is not None and {key: cert["model"].get(key) for key in bound} == bound
