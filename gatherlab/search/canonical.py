@@ -31,23 +31,29 @@ from fractions import Fraction
 from .similarity import apply, cdiv, compose, inverse
 
 GATHERED = "gathered"
+#: the groups a form is taken up to: every similarity; the proper ones (no
+#: reflection: robots of one chirality); translations and positive scalings (one
+#: common frame, a global compass)
+GROUPS = ("similarity", "proper", "homothety")
 
 
-def canonical_form(positions, labels=None) -> tuple:
-    """The canonical form of ``positions`` (a sequence of exact ``(x, y)``)."""
-    return canonical(positions, labels)[0]
+def canonical_form(positions, labels=None, group: str = "similarity") -> tuple:
+    """The canonical form of ``positions`` (a sequence of exact ``(x, y)``) up to
+    the similarities of ``group``."""
+    return canonical(positions, labels, group)[0]
 
 
-def state_key(positions, labels, isometry: bool = False) -> tuple:
+def state_key(positions, labels, isometry: bool = False, group: str = "similarity") -> tuple:
     """The key of a search state: the canonical form of the robots labelled with
-    ``labels`` (the scheduler's state: idle counters or turns), up to similarity,
-    or up to isometry (the form and the squared distance of its unit point, which
-    fixes the scale) when ``isometry``."""
-    form, _, unit2 = _canonical(positions, labels, similarity=False)
+    ``labels`` (the scheduler's state: idle counters or turns), up to the
+    similarities of ``group``, or up to those that keep distances too (the form
+    and the squared distance of its unit point, which fixes the scale) when
+    ``isometry``."""
+    form, _, unit2 = _canonical(positions, labels, similarity=False, group=group)
     return (form, unit2) if isometry else form
 
 
-def canonical(positions, labels=None) -> tuple[tuple, tuple | None]:
+def canonical(positions, labels=None, group: str = "similarity") -> tuple[tuple, tuple | None]:
     """``(form, similarity)``: the form, and a similarity ``(z, reflect, w)`` (as in
     :mod:`gatherlab.search.similarity`) mapping the configuration onto it; a
     gathered configuration has the form ``("gathered", n)`` and no similarity.
@@ -55,13 +61,16 @@ def canonical(positions, labels=None) -> tuple[tuple, tuple | None]:
     With ``labels`` (one hashable, orderable value per robot) the form is that of
     the labelled configuration: each point carries the sorted labels of its
     robots instead of their count, and only similarities that keep every robot's
-    label map two configurations onto one form."""
-    form, sim, _ = _canonical(positions, labels)
+    label map two configurations onto one form. ``group`` (:data:`GROUPS`): the
+    similarities the form is taken up to, and the one returned is of."""
+    form, sim, _ = _canonical(positions, labels, group=group)
     return form, sim
 
 
-def _canonical(positions, labels, similarity: bool = True):
+def _canonical(positions, labels, similarity: bool = True, group: str = "similarity"):
     """(form, similarity or None when not asked for, squared unit distance)."""
+    if group not in GROUPS:
+        raise ValueError(f"group is one of {GROUPS}, got {group!r}")
     marks: dict = {}
     for i, (x, y) in enumerate(positions):
         if type(x) is not Fraction:
@@ -83,10 +92,20 @@ def _canonical(positions, labels, similarity: bool = True):
     cx = sum(px * k for px, _, k, _ in pts) // n
     cy = sum(py * k for _, py, k, _ in pts) // n
     vec = [(px - cx, py - cy, m) for px, py, _, m in pts]
+    if group == "homothety":  # the centroid to 0, the points over their gcd: no turn, no mirror
+        g = 0
+        for vx, vy, _ in vec:
+            g = math.gcd(g, vx, vy)
+        form_h = ("homothety", tuple(sorted((vx // g, vy // g, m) for vx, vy, m in vec)))
+        if not similarity:
+            return form_h, None, Fraction(g * g, scale * scale)
+        k = Fraction(scale, g)
+        c0 = (Fraction(cx, scale), Fraction(cy, scale))
+        return form_h, ((k, Fraction(0)), False, (-k * c0[0], -k * c0[1])), Fraction(g * g, scale * scale)
     far = max(vx * vx + vy * vy for vx, vy, _ in vec)
     best: tuple | None = None
     choice = None
-    for reflect in (False, True):
+    for reflect in ((False,) if group == "proper" else (False, True)):
         for ux, uy, _ in vec:
             if ux * ux + uy * uy != far:
                 continue
@@ -113,12 +132,12 @@ def _canonical(positions, labels, similarity: bool = True):
     return form_t, sim, Fraction(far, scale * scale)
 
 
-def labelled_similarity(a_positions, a_labels, b_positions, b_labels):
+def labelled_similarity(a_positions, a_labels, b_positions, b_labels, group: str = "similarity"):
     """``(similarity, permutation)`` mapping robot i of ``a`` onto robot
-    ``permutation[i]`` of ``b`` with the same label, or None when the labelled
-    configurations are not similar (or are gathered)."""
-    fa, sa = canonical(a_positions, a_labels)
-    fb, sb = canonical(b_positions, b_labels)
+    ``permutation[i]`` of ``b`` with the same label, the similarity of ``group``,
+    or None when the labelled configurations are not so similar (or are gathered)."""
+    fa, sa = canonical(a_positions, a_labels, group)
+    fb, sb = canonical(b_positions, b_labels, group)
     if fa != fb or sa is None or sb is None:
         return None
     sim = compose(inverse(sb), sa)

@@ -164,16 +164,36 @@ def starts_shape(kind: str, box: int) -> str:
     return f"circle x^2 + y^2 = {r2} and centre" if r2 is not None else f"grid [-{box}, {box}]^2"
 
 
-IDENTIFY = ("similarity", "isometry", "exact")
+#: how states are identified: (the group of canonical forms, whether the scale is kept) of each way
+IDENTIFY = {"similarity": ("similarity", False), "isometry": ("similarity", True),
+            "proper similarity": ("proper", False), "proper isometry": ("proper", True),
+            "homothety": ("homothety", False), "translation": ("homothety", True), "exact": (None, False)}
+
+
+def identification(frames: str, scaled: bool, invariant: bool = True) -> str:
+    """How a search identifies states under a frame policy: disoriented robots
+    (random frames) up to every similarity, robots of one chirality up to the
+    proper ones (a mirror image breaks its ties the other way), robots of one
+    global frame up to translations and scalings (a turned one breaks them
+    otherwise); ``scaled`` (σ fixes a scale) keeps distances too; an algorithm
+    that does not declare frame_invariant is not identified at all."""
+    if not invariant:
+        return "exact"
+    if frames == "global":
+        return "translation" if scaled else "homothety"
+    if frames == "chirality":
+        return "proper isometry" if scaled else "proper similarity"
+    return "isometry" if scaled else "similarity"
 
 
 def identity_key(positions, labels, identify: str) -> tuple:
-    """The key two states share when the search identifies them: up to
-    similarity, up to isometry, or (``exact``) only when their labelled positions
-    are the same multiset."""
-    if identify == "exact":
+    """The key two states share when the search identifies them (:data:`IDENTIFY`):
+    up to a group of similarities, or (``exact``) only when their labelled
+    positions are the same multiset."""
+    group, scaled = IDENTIFY[identify]
+    if group is None:
         return tuple(sorted(zip(positions, labels))) if labels is not None else tuple(sorted(positions))
-    return state_key(positions, labels, isometry=identify == "isometry")
+    return state_key(positions, labels, isometry=scaled, group=group)
 
 
 def grid_starts(n: int, box: int, kind: str = "box", identify: str = "similarity",
@@ -292,7 +312,8 @@ class Expander:
         # states (and starts) are identified up to similarity when every move is
         # whole, up to isometry when σ fixes a scale, and not at all for an
         # algorithm that does not declare itself frame-invariant
-        self.identify = "exact" if not self.invariant else "isometry" if adv.stops == "all" else "similarity"
+        # (and, under chirality or a global frame, only by the similarities that keep it: identification)
+        self.identify = identification(adv.frames, adv.stops == "all", self.invariant)
 
     def key(self, positions, labels) -> tuple:
         if len(set(positions)) == 1:
@@ -632,7 +653,8 @@ class Systematic:
         else:
             return None
         if self.ex.invariant:
-            found = labelled_similarity(g.positions[v], g.labels[v], positions, labels)
+            found = labelled_similarity(g.positions[v], g.labels[v], positions, labels,
+                                        IDENTIFY[self.ex.identify][0] or "similarity")
         else:
             found = ((Fraction(1), Fraction(0)), False, (Fraction(0), Fraction(0))), list(range(self.n))
         if found is None:
@@ -683,6 +705,10 @@ class Systematic:
         found = ", ".join(f"{c} ({len(cert['steps'])} instants)" for c, cert in sorted(self.found.items()))
         extra = f", the starts of {self.extra} certificate(s) first" if getattr(self, "extra", 0) else ""
         up_to = {"similarity": "up to similarity", "isometry": "up to isometry (σ fixes a scale)",
+                 "proper similarity": "up to proper similarity (common chirality: no mirror)",
+                 "proper isometry": "up to proper isometry (common chirality: no mirror; σ fixes a scale)",
+                 "homothety": "up to translation and scale (a global frame: no turn, no mirror)",
+                 "translation": "up to translation (a global frame: no turn, no mirror; σ fixes a scale)",
                  "exact": "(not identified: the algorithm does not declare frame_invariant)"
                  }[self.ex.identify]
         return (f"n = {self.n}: {starts_words(self.start_kind, self.box)} {up_to} "

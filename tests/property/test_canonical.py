@@ -52,3 +52,49 @@ def test_the_similarity_maps_the_configuration_onto_its_form(config):
     den, numerators = form  # the normalised points over their least common denominator
     points = tuple(sorted((Fraction(a, den), Fraction(b, den), k) for a, b, k in numerators))
     assert tuple(sorted((x, y, k) for (x, y), k in merged.items())) == points
+
+
+def _in_group(sim, group) -> bool:
+    (a, b), reflect, _ = sim
+    if group == "proper":
+        return not reflect
+    if group == "homothety":
+        return not reflect and b == 0 and a > 0
+    return True
+
+
+@settings(max_examples=300, deadline=None)
+@given(configurations(min_size=2, max_size=6), similarities, st.sampled_from(["proper", "homothety"]),
+       st.randoms(use_true_random=False))
+def test_a_form_of_a_smaller_group_is_kept_exactly_by_that_group(config, sim, group, rng):
+    """Up to proper similarities (common chirality) or to homotheties (a global
+    compass): an image by a similarity of the group has the same form; an image
+    by another has the same form only if some similarity of the group maps the
+    configuration onto it (the configuration's own symmetry)."""
+    image = [apply(sim, p) for p in config]
+    rng.shuffle(image)
+    same = canonical_form(image, group=group) == canonical_form(config, group=group)
+    if _in_group(sim, group):
+        assert same
+    if len(set(config)) > 1:
+        found = canonical(config, group=group)[1], canonical(image, group=group)[1]
+        assert found[0] is not None and _in_group(found[0], group) and _in_group(found[1], group)
+        from gatherlab.search.canonical import labelled_similarity
+
+        mapped = labelled_similarity(config, [0] * len(config), image, [0] * len(image), group)
+        assert (mapped is not None) == same
+        if mapped is not None:
+            s, perm = mapped
+            assert _in_group(s, group) and all(apply(s, p) == image[perm[i]] for i, p in enumerate(config))
+
+
+def test_a_mirror_image_and_a_turn_are_other_classes_in_the_smaller_groups():
+    tri = [(Fraction(0), Fraction(0)), (Fraction(3), Fraction(0)), (Fraction(1), Fraction(2))]
+    mirror = [(x, -y) for x, y in tri]
+    turned = [(-y, x) for x, y in tri]
+    assert canonical_form(mirror) == canonical_form(tri) == canonical_form(turned)
+    assert canonical_form(mirror, group="proper") != canonical_form(tri, group="proper")
+    assert canonical_form(turned, group="proper") == canonical_form(tri, group="proper")
+    assert canonical_form(turned, group="homothety") != canonical_form(tri, group="homothety")
+    moved = [(2 * x + 7, 2 * y - 1) for x, y in tri]
+    assert canonical_form(moved, group="homothety") == canonical_form(tri, group="homothety")

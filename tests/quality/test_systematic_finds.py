@@ -98,7 +98,10 @@ def test_the_paper_s_weakest_breaking_model(tmp_path):
         for n, v in by.items():
             assert json.loads(open(v["certificate"]).read()) == json.loads(open(one["lattice"][c][n]["certificate"]).read())
     first = rep["lattice"]["theorem"]["3"]
-    assert first["model"] == "round-robin, rigid moves, global frames, strong multiplicity"
+    # (under one global frame the loop would have to turn the frame: states are identified up to translation
+    # and scale there, and the first model with a loop is common chirality's)
+    assert first["model"] == "round-robin, rigid moves, common chirality, strong multiplicity"
+    assert json.loads(open(first["certificate"]).read())["similarity"]["reflect"] is False
     cert = json.loads(open(first["certificate"]).read())
     assert check(cert).startswith("valid") and cert["model"]["scheduler"] == "round-robin"
     # FSYNC: every model point before it was searched and found nothing
