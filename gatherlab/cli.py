@@ -43,7 +43,7 @@ from .policies.schedulers import SCHEDULERS
 from .policies.timing import ASYNC_MODELS
 from .search import Hunt, format_report
 from .search.against import against_file
-from .search.compare import Compare, markdown
+from .search.compare import ASYNC_NS, VISIBILITY_NS, Compare, markdown
 from .search.async_hunt import AsyncHunt
 from .search.exhaustive import Exhaustive, run_exhaustive
 from .search.hunt import Interrupted, parse_ns
@@ -770,11 +770,17 @@ def check_scheduler_cmd(name):
 @click.option("--frames", default="global,chirality,random", show_default=True, help="The lattice's frames kept.")
 @click.option("--multiplicities", default="strong,weak", show_default=True,
               help="The lattice's multiplicity detections kept (weak only where an algorithm allows it).")
+@click.option("--async-n", default=ASYNC_NS, show_default=True,
+              help="Robot counts of the ASYNC rungs' random episodes (beyond the exhaustive search of --systematic-n).")
+@click.option("--visibility-n", default=VISIBILITY_NS, show_default=True,
+              help="Robot counts of the limited-visibility models' random episodes (float runs).")
 @click.option("--seed", type=INT, default=0, show_default=True)
+@click.option("--jobs", type=INT, default=1, show_default=True,
+              help="Worker processes, one cell each (the table is the same with any number).")
 @click.option("--out", "out_dir", default="verdicts", show_default=True,
               help="Folder for verdicts.md, verdicts.json and the certificates (in verdicts/).")
 def compare_cmd(algorithms, ns, systematic_n, runs, max_states, max_instants, schedulers, movements, frames,
-                multiplicities, seed, out_dir):
+                multiplicities, async_n, visibility_n, seed, jobs, out_dir):
     """The verdict table: every algorithm in every model of the hunt's lattice
     (systematic search, random batches, certificates replayed against the others);
     writes OUT/verdicts.md and OUT/verdicts.json."""
@@ -784,13 +790,14 @@ def compare_cmd(algorithms, ns, systematic_n, runs, max_states, max_instants, sc
     cmp = Compare(algorithms, ns, systematic_ns=systematic_n, runs=runs, max_states=max_states,
                   max_instants=max_instants, schedulers=split(schedulers), movements=split(movements),
                   frames=split(frames), multiplicities=split(multiplicities), out=out_dir, seed=seed,
-                  progress=lambda line: click.echo(line, err=True))
+                  progress=lambda line: click.echo(line, err=True), async_ns=async_n, visibility_ns=visibility_n,
+                  jobs=jobs)
     rep = cmp.run()
     out = Path(out_dir)
     command = (f"gatherlab compare --algorithms {algorithms} --n {ns} --systematic-n {systematic_n} --runs {runs} "
                f"--max-states {max_states} --max-instants {max_instants} --schedulers {schedulers} "
-               f"--movements {movements} --frames {frames} --multiplicities {multiplicities} --seed {seed} "
-               f"--out {out_dir}")
+               f"--movements {movements} --frames {frames} --multiplicities {multiplicities} --async-n {async_n} "
+               f"--visibility-n {visibility_n} --seed {seed} --jobs {jobs} --out {out_dir}")
     (out / "verdicts.json").write_text(json.dumps(rep, indent=1) + "\n")
     (out / "verdicts.md").write_text(markdown(rep, command))
     click.echo(f"wrote {out / 'verdicts.md'} and {out / 'verdicts.json'} ({len(rep['rows'])} cells)")

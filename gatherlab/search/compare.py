@@ -50,7 +50,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..algorithms.base import capabilities, get_algorithm
+from ..algorithms.base import Plugin, capabilities, get_algorithm
 from ..claims.certificate import form
 from ..errors import GatherlabError
 from ..experiments.run import run as run_spec
@@ -59,7 +59,8 @@ from ..geometry.kernel import exact_str
 from ..model.visibility import bottleneck2, sqrt_up
 from .against import against
 from .async_hunt import AsyncHunt
-from .hunt import lattice_models, model_name, parse_ns
+from .exhaustive import Exhaustive
+from .hunt import MAX_JOBS, ProcessPool, lattice_models, model_name, parse_ns
 from .starts import SHAPES, hunt_start
 from .systematic import Adversary, Systematic, default_depth
 
@@ -97,6 +98,8 @@ VISIBILITY = Fraction(1)  # V of the visibility models
 VISIBILITY_MODELS = [("ssync", "rigid", "random", "strong"), ("ssync", "non-rigid", "random", "strong"),
                      ("async", "non-rigid", "random", "strong")]
 FLOAT_RUNS = 100  # per n: the float search of an algorithm the hunt cannot take
+VISIBILITY_NS = "3-6"  # the visibility models' random volume: the hunt's episodes (float runs) for these n
+ASYNC_NS = "3-7"  # the ASYNC rungs' random volume: the ASYNC hunt's episodes for these n
 
 
 #: luminous robots (two, for Viglietta's): SSYNC as instants of events, then the ASYNC rungs, rigid and not
@@ -127,7 +130,8 @@ class Compare:
     def __init__(self, algorithms, ns="3-11", *, systematic_ns="3", runs=10, max_states=3000, depth=None,
                  partial_depth=1, max_instants=2000, schedulers=("fsync", "round-robin", "ssync", "1-async", "async"),
                  movements=("rigid", "non-rigid"), frames=("global", "chirality", "random"),
-                 multiplicities=("strong", "weak"), out=None, passes=10, seed=0, progress=None):
+                 multiplicities=("strong", "weak"), out=None, passes=10, seed=0, progress=None,
+                 async_ns=ASYNC_NS, visibility_ns=VISIBILITY_NS, jobs: int = 1):
         names = [a for a in (algorithms.split(",") if isinstance(algorithms, str) else algorithms) if a]
         if len(names) < 1:
             raise GatherlabError("--algorithms names at least one algorithm")
@@ -139,6 +143,7 @@ class Compare:
             self.systematic_ns = parse_ns(systematic_ns)
         except GatherlabError as e:
             raise GatherlabError(str(e).replace("--n", "--systematic-n", 1)) from None
+        self.async_ns, self.visibility_ns = parse_ns(async_ns), parse_ns(visibility_ns)
         if any(n % 2 == 0 for n in self.systematic_ns):
             raise GatherlabError(f"--systematic-n takes odd robot counts (for even n the bivalent start defeats "
                                  f"every algorithm), got {systematic_ns!r}")
@@ -177,6 +182,22 @@ class Compare:
                 raise GatherlabError(f"--out: cannot write to folder {self.out}: {e.strerror or e}") from None
         self.seed = seed
         self.progress = progress
+        if isinstance(jobs, bool) or not isinstance(jobs, int) or not 1 <= jobs <= MAX_JOBS:
+            raise GatherlabError(f"--jobs must be an integer in [1, {MAX_JOBS}], got {jobs!r}")
+        self.jobs = jobs
+
+    def __getstate__(self):
+        d = dict(self.__dict__)
+        d["progress"] = None  # (a callback of the main process)
+        return d
+
+    def cell(self, alg, model) -> tuple[dict, dict | None]:
+        """One cell's searches and random batch (a pure function of the cell and the seed)."""
+        if isinstance(alg, str):
+            alg = get_algorithm(alg)
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            return self.systematic(alg, model), (self.batch(alg, model) if self.runs else None)
 
     def models(self, alg) -> list[tuple]:
         f = self.filters
@@ -188,9 +209,10 @@ class Compare:
 
     def float_search(self, alg, model) -> dict:
         """Limited visibility, float only: runs from the hunt's start shapes scaled
-        to a connected visibility graph, connectivity watched."""
+        to a connected visibility graph, connectivity watched, for every n of the
+        visibility models' range."""
         searches, found = [], {}
-        for n in self.systematic_ns:
+        for n in self.visibility_ns:
             broken = 0
             for k in range(FLOAT_RUNS):
                 rng = np.random.default_rng(np.random.SeedSequence(self.seed, spawn_key=(n, k)))
@@ -215,23 +237,58 @@ class Compare:
             words = (f"n = {n}: {FLOAT_RUNS} float runs from the hunt's start shapes scaled to a connected "
                      f"visibility graph (V = {VISIBILITY}), {model[1]} moves, random frames: connectivity "
                      + (f"broken in {broken}" if broken else "never broken (nothing is claimed beyond these runs)"))
-            searches.append({"words": words, "depth": 1, "short": f"n = {n}: {FLOAT_RUNS} float runs"})
+            searches.append({"words": words, "depth": 1, "short": f"n = {n}: {FLOAT_RUNS} float runs",
+                             "runs": FLOAT_RUNS})
+        return {"searches": searches, "found": found}
+
+    def exhaustive(self, alg, model) -> dict:
+        """The exhaustive search of the event model (n = 2 for luminous robots,
+        else each n of ``systematic_ns``): every start of the default box, every
+        event order of the rung (k-ASYNC for 1-ASYNC; SSYNC instants as events
+        for the luminous and visibility models' SSYNC), the default cuts, at most
+        ``max_states`` states."""
+        k = ASYNC_RUNGS.get(model[0])
+        split = SPLIT_RUNGS.get(model[0])
+        searches, found = [], {}
+        for n in ([2] if _lit(alg) else self.systematic_ns):
+            e = Exhaustive(alg, n, async_model=split or "lc-atomic", movement=model[1], k=k,
+                           instants="ssync" if model[0] == "ssync" else None,
+                           visibility=VISIBILITY if _sees(alg) else None, max_states=self.max_states,
+                           until={"closure", "cas1", "connectivity"})
+            rep = e.run()
+            v = rep["volume"]
+            reach = "every depth" if v["closed"] else f"depth {v['complete_depth']}"
+            kind = "every SSYNC instant" if model[0] == "ssync" else "every event order"
+            searches.append({"words": rep["words"], "depth": v["complete_depth"], "short": f"n = {n}, {kind}: "
+                             f"{v['start_states']} starts, {reach}, {v['states']:,} states", "states": v["states"]})
+            for claim, cert in sorted(rep["found"].items()):
+                found.setdefault(claim, cert)
+            if found:
+                break
         return {"searches": searches, "found": found}
 
     def async_search(self, alg, model) -> dict:
-        """An ASYNC rung: the ASYNC hunt's random episodes for each odd n searched
-        (for luminous robots: for two robots, and SSYNC too, as instants; with
-        limited visibility, with V)."""
+        """An ASYNC rung (and the luminous and visibility models): the exhaustive
+        search of the small n (:meth:`exhaustive`), then, if it found nothing, the
+        ASYNC hunt's random episodes for each n of the rung's random range (two
+        robots for luminous ones, ``visibility_ns`` with limited visibility,
+        ``async_ns`` otherwise); a float-only algorithm of limited visibility, by
+        float runs (:meth:`float_search`)."""
         if _sees(alg) and capabilities(alg).float_only:
             return self.float_search(alg, model)
+        ex = self.exhaustive(alg, model)
+        if ex["found"]:
+            return ex
         k = ASYNC_RUNGS.get(model[0])
         split = SPLIT_RUNGS.get(model[0])
-        rep = AsyncHunt(alg, [2] if _lit(alg) else self.systematic_ns, episodes=SPLIT_EPISODES if split else
+        ns = [2] if _lit(alg) else self.visibility_ns if _sees(alg) else self.async_ns
+        rep = AsyncHunt(alg, ns, episodes=SPLIT_EPISODES if split else
                         ASYNC_EPISODES, seed=self.seed, k=k, movement=model[1], instants=model[0] == "ssync",
                         visibility=VISIBILITY if _sees(alg) else None, async_model=split or "lc-atomic").run()
         kind = "SSYNC episodes (instants as events)" if model[0] == "ssync" else "ASYNC episodes"
-        searches = [{"words": w, "depth": 1, "short": f"n = {v['n']}: {v['episodes']} {kind}, "
-                     f"{v['events']:,} events"} for w, v in zip(rep["words"], rep["volume"])]
+        searches = ex["searches"] + [{"words": w, "depth": 1, "short": f"n = {v['n']}: {v['episodes']} {kind}, "
+                                      f"{v['events']:,} events", "episodes": v["episodes"]}
+                                     for w, v in zip(rep["words"], rep["volume"])]
         found: dict = {}
         for cert in rep["found"].values():
             found.setdefault(cert["claim"], cert)
@@ -258,7 +315,8 @@ class Compare:
                          + ("" if v["complete_depth"] == v["depth"] else f" of {v['depth']}"))
                 kind = "whole moves" if stops == "full" else "every stop"
                 searches.append({"words": rep["words"], "depth": v["complete_depth"], "short": f"n = {n}, {kind}: "
-                                 f"{v['start_classes']} starts, {reach}, {v['states']:,} states"})
+                                 f"{v['start_classes']} starts, {reach}, {v['states']:,} states",
+                                 "states": v["states"]})
                 for claim in ("closure", "non-gathering"):
                     if claim in rep["found"] and claim not in found:
                         found[claim] = rep["found"][claim]
@@ -306,12 +364,13 @@ class Compare:
         cert_dir = self.out / "verdicts" if self.out else None
         if cert_dir:
             cert_dir.mkdir(parents=True, exist_ok=True)
-        for alg in self.algs:
-            for model in self.models(alg):
-                with warnings.catch_warnings():
-                    warnings.simplefilter("ignore")
-                    sy = self.systematic(alg, model)
-                    ba = self.batch(alg, model) if self.runs else None
+        cells = [(alg, model) for alg in self.algs for model in self.models(alg)]
+        pool = ProcessPool(self.jobs) if self.jobs > 1 and not any(isinstance(a, Plugin) for a in self.algs) \
+            else None
+        try:  # every cell anywhere, the rows in order: the same table with any --jobs
+            futures = [pool.submit(_work, self, alg.name, model) for alg, model in cells] if pool else None
+            for c, (alg, model) in enumerate(cells):
+                sy, ba = futures[c].result() if futures else self.cell(alg, model)
                 row = {"algorithm": alg.name, "model": _name(model, alg), "tag": _tag(model),
                        "searches": sy["searches"], "batch": ba}
                 closure, loop = sy["found"].get("closure"), sy["found"].get("non-gathering")
@@ -337,8 +396,12 @@ class Compare:
                 rows.append(row)
                 if self.progress:
                     self.progress(f"{alg.name}, {row['model']}: {row['verdict']}")
+        finally:
+            if pool is not None:
+                pool.close()
         replays = self.replays(certs)
         return {"algorithms": [a.name for a in self.algs], "ns": self.ns, "systematic_ns": self.systematic_ns,
+                "async_ns": self.async_ns, "visibility_ns": self.visibility_ns,
                 "runs_per_n": self.runs, "max_states": self.max_states, "max_instants": self.max_instants,
                 "passes": self.passes,
                 "seed": self.seed, "rows": rows, "replays": replays, "seconds": round(time.monotonic() - t0, 1)}
@@ -357,6 +420,11 @@ class Compare:
         return out
 
 
+def _work(cmp: Compare, alg: str, model) -> tuple:
+    """A worker's task: one cell (:meth:`Compare.cell`)."""
+    return cmp.cell(alg, model)
+
+
 #: the verdicts of a cell without a finding
 NOTHING_FOUND = ("gathers on everything tried", "not searched beyond the starts",
                  "keeps connectivity on everything tried")
@@ -373,6 +441,23 @@ def _cell(row) -> str:
     return f"{row['verdict']}{broken}: [certificate]({row['certificate']})"
 
 
+def _searched(rows) -> str:
+    """The volume behind a "survives": states, episodes and runs of every model."""
+    total = {k: sum(s.get(k, 0) for r in rows for s in r["searches"]) for k in ("states", "episodes", "runs")}
+    batch = sum((r["batch"] or {}).get("runs", 0) for r in rows)
+    parts = [f"{total['states']:,} states searched exhaustively" if total["states"] else "",
+             f"{total['episodes']:,} random episodes" if total["episodes"] else "",
+             f"{total['runs'] + batch:,} random runs" if total["runs"] + batch else ""]
+    return f"{len(rows)} models: " + ", ".join(p for p in parts if p) + "; each model's volume below"
+
+
+def _range(ns) -> str:
+    if not ns:
+        return "(none)"
+    return f"{ns[0]}..{ns[-1]}" if list(ns) == list(range(ns[0], ns[-1] + 1)) and len(ns) > 1 else \
+        ", ".join(map(str, ns))
+
+
 def markdown(rep: dict, command: str) -> str:
     """``docs/verdicts.md`` from a :meth:`Compare.run` report."""
     algs = rep["algorithms"]
@@ -383,19 +468,26 @@ def markdown(rep: dict, command: str) -> str:
              f"{', '.join(map(str, rep['systematic_ns'])) or '(none)'} (every start of the default box up to similarity, "
              "every fair activation set, every tie outcome, whole moves to the default depth and, for non-rigid "
              f"models, every stop kind to depth 1; at most {rep['max_states']:,} states per search; each search's "
-             f"volume in the JSON), and {rep['runs_per_n']} random executions for each n of "
+             f"volume in the JSON; states identified up to similarity with any frames, up to proper similarity "
+             f"under common chirality, up to translation and scale under a global frame), and "
+             f"{rep['runs_per_n']} random executions for each n of "
              f"{rep['ns'][0]}..{rep['ns'][-1]} (random starts in the unit disk, at most {rep['max_instants']} "
              "instants each). Beyond SSYNC, two ASYNC rungs (1-ASYNC, then ASYNC: non-rigid moves, any frames): "
-             f"the ASYNC hunt's {ASYNC_EPISODES} random episodes for each n searched (closure and loops up to "
-             "similarity of the whole state watched, and Algorithm 1's Lemma cas1 for it and the algorithms on its "
-             "rules), and the random executions with "
+             "the exhaustive search of the event model for each n searched systematically (every start of the "
+             "default box, every event order, lc-atomic, moves cut at {σ, 1/2, whole}, at most "
+             f"{rep['max_states']:,} states; closure, loops as fair cycles of the state graph, and Algorithm 1's "
+             "Lemma cas1 for it and the algorithms on its rules), then, when it found nothing, "
+             f"the ASYNC hunt's {ASYNC_EPISODES} random episodes for each n of "
+             f"{_range(rep.get('async_ns'))}, and the random executions with "
              "the random ASYNC scheduler, at most 100 n events each. Luminous robots have models of their own "
-             "(two robots, SSYNC as instants, 1-ASYNC, ASYNC, rigid and non-rigid, random initial lights: the "
-             f"ASYNC hunt's episodes; and ASYNC with the Compute's end split from the Look, the literature's "
-             f"ASYNC, spin-light's full model: {SPLIT_EPISODES} episodes), and so do algorithms of limited "
-             "visibility (V = 1; SSYNC as instants, rigid and non-rigid, and ASYNC, non-rigid: the hunt's "
-             "episodes with V for an exact algorithm, "
-             f"{FLOAT_RUNS} float runs per n from the hunt's start shapes scaled to a connected visibility graph, "
+             "(two robots, SSYNC as instants, 1-ASYNC, ASYNC, rigid and non-rigid, every assignment of lights "
+             "at the start: the exhaustive search, then the ASYNC hunt's episodes; and ASYNC with the Compute's "
+             f"end split from the Look, the literature's ASYNC, spin-light's full model: {SPLIT_EPISODES} episodes), "
+             "and so do algorithms of limited visibility (V = 1; SSYNC as instants, rigid and non-rigid, and "
+             "ASYNC, non-rigid: the exhaustive search of n = 3 then the hunt's episodes with V for each n of "
+             f"{_range(rep.get('visibility_ns'))} for an exact algorithm, "
+             f"{FLOAT_RUNS} float runs per n of {_range(rep.get('visibility_ns'))} from the hunt's start shapes "
+             "scaled to a connected visibility graph, "
              "connectivity watched, for a float-only one). \"gathers on everything tried\" and \"keeps "
              "connectivity on everything tried\" claim nothing beyond that volume.", "",
              "## Headline: the weakest model that defeats each algorithm", "",
@@ -409,7 +501,8 @@ def markdown(rep: dict, command: str) -> str:
         elif not rows:
             lines.append(f"| `{a}` | no model of the lattice kept | — | 0 of 0 |")
         else:
-            lines.append(f"| `{a}` | none: survives everything tried | — | {len(rows)} of {len(rows)} |")
+            lines.append(f"| `{a}` | none: survives everything tried ({_searched(rows)}) | — | "
+                         f"{len(rows)} of {len(rows)} |")
     for a in algs:
         lines += ["", f"## `{a}`", "",
                   "| model | verdict | random runs: gathered / runs | median instants | median epochs |",

@@ -20,7 +20,7 @@ def run(capsys):
 def test_the_verdict_table(run, tmp_path):
     out = tmp_path / "v"
     code, text = run("compare", "--algorithms", "dieudonne-petit,gather-r2", "--n", "3", "--runs", "2",
-                     "--schedulers", "round-robin", "--movements", "rigid", "--frames", "global",
+                     "--schedulers", "round-robin", "--movements", "rigid", "--frames", "chirality",
                      "--multiplicities", "strong", "--out", str(out))
     assert code == 0, text
     rep = json.loads((out / "verdicts.json").read_text())
@@ -36,7 +36,8 @@ def test_the_verdict_table(run, tmp_path):
     (replay,) = rep["replays"]
     assert replay["against"] == "gather-r2-v1" and replay["outcome"] == "gathers"
     md = (out / "verdicts.md").read_text()
-    assert "| `gather-r2-v1` | none: survives everything tried |" in md
+    assert "| `gather-r2-v1` | none: survives everything tried (1 models: " in md
+    assert f"{cells['gather-r2-v1']['searches'][0]['states']:,} states searched exhaustively" in md
     assert "gatherlab compare --algorithms dieudonne-petit,gather-r2" in md
 
 
@@ -45,10 +46,13 @@ def test_the_async_rungs(run, tmp_path):
 
     out = tmp_path / "a"
     code, text = run("compare", "--algorithms", "dieudonne-petit", "--n", "3", "--runs", "1", "--schedulers",
-                     "1-async", "--seed", "1", "--out", str(out))
+                     "1-async", "--async-n", "3", "--max-states", "400", "--seed", "1", "--out", str(out))
     assert code == 0, text
     (row,) = json.loads((out / "verdicts.json").read_text())["rows"]
     assert row["model"] == "1-ASYNC, non-rigid moves, any frames, strong multiplicity"
+    # the exhaustive search of the rung first (its volume stated), then the hunt's episodes
+    assert row["searches"][0]["words"].startswith("n = 3: every start") and "1-ASYNC lc-atomic" in \
+        row["searches"][0]["words"] and row["searches"][0]["states"] >= 400
     assert row["verdict"] == "fails" and row["broken"] == "Lemma cas1"
     assert check_async(json.loads((out / row["certificate"]).read_text())).startswith("valid")
     assert "fails (Lemma cas1): [certificate]" in (out / "verdicts.md").read_text()
@@ -117,7 +121,7 @@ def test_the_verdict_table_takes_limited_visibility(tmp_path):
     from gatherlab.claims.certify import certify_file
     from gatherlab.search.compare import Compare, markdown
 
-    rep = Compare(["ando", "ando-overshoot", "gather-r2"], ns="3", systematic_ns="3", runs=1, seed=0,
+    rep = Compare(["ando", "ando-overshoot", "gather-r2"], ns="3", systematic_ns="3", runs=1, seed=0, visibility_ns="3",
                   schedulers=("ssync",), movements=("rigid",), frames=("random",), multiplicities=("strong",),
                   out=tmp_path).run()
     rows = {(r["algorithm"], r["model"]): r for r in rep["rows"]}
@@ -130,7 +134,8 @@ def test_the_verdict_table_takes_limited_visibility(tmp_path):
     assert ok and "connectivity broken" in words
     assert not [r for r in rep["replays"] if r["against"].startswith("ando")]
     table = markdown(rep, "gatherlab compare ...")
-    assert "| `ando-v1` | none: survives everything tried |" in table
+    assert "| `ando-v1` | none: survives everything tried (1 models: 101 random runs; each model's volume below) |" \
+        in table
 
 
 def test_every_committed_verdict_certificate_is_valid():
@@ -143,3 +148,21 @@ def test_every_committed_verdict_certificate_is_valid():
     for f in files:
         ok, words = certify_file(f)
         assert ok and words.startswith("valid"), (f, words)
+
+
+def test_the_table_is_the_same_with_any_number_of_jobs(tmp_path):
+    """Cells run anywhere, rows in order: one job or two give the same table (the
+    exhaustive ASYNC rung's volume and certificate included)."""
+    from gatherlab.search.compare import Compare
+
+    kw = dict(ns="3", systematic_ns="3", runs=1, seed=0, schedulers=("round-robin", "async"), movements=("rigid",
+              "non-rigid"), frames=("random",), multiplicities=("strong",), max_states=300, async_ns="3")
+    one = Compare(["dieudonne-petit", "viglietta-2"], out=tmp_path / "one", jobs=1, **kw).run()
+    two = Compare(["dieudonne-petit", "viglietta-2"], out=tmp_path / "two", jobs=2, **kw).run()
+    one.pop("seconds"), two.pop("seconds")
+    assert one == two
+    async_rows = [r for r in one["rows"] if "ASYNC" in r["model"]]
+    assert async_rows and all("states" in r["searches"][0] for r in async_rows)
+    for r in one["rows"]:
+        if "certificate" in r:
+            assert (tmp_path / "one" / r["certificate"]).read_text() == (tmp_path / "two" / r["certificate"]).read_text()
