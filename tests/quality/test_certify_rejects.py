@@ -1,5 +1,6 @@
 """Quality: `gatherlab certify` rejects tampered certificates."""
 import copy
+from fractions import Fraction
 import json
 from pathlib import Path
 
@@ -218,3 +219,37 @@ def test_a_loop_repeats_only_with_frames_the_model_allows():
     with pytest.raises(Invalid, match="turns or mirrors"):
         check(tampered(cert, lambda c: (c["model"].update(frames="global"), c["similarity"].update(z=["1/4", "0"]),
                                         c["similarity"].update(reflect=True))))
+
+
+def test_the_turning_loop_unrolled_to_a_homothety_is_a_global_frame_loop():
+    """The paper's round-robin loop turns by 45° a pass; with every robot in the
+    one global frame its eight passes come back to a homothety of the start (scale
+    1/4096), which the certifier accepts under global frames (the committed
+    docs/certificates/dieudonne-petit-global--non-gathering-n3.json); fewer passes
+    turn, and are refused there."""
+    from gatherlab.claims.certify import replay
+    from gatherlab.geometry.kernel import exact_str
+    from gatherlab.search.canonical import labelled_similarity
+
+    loop = json.loads((Path(__file__).resolve().parents[1] / "data" / "dp-round-robin-chirality-loop-n3.json")
+                      .read_text())
+    one = {"cos": "1", "sin": "0", "scale": "1", "mirror": False}
+    for passes, valid in ((1, False), (4, False), (8, True)):
+        c = copy.deepcopy(loop)
+        c["model"]["frames"] = "global"
+        c["steps"] = [dict(s, frames={str(r): one for r in s["active"]}) for s in loop["steps"]] * passes
+        configs, *_ = replay(c)
+        homothety = labelled_similarity(configs[0], [0] * 3, configs[-1], [0] * 3, "homothety")
+        assert (homothety is not None) == valid
+        if valid:
+            (z, reflect, w), perm = homothety
+            c["similarity"] = {"z": [exact_str(z[0]), exact_str(z[1])], "reflect": reflect,
+                               "w": [exact_str(w[0]), exact_str(w[1])]}
+            c["permutation"], c["scale_squared"] = perm, exact_str(z[0] ** 2 + z[1] ** 2)
+            assert check(c).startswith("valid: a fair loop of 24 instants") and z == (Fraction(1, 4096), 0)
+            committed = json.loads((DOCS / "dieudonne-petit-global--non-gathering-n3.json").read_text())
+            assert committed["steps"] == c["steps"] and committed["similarity"] == c["similarity"]
+        else:
+            c["similarity"]["z"] = ["1/4", "0"]  # (any homothety: the configurations are not homothetic)
+            with pytest.raises(Invalid):
+                check(c)
