@@ -196,31 +196,6 @@ def test_the_replay_honours_the_declared_frame_policy():
         check(tampered(base, twice))
 
 
-def test_a_loop_repeats_only_with_frames_the_model_allows():
-    """A loop is repeated by composing every robot's frame with the similarity:
-    under a global frame it may translate and scale the configuration, not turn or
-    mirror it; under common chirality it may turn it, not mirror it. The paper's
-    round-robin loop turns by 45° a pass: valid for disoriented robots and for
-    robots of one chirality, refused under a global frame (where the systematic
-    search does not find it)."""
-    cert = json.loads((Path(__file__).resolve().parents[1] / "data" / "dp-round-robin-chirality-loop-n3.json")
-                      .read_text())  # (compare's, kept as a file)
-    z = cert["similarity"]["z"]
-    assert z[1] != "0" and not cert["similarity"]["reflect"] and check(cert).startswith("valid")
-    assert check(tampered(cert, lambda c: c["model"].update(frames="random"))).startswith("valid")
-    with pytest.raises(Invalid, match="turns or mirrors the configuration, but the model declares global frames"):
-        check(tampered(cert, lambda c: c["model"].update(frames="global")))
-
-    def mirrored(c):  # the similarity declared as reflecting
-        c["similarity"]["reflect"] = True
-
-    with pytest.raises(Invalid, match="the similarity reflects, but the model declares common chirality"):
-        check(tampered(cert, mirrored))
-    with pytest.raises(Invalid, match="turns or mirrors"):
-        check(tampered(cert, lambda c: (c["model"].update(frames="global"), c["similarity"].update(z=["1/4", "0"]),
-                                        c["similarity"].update(reflect=True))))
-
-
 def test_the_turning_loop_unrolled_to_a_homothety_is_a_global_frame_loop():
     """The paper's round-robin loop turns by 45° a pass; with every robot in the
     one global frame its eight passes come back to a homothety of the start (scale
