@@ -396,6 +396,11 @@ class Compare:
                 rows.append(row)
                 if self.progress:
                     self.progress(f"{alg.name}, {row['model']}: {row['verdict']}")
+        except BaseException:  # interrupted: the cells in flight are given up, at once
+            if pool is not None:
+                pool.close(interrupted=True)
+                pool = None
+            raise
         finally:
             if pool is not None:
                 pool.close()
