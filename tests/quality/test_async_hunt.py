@@ -200,18 +200,28 @@ def test_tampered_loops_are_rejected(gather_r2_loop, how, message):
 
 def test_every_ssync_loop_of_the_findings_is_an_async_loop():
     """Every SSYNC counterexample is an ASYNC one: each non-gathering certificate
-    in docs/certificates, played as 1-ASYNC events, is a valid ASYNC loop."""
+    in docs/certificates, played as 1-ASYNC events, is a valid ASYNC loop; a loop
+    under one global frame is refused by name (the ASYNC check composes each
+    robot's frame with the similarity, which a global frame does not allow)."""
     import glob
 
-    from gatherlab.claims.certificate import Certificate
+    from gatherlab.claims.certificate import Certificate, CertificateFormatError
 
     files = [f for f in sorted(glob.glob("docs/certificates/*.json"))
              if json.load(open(f)).get("kind") == "non-gathering"]
     assert len(files) >= 10
+    turned = 0
     for f in files:
-        a = Certificate.load(f).as_async().to_dict()
+        cert = Certificate.load(f)
+        if cert.model.frames in ("fixed", "global"):
+            with pytest.raises(CertificateFormatError, match=f"under {cert.model.frames} frames"):
+                cert.as_async()
+            continue
+        turned += 1
+        a = cert.as_async().to_dict()
         assert a["model"]["k"] == 1
         assert check_async(a).startswith("valid: a fair ASYNC loop"), f
+    assert turned >= 10
 
 
 @pytest.mark.parametrize("change, message", [
