@@ -61,6 +61,8 @@ from .against import against
 from .async_hunt import AsyncHunt
 from .exhaustive import Exhaustive
 from .hunt import MAX_JOBS, ProcessPool, lattice_models, model_name, parse_ns
+from .stale import MAX_N as STALE_MAX_N
+from .stale import StaleSearch
 from .starts import SHAPES, hunt_start
 from .systematic import Adversary, Systematic, default_depth
 
@@ -211,7 +213,19 @@ class Compare:
         """Limited visibility, float only: runs from the hunt's start shapes scaled
         to a connected visibility graph, connectivity watched, for every n of the
         visibility models' range."""
-        searches, found = [], {}
+        searches: list = []
+        found: dict = {}
+        stale_ns = [n for n in self.visibility_ns if n <= STALE_MAX_N]
+        if model[0] == "async" and stale_ns:  # what ASYNC adds: stale views, searched first
+            st = StaleSearch(alg, stale_ns, movement=model[1], seed=self.seed).run()
+            searches += [{"words": w, "depth": 1, "stale": v["searched"],
+                          "short": f"n = {v['n']}: stale views from {v['searched']} line starts"}
+                         for w, v in zip(st["words"], st["volume"])]
+            if st["found"] is not None:
+                f = st["found"]
+                found["connectivity"] = {"float_run": f["run"], "n": f["n"], "detail": f["detail"],
+                                         "events": f["events"], "stale": True}
+                return {"searches": searches, "found": found}
         for n in self.visibility_ns:
             broken = 0
             for k in range(FLOAT_RUNS):
@@ -232,8 +246,7 @@ class Compare:
                 bad = [v for v in r.violations if v["claim"] == "connectivity"]
                 if bad:
                     broken += 1
-                    found.setdefault("connectivity", {"float_run": r.spec.to_dict() if hasattr(r.spec, "to_dict")
-                                                      else kw, "n": n, "detail": bad[0]["detail"]})
+                    found.setdefault("connectivity", {"float_run": r.spec, "n": n, "detail": bad[0]["detail"]})
             words = (f"n = {n}: {FLOAT_RUNS} float runs from the hunt's start shapes scaled to a connected "
                      f"visibility graph (V = {VISIBILITY}), {model[1]} moves, random frames: connectivity "
                      + (f"broken in {broken}" if broken else "never broken (nothing is claimed beyond these runs)"))
@@ -378,6 +391,11 @@ class Compare:
                 if cert is not None and "float_run" in cert:  # a float run that breaks connectivity: no certificate
                     row["verdict"], row["broken"] = "fails in a float run", "connectivity"
                     row["float_run"] = cert
+                    name = f"{alg.name}--{_tag(model)}-n{cert['n']}.json"
+                    row["run"] = f"verdicts/runs/{name}"  # its spec: gatherlab run --spec FILE plays it again
+                    if cert_dir:
+                        (cert_dir / "runs").mkdir(exist_ok=True)
+                        (cert_dir / "runs" / name).write_text(json.dumps(cert["float_run"], indent=1) + "\n")
                 elif cert is None and _sees(alg) and capabilities(alg).float_only:
                     row["verdict"] = "keeps connectivity on everything tried"  # what its float runs watch
                 elif cert is None:
@@ -441,17 +459,21 @@ def _cell(row) -> str:
     if row["verdict"] in NOTHING_FOUND:
         return "gathers on everything tried (" + "; ".join(s["short"] for s in row["searches"]) + ")"
     if row["verdict"] == "fails in a float run":
-        return f"fails in a float run (connectivity, n = {row['float_run']['n']}; no certificate: float arithmetic)"
+        run = f": [run]({row['run']})" if row.get("run") else ""
+        return (f"fails in a float run (connectivity, n = {row['float_run']['n']}; no certificate: float "
+                f"arithmetic){run}")
     broken = f" ({row['broken']})" if row.get("broken") else ""
     return f"{row['verdict']}{broken}: [certificate]({row['certificate']})"
 
 
 def _searched(rows) -> str:
     """The volume behind a "survives": states, episodes and runs of every model."""
-    total = {k: sum(s.get(k, 0) for r in rows for s in r["searches"]) for k in ("states", "episodes", "runs")}
+    total = {k: sum(s.get(k, 0) for r in rows for s in r["searches"]) for k in ("states", "episodes", "runs",
+                                                                                 "stale")}
     batch = sum((r["batch"] or {}).get("runs", 0) for r in rows)
     parts = [f"{total['states']:,} states searched exhaustively" if total["states"] else "",
              f"{total['episodes']:,} random episodes" if total["episodes"] else "",
+             f"{total['stale']:,} line starts searched for stale views" if total["stale"] else "",
              f"{total['runs'] + batch:,} random runs" if total["runs"] + batch else ""]
     return f"{len(rows)} models: " + ", ".join(p for p in parts if p) + "; each model's volume below"
 
@@ -493,7 +515,11 @@ def markdown(rep: dict, command: str) -> str:
              f"{_range(rep.get('visibility_ns'))} for an exact algorithm, "
              f"{FLOAT_RUNS} float runs per n of {_range(rep.get('visibility_ns'))} from the hunt's start shapes "
              "scaled to a connected visibility graph, "
-             "connectivity watched, for a float-only one). \"gathers on everything tried\" and \"keeps "
+             "connectivity watched, for a float-only one, after, in ASYNC, the stale-view search of each n of "
+             f"{_range([n for n in rep.get('visibility_ns') or [] if n <= STALE_MAX_N])}: every start on a line "
+             "with gaps in {1/4, 1/2, 3/4, 1}·V, every interleaving of two neighbours' cycles, at most two each, "
+             "whole moves, until the first split, which the event engine replays; its spec, in `verdicts/runs/`, "
+             "is played again by `gatherlab run --spec FILE`). \"gathers on everything tried\" and \"keeps "
              "connectivity on everything tried\" claim nothing beyond that volume.", "",
              "## Headline: the weakest model that defeats each algorithm", "",
              "| algorithm | weakest model with a certificate | verdict there | models without one |",

@@ -138,6 +138,27 @@ def test_the_verdict_table_takes_limited_visibility(tmp_path):
         in table
 
 
+def test_ando_s_asynchronous_break_is_in_the_table_with_a_run_that_plays_it_again(tmp_path):
+    """In ASYNC the stale-view search finds Ando et al.'s connectivity break (n = 5, float arithmetic): the
+    cell says so, links the run's spec, and `gatherlab run --spec` on it breaks connectivity again."""
+    import subprocess
+    import sys
+
+    from gatherlab.search.compare import Compare, markdown
+
+    rep = Compare(["ando"], ns="3", systematic_ns="3", runs=1, seed=0, visibility_ns="3-5", schedulers=("async",),
+                  movements=("non-rigid",), frames=("random",), multiplicities=("strong",), out=tmp_path).run()
+    (row,) = rep["rows"]
+    assert row["verdict"] == "fails in a float run" and row["broken"] == "connectivity"
+    assert row["float_run"]["n"] == 5 and row["run"].startswith("verdicts/runs/ando-v1--async-")
+    assert [s["stale"] for s in row["searches"]][:2] == [10, 40]
+    table = markdown(rep, "gatherlab compare ...")
+    assert f"[run]({row['run']})" in table and "stale-view search of each n of 3..5" in table
+    p = subprocess.run([sys.executable, "-m", "gatherlab", "run", "--spec", str(tmp_path / row["run"])],
+                       capture_output=True, text=True)
+    assert p.returncode == 1 and "claim failed: connectivity" in p.stdout, p.stdout + p.stderr
+
+
 def test_every_committed_verdict_certificate_is_valid():
     """The certificates docs/verdicts.md links to pass the certifier (SSYNC and ASYNC alike)."""
     import glob
