@@ -72,7 +72,7 @@ from .against import claims_of
 from .async_hunt import COMPLETE, K, MAX_BITS, _bits, _certificate, _extended, _maxp
 from .canonical import canonical, state_key
 from .similarity import compose, inverse
-from .hunt import MAX_JOBS, DaskPool, ProcessPool, check_executor
+from .pools import MAX_JOBS, DaskPool, ProcessPool, check_executor
 from .systematic import grid_starts, parse_starts, starts_shape, starts_words
 
 #: the cut tokens (module docstring)

@@ -15,7 +15,6 @@ from __future__ import annotations
 
 import math
 import re
-import signal
 import time
 from collections import deque
 from dataclasses import dataclass, field
@@ -42,6 +41,8 @@ from ..model.view import detection_at_least
 from .adversary import choose_active, choose_stops, make_frame, palette, step_record
 from .async_hunt import COMPLETE, AsyncHunt
 from .bivalent import bivalent_certificate
+from .exhaustive import Exhaustive
+from .pools import EXECUTORS, MAX_JOBS, DaskPool, ProcessPool, check_executor  # noqa: F401 (the hunt's names)
 from ..claims.replay import compare_float
 from .canonical import canonical_form
 from .similarity import find_similarity, scale2
@@ -54,9 +55,7 @@ AUTO_SYSTEMATIC_MAX_N = 3  # the default search is systematic first for n up to 
 AUTO_MAX_STATES = 3000  # and expands at most this many states
 DEFAULT_EPISODES = 200  # random episodes when --episodes is not given
 MAX_EPISODES = 10 ** 9
-EXECUTORS = ("process", "dask")
 CHUNK = 4  # episodes a worker runs per task
-MAX_JOBS = 256
 
 EXACT = ExactKernel()
 TOLERANCE = 1e-9  # of the float replays
@@ -182,16 +181,6 @@ def _hunt_scheduler(name, search: str, lattice: bool, fairness_bound) -> str:
     if fairness_bound is not None and "fairness_bound" not in getattr(cls, "options", ()):
         raise GatherlabError(f"--fairness-bound does not apply to the {name} scheduler (it states its own)")
     return name
-
-
-def check_executor(executor: str, address) -> None:
-    """``--executor`` and ``--address``, checked together."""
-    if executor not in EXECUTORS:
-        raise GatherlabError(f"--executor is process or dask, got {executor!r}")
-    if executor == "dask" and not address:
-        raise GatherlabError("--executor dask needs --address tcp://HOST:PORT of a Dask scheduler")
-    if address and executor != "dask":
-        raise GatherlabError("--address is the Dask scheduler's: use it with --executor dask")
 
 
 class Interrupted(Exception):
@@ -728,12 +717,16 @@ class Hunt:
             self.cut.append(f"{what} ({'its starts not all enumerated' if d < 0 else f'complete to depth {d}'}"
                             f" of {rep['volume']['depth']})")
 
-    #: the ASYNC rungs of the lattice: random ASYNC episodes per odd n
+    #: the ASYNC rungs of the lattice: random ASYNC episodes per odd n, where the exhaustive search found nothing
     ASYNC_EPISODES = 100
 
     def run_async_rungs(self, ns) -> None:
         """The lattice beyond SSYNC: 1-ASYNC, then ASYNC (non-rigid moves, any
-        frames; the ASYNC hunt's random episodes, their volume stated)."""
+        frames). Each rung is searched exhaustively first (every start of the
+        box [-1, 1]², every event order, lc-atomic, moves cut at {σ, 1/2, whole},
+        as many states as an SSYNC model of the walk); where that finds nothing,
+        by the ASYNC hunt's random episodes. Every volume is stated."""
+        exact = not capabilities(self.alg).float_only
         for n in ns:
             for k in (1, None):
                 name = f"{'1-ASYNC' if k == 1 else 'ASYNC'}, non-rigid moves, any frames, strong multiplicity"
@@ -741,23 +734,38 @@ class Hunt:
                     self.cut.append(f"the ASYNC rungs from {name} (n = {n}) on")
                     return
                 t0 = time.monotonic()
-                rep = AsyncHunt(self.alg, [n], episodes=self.ASYNC_EPISODES, seed=self.seed or 0, k=k,
-                                deadline=self.deadline).run()
-                if not rep["complete"]:
-                    self.cut.append(f"{name} (n = {n}): {rep['volume'][0]['episodes_run']} of "
-                                    f"{self.ASYNC_EPISODES} episodes")
-                for tag, cert in rep["found"].items():
-                    if (cert["claim"], n) not in self.first_failure:
+                found: dict = {}
+                words = []
+                if exact and n <= 6:
+                    states = self.max_states if self.search == "systematic" else min(self.max_states, AUTO_MAX_STATES)
+                    ex = Exhaustive(self.alg, n, movement="non-rigid", k=k, max_states=states, box=1,
+                                    deadline=self.deadline, until={"closure", "cas1"})
+                    rep = ex.run()
+                    words.append(rep["words"])
+                    if not rep["complete"]:
+                        self.cut.append(f"the exhaustive search of {name} (n = {n}): complete to depth "
+                                        f"{rep['volume']['complete_depth']} only")
+                    found = {claim: cert for claim, cert in sorted(rep["found"].items())}
+                if not found:
+                    rep = AsyncHunt(self.alg, [n], episodes=self.ASYNC_EPISODES, seed=self.seed or 0, k=k,
+                                    deadline=self.deadline).run()
+                    words.append(rep["words"][0])
+                    if not rep["complete"]:
+                        self.cut.append(f"{name} (n = {n}): {rep['volume'][0]['episodes_run']} of "
+                                        f"{self.ASYNC_EPISODES} episodes")
+                    for cert in rep["found"].values():
+                        found.setdefault(cert["claim"], cert)
+                for claim, cert in found.items():
+                    if (claim, n) not in self.first_failure:
                         file = None
                         if self.store:
-                            key = f"lattice-async-{tag}-{'k1' if k == 1 else 'async'}"
+                            key = f"lattice-async-{claim}-n{n}-{'k1' if k == 1 else 'async'}"
                             self.store.put(key, key, cert)
                             file = self.store.path(key)
-                        self.first_failure[(cert["claim"], n)] = {"model": name, "certificate": file,
-                                                                  "instants": len(cert["events"]), "unit": "events"}
-                self.systematic.append({"n": n, "model": name, "words": rep["words"][0],
-                                        "found": sorted(c["claim"] for c in rep["found"].values()),
-                                        "seconds": round(time.monotonic() - t0, 2)})
+                        self.first_failure[(claim, n)] = {"model": name, "certificate": file,
+                                                          "instants": len(cert["events"]), "unit": "events"}
+                self.systematic.append({"n": n, "model": name, "words": "; then ".join(words),
+                                        "found": sorted(found), "seconds": round(time.monotonic() - t0, 2)})
 
     def _systematic_progress(self, line: str) -> None:
         if self.progress and time.monotonic() - getattr(self, "_last", 0) >= 2:
@@ -915,60 +923,6 @@ def _run_on(w: Hunt, ks, deadline) -> dict:
 def episode_chunk(params: dict, ks: list[int], deadline: float) -> dict:
     """A worker's task: episodes ``ks`` of the hunt with these parameters."""
     return _run_on(_scratch(params), ks, deadline)
-
-
-def _quiet_worker() -> None:
-    # Ctrl-C goes to the whole process group: the hunt's own process handles it
-    signal.signal(signal.SIGINT, signal.SIG_IGN)
-
-
-class ProcessPool:
-    """``--jobs N`` on this machine: a pool of worker processes."""
-
-    def __init__(self, jobs: int):
-        from concurrent.futures import ProcessPoolExecutor
-
-        self.size = jobs
-        self.ex = ProcessPoolExecutor(max_workers=jobs, initializer=_quiet_worker)
-
-    def submit(self, fn, *args):
-        return self.ex.submit(fn, *args)
-
-    def map(self, fn, arglists) -> list:
-        return [f.result() for f in [self.ex.submit(fn, *a) for a in arglists]]
-
-    def close(self, interrupted: bool = False) -> None:
-        """Shut the pool down; interrupted, at once: the workers' tasks in flight
-        are given up (their results were not yet the hunt's) and the workers
-        stopped, so Ctrl-C or SIGTERM never waits for a long chunk."""
-        if interrupted:
-            for proc in list(getattr(self.ex, "_processes", {}).values()):
-                proc.terminate()
-        self.ex.shutdown(wait=not interrupted, cancel_futures=True)
-
-
-class DaskPool:
-    """``--executor dask --address tcp://HOST:PORT``: the workers of a Dask cluster."""
-
-    def __init__(self, address: str):
-        try:
-            from distributed import Client
-        except ImportError:
-            raise GatherlabError("--executor dask needs dask.distributed: pip install 'gatherlab[cluster]'") from None
-        try:
-            self.client = Client(address, timeout=10)
-        except (OSError, TimeoutError, ValueError) as e:
-            raise GatherlabError(f"--address {address}: no Dask scheduler answered ({e})") from None
-        self.size = max(1, sum(self.client.nthreads().values()))
-
-    def submit(self, fn, *args):
-        return self.client.submit(fn, *args, pure=False)
-
-    def map(self, fn, arglists) -> list:
-        return self.client.gather([self.client.submit(fn, *a, pure=False) for a in arglists])
-
-    def close(self, interrupted: bool = False) -> None:
-        self.client.close()
 
 
 def hunt_head(rep: dict) -> str:

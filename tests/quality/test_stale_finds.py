@@ -27,7 +27,7 @@ def ando():
 
 def test_ando_s_stale_view_break_is_found_and_replayed_by_the_engine(ando, tmp_path):
     found = ando["found"]
-    assert found is not None and found["n"] == 5, ando["words"]
+    assert found is not None and found["n"] == 5 and found["events"] == 6, ando["words"]  # as docs/algorithms.md says
     spec = found["run"]
     assert spec["timing"] == "async" and spec["scheduler"] == "replay" and spec["arithmetic"] == "float"
     # every robot on one line, the gaps of the class, connected at the start
