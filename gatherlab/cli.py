@@ -771,7 +771,8 @@ def check_scheduler_cmd(name):
 @click.option("--multiplicities", default="strong,weak", show_default=True,
               help="The lattice's multiplicity detections kept (weak only where an algorithm allows it).")
 @click.option("--async-n", default=ASYNC_NS, show_default=True,
-              help="Robot counts of the ASYNC rungs' random episodes (beyond the exhaustive search of --systematic-n).")
+              help="Odd robot counts of the ASYNC rungs' random episodes (beyond the exhaustive search of "
+                   "--systematic-n).")
 @click.option("--visibility-n", default=VISIBILITY_NS, show_default=True,
               help="Robot counts of the limited-visibility models' random episodes (float runs).")
 @click.option("--seed", type=INT, default=0, show_default=True)

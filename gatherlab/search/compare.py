@@ -101,7 +101,7 @@ VISIBILITY_MODELS = [("ssync", "rigid", "random", "strong"), ("ssync", "non-rigi
                      ("async", "non-rigid", "random", "strong")]
 FLOAT_RUNS = 100  # per n: the float search of an algorithm the hunt cannot take
 VISIBILITY_NS = "3-6"  # the visibility models' random volume: the hunt's episodes (float runs) for these n
-ASYNC_NS = "3-7"  # the ASYNC rungs' random volume: the ASYNC hunt's episodes for these n
+ASYNC_NS = "3,5,7"  # the ASYNC rungs' random volume: the ASYNC hunt's episodes for these (odd) n
 
 
 #: luminous robots (two, for Viglietta's): SSYNC as instants of events, then the ASYNC rungs, rigid and not
@@ -146,9 +146,11 @@ class Compare:
         except GatherlabError as e:
             raise GatherlabError(str(e).replace("--n", "--systematic-n", 1)) from None
         self.async_ns, self.visibility_ns = parse_ns(async_ns), parse_ns(visibility_ns)
-        if any(n % 2 == 0 for n in self.systematic_ns):
-            raise GatherlabError(f"--systematic-n takes odd robot counts (for even n the bivalent start defeats "
-                                 f"every algorithm), got {systematic_ns!r}")
+        for opt, given, got in (("--systematic-n", systematic_ns, self.systematic_ns),
+                                ("--async-n", async_ns, self.async_ns)):
+            if any(n % 2 == 0 for n in got):
+                raise GatherlabError(f"{opt} takes odd robot counts (for even n the bivalent start defeats "
+                                     f"every algorithm), got {given!r}")
         for opt, v in (("--runs", runs), ("--max-states", max_states), ("--max-instants", max_instants),
                        ("--passes", passes)):
             if isinstance(v, bool) or not isinstance(v, int) or v < (0 if opt == "--runs" else 1):

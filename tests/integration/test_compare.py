@@ -76,6 +76,7 @@ def test_compare_checks_its_options_in_one_line(run, tmp_path):
                           (["--out", "/proc/nope"], "--out: cannot write to folder"),
                           (["--out", ""], "--out: give a folder"),
                           (["--systematic-n", "4", "--out", str(tmp_path / "v")], "--systematic-n takes odd"),
+                          (["--async-n", "3-5", "--out", str(tmp_path / "v")], "--async-n takes odd"),
                           (["--systematic-n", "0", "--out", str(tmp_path / "v")], "--systematic-n: the hunt needs"),
                           (["--multiplicities", "weak", "--out", str(tmp_path / "v")], "no model of the lattice"),
                           (["--n", "5-3", "--out", str(tmp_path / "v")], "the range 5-3 is empty")]:
