@@ -218,7 +218,8 @@ class Compare:
         searches: list = []
         found: dict = {}
         stale_ns = [n for n in self.visibility_ns if n <= STALE_MAX_N]
-        if model[0] == "async" and stale_ns:  # what ASYNC adds: stale views, searched first
+        if model[0] == "async" and stale_ns and capabilities(alg).keeps_connectivity:
+            # what ASYNC adds: stale views, searched first
             st = StaleSearch(alg, stale_ns, movement=model[1], seed=self.seed).run()
             searches += [{"words": w, "depth": 1, "stale": v["searched"],
                           "short": f"n = {v['n']}: stale views from {v['searched']} line starts"}
@@ -517,11 +518,12 @@ def markdown(rep: dict, command: str) -> str:
              f"{_range(rep.get('visibility_ns'))} for an exact algorithm, "
              f"{FLOAT_RUNS} float runs per n of {_range(rep.get('visibility_ns'))} from the hunt's start shapes "
              "scaled to a connected visibility graph, "
-             "connectivity watched, for a float-only one, after, in ASYNC, the stale-view search of each n of "
+             "connectivity watched, for a float-only one; in ASYNC, first, the stale-view search of each n of "
              f"{_range([n for n in rep.get('visibility_ns') or [] if n <= STALE_MAX_N])}: every start on a line "
              "with gaps in {1/4, 1/2, 3/4, 1}·V, every interleaving of two neighbours' cycles, at most two each, "
-             "whole moves, until the first split, which the event engine replays; its spec, in `verdicts/runs/`, "
-             "is played again by `gatherlab run --spec FILE`). \"gathers on everything tried\" and \"keeps "
+             "whole moves, until the first split, which the event engine replays, and the float runs only if it "
+             "finds none; the run's spec, in `verdicts/runs/`, is played again by `gatherlab run --spec FILE`). "
+             "\"gathers on everything tried\" and \"keeps "
              "connectivity on everything tried\" claim nothing beyond that volume.", "",
              "## Headline: the weakest model that defeats each algorithm", "",
              "| algorithm | weakest model with a certificate | verdict there | models without one |",

@@ -736,17 +736,19 @@ class Hunt:
                 t0 = time.monotonic()
                 found: dict = {}
                 words = []
+                watched: set = set()
                 if exact and n <= 6:
                     states = self.max_states if self.search == "systematic" else min(self.max_states, AUTO_MAX_STATES)
                     ex = Exhaustive(self.alg, n, movement="non-rigid", k=k, max_states=states, box=1,
-                                    deadline=self.deadline, until={"closure", "cas1"})
+                                    sigma=self.sigma, deadline=self.deadline, until={"closure", "cas1"})
                     rep = ex.run()
                     words.append(rep["words"])
                     if not rep["complete"]:
                         self.cut.append(f"the exhaustive search of {name} (n = {n}): complete to depth "
                                         f"{rep['volume']['complete_depth']} only")
                     found = {claim: cert for claim, cert in sorted(rep["found"].items())}
-                if not found:
+                    watched = set(rep["volume"]["claims"])
+                if not exact or n > 6 or not watched <= set(found):  # the episodes, for what is still unbroken
                     rep = AsyncHunt(self.alg, [n], episodes=self.ASYNC_EPISODES, seed=self.seed or 0, k=k,
                                     deadline=self.deadline).run()
                     words.append(rep["words"][0])

@@ -12,16 +12,20 @@ times V (one start per gap sequence up to reversal) — **every interleaving of
 the cycles of two robots within V of each other**, at most ``cycles`` cycles
 each, every move whole (a rigid move, which non-rigid models allow too), the
 other robots idle, and watches the visibility graph after every move. Every
-robot looks in the identity frame (one choice of the adversary; the
-algorithms this search is for are frame-independent).
+robot looks in the one global frame (one choice of the adversary, which any
+frame model allows; the algorithms this search is for are frame-independent).
 
 The gaps are dyadic, so a float start is exactly its exact one and no distance
-of V reads as more than V by a rounding. In floats (an algorithm that runs in
-floats only), a split is counted only with a margin (every distance across it
-greater than V by a relative 10⁻⁹), and the search's finding is then played by
-the event engine itself (``gatherlab run --timing async --scheduler replay``,
-with the events found): only a replay that splits the graph too is reported. A
-negative answer claims nothing beyond this volume.
+of V at the start reads as more than V by a rounding. In floats (an algorithm
+that runs in floats only) the execution is the float engine's: moves to a
+smallest enclosing circle's centre round, so a branch ends, claiming nothing,
+where a Look sees a robot within a rounding (a relative 10⁻⁹) of V but not at V
+(exact arithmetic could decide otherwise there), or where a move splits the graph
+without that margin. A pair's search ends at its first split, which the event
+engine itself then plays (``gatherlab run --timing async --scheduler replay``,
+one global frame: the very execution searched); only a replay that splits the
+graph too, with the margin, is reported. A negative answer claims nothing beyond
+this volume, and its words count the branches that rounding ended.
 """
 from __future__ import annotations
 
@@ -73,6 +77,15 @@ class _Pair:
     def __init__(self, alg, kernel, v, sigma, cycles: int):
         self.alg, self.k, self.v, self.sigma, self.cycles = alg, kernel, v, sigma, cycles
         self.events = 0
+        self.rounding = 0  # branches ended at a distance within a rounding of V
+
+    def near_v(self, state: AsyncState, r: int) -> bool:
+        """Floats: robot ``r`` sees some robot within a rounding of V, not at V."""
+        if self.k.exact:
+            return False
+        p, v = state.config.positions[r], float(self.v)
+        return any(abs(math.dist(p, q) - v) <= v * MARGIN and math.dist(p, q) != v
+                   for i, q in enumerate(state.config.positions) if i != r)
 
     def split(self, positions) -> bool:
         if components(positions, self.v) == 1:
@@ -90,9 +103,13 @@ class _Pair:
                     # a split (or, in floats, a rounding at V: this branch ends there, nothing claimed)
                     if self.split(after.config.positions):
                         return played + [ev]
+                    self.rounding += 1
                     continue
                 more = dict(looks)
             elif looks[r] < self.cycles:
+                if self.near_v(state, r):
+                    self.rounding += 1
+                    continue
                 p = state.config.positions[r]
                 one, zero = self.k.num(1), self.k.num(0)
                 after = look(state, r, Frame(p, one, zero, one, False), self.alg, self.k, "strong", self.v)
@@ -156,7 +173,7 @@ class StaleSearch:
         for n in self.ns:
             starts = line_starts(n, self.v)
             vol = {"n": n, "starts": len(starts), "searched": 0, "pairs": 0, "events": 0, "splits": 0,
-                   "unconfirmed": 0}
+                   "unconfirmed": 0, "rounding": 0}
             for pos in starts:
                 vol["searched"] += 1
                 found = self._one(n, pos, vol)
@@ -177,6 +194,7 @@ class StaleSearch:
             p = _Pair(self.alg, self.kernel, self.kernel.num(self.v), self.kernel.num(self.sigma), self.cycles)
             events = p.search(state, pair, {r: 0 for r in pair}, [])
             vol["events"] += p.events
+            vol["rounding"] += p.rounding
             if events is None:
                 continue
             vol["splits"] += 1
@@ -191,7 +209,7 @@ class StaleSearch:
         and the engine's connectivity report), or None if the engine's replay
         does not split the graph (with the margin, in floats)."""
         kw = dict(config=[[exact_str(x), exact_str(y)] for x, y in pos], algorithm=self.alg,
-                  visibility=exact_str(self.v), timing="async", scheduler="replay",
+                  visibility=exact_str(self.v), timing="async", scheduler="replay", frames="global",
                   events=tuple(tuple(e) for e in events), seed=self.seed,
                   movement="rigid" if self.movement == "rigid" else "random",
                   **({} if self.movement == "rigid" else {"sigma": exact_str(self.sigma)}),
@@ -207,9 +225,15 @@ class StaleSearch:
                 **({"closest_across": gap} if gap is not None else {})}
 
     def words(self, vol: dict) -> str:
-        got = (f"split in {vol['splits']} (the first replayed by the event engine)" if vol["splits"] > vol[
-            "unconfirmed"] else "never split (nothing is claimed beyond this volume)")
+        confirmed = vol["splits"] - vol["unconfirmed"]
+        got = ("split (the event engine's replay splits it too)" if confirmed else
+               "never split (nothing is claimed beyond this volume)")
+        if vol["unconfirmed"]:
+            got += f"; {vol['unconfirmed']} split(s) found that the engine's replay did not confirm"
+        if vol["rounding"]:
+            got += f"; {vol['rounding']:,} branch(es) ended at a distance within a rounding of V"
         part = "" if vol["searched"] == vol["starts"] else f", stopped at start {vol['searched']} of {vol['starts']}"
         return (f"n = {vol['n']}: stale views, {starts_words(self.v)} ({vol['starts']} starts{part}), every "
                 f"interleaving of two robots' cycles within V = {exact_str(self.v)} (at most {self.cycles} each, "
-                f"whole moves, the others idle; {vol['pairs']} pairs, {vol['events']:,} events): connectivity {got}")
+                f"whole moves, the others idle, one global frame; each pair until its first split; "
+                f"{vol['pairs']} pairs, {vol['events']:,} events): connectivity {got}")

@@ -30,6 +30,7 @@ def test_ando_s_stale_view_break_is_found_and_replayed_by_the_engine(ando, tmp_p
     assert found is not None and found["n"] == 5 and found["events"] == 6, ando["words"]  # as docs/algorithms.md says
     spec = found["run"]
     assert spec["timing"] == "async" and spec["scheduler"] == "replay" and spec["arithmetic"] == "float"
+    assert spec["frames"] == "global"  # the very execution searched: no frame's rounding enters the replay
     # every robot on one line, the gaps of the class, connected at the start
     xs = [Fraction(x) for x, y in spec["config"]]
     assert all(Fraction(y) == 0 for _, y in spec["config"])
@@ -47,7 +48,8 @@ def test_ando_s_stale_view_break_is_found_and_replayed_by_the_engine(ando, tmp_p
     # n = 3 and 4 were searched in full and never split; n = 5 stopped at its first split
     v3, v4, v5 = ando["volume"]
     assert (v3["searched"], v4["searched"]) == (v3["starts"], v4["starts"]) and v3["splits"] == v4["splits"] == 0
-    assert v5["searched"] < v5["starts"] and "never split" in ando["words"][0] and "split in 1" in ando["words"][2]
+    assert v5["searched"] < v5["starts"] and "never split" in ando["words"][0] and "split (the event engine's replay" in \
+        ando["words"][2]
 
 
 def test_the_volume_is_the_class_and_every_interleaving():
@@ -64,7 +66,7 @@ def test_the_volume_is_the_class_and_every_interleaving():
         prefixes = sum(math.comb(a + b, a) for a, b in itertools.product(range(m + 1), repeat=2)) - 1
         pairs = sum(1 for pos in line_starts(3, Fraction(1)) for i, j in itertools.combinations(range(3), 2)
                     if abs(pos[i][0] - pos[j][0]) <= 1)
-        assert (v["pairs"], v["events"], v["splits"]) == (pairs, pairs * prefixes, 0), v
+        assert (v["pairs"], v["events"], v["splits"], v["rounding"]) == (pairs, pairs * prefixes, 0, 0), v
         assert f"{v['events']:,} events" in rep["words"][0] and "never split" in rep["words"][0]
 
 
@@ -88,3 +90,20 @@ def test_what_it_cannot_search_is_refused(alg, kw, message):
     ns = kw.pop("ns", [3])
     with pytest.raises(GatherlabError, match=message):
         StaleSearch(get_algorithm(alg), ns, **kw)
+
+
+def test_in_floats_a_look_within_a_rounding_of_v_ends_its_branch():
+    """A Look that sees a robot at V(1 + 10⁻¹²) could decide otherwise in exact arithmetic: the branch ends
+    there and is counted, never searched on; a robot at exactly V, or clearly within it, is seen as it is."""
+    from gatherlab.engine.asynchrony import AsyncState
+    from gatherlab.geometry.kernel import FloatKernel
+    from gatherlab.model.configuration import Configuration
+    from gatherlab.search.stale import _Pair
+
+    pair = _Pair(get_algorithm("ando"), FloatKernel(), 1.0, 1 / 20, 1)
+    for x, near in ((1 + 1e-12, True), (1.0, False), (0.5, False), (1 - 1e-12, True)):
+        state = AsyncState.start(Configuration(((0.0, 0.0), (x, 0.0), (x + 0.25, 0.0))))
+        assert pair.near_v(state, 0) is near, x
+        before = pair.rounding
+        pair.search(state, (0, 1), {0: 0, 1: 0}, [])
+        assert (pair.rounding > before) is near, x

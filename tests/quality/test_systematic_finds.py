@@ -110,8 +110,8 @@ def test_the_paper_s_weakest_breaking_model(tmp_path):
     # Lemma cas1 holds in every SSYNC model searched and breaks first on an ASYNC rung
     cas1 = rep["lattice"]["cas1"]["3"]
     assert cas1["model"].endswith("ASYNC, non-rigid moves, any frames, strong multiplicity")
-    # each ASYNC rung: the exhaustive search of the event model (its volume stated), then, if it found nothing,
-    # the episodes; as docs/search.md says, in 1-ASYNC the 3,000 states reach depth 4, short of the 5 events
+    # each ASYNC rung: the exhaustive search of the event model (its volume stated), then, for the claims it
+    # left unbroken, the episodes; as docs/search.md says, in 1-ASYNC the 3,000 states reach depth 4, short of the 5 events
     # cas1 needs, and the episodes find it; in ASYNC the exhaustive search finds it
     rungs = [v for v in rep["systematic"] if "ASYNC" in v["model"]]
     assert [v["model"].split(",")[0] for v in rungs] == ["1-ASYNC", "ASYNC"]
@@ -121,7 +121,7 @@ def test_the_paper_s_weakest_breaking_model(tmp_path):
     one, unbounded = (v["words"].split("; then ") for v in rungs)
     assert "complete to depth 4 only" in one[0] and one[0].endswith("nothing found") and "random ASYNC episodes" \
         in one[1] and one[1].endswith("Lemma cas1 broken (certificate)")
-    assert len(unbounded) == 1 and unbounded[0].endswith("found cas1 (5 events)")
+    assert unbounded[0].endswith("found cas1 (5 events)") and "random ASYNC episodes" in unbounded[1]  # (loops)
     from gatherlab.claims.certify_async import check_async
 
     assert check_async(json.loads(open(cas1["certificate"]).read())).startswith("valid")
