@@ -161,6 +161,29 @@ def replay(cert: dict):
     return configs, dests, stops, sigma
 
 
+def _similarity_allowed(policy, z, reflect: bool, perm: list, scales: bool) -> None:
+    """The loop is repeated by giving every robot its frame composed with the
+    similarity: under common chirality that frame must not be mirrored, under a
+    global frame (and under fixed frames, each robot keeping its own) it must be
+    the same frame — views are relative to the robot, so a translation changes
+    nothing; a positive scaling only for an algorithm that declares
+    ``frame_invariant`` (``scales``: its decisions scale with its view, and no tie
+    of it can tell a unit apart, while a turn or a mirror breaks ties the other
+    way) — and under fixed frames each robot must stay itself."""
+    if policy == "chirality" and reflect:
+        raise Invalid("the similarity reflects, but the model declares common chirality: the repeated loop would "
+                      "need mirrored frames")
+    if policy in ("global", "fixed") and (reflect or z[1] != 0 or z[0] <= 0):
+        raise Invalid(f"the similarity turns or mirrors the configuration, but the model declares {policy} frames: "
+                      f"the repeated loop would need turned or mirrored frames")
+    if policy in ("global", "fixed") and z[0] != 1 and not scales:
+        raise Invalid(f"the similarity scales the configuration, but the model declares {policy} frames and the "
+                      f"algorithm does not declare frame_invariant: nothing says its decisions scale with the view")
+    if policy == "fixed" and perm != list(range(len(perm))):
+        raise Invalid("the permutation moves robots, but the model declares fixed frames: a robot would take "
+                      "another's frame")
+
+
 _MAX_UNROLLED = 1_000_000
 _MAX_FAIRNESS_WORK = 50_000_000  # robot-instants of the unrolled fairness check (seconds, not hours)
 
@@ -393,6 +416,8 @@ def check(cert: dict) -> str:
     reflect = bool(sim.get("reflect", False))
     if z == (0, 0):
         raise Invalid("similarity.z is 0: not a similarity")
+    scales = capabilities(get_algorithm(resolve_algorithm(cert["algorithm"], cert.get("format")))).frame_invariant
+    _similarity_allowed(cert.get("model", {}).get("frames", "any"), z, reflect, perm, scales)
     start, end = configs[L], configs[-1]
     for i in range(n):
         p = (start[i][0], -start[i][1]) if reflect else start[i]

@@ -253,11 +253,9 @@ def test_malformed_loop_certificates_are_invalid_at_once(gather_r2_loop, change,
 def test_certify_as_async_refuses_what_it_cannot_convert(tmp_path, capsys):
     from gatherlab.cli import main
 
-    cert = json.load(open("docs/certificates/dieudonne-petit-right-isosceles-n3.json"))
-    cert["model"]["frames"] = "global"
-    f = tmp_path / "global.json"
-    f.write_text(json.dumps(cert))
-    for args, message in [([str(f), "--as-async", str(tmp_path / "a.json")], "not turned into an ASYNC certificate"),
+    # a valid loop under one global frame (the unrolled homothety), refused by name
+    f = "docs/certificates/dieudonne-petit-global--non-gathering-n3.json"
+    for args, message in [([f, "--as-async", str(tmp_path / "a.json")], "not turned into an ASYNC certificate"),
                           (["docs/certificates/async/gather-r2-non-gathering-n3.json", "--as-async",
                             str(tmp_path / "b.json")], "this one is ASYNC already"),
                           (["docs/certificates/dieudonne-petit-right-isosceles-n3.json", "--as-async",

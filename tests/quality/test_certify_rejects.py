@@ -228,3 +228,53 @@ def test_the_turning_loop_unrolled_to_a_homothety_is_a_global_frame_loop():
             c["similarity"]["z"] = ["1/4", "0"]  # (any homothety: the configurations are not homothetic)
             with pytest.raises(Invalid):
                 check(c)
+
+
+def test_a_loop_repeats_only_with_frames_the_model_allows():
+    """A loop is repeated by composing every robot's frame with the similarity:
+    under a global frame it may translate and scale the configuration, not turn or
+    mirror it; under common chirality it may turn it, not mirror it. The paper's
+    round-robin loop turns by 45° a pass: valid for disoriented robots and for
+    robots of one chirality, refused under a global frame (where the systematic
+    search does not find it)."""
+    cert = json.loads((Path(__file__).resolve().parents[1] / "data" / "dp-round-robin-chirality-loop-n3.json")
+                      .read_text())  # (compare's, kept as a file)
+    z = cert["similarity"]["z"]
+    assert z[1] != "0" and not cert["similarity"]["reflect"] and check(cert).startswith("valid")
+    assert check(tampered(cert, lambda c: c["model"].update(frames="random"))).startswith("valid")
+    with pytest.raises(Invalid, match="turns or mirrors the configuration, but the model declares global frames"):
+        check(tampered(cert, lambda c: c["model"].update(frames="global")))
+
+    def mirrored(c):  # the similarity declared as reflecting
+        c["similarity"]["reflect"] = True
+
+    with pytest.raises(Invalid, match="the similarity reflects, but the model declares common chirality"):
+        check(tampered(cert, mirrored))
+    with pytest.raises(Invalid, match="turns or mirrors"):
+        check(tampered(cert, lambda c: (c["model"].update(frames="global"), c["similarity"].update(z=["1/4", "0"]),
+                                        c["similarity"].update(reflect=True))))
+
+
+def test_under_a_global_frame_a_scaling_loop_needs_an_algorithm_that_scales(monkeypatch):
+    """The unrolled global-frame loop shrinks by 1/4096: it repeats only if the
+    algorithm's decisions scale with its view (``frame_invariant``). Without the
+    declaration it is refused; under fixed frames a loop that relabels robots is
+    refused too (a robot would take another's frame)."""
+    from dataclasses import replace
+
+    from gatherlab.algorithms.base import capabilities, get_algorithm
+
+    cert = json.loads((DOCS / "dieudonne-petit-global--non-gathering-n3.json").read_text())
+    assert check(cert).startswith("valid")
+    alg = get_algorithm("dieudonne-petit")
+    assert capabilities(alg).frame_invariant
+    monkeypatch.setattr(type(alg), "capabilities", replace(capabilities(alg), frame_invariant=False))
+    with pytest.raises(Invalid, match="the algorithm does not declare frame_invariant"):
+        check(cert)
+    monkeypatch.undo()
+    assert check(tampered(cert, lambda c: c["model"].update(frames="fixed"))).startswith("valid")
+    from gatherlab.claims.certify import _similarity_allowed
+
+    _similarity_allowed("random", (Fraction(1, 2), Fraction(1, 2)), True, [1, 0, 2], False)  # anything goes
+    with pytest.raises(Invalid, match="the permutation moves robots, but the model declares fixed frames"):
+        _similarity_allowed("fixed", (Fraction(1, 4096), 0), False, [1, 0, 2], True)
