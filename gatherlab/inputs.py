@@ -28,6 +28,8 @@ from decimal import Decimal
 from fractions import Fraction
 from numbers import Rational
 
+import numpy as np
+
 from .errors import GatherlabError
 
 #: The largest decimal exponent and number of digits a number may be written with:
@@ -258,10 +260,15 @@ def parse_number(value, *, where: str = "") -> Fraction:
     Fraction(1, 2)
     """
     at = f" at {where}" if where else ""
-    if isinstance(value, bool):
+    if isinstance(value, (bool, np.bool_)):
         raise GatherlabError(f"coordinate{at} is a boolean, not a number: {value!r}")
     if isinstance(value, Rational):
-        return Fraction(value)
+        q = Fraction(value)
+        if max(q.numerator.bit_length(), q.denominator.bit_length()) > _MAX_BITS:
+            raise GatherlabError(f"coordinate{at}: a fraction of more than {MAX_DIGITS} digits")
+        return q
+    if isinstance(value, np.floating):  # numpy's floats as Python's (np.float64 is one already)
+        value = float(value)
     if isinstance(value, float):
         if not math.isfinite(value):
             raise GatherlabError(f"coordinate{at} is not finite: {value!r}")
@@ -285,6 +292,27 @@ def parse_number(value, *, where: str = "") -> Fraction:
             raise GatherlabError(f"coordinate{at}: {text[:40]!r} has more than {MAX_DIGITS} digits written out")
         return q
     raise GatherlabError(f"coordinate{at} is not a number: {_short(value)}")
+
+
+def python_numbers(value):
+    """numpy's numbers as Python's, as numpy users expect them to be taken
+    wherever Python's are: an ``np.integer`` as an int, an ``np.floating`` as a
+    float, an ``np.bool_`` as a bool, an array as nested lists; lists and tuples
+    element by element (kept lists and tuples); anything else as it is."""
+    if isinstance(value, np.ndarray):
+        return python_numbers(value.tolist())
+    if isinstance(value, np.bool_):
+        return bool(value)
+    if isinstance(value, np.integer):
+        return int(value)
+    if isinstance(value, np.floating):
+        return float(value)
+    if isinstance(value, (list, tuple)):
+        out = [python_numbers(v) for v in value]
+        if all(a is b for a, b in zip(out, value)):
+            return value  # nothing of numpy's: the very object
+        return out if isinstance(value, list) else tuple(out)
+    return value
 
 
 def _a(what: str) -> str:

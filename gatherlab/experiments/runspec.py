@@ -26,6 +26,7 @@ import dataclasses
 import json
 import math
 from decimal import Decimal
+from fractions import Fraction
 from dataclasses import dataclass, field, fields
 from pathlib import Path
 import typing
@@ -37,7 +38,7 @@ from ..engine.asynchrony import async_engine
 from ..engine.backends import ENGINES, choose_engine
 from ..errors import GatherlabError, suggest
 from ..geometry.kernel import KERNELS, MAX_TOLERANCE, exact_str
-from ..inputs import check_robots, load_json, parse_number, plain, read_json, read_text
+from ..inputs import check_robots, load_json, parse_number, plain, python_numbers, read_json, read_text
 from ..policies.faults import FAULT_MODELS, get_fault_model
 from ..policies.timing import ASYNC_MODELS, READS, Timing, split_models
 from ..model.frames import FRAME_POLICIES
@@ -145,6 +146,16 @@ def options() -> dict[str, Option]:
     return out
 
 
+def _json_numbers(v):
+    """An option's value with every exact fraction as its exact text (``"1/10"``), so that a spec given
+    ``sigma=Fraction(1, 10)`` is written as JSON and read back the same."""
+    if isinstance(v, Fraction):
+        return exact_str(v)
+    if isinstance(v, list):
+        return [_json_numbers(x) for x in v]
+    return v
+
+
 @dataclass(frozen=True, eq=False)
 class RunSpec:
     """One run: the algorithm, the start, the model, the budget and the seed.
@@ -193,6 +204,12 @@ class RunSpec:
     # -- validation ---------------------------------------------------------
     def __post_init__(self):
         set_ = lambda k, v: object.__setattr__(self, k, v)  # noqa: E731 - frozen
+        for f in fields(self):  # numpy's numbers are taken as Python's
+            if not f.name.startswith("_"):
+                v = getattr(self, f.name)
+                py = python_numbers(v)
+                if py is not v:
+                    set_(f.name, py)
         for name in ("init", "scheduler", "movement", "frames", "multiplicity", "arithmetic", "engine", "fault_model"):
             v = getattr(self, name)
             if v is not None and not isinstance(v, str):
@@ -490,7 +507,7 @@ class RunSpec:
                 continue  # the default model: specs written before read the same
             if isinstance(v, tuple):
                 v = [list(x) if isinstance(x, tuple) else x for x in v]
-            out[f.name] = v
+            out[f.name] = _json_numbers(v)
         return out
 
     @classmethod

@@ -77,7 +77,11 @@ def _pairs(value, n: int):
     pairs = value
     if isinstance(value, str):
         pairs = []
-        for part in (t for t in value.replace(" ", "").split(",") if t):
+        parts = value.replace(" ", "").split(",")
+        if not all(parts):  # ",,," or "3@1,": no silent "no crash"
+            raise GatherlabError(f"crash: give f or robot@event,... with nothing empty between commas, got "
+                                 f"{value[:30]!r}")
+        for part in parts:
             robot, at, event = part.partition("@")
             if not at or not (robot.isascii() and robot.isdigit()) or not (event.isascii() and event.isdigit()) \
                     or len(robot) > 18 or len(event) > 18:

@@ -43,7 +43,11 @@ def test_gathering_is_of_the_correct_robots(options):
 @pytest.mark.parametrize("crash, message", [
     (7, "f must be from 0 to n - 1"), (-1, "not robot@event|f must be"), ("9@1", "robots are from 0 to 6"),
     ("1@1,1@2", "each robot crashes once"), ("x", "not robot@event"), ("1@-3", "not robot@event"),
-    (True, "crash must be a number"), ("0@0,1@0,2@0,3@0,4@0,5@0,6@0", "at least one robot is correct")])
+    (True, "crash must be a number"), ("0@0,1@0,2@0,3@0,4@0,5@0,6@0", "at least one robot is correct"),
+    (",,,", "nothing empty between commas"), ("", "nothing empty between commas"),
+    ("1@2,,3@4", "nothing empty between commas"), ("3@1,", "nothing empty between commas"),
+    ("²", "not robot@event"), ("1@²", "not robot@event"), ("３", "not robot@event"),
+    ("1@" + "9" * 5000, "not robot@event")])
 def test_bad_crash_options_are_refused(crash, message):
     with pytest.raises(GatherlabError, match=message):
         gatherlab.simulate(n=7, seed=0, crash=crash)

@@ -6,6 +6,8 @@ from pathlib import Path
 
 import pytest
 
+from gatherlab.errors import GatherlabError
+
 BIN = Path(sys.executable).parent / "gatherlab"
 
 CASES = [  # (file name, content or None, argv, what the error says)
@@ -148,3 +150,37 @@ def test_exact_runs_of_huge_numbers_keep_their_bookkeeping():
     r = gatherlab.simulate([("1e300", 0), (1, 0), (2, 2)], arithmetic="exact", scheduler="fsync",
                            movement="rigid", seed=1)
     assert r.outcome == "gathered" and r.distance > 1e299
+
+
+def test_numpy_numbers_are_taken_wherever_python_s_are():
+    """numpy's integers, floats and arrays are Python's numbers to a numpy user: n, seed, sigma and a
+    config given as numpy values run the same execution as the Python ones, and the spec is JSON."""
+    import json
+
+    import numpy as np
+
+    import gatherlab
+
+    py = gatherlab.simulate(n=5, seed=3, sigma=0.25, max_instants=40)
+    npy = gatherlab.simulate(n=np.int64(5), seed=np.uint8(3), sigma=np.float64(0.25), max_instants=np.int32(40))
+    assert (npy.outcome, npy.instants, npy.final) == (py.outcome, py.instants, py.final)
+    assert json.loads(json.dumps(npy.spec)) == py.spec
+    start = [[0.0, 0.0], [1.0, 0.0], [0.0, 1.0], [0.5, 0.25], [0.25, 0.75]]
+    a = gatherlab.simulate(config=start, seed=1, sigma=0.5, max_instants=30)
+    b = gatherlab.simulate(config=np.array(start, dtype=np.float32), seed=1, sigma=np.float32(0.5), max_instants=30)
+    assert (a.outcome, a.instants, a.final) == (b.outcome, b.instants, b.final)  # (these floats are exact in float32)
+    with pytest.raises(GatherlabError, match="boolean"):
+        gatherlab.simulate(config=[[np.bool_(True), 0], [0, 0], [1, 1]], seed=1)
+
+
+def test_exact_fractions_in_the_api_are_exact_text_in_the_spec_and_huge_ones_are_refused():
+    import json
+    from fractions import Fraction
+
+    import gatherlab
+    from gatherlab.experiments.runspec import RunSpec
+
+    r = gatherlab.simulate(n=5, seed=1, sigma=Fraction(1, 10), max_instants=20)
+    assert r.spec["sigma"] == "1/10" and RunSpec.from_dict(json.loads(json.dumps(r.spec))).to_dict() == r.spec
+    with pytest.raises(GatherlabError, match="a fraction of more than 4300 digits"):
+        gatherlab.simulate(config=[[Fraction(10 ** 5000, 3), 0], [0, 0], [1, 1]], seed=1)
