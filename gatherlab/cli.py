@@ -805,6 +805,7 @@ def compare_cmd(algorithms, ns, systematic_n, runs, max_states, max_instants, sc
 
 
 @cli.command("sweep")
+@_limit_options
 @click.argument("spec_file", type=click.Path(dir_okay=False))
 @click.option("--out", "out_dir", type=click.Path(file_okay=False), required=True,
               help="The sweep's folder: its Parquet dataset goes to OUT/data.")

@@ -50,6 +50,7 @@ from typing import Any, Callable
 
 from ..algorithms.base import named_in_file
 from ..errors import GatherlabError, suggest
+from ..inputs import read_text
 from .batch import batch_unavailable, run_many
 from .run import run as run_spec
 from .runspec import RunSpec, option_kinds
@@ -166,16 +167,15 @@ class Sweep:
     @classmethod
     def load(cls, path) -> "Sweep":
         path = Path(path)
-        try:
-            text = path.read_bytes().decode("utf-8")
-        except FileNotFoundError:
-            raise GatherlabError(f"{path}: sweep spec not found") from None
-        except (OSError, UnicodeDecodeError) as e:
-            raise GatherlabError(f"{path}: cannot read the sweep spec ({e})") from None
+        text = read_text(path, "sweep spec")  # the one reader: a regular file, within the size limit, UTF-8
         try:
             data = tomllib.loads(text)
         except tomllib.TOMLDecodeError as e:
             raise GatherlabError(f"{path}: not TOML ({e})") from None
+        except ValueError as e:  # an integer of more digits than Python converts
+            raise GatherlabError(f"{path}: a number in the sweep spec is too large ({str(e)[:80]})") from None
+        except RecursionError:
+            raise GatherlabError(f"{path}: the sweep spec nests too deeply to read") from None
         return cls(data, str(path))
 
     def _points(self) -> list[dict]:

@@ -184,6 +184,8 @@ def test_progress_lines_in_a_log(tmp_path, monkeypatch):
      "a sweep takes at most"),
     ("seeds = 2\n[fixed]\ninit = 1979-05-27\n", "is refused"),
     ("seeds = 2\npartition = [\"config\"]\n[fixed]\nconfig = [[0, 0], [1, 0], [0, 1]]\n", "not offered"),
+    ("seeds = " + "9" * 5000 + "\n", "a number in the sweep spec is too large"),
+    ("x = " + "[" * 5000 + "]" * 5000 + "\n", "nests too deeply"),
 ])
 def test_bad_specs_get_one_line_and_status_2(tmp_path, text, message):
     spec = _write(tmp_path, text)
@@ -191,6 +193,22 @@ def test_bad_specs_get_one_line_and_status_2(tmp_path, text, message):
                          text=True)
     assert out.returncode == 2 and message in out.stderr, out.stderr
     assert len(out.stderr.strip().splitlines()) == 1
+
+
+def test_a_spec_that_is_no_regular_file_or_too_large_is_refused_unread(tmp_path):
+    """The sweep spec goes through the one reader: a FIFO or a device would block or never end."""
+    import os
+
+    fifo = tmp_path / "spec.toml"
+    os.mkfifo(fifo)
+    big = tmp_path / "big.toml"
+    big.write_text("seeds = 2\n" + "# padding\n" * 20)
+    for spec, extra, message in ((fifo, [], "not a regular file"), ("/dev/zero", [], "not a regular file"),
+                                 (big, ["--max-file-size", "64"], "larger than the limit of 64 bytes")):
+        out = subprocess.run(GATHERLAB + ["sweep", str(spec), "--out", str(tmp_path / "o"), *extra],
+                             capture_output=True, text=True, timeout=60)
+        assert out.returncode == 2 and message in out.stderr, out.stderr
+        assert len(out.stderr.strip().splitlines()) == 1
 
 
 def test_bad_options_get_one_line_and_status_2(tmp_path):
