@@ -26,6 +26,8 @@ from __future__ import annotations
 
 import json
 import math
+import os
+import stat
 from collections import Counter
 from decimal import Decimal, localcontext
 from fractions import Fraction
@@ -50,7 +52,7 @@ from ..experiments.run import build, uses_events
 from ..experiments.runspec import RunSpec
 from ..geometry.kernel import ExactKernel, make_kernel
 from ..geometry.sec import smallest_enclosing_circle
-from ..inputs import integral, plain, read_json
+from ..inputs import integral, load_json, parse_number, plain, read_json
 from ..model.configuration import Configuration
 
 FORMAT = "gatherlab-trace-1"
@@ -434,6 +436,15 @@ def _write_lines(path, objs) -> None:
 
 
 def _lines(path) -> Iterator[tuple[int, Any]]:
+    """The trace's lines as strict JSON (a key given twice, a number beyond the
+    limits are one-line errors), read as a stream: a trace may be large."""
+    try:
+        st = os.stat(path)
+    except OSError as e:
+        raise GatherlabError(f"cannot read the trace {path}: {e.strerror or e}") from None
+    if not stat.S_ISREG(st.st_mode):  # a FIFO or a device could block or never end
+        raise GatherlabError(f"{path}: not a regular file (a FIFO, device, socket or folder); a trace must be a "
+                             f"regular file")
     try:
         f = open(path, encoding="utf-8")
     except OSError as e:
@@ -450,11 +461,10 @@ def _lines(path) -> Iterator[tuple[int, Any]]:
             i += 1
             if not raw.strip():
                 continue
-            try:
-                obj = json.loads(raw)
-            except (json.JSONDecodeError, RecursionError, ValueError):
-                raise GatherlabError(f"{path}, line {i}: not JSON (a trace has one JSON object per line)") from None
-            yield i, obj
+            if raw.lstrip()[:1] not in ("{", "["):
+                raise GatherlabError(f"{path}, line {i}: not JSON (a trace has one JSON object per line)")
+            # (Infinity and NaN are read: the writer gives a float field that overflows so; points refuse them)
+            yield i, plain(load_json(raw, f"{path}, line {i}", constants=True))
     finally:
         f.close()
 
@@ -466,8 +476,8 @@ def _is_num(v) -> bool:
         return math.isfinite(v)
     if isinstance(v, str) and len(v) <= 100_000:
         try:
-            Fraction(v)
-        except (ValueError, ZeroDivisionError):
+            parse_number(v)  # the one parser: no exponent or digits beyond the limits
+        except GatherlabError:
             return False
         return True
     return False
@@ -553,7 +563,7 @@ def read(path) -> tuple[dict, list[dict], dict | None]:
         missing = [k for k in INSTANT_KEYS if k not in obj]
         if missing:
             raise GatherlabError(f"{path}, line {i}: an instant line needs {missing[0]!r}")
-        if obj["t"] != len(instants):
+        if isinstance(obj["t"], bool) or obj["t"] != len(instants):
             raise GatherlabError(f"{path}, line {i}: instant {str(obj['t'])[:20]!r} out of order (expected "
                                  f"{len(instants)})")
         _check_line(obj, header["n"], f"{path}, line {i}")

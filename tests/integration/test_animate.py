@@ -77,6 +77,36 @@ def test_bad_traces_are_one_line_errors(tmp_path):
     assert r.returncode == 2 and ".jsonl" in r.stderr
 
 
+def test_hostile_traces_are_refused_in_one_line_by_replay_and_animate(tmp_path):
+    """Read as strict JSON through the one number parser: an exact coordinate with a huge exponent (which
+    would hang), a key given twice, an instant numbered false, a FIFO; each is a one-line error, status 2."""
+    import os
+
+    trace = tmp_path / "run.jsonl"
+    assert gl("run", "--n", 3, "--seed", 1, "--arithmetic", "exact", "--max-instants", 5, "--trace",
+              trace).returncode == 0
+    lines = trace.read_text().splitlines()
+    first = json.loads(lines[1])
+
+    def changed(name, line0=lines[0], line1=None):
+        f = tmp_path / name
+        f.write_text("\n".join([line0, line1 or lines[1], *lines[2:]]) + "\n")
+        return f
+
+    exponent = changed("exponent.jsonl", line1=json.dumps({**first, "positions": [["1e999999999", "0"],
+                                                                                 *first["positions"][1:]]}))
+    twice = changed("twice.jsonl", line0=lines[0][:-1] + ',"n":3}')
+    false = changed("false.jsonl", line1=json.dumps({**first, "t": False}))
+    fifo = tmp_path / "fifo.jsonl"
+    os.mkfifo(fifo)
+    for f, message in ((exponent, "positions must be the n = 3 robots' points"), (twice, "the key 'n' is given twice"),
+                       (false, "instant 'False' out of order"), (fifo, "not a regular file")):
+        for args in (["replay", f], ["animate", f, "--out", tmp_path / "p.html"]):
+            r = subprocess.run([str(BIN / "gatherlab"), *map(str, args)], capture_output=True, text=True, timeout=60)
+            assert r.returncode == 2 and r.stderr.count("\n") == 1 and message in r.stderr, (args, r.stderr)
+    assert gl("replay", trace).returncode == 0  # the untouched trace still matches
+
+
 def test_event_traces_of_async_runs_and_certificates(tmp_path):
     trace = tmp_path / "async.jsonl"
     r = gatherlab.simulate(n=5, seed=1, timing="async", trace=trace)
