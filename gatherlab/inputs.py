@@ -262,6 +262,8 @@ def parse_number(value, *, where: str = "") -> Fraction:
     at = f" at {where}" if where else ""
     if isinstance(value, (bool, np.bool_)):
         raise GatherlabError(f"coordinate{at} is a boolean, not a number: {value!r}")
+    if isinstance(value, np.integer):  # numpy's integers as Python's (Fraction would keep them inside)
+        value = int(value)
     if isinstance(value, Rational):
         q = Fraction(value)
         if max(q.numerator.bit_length(), q.denominator.bit_length()) > _MAX_BITS:
@@ -300,7 +302,7 @@ def python_numbers(value):
     float, an ``np.bool_`` as a bool, an array as nested lists; lists and tuples
     element by element (kept lists and tuples); anything else as it is."""
     if isinstance(value, np.ndarray):
-        return python_numbers(value.tolist())
+        return value.tolist() if value.dtype != object else python_numbers(value.tolist())
     if isinstance(value, np.bool_):
         return bool(value)
     if isinstance(value, np.integer):

@@ -32,6 +32,8 @@ from pathlib import Path
 import typing
 from typing import Any
 
+import numpy as np
+
 from .._random import check_seed, draw_seed
 from ..algorithms.base import Algorithm, capabilities, check_detection, get_algorithm, named_in_file
 from ..engine.asynchrony import async_engine
@@ -207,7 +209,9 @@ class RunSpec:
         for f in fields(self):  # numpy's numbers are taken as Python's
             if not f.name.startswith("_"):
                 v = getattr(self, f.name)
-                py = python_numbers(v)
+                # (a start's coordinates go through parse_number, which takes numpy's numbers: a config is
+                # not walked twice, nor on every evolve of a large one; an array of points becomes lists)
+                py = (v.tolist() if isinstance(v, np.ndarray) else v) if f.name == "config" else python_numbers(v)
                 if py is not v:
                     set_(f.name, py)
         for name in ("init", "scheduler", "movement", "frames", "multiplicity", "arithmetic", "engine", "fault_model"):

@@ -52,7 +52,7 @@ from ..experiments.run import build, uses_events
 from ..experiments.runspec import RunSpec
 from ..geometry.kernel import ExactKernel, make_kernel
 from ..geometry.sec import smallest_enclosing_circle
-from ..inputs import integral, load_json, parse_number, plain, read_json
+from ..inputs import integral, no_duplicate_keys, parse_number, plain, read_json
 from ..model.configuration import Configuration
 
 FORMAT = "gatherlab-trace-1"
@@ -463,8 +463,18 @@ def _lines(path) -> Iterator[tuple[int, Any]]:
                 continue
             if raw.lstrip()[:1] not in ("{", "["):
                 raise GatherlabError(f"{path}, line {i}: not JSON (a trace has one JSON object per line)")
-            # (Infinity and NaN are read: the writer gives a float field that overflows so; points refuse them)
-            yield i, plain(load_json(raw, f"{path}, line {i}", constants=True))
+            # strict: a key given twice or an integer beyond Python's digits is refused; Infinity and NaN are
+            # read (the writer gives a float field that overflows so; points refuse them); exact strings are
+            # checked by the one number parser where they are used (_is_num)
+            try:
+                obj = json.loads(raw, object_pairs_hook=no_duplicate_keys, parse_constant=float)
+            except RecursionError:
+                raise GatherlabError(f"{path}, line {i}: JSON nested too deeply") from None
+            except json.JSONDecodeError:
+                raise GatherlabError(f"{path}, line {i}: not JSON (a trace has one JSON object per line)") from None
+            except ValueError as e:
+                raise GatherlabError(f"{path}, line {i}: {str(e)[:120]}") from None
+            yield i, obj
     finally:
         f.close()
 
@@ -563,7 +573,7 @@ def read(path) -> tuple[dict, list[dict], dict | None]:
         missing = [k for k in INSTANT_KEYS if k not in obj]
         if missing:
             raise GatherlabError(f"{path}, line {i}: an instant line needs {missing[0]!r}")
-        if isinstance(obj["t"], bool) or obj["t"] != len(instants):
+        if type(obj["t"]) is not int or obj["t"] != len(instants):
             raise GatherlabError(f"{path}, line {i}: instant {str(obj['t'])[:20]!r} out of order (expected "
                                  f"{len(instants)})")
         _check_line(obj, header["n"], f"{path}, line {i}")

@@ -99,8 +99,11 @@ def test_hostile_traces_are_refused_in_one_line_by_replay_and_animate(tmp_path):
     false = changed("false.jsonl", line1=json.dumps({**first, "t": False}))
     fifo = tmp_path / "fifo.jsonl"
     os.mkfifo(fifo)
+    deep = changed("deep.jsonl", line1=json.dumps({**first, "sec": [[[]]]})[:-1] + ', "x": ' + "[" * 900
+                   + "]" * 900 + "}")
     for f, message in ((exponent, "positions must be the n = 3 robots' points"), (twice, "the key 'n' is given twice"),
-                       (false, "instant 'False' out of order"), (fifo, "not a regular file")):
+                       (false, "instant 'False' out of order"), (fifo, "not a regular file"),
+                       (deep, "line 2")):
         for args in (["replay", f], ["animate", f, "--out", tmp_path / "p.html"]):
             r = subprocess.run([str(BIN / "gatherlab"), *map(str, args)], capture_output=True, text=True, timeout=60)
             assert r.returncode == 2 and r.stderr.count("\n") == 1 and message in r.stderr, (args, r.stderr)

@@ -184,3 +184,23 @@ def test_exact_fractions_in_the_api_are_exact_text_in_the_spec_and_huge_ones_are
     assert r.spec["sigma"] == "1/10" and RunSpec.from_dict(json.loads(json.dumps(r.spec))).to_dict() == r.spec
     with pytest.raises(GatherlabError, match="a fraction of more than 4300 digits"):
         gatherlab.simulate(config=[[Fraction(10 ** 5000, 3), 0], [0, 0], [1, 1]], seed=1)
+
+
+def test_the_one_parser_takes_numpy_s_numbers_itself():
+    """Coordinates reach parse_number as they are given (a config is not walked twice): numpy's integers
+    and floats are numbers there too, in the exact and the float kernel alike."""
+    from fractions import Fraction
+
+    import numpy as np
+
+    from gatherlab.geometry.kernel import ExactKernel, FloatKernel
+    from gatherlab.inputs import parse_number
+    from gatherlab.experiments.runspec import RunSpec
+
+    assert parse_number(np.int64(3)) == 3 and type(parse_number(np.int64(3)).numerator) is int
+    assert parse_number(np.float32(0.5)) == Fraction(1, 2) and ExactKernel().num(np.int64(3)) == 3
+    assert FloatKernel().num(np.int64(3)) == 3.0
+    spec = RunSpec(config=zip(np.array([0, 4, 0]), np.array([0, 0, 3])), seed=0, arithmetic="exact")
+    assert spec.to_dict()["config"] == [["0", "0"], ["4", "0"], ["0", "3"]]
+    with pytest.raises(GatherlabError, match="boolean"):
+        parse_number(np.bool_(True))
