@@ -259,6 +259,8 @@ def parse_number(value, *, where: str = "") -> Fraction:
     >>> parse_number(0.5)
     Fraction(1, 2)
     """
+    if type(value) is int:  # the common case first (kernels call this on every int they are given)
+        return Fraction(value)
     at = f" at {where}" if where else ""
     if isinstance(value, (bool, np.bool_)):
         raise GatherlabError(f"coordinate{at} is a boolean, not a number: {value!r}")
