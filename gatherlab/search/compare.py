@@ -53,6 +53,7 @@ import numpy as np
 from ..algorithms.base import Plugin, capabilities, get_algorithm
 from ..claims.certificate import form
 from ..errors import GatherlabError
+from ..engine.outcome import Outcome
 from ..experiments.run import run as run_spec
 from ..experiments.runspec import RunSpec
 from ..geometry.kernel import exact_str
@@ -64,15 +65,18 @@ from .exhaustive import Exhaustive
 from .hunt import MAX_JOBS, ProcessPool, lattice_models, model_name, parse_ns
 from .stale import MAX_N as STALE_MAX_N
 from .stale import StaleSearch
-from .starts import SHAPES, hunt_start
+from .starts import SHAPES, hunt_start, line_starts
 from .systematic import Adversary, Systematic, default_depth
 
 SCHEDULERS = {"fsync": "fsync", "round-robin": "round-robin", "ssync": "random"}
 ASYNC_RUNGS = {"1-async": 1, "async": None}  # the lattice beyond SSYNC: k of k-ASYNC
 ASYNC_EPISODES = 200
-#: luminous robots in the literature's ASYNC, the Compute's end split from the Look (spin-light's full ASYNC):
-#: its rung's name and model, searched with more episodes (two robots' episodes are short)
-SPLIT_RUNGS = {"async-split": "full"}
+#: luminous robots in two more of spin-light's ASYNC models: the literature's ASYNC, the Compute's end split
+#: from the Look (spin-light's full ASYNC), and LC-atomic cycles of which no two Looks are at one instant
+#: (its ASYNC_LC_STRICT): each rung's name and timing model, searched with more episodes (two robots' episodes
+#: are short)
+SPLIT_RUNGS = {"async-split": "full", "async-strict": "lc-strict"}
+SPLIT_WORDS = {"full": "ASYNC with split Compute (full)", "lc-strict": "ASYNC with strict Look-Compute (lc-strict)"}
 SPLIT_EPISODES = 3000
 
 
@@ -80,8 +84,12 @@ def _name(model, alg=None) -> str:
     if alg is not None and _sees(alg):
         timing = "SSYNC" if model[0] == "ssync" else "ASYNC"
         return f"{timing}, {model[1]} moves, any frames, limited visibility V = {VISIBILITY}"
+    if alg is not None and _tolerant(alg):
+        crash = ", one crash at one location" if model[0].endswith(CRASH) else ", no crash"
+        timing = model[0].removesuffix(CRASH).upper()
+        return f"{timing}, {model[1]} moves, fixed frames, no multiplicity detection{crash}"
     if model[0] in SPLIT_RUNGS:
-        return f"ASYNC with split Compute ({SPLIT_RUNGS[model[0]]}), {model[1]} moves, any frames, strong multiplicity"
+        return f"{SPLIT_WORDS[SPLIT_RUNGS[model[0]]]}, {model[1]} moves, any frames, strong multiplicity"
     if model[0] in ASYNC_RUNGS:
         return f"{'1-ASYNC' if model[0] == '1-async' else 'ASYNC'}, {model[1]} moves, any frames, strong multiplicity"
     return model_name(*model)
@@ -96,6 +104,26 @@ def _sees(alg) -> bool:
     return capabilities(alg).needs_visibility
 
 
+def _tolerant(alg) -> bool:
+    """An algorithm whose gathering claim holds under a fault model (Stand-Up's crashes at one location): it
+    has models of its own."""
+    return bool(capabilities(alg).tolerates)
+
+
+def _float(alg) -> bool:
+    """A float-only algorithm that sees everything (the Weber point): searched by float runs, not the exact
+    searches."""
+    return capabilities(alg).float_only and not _sees(alg)
+
+
+CRASH = "-crash"  # a crash-tolerant algorithm's model with one crash
+#: crash-tolerant algorithms (``tolerates``): FSYNC and SSYNC, non-rigid moves, without and with one crash at
+#: one location; frames fixed for ever (Stand-Up's model; one global frame in the systematic search), no
+#: multiplicity detection
+CRASH_MODELS = [("fsync", "non-rigid", "fixed", "none"), ("fsync" + CRASH, "non-rigid", "fixed", "none"),
+                ("ssync", "non-rigid", "fixed", "none"), ("ssync" + CRASH, "non-rigid", "fixed", "none")]
+CRASH_RUNS = 100  # per n of the ASYNC range: random runs with one crash, for the FSYNC model with a crash
+
 VISIBILITY = Fraction(1)  # V of the visibility models
 #: limited visibility: SSYNC as instants of events, rigid and not, then ASYNC
 VISIBILITY_MODELS = [("ssync", "rigid", "random", "strong"), ("ssync", "non-rigid", "random", "strong"),
@@ -105,11 +133,34 @@ VISIBILITY_NS = "3-6"  # the visibility models' random volume: the hunt's episod
 ASYNC_NS = "3,5,7"  # the ASYNC rungs' random volume: the ASYNC hunt's episodes for these (odd) n
 
 
-#: luminous robots (two, for Viglietta's): SSYNC as instants of events, then the ASYNC rungs, rigid and not
-LIGHTS_MODELS = [("ssync", "rigid", "random", "strong"), ("ssync", "non-rigid", "random", "strong"),
-                 ("1-async", "rigid", "random", "strong"), ("1-async", "non-rigid", "random", "strong"),
-                 ("async", "rigid", "random", "strong"), ("async", "non-rigid", "random", "strong"),
-                 ("async-split", "rigid", "random", "strong"), ("async-split", "non-rigid", "random", "strong")]
+#: luminous robots (two): FSYNC and SSYNC as instants of events, then the ASYNC rungs, rigid and not
+LIGHTS_MODELS = [(t, m, "random", "strong") for t in ("fsync", "ssync", "1-async", "async", "async-strict",
+                                                      "async-split") for m in ("rigid", "non-rigid")]
+
+
+_SYNC = ("fsync", "round-robin", "ssync")  # fair SSYNC schedules (FSYNC and round-robin are two)
+_ALL = ("fsync", "ssync", "1-async", "async", "async-strict", "async-split")  # the luminous rungs
+#: each algorithm's proved (or claimed) model as the rows of the table it covers, from its ``proved`` line (for
+#: spin-light's tables: the models spin-light verifies it in, from any colours): a row inside that fails is a
+#: finding, and an algorithm that survives its rows and fails only beyond them is the sign that the search is
+#: sound. An algorithm not named here claims no gathering model (a baseline, a broken variant, a repair).
+PROOFS = {
+    "dieudonne-petit-v1": lambda m: m[0] in _SYNC and m[3] == "strong",
+    "gather-r2-v1": lambda m: m[0] in _SYNC and m[1] == "rigid" and m[3] == "strong",
+    "gather-line-v1": lambda m: m[0] in _SYNC and m[1] == "rigid" and m[3] == "strong",
+    "weighted-centre-of-gravity-v1": lambda m: m[0] == "fsync" and m[3] == "strong",
+    "weber-v1": lambda m: m[3] == "strong",  # every fair schedule of the lattice is one of fair ASYNC
+    "standup-v1": lambda m: m[0] in ("fsync", "fsync" + CRASH),
+    "ando-v1": lambda m: m[0] == "ssync",
+    "viglietta-2-v1": lambda m: m[0] in ("fsync", "ssync") and m[1] == "rigid",
+    "viglietta-3-v1": lambda m: m[0] in _ALL,
+    "hdt-optimal-v1": lambda m: m[0] in _ALL,
+    "flo-algo3ext-v1": lambda m: m[0] in ("fsync", "ssync") and m[1] == "rigid",
+    "3ext-nonqss-v1": lambda m: m[0] == "async-strict",
+    "wada-4ext-v1": lambda m: m[0] == "async-strict",
+    "wada-5ext-v1": lambda m: m[0] in ("1-async", "async", "async-strict") or (m[0] in ("fsync", "ssync")
+                                                                               and m[1] == "rigid"),
+}
 
 
 def _tag(model) -> str:
@@ -207,10 +258,95 @@ class Compare:
     def models(self, alg) -> list[tuple]:
         f = self.filters
         rungs = [(s, "non-rigid", "random", "strong") for s in ASYNC_RUNGS]
+        if _tolerant(alg):  # its own models: kept by --schedulers and --movements (its frames and detection are its)
+            return [m for m in CRASH_MODELS if m[0].removesuffix(CRASH) in f["scheduler"] and m[1] in f["movement"]]
         models = LIGHTS_MODELS if _lit(alg) else VISIBILITY_MODELS if _sees(alg) else lattice_models(alg) + rungs
-        # the split-Compute rungs are ASYNC's (kept with --schedulers async)
+        # the split-Compute and strict rungs are ASYNC's (kept with --schedulers async)
         return [m for m in models if ("async" if m[0] in SPLIT_RUNGS else m[0]) in f["scheduler"] and m[1] in f["movement"]
                 and m[2] in f["frames"] and m[3] in f["multiplicity"]]
+
+    def float_runs(self, alg, model) -> dict:
+        """A float-only algorithm that sees everything (the Weber point): float runs from the hunt's start
+        shapes for every n of the ASYNC range, in the model's scheduler, movement, frames and detection; a run
+        that does not gather is reported with its spec (evidence, not a certificate)."""
+        sched, movement, frames, mult = model
+        searches: list = []
+        found: dict = {}
+        shapes = line_starts(alg)[1] or sorted(SHAPES)
+        for n in self.async_ns:
+            failed: dict = {}
+            for k in range(FLOAT_RUNS):
+                rng = np.random.default_rng(np.random.SeedSequence(self.seed, spawn_key=(n, k)))
+                start = hunt_start(shapes[int(rng.integers(len(shapes)))], n, rng)
+                kw = dict(config=[[exact_str(x), exact_str(y)] for x, y in start], algorithm=alg,
+                          seed=self.seed * 100_003 + 1000 * n + k, scheduler=SCHEDULERS.get(sched, "random"),
+                          movement="rigid" if movement == "rigid" else "random", frames=frames, multiplicity=mult,
+                          max_instants=self.max_instants, arithmetic="float")
+                if movement != "rigid":
+                    kw["sigma"] = "1/20"
+                if sched in ASYNC_RUNGS:
+                    kw.update(timing="async", k=ASYNC_RUNGS[sched], max_instants=100 * n)
+                r = run_spec(RunSpec(**kw))
+                if not r.gathered:
+                    failed[str(r.outcome)] = failed.get(str(r.outcome), 0) + 1
+                if r.outcome == Outcome.CYCLE:  # stuck or repeating: it never gathers (a budget claims nothing)
+                    found.setdefault("non-gathering", {"float_run": r.spec, "n": n, "detail": str(r.outcome),
+                                                       "claim": "non-gathering"})
+            kind = SCHEDULERS.get(sched, "random") if sched not in ASYNC_RUNGS else \
+                f"the random {'1-ASYNC' if sched == '1-async' else 'ASYNC'} scheduler"
+            words = (f"n = {n}: {FLOAT_RUNS} float runs from the hunt's start shapes, {kind}, {movement} moves, "
+                     f"{frames} frames: " + (", ".join(f"{v} {o}" for o, v in sorted(failed.items())) if failed
+                                             else "every one gathered") + " (nothing is claimed beyond these runs, nor from a budget)")
+            searches.append({"words": words, "depth": 1, "short": f"n = {n}: {FLOAT_RUNS} float runs" + (
+                f" ({sum(failed.values())} not gathered: {', '.join(sorted(failed))})" if failed else ""),
+                "runs": FLOAT_RUNS})
+        return {"searches": searches, "found": found}
+
+    def crash_search(self, alg, model) -> dict:
+        """A crash-tolerant algorithm (Stand-Up): without a crash, the systematic search (one global frame,
+        a case of fixed frames); FSYNC with one crash, random exact runs for every n of the ASYNC range, the
+        crashed robot and its instant drawn, each stop drawn beyond σ (a run that does not gather on the crash
+        point is reported with its spec); SSYNC with one crash, the hunt's SSYNC episodes with crashes at one
+        location (certificates)."""
+        sched = model[0].removesuffix(CRASH)
+        if not model[0].endswith(CRASH):
+            return self.lattice_search(alg, (sched, model[1], "global", model[3]))
+        ns = [n for n in self.async_ns if n >= 3]
+        if sched == "ssync":
+            rep = AsyncHunt(alg, ns, episodes=ASYNC_EPISODES, seed=self.seed, movement=model[1], instants=True,
+                            frames="fixed", multiplicity=model[3], crash=1, fault_model="one-location").run()
+            searches = [{"words": w, "depth": 1, "short": f"n = {v['n']}: {v['episodes']} SSYNC episodes with a "
+                         f"crash, {v['events']:,} events", "episodes": v["episodes"]}
+                        for w, v in zip(rep["words"], rep["volume"])]
+            found: dict = {}
+            for cert in rep["found"].values():
+                found.setdefault(cert["claim"], cert)
+            return {"searches": searches, "found": found}
+        searches, found = [], {}
+        for n in ns:
+            failed: dict = {}
+            for k in range(CRASH_RUNS):
+                rng = np.random.default_rng(np.random.SeedSequence(self.seed, spawn_key=(n, k, 1)))
+                start = hunt_start(sorted(SHAPES)[int(rng.integers(len(SHAPES)))], n, rng)
+                crash = f"{int(rng.integers(n))}@{int(rng.integers(4))}"
+                r = run_spec(RunSpec(config=[[exact_str(x), exact_str(y)] for x, y in start], algorithm=alg,
+                                     seed=self.seed * 100_003 + 1000 * n + k, scheduler="fsync", movement="random",
+                                     sigma="1/20", frames="fixed", multiplicity=model[3], arithmetic="exact",
+                                     crash=crash, fault_model="one-location", max_instants=self.max_instants))
+                if not r.gathered:
+                    failed[str(r.outcome)] = failed.get(str(r.outcome), 0) + 1
+                if r.outcome == Outcome.CYCLE:  # stuck or repeating: it never gathers (a budget claims nothing)
+                    found.setdefault("non-gathering", {"float_run": r.spec, "n": n, "detail": str(r.outcome),
+                                                       "claim": "non-gathering", "exact": True})
+            words = (f"n = {n}: {CRASH_RUNS} exact FSYNC runs from the hunt's start shapes, one robot crashed at "
+                     f"one of the instants 0..3 (both drawn), non-rigid moves (σ = 1/20), fixed frames: "
+                     + (", ".join(f"{v} {o}" for o, v in sorted(failed.items())) if failed
+                        else "every one gathered on the crashed robot") + " (nothing is claimed beyond these runs, nor "
+                     "from a budget)")
+            searches.append({"words": words, "depth": 1, "short": f"n = {n}: {CRASH_RUNS} runs with a crash" + (
+                f" ({sum(failed.values())} not gathered: {', '.join(sorted(failed))})" if failed else ""),
+                "runs": CRASH_RUNS})
+        return {"searches": searches, "found": found}
 
     def float_search(self, alg, model) -> dict:
         """Limited visibility, float only: runs from the hunt's start shapes scaled
@@ -269,13 +405,13 @@ class Compare:
         searches, found = [], {}
         for n in ([2] if _lit(alg) else self.systematic_ns):
             e = Exhaustive(alg, n, async_model=split or "lc-atomic", movement=model[1], k=k,
-                           instants="ssync" if model[0] == "ssync" else None,
+                           instants=model[0] if model[0] in ("ssync", "fsync") else None,
                            visibility=VISIBILITY if _sees(alg) else None, max_states=self.max_states,
                            until={"closure", "cas1", "connectivity"})
             rep = e.run()
             v = rep["volume"]
             reach = "every depth" if v["closed"] else f"depth {v['complete_depth']}"
-            kind = "every SSYNC instant" if model[0] == "ssync" else "every event order"
+            kind = f"every {model[0].upper()} instant" if model[0] in ("ssync", "fsync") else "every event order"
             searches.append({"words": rep["words"], "depth": v["complete_depth"], "short": f"n = {n}, {kind}: "
                              f"{v['start_states']} starts, {reach}, {v['states']:,} states", "states": v["states"]})
             for claim, cert in sorted(rep["found"].items()):
@@ -294,7 +430,7 @@ class Compare:
         if _sees(alg) and capabilities(alg).float_only:
             return self.float_search(alg, model)
         ex = self.exhaustive(alg, model)
-        if ex["found"]:
+        if ex["found"] or model[0] == "fsync":  # (FSYNC instants have no episodes: the exhaustive search alone)
             return ex
         k = ASYNC_RUNGS.get(model[0])
         split = SPLIT_RUNGS.get(model[0])
@@ -313,8 +449,17 @@ class Compare:
 
     # -- one algorithm, one model -----------------------------------------------------
     def systematic(self, alg, model) -> dict:
+        """The searches of one cell, by the algorithm's family and the model's rung."""
+        if _tolerant(alg):
+            return self.crash_search(alg, model)
+        if _float(alg):
+            return self.float_runs(alg, model)
         if model[0] in ASYNC_RUNGS or model[0] in SPLIT_RUNGS or _lit(alg) or _sees(alg):
             return self.async_search(alg, model)
+        return self.lattice_search(alg, model)
+
+    def lattice_search(self, alg, model) -> dict:
+        """The systematic search of a model of the lattice, for each n of ``systematic_ns``."""
         sched, movement, frames, mult = model
         searches, found = [], {}
         for n in self.systematic_ns:
@@ -345,12 +490,21 @@ class Compare:
         sched, movement, frames, mult = model
         outcomes: dict = {}
         instants, epochs = [], []
-        for n in ([2] if _lit(alg) else self.ns):
+        crash = sched.endswith(CRASH)
+        sched = sched.removesuffix(CRASH)
+        for n in ([2] if _lit(alg) else [n for n in self.ns if n >= 3] if crash else self.ns):
             for k in range(self.runs):
-                kw = dict(n=n, init="disk", seed=self.seed * 100_003 + 1000 * n + k, algorithm=alg,
+                kw = dict(n=n, init="collinear" if capabilities(alg).on_a_line else "disk",
+                          seed=self.seed * 100_003 + 1000 * n + k, algorithm=alg,
                           scheduler=SCHEDULERS.get(sched, "random"),
                           movement="rigid" if movement == "rigid" else "random",
                           frames=frames, multiplicity=mult, max_instants=self.max_instants)
+                if crash:  # one robot crashed, at one of the first instants
+                    kw.update(crash=f"{k % n}@{k % 4}", fault_model="one-location")
+                if _float(alg):
+                    kw["arithmetic"] = "float"
+                if _tolerant(alg):
+                    kw["arithmetic"] = "exact"
                 if sched in ASYNC_RUNGS:  # events, not instants: a budget that grows with n
                     kw.update(timing="async", k=ASYNC_RUNGS[sched], max_instants=100 * n)
                 if sched in SPLIT_RUNGS:
@@ -390,10 +544,13 @@ class Compare:
                 sy, ba = futures[c].result() if futures else self.cell(alg, model)
                 row = {"algorithm": alg.name, "model": _name(model, alg), "tag": _tag(model),
                        "searches": sy["searches"], "batch": ba}
+                if alg.name in PROOFS:
+                    row["proved"] = PROOFS[alg.name](model)  # a row of its proved model
                 closure, loop = sy["found"].get("closure"), sy["found"].get("non-gathering")
                 cert = closure or sy["found"].get("connectivity") or loop or sy["found"].get("cas1")
-                if cert is not None and "float_run" in cert:  # a float run that breaks connectivity: no certificate
-                    row["verdict"], row["broken"] = "fails in a float run", "connectivity"
+                if cert is not None and "float_run" in cert:  # a run that breaks a claim: evidence, no certificate
+                    row["verdict"] = "fails in an exact run" if cert.get("exact") else "fails in a float run"
+                    row["broken"] = {"non-gathering": "does not gather"}.get(cert.get("claim"), "connectivity")
                     row["float_run"] = cert
                     name = f"{alg.name}--{_tag(model)}-n{cert['n']}.json"
                     row["run"] = f"verdicts/runs/{name}"  # its spec: gatherlab run --spec FILE plays it again
@@ -442,8 +599,11 @@ class Compare:
             if form(cert) == "async":
                 continue  # certify --against replays SSYNC schedules only
             for other in self.algs:
-                if other.name == row["algorithm"] or _lit(other) or _sees(other):
-                    continue  # (an SSYNC schedule without lights says nothing of luminous robots)
+                if other.name == row["algorithm"] or _lit(other) or _sees(other) or _float(other) \
+                        or capabilities(other).on_a_line:
+                    # (an SSYNC schedule without lights says nothing of luminous robots; the replay is exact, and
+                    # a start in the plane is not one of robots on a line)
+                    continue
                 r = against(cert, other, self.passes)
                 out.append({"certificate": row["certificate"], "of": row["algorithm"], "model": row["model"],
                             "against": other.name, "outcome": r["outcome"], "instant": r.get("instant")})
@@ -465,10 +625,13 @@ def _cell(row) -> str:
         return row["verdict"] + " (" + "; ".join(s["short"] for s in row["searches"]) + ")"
     if row["verdict"] in NOTHING_FOUND:
         return "gathers on everything tried (" + "; ".join(s["short"] for s in row["searches"]) + ")"
-    if row["verdict"] == "fails in a float run":
+    if row["verdict"] in ("fails in a float run", "fails in an exact run"):
         run = f": [run]({row['run']})" if row.get("run") else ""
-        return (f"fails in a float run (connectivity, n = {row['float_run']['n']}; no certificate: float "
-                f"arithmetic){run}")
+        f = row["float_run"]
+        why = "no certificate: float arithmetic" if row["verdict"] == "fails in a float run" else \
+            "a run, not a loop: no certificate"
+        what = "connectivity" if row.get("broken", "connectivity") == "connectivity" else f"{f['detail']}"
+        return f"{row['verdict']} ({what}, n = {f['n']}; {why}){run}"
     broken = f" ({row['broken']})" if row.get("broken") else ""
     return f"{row['verdict']}{broken}: [certificate]({row['certificate']})"
 
@@ -483,6 +646,18 @@ def _searched(rows) -> str:
              f"{total['stale']:,} line starts searched for stale views" if total["stale"] else "",
              f"{total['runs'] + batch:,} random runs" if total["runs"] + batch else ""]
     return f"{len(rows)} models: " + ", ".join(p for p in parts if p) + "; each model's volume below"
+
+
+def _proof(rows) -> str:
+    """The headline's last column: how the algorithm fares in the rows of its proved model."""
+    inside = [r for r in rows if r.get("proved")]
+    if not any("proved" in r for r in rows):
+        return "none claimed"
+    if not inside:
+        return "no row of the table"
+    bad = [r for r in inside if r["verdict"] not in NOTHING_FOUND]
+    return (f"broken in {len(bad)} of its {len(inside)} rows (a finding)" if bad
+            else f"survives all {len(inside)} of its rows")
 
 
 def _range(ns) -> str:
@@ -514,9 +689,11 @@ def markdown(rep: dict, command: str) -> str:
              f"the ASYNC hunt's {ASYNC_EPISODES} random episodes for each n of "
              f"{_range(rep.get('async_ns'))}, and the random executions with "
              "the random ASYNC scheduler, at most 100 n events each. Luminous robots have models of their own "
-             "(two robots, SSYNC as instants, 1-ASYNC, ASYNC, rigid and non-rigid, every assignment of lights "
-             "at the start: the exhaustive search, then the ASYNC hunt's episodes; and ASYNC with the Compute's "
-             f"end split from the Look, the literature's ASYNC, spin-light's full model: {SPLIT_EPISODES} episodes), "
+             "(two robots, FSYNC and SSYNC as instants, 1-ASYNC, ASYNC, rigid and non-rigid, every assignment of "
+             "lights at the start: the exhaustive search, then, but in FSYNC, the ASYNC hunt's episodes; and two "
+             "more of spin-light's ASYNC models, LC-atomic cycles no two of which look at one instant (its "
+             "ASYNC_LC_STRICT) and the Compute's end split from the Look (the literature's ASYNC, its full model): "
+             f"{SPLIT_EPISODES} episodes each after the exhaustive search), "
              "and so do algorithms of limited visibility (V = 1; SSYNC as instants, rigid and non-rigid, and "
              "ASYNC, non-rigid: the exhaustive search of n = 3 then the hunt's episodes with V for each n of "
              f"{_range(rep.get('visibility_ns'))} for an exact algorithm, "
@@ -527,30 +704,56 @@ def markdown(rep: dict, command: str) -> str:
              "with gaps in {1/4, 1/2, 3/4, 1}·V, every interleaving of two neighbours' cycles, at most two each, "
              "whole moves, until the first split, which the event engine replays, and the float runs only if it "
              "finds none; the run's spec, in `verdicts/runs/`, is played again by `gatherlab run --spec FILE`). "
+             "An algorithm of robots on a line is searched from starts on one line (the systematic search's "
+             "line class, collinear random starts). A float-only algorithm that sees everything (the Weber point) "
+             f"is searched by {FLOAT_RUNS} float runs per n of {_range(rep.get('async_ns'))} from the hunt's "
+             "start shapes in each model, a run that gets stuck or repeats being reported with its spec (a run "
+             "that meets a budget claims nothing). A crash-tolerant algorithm (Stand-Up) has four models: FSYNC "
+             "and SSYNC, non-rigid moves, no multiplicity detection, frames fixed for ever, without a crash (the "
+             "systematic search under one global frame, one case of fixed frames) and with one crash at one "
+             f"location ({CRASH_RUNS} exact FSYNC runs per n of {_range(rep.get('async_ns'))}, the crashed robot "
+             f"and its instant 0..3 drawn; in SSYNC, the hunt's {ASYNC_EPISODES} SSYNC episodes with a crash, "
+             "certificates). "
              "\"gathers on everything tried\" and \"keeps "
              "connectivity on everything tried\" claim nothing beyond that volume.", "",
              "## Headline: the weakest model that defeats each algorithm", "",
-             "| algorithm | weakest model with a certificate | verdict there | models without one |",
-             "| --- | --- | --- | ---: |"]
+             "| algorithm | weakest model with a certificate | verdict there | models without one | its proved model |",
+             "| --- | --- | --- | ---: | --- |"]
+    sound, broken = [], []
     for a in algs:
         rows = [r for r in rep["rows"] if r["algorithm"] == a]
         bad = [r for r in rows if r["verdict"] not in NOTHING_FOUND]
+        proof = _proof(rows)
         if bad:
-            lines.append(f"| `{a}` | {bad[0]['model']} | {_cell(bad[0])} | {len(rows) - len(bad)} of {len(rows)} |")
+            lines.append(f"| `{a}` | {bad[0]['model']} | {_cell(bad[0])} | {len(rows) - len(bad)} of {len(rows)} | "
+                         f"{proof} |")
         elif not rows:
-            lines.append(f"| `{a}` | no model of the lattice kept | — | 0 of 0 |")
+            lines.append(f"| `{a}` | no model of the lattice kept | — | 0 of 0 | {proof} |")
         else:
             lines.append(f"| `{a}` | none: survives everything tried ({_searched(rows)}) | — | "
-                         f"{len(rows)} of {len(rows)} |")
+                         f"{len(rows)} of {len(rows)} | {proof} |")
+        inside = [r for r in rows if r.get("proved")]
+        if inside and any(r["verdict"] not in NOTHING_FOUND for r in inside):
+            broken.append(a)
+        elif inside:
+            sound.append(a)
+    lines += ["", "*Its proved model*: the rows of the table inside the model its source proves (or claims) it "
+              "gathers in; a baseline, a repair or a broken variant claims none. "
+              + (f"Survive every row of their proved model, and fail (if at all) only beyond it: "
+                 f"{', '.join(f'`{a}`' for a in sound)} — the positive controls, the sign that the searches do "
+                 f"not break what is proved. " if sound else "")
+              + (f"Broken inside the model their source claims: {', '.join(f'`{a}`' for a in broken)} (each a "
+                 f"finding, docs/findings.md)." if broken else "")]
     for a in algs:
         lines += ["", f"## `{a}`", "",
                   "| model | verdict | random runs: gathered / runs | median instants | median epochs |",
                   "| --- | --- | ---: | ---: | ---: |"]
         for r in (r for r in rep["rows"] if r["algorithm"] == a):
             b = r["batch"] or {}
+            model = r["model"] + (" (*its proved model*)" if r.get("proved") else "")
             g = b.get("outcomes", {}).get("gathered", 0)
             others = ", ".join(f"{k}: {v}" for k, v in sorted(b.get("outcomes", {}).items()) if k != "gathered")
-            lines.append(f"| {r['model']} | {_cell(r)} | {g} / {b.get('runs', 0)}"
+            lines.append(f"| {model} | {_cell(r)} | {g} / {b.get('runs', 0)}"
                          + (f" ({others})" if others else "") + f" | {b.get('median_instants') or '—'} | "
                          f"{b.get('median_epochs') or '—'} |")
     if rep["replays"]:

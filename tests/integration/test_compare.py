@@ -102,7 +102,9 @@ def test_the_verdict_table_takes_luminous_robots(tmp_path, monkeypatch):
     assert not [r for r in rep["replays"] if r["against"].startswith("viglietta")]
     rep["rows"] = [r for r in rep["rows"] if r["algorithm"].startswith("viglietta")]
     rows = {(r["algorithm"], r["model"]): r["verdict"] for r in rep["rows"]}
-    assert len(rows) == 6  # SSYNC, ASYNC and ASYNC with split Compute (kept with async), rigid: the filters apply
+    # FSYNC, SSYNC, ASYNC, ASYNC with strict Look-Compute and with split Compute (both kept with async), rigid:
+    # the filters apply
+    assert len(rows) == 10
     split = "ASYNC with split Compute (full), rigid moves, any frames, strong multiplicity"
     assert rows[("viglietta-3-halfway-v1", split)] != "gathers on everything tried"
     assert rows[("viglietta-3-halfway-v1", "SSYNC, rigid moves, any frames, strong multiplicity")] != \
