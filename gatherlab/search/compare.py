@@ -42,6 +42,7 @@ volume stated.
 from __future__ import annotations
 
 import json
+import re
 import statistics
 import time
 import warnings
@@ -161,6 +162,11 @@ PROOFS = {
     "wada-5ext-v1": lambda m: m[0] in ("1-async", "async", "async-strict") or (m[0] in ("fsync", "ssync")
                                                                                and m[1] == "rigid"),
 }
+
+
+def _stem(name: str) -> str:
+    """An algorithm's name as a file name: a plugin's ``path/to/file.py:attr`` as ``file.py-attr``."""
+    return re.sub(r"[^A-Za-z0-9_.-]+", "-", name.rsplit("/", 1)[-1])
 
 
 def _tag(model) -> str:
@@ -552,7 +558,7 @@ class Compare:
                     row["verdict"] = "fails in an exact run" if cert.get("exact") else "fails in a float run"
                     row["broken"] = {"non-gathering": "does not gather"}.get(cert.get("claim"), "connectivity")
                     row["float_run"] = cert
-                    name = f"{alg.name}--{_tag(model)}-n{cert['n']}.json"
+                    name = f"{_stem(alg.name)}--{_tag(model)}-n{cert['n']}.json"
                     row["run"] = f"verdicts/runs/{name}"  # its spec: gatherlab run --spec FILE plays it again
                     if cert_dir:
                         try:
@@ -570,7 +576,7 @@ class Compare:
                     if cert is not loop:
                         row["broken"] = {"cas1": "Lemma cas1", "connectivity": "connectivity"}.get(
                             cert.get("claim"), "closure")
-                    name = f"{alg.name}--{_tag(model)}-n{cert['n']}.json"
+                    name = f"{_stem(alg.name)}--{_tag(model)}-n{cert['n']}.json"
                     row["certificate"] = f"verdicts/{name}"
                     if cert_dir:
                         write_text(cert_dir / name, json.dumps(cert, indent=1) + "\n", "certificate")

@@ -190,3 +190,67 @@ def test_the_table_is_the_same_with_any_number_of_jobs(tmp_path):
     for r in one["rows"]:
         if "certificate" in r:
             assert (tmp_path / "one" / r["certificate"]).read_text() == (tmp_path / "two" / r["certificate"]).read_text()
+
+
+def test_the_verdict_table_takes_the_new_families(tmp_path):
+    """Stand-Up in its four crash models (kept by --schedulers: FSYNC here) survives
+    both rows of its proved model, with and without a crash; the Weber point is
+    searched by float runs and never replayed against (exact replays); the line
+    algorithm from starts on a line; a luminous algorithm in FSYNC by the exhaustive
+    search alone, its loop certified; the headline counts each one's proved rows."""
+    from gatherlab.claims.certify_async import check_async
+    from gatherlab.search.compare import FLOAT_RUNS, Compare, markdown
+
+    rep = Compare(["standup", "weber", "gather-line", "3ext-nonqss", "dieudonne-petit"], ns="3", systematic_ns="3",
+                  runs=1, seed=0, async_ns="3", schedulers=("fsync",), movements=("rigid", "non-rigid"),
+                  frames=("global", "random"), multiplicities=("strong",), out=tmp_path, jobs=2).run()
+    rows = {(r["algorithm"], r["model"]): r for r in rep["rows"]}
+    crash = rows[("standup-v1", "FSYNC, non-rigid moves, fixed frames, no multiplicity detection, one crash at one "
+                                "location")]
+    calm = rows[("standup-v1", "FSYNC, non-rigid moves, fixed frames, no multiplicity detection, no crash")]
+    assert len([r for r in rep["rows"] if r["algorithm"] == "standup-v1"]) == 2
+    assert crash["proved"] and calm["proved"] and crash["verdict"] == calm["verdict"] == "gathers on everything tried"
+    assert crash["searches"][0]["runs"] == 100 and "one robot crashed" in crash["searches"][0]["words"]
+    assert calm["searches"][0]["states"] > 0 and crash["batch"]["outcomes"] == {"gathered": 1}
+    weber = [r for r in rep["rows"] if r["algorithm"] == "weber-v1"]
+    assert len(weber) == 4 and all(r["proved"] and r["verdict"] == "gathers on everything tried" for r in weber)
+    assert all(s["runs"] == FLOAT_RUNS and "float runs" in s["words"] for r in weber for s in r["searches"])
+    line = rows[("gather-line-v1", "FSYNC, rigid moves, global frames, strong multiplicity")]
+    assert line["verdict"] == "gathers on everything tried" and "of one line" in line["searches"][0]["words"]
+    lit = rows[("3ext-nonqss-v1", "FSYNC, rigid moves, any frames, strong multiplicity")]
+    assert len(lit["searches"]) == 1 and "FSYNC instant" in lit["searches"][0]["short"]  # no episodes in FSYNC
+    assert lit["verdict"] != "gathers on everything tried" and not lit["proved"]  # spin-light: fails in FSYNC
+    assert check_async(json.loads((tmp_path / lit["certificate"]).read_text())).startswith("valid")
+    assert not [r for r in rep["replays"] if r["against"] in ("weber-v1", "gather-line-v1")]
+    md = markdown(rep, "gatherlab compare ...")
+    head = {line.split(" | ")[0]: line for line in md.splitlines() if line.startswith("| `")}
+    assert head["| `standup-v1`"].endswith("| survives all 2 of its rows |")
+    assert head["| `3ext-nonqss-v1`"].endswith("| no row of the table |")  # its proof is lc-strict ASYNC
+    assert head["| `dieudonne-petit-v1`"].endswith("| survives all 4 of its rows |")  # FSYNC alone here
+    assert "the positive controls" in md and "`standup-v1`, `weber-v1`, `gather-line-v1`" in md
+    assert "FSYNC, non-rigid moves, fixed frames, no multiplicity detection, no crash (*its proved model*)" in md
+
+
+def test_a_crash_tolerant_algorithm_that_never_moves_fails_in_its_crash_model(tmp_path):
+    """Quality: a tolerant plugin that stays where it is is found out in every crash
+    model — by a certified loop without a crash, by a run that never moves with one
+    (reported with its spec, which `gatherlab run --spec` plays again)."""
+    import subprocess
+    import sys
+
+    from gatherlab.search.compare import Compare, markdown
+
+    plugin = tmp_path / "stay.py"
+    plugin.write_text('def stay(view, kernel):\n    """Stay."""\n    return (0, 0)\n\n\n'
+                      'stay.requires = "none"\nstay.tolerates = ("one-location",)\nstay.frame_invariant = True\n')
+    rep = Compare([f"{plugin}:stay"], ns="3", systematic_ns="3", runs=1, seed=0, async_ns="3", schedulers=("fsync",),
+                  out=tmp_path / "v").run()
+    rows = {r["model"].rsplit(", ", 1)[1]: r for r in rep["rows"]}
+    assert rows["no crash"]["verdict"] == "fails" and rows["no crash"]["certificate"]
+    bad = rows["one crash at one location"]
+    assert bad["verdict"] == "fails in an exact run" and bad["broken"] == "does not gather"
+    md = markdown(rep, "gatherlab compare ...")
+    assert f"fails in an exact run (cycle detected, n = 3; a run, not a loop: no certificate): [run]({bad['run']})" in md
+    p = subprocess.run([sys.executable, "-m", "gatherlab", "run", "--spec", str(tmp_path / "v" / bad["run"]), "--trust"],
+                       capture_output=True, text=True, cwd=tmp_path)
+    assert "cycle detected" in p.stdout, p.stdout + p.stderr
