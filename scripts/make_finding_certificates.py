@@ -30,7 +30,7 @@ from gatherlab.engine.transition import transition
 from gatherlab.geometry.frames import identity_frame
 from gatherlab.geometry.kernel import ExactKernel
 from gatherlab.model.configuration import Configuration
-from gatherlab.search.similarity import find_similarity
+from gatherlab.geometry.similarity import find_similarity
 from gatherlab.viz.plot import plot_certificate
 
 K = ExactKernel()

@@ -31,8 +31,8 @@ from ..errors import GatherlabError
 from ..geometry.kernel import ExactKernel
 from ..model.configuration import Configuration
 from .adversary import legal
-from .canonical import canonical_form
-from .similarity import find_similarity
+from ..geometry.canonical import canonical_form
+from ..geometry.similarity import find_similarity
 
 EXACT = ExactKernel()
 

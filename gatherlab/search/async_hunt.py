@@ -43,8 +43,8 @@ from ..policies.timing import LC_ATOMIC, Timing
 from ..model.visibility import bottleneck2, check_visibility, components, sqrt_up
 from .adversary import make_frame, palette
 from .against import claims_of
-from .canonical import canonical
-from .similarity import apply, compose, inverse, scale2
+from ..geometry.canonical import canonical
+from ..geometry.similarity import apply, compose, inverse, scale2
 from .starts import SHAPES, hunt_start, line_starts
 
 K = ExactKernel()

@@ -22,7 +22,7 @@ from ..engine.transition import decide, transition
 from ..geometry.frames import Frame
 from ..geometry.kernel import ExactKernel
 from ..model.configuration import Configuration
-from .similarity import find_similarity
+from ..geometry.similarity import find_similarity
 
 K = ExactKernel()
 

@@ -71,8 +71,8 @@ from ..policies.timing import Timing
 from .adversary import fraction_on, make_frame, palette
 from .against import claims_of
 from .async_hunt import COMPLETE, K, MAX_BITS, _bits, _certificate, _extended, _maxp
-from .canonical import canonical, state_key
-from .similarity import compose, inverse
+from ..geometry.canonical import canonical, state_key
+from ..geometry.similarity import compose, inverse
 from .pools import MAX_JOBS, DaskPool, ProcessPool, check_executor
 from .starts import line_starts
 from .systematic import grid_starts, parse_starts, starts_shape, starts_words

@@ -44,8 +44,8 @@ from .bivalent import bivalent_certificate
 from .exhaustive import Exhaustive
 from .pools import EXECUTORS, MAX_JOBS, DaskPool, ProcessPool, check_executor  # noqa: F401 (the hunt's names)
 from ..claims.replay import compare_float
-from .canonical import canonical_form
-from .similarity import find_similarity, scale2
+from ..geometry.canonical import canonical_form
+from ..geometry.similarity import find_similarity, scale2
 from .starts import SHAPES, hunt_start, line_starts
 from .store import Store
 from .systematic import STOPS, Adversary, Systematic, default_depth, expand_chunk, parse_starts

@@ -50,7 +50,7 @@ from ..geometry.kernel import ExactKernel, exact_str
 from ..model.configuration import Configuration
 from ..policies.movement import sigma_lambda
 from .adversary import fraction_on, legal, make_frame, palette, step_record
-from .canonical import GATHERED, labelled_similarity, state_key
+from ..geometry.canonical import GATHERED, labelled_similarity, state_key
 from .starts import line_starts
 
 EXACT = ExactKernel()

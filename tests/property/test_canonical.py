@@ -5,8 +5,8 @@ from fractions import Fraction
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from gatherlab.search.canonical import canonical, canonical_form
-from gatherlab.search.similarity import apply, find_similarity
+from gatherlab.geometry.canonical import canonical, canonical_form
+from gatherlab.geometry.similarity import apply, find_similarity
 from tests.strategies import configurations
 
 # rational rotations from Pythagorean triples, rational scales, any translation and reflection
@@ -79,7 +79,7 @@ def test_a_form_of_a_smaller_group_is_kept_exactly_by_that_group(config, sim, gr
     if len(set(config)) > 1:
         found = canonical(config, group=group)[1], canonical(image, group=group)[1]
         assert found[0] is not None and _in_group(found[0], group) and _in_group(found[1], group)
-        from gatherlab.search.canonical import labelled_similarity
+        from gatherlab.geometry.canonical import labelled_similarity
 
         mapped = labelled_similarity(config, [0] * len(config), image, [0] * len(image), group)
         assert (mapped is not None) == same

@@ -204,7 +204,7 @@ def test_the_turning_loop_unrolled_to_a_homothety_is_a_global_frame_loop():
     turn, and are refused there."""
     from gatherlab.claims.certify import replay
     from gatherlab.geometry.kernel import exact_str
-    from gatherlab.search.canonical import labelled_similarity
+    from gatherlab.geometry.canonical import labelled_similarity
 
     loop = json.loads((Path(__file__).resolve().parents[1] / "data" / "dp-round-robin-chirality-loop-n3.json")
                       .read_text())

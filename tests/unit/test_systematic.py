@@ -13,8 +13,8 @@ from hypothesis import strategies as st
 from gatherlab.claims.certify import Invalid, check
 from gatherlab.errors import GatherlabError
 from gatherlab.search import Hunt
-from gatherlab.search.canonical import labelled_similarity, state_key
-from gatherlab.search.similarity import apply, find_similarity
+from gatherlab.geometry.canonical import labelled_similarity, state_key
+from gatherlab.geometry.similarity import apply, find_similarity
 from gatherlab.search.systematic import (CIRCLE, Adversary, Systematic, activations, circle_points, grid_starts,
                                          initial_labels)
 from tests.strategies import configurations, rational_frames

@@ -55,7 +55,7 @@ def state_key(positions, labels, isometry: bool = False, group: str = "similarit
 
 def canonical(positions, labels=None, group: str = "similarity") -> tuple[tuple, tuple | None]:
     """``(form, similarity)``: the form, and a similarity ``(z, reflect, w)`` (as in
-    :mod:`gatherlab.search.similarity`) mapping the configuration onto it; a
+    :mod:`gatherlab.geometry.similarity`) mapping the configuration onto it; a
     gathered configuration has the form ``("gathered", n)`` and no similarity.
 
     With ``labels`` (one hashable, orderable value per robot) the form is that of
