@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import dataclasses
 import json
+from fractions import Fraction
 import os
 import re
 import signal
@@ -247,19 +248,24 @@ def _check_output(path, suffixes, option: str, needs_matplotlib: bool) -> None:
 @click.option("--fail-on", "fail_on", multiple=True,
               help="Exit 3 when the outcome is this one (repeatable): gathered, budget, cycle, bivalent, "
                    "too-large, precision, range, or not-gathered (any but gathered).")
+@click.option("--certificate", "cert_file", type=click.Path(dir_okay=False), default=None,
+              help="Write the certificate of a loop up to similarity the run recognises (exact arithmetic, a "
+                   "deterministic scheduler and movement): gatherlab certify FILE checks it.")
 @click.option("--progress/--no-progress", default=None,
               help="A progress line on stderr every 5 s (default: when stderr is a terminal).")
 @click.option("--json", "as_json", is_flag=True, help="Print one JSON object on stdout.")
 @_spec_options()
 @_limit_options
 @_trust_option
-def run(spec_file, plot_file, trace_file, fail_on, progress, as_json, config_file, events_file, **options):
+def run(spec_file, plot_file, trace_file, fail_on, cert_file, progress, as_json, config_file, events_file,
+        **options):
     """Run one execution and report its outcome.
 
     Exit status: 0 done, 1 a monitored claim failed, 2 bad input, 3 an outcome
     named by --fail-on, 130/143 interrupted (docs/reliability.md)."""
     _check_output(plot_file, (".png",), "--plot", True)
     _check_output(trace_file, (".jsonl",), "--trace", False)
+    _check_output(cert_file, (".json",), "--certificate", False)
     failing = _fail_on(fail_on)
     given = dict(options, multiplicities=_parse_multiplicities(options["multiplicities"]), events=events_file)
     given = {k: v for k, v in given.items() if v is not None}
@@ -282,6 +288,9 @@ def run(spec_file, plot_file, trace_file, fail_on, progress, as_json, config_fil
         result = run_spec(spec, record=plot_file is not None, observers=observers)
     if plot_file:
         plot_run(result, plot_file)
+    certificate = (result.cycle or {}).get("certificate")
+    if cert_file and certificate is not None:
+        write_text(cert_file, json.dumps(certificate, indent=1) + "\n", "certificate")
     if as_json:
         d = result.to_dict()
         if config_file:
@@ -296,6 +305,9 @@ def run(spec_file, plot_file, trace_file, fail_on, progress, as_json, config_fil
             text += (f"\ntrace: {trace_file} ({lines} "
                      f"{result.unit}s; "
                      f"gatherlab animate {trace_file} --out {Path(trace_file).with_suffix('.html')} draws it)")
+        if cert_file:
+            text += (f"\ncertificate: {cert_file} (gatherlab certify {cert_file} checks it)" if certificate is not None
+                     else "\ncertificate: none written (the run recognised no loop up to similarity)")
         click.echo(text)
     if result.violations:
         sys.exit(EXIT_CLAIM_FAILED)
@@ -351,11 +363,23 @@ def summary(r, plot_file=None, held=None) -> str:
     if r.gathered:
         lines.append(f"outcome: gathered at {unit} {r.instants} (epoch {r.epochs}), "
                      f"at ({_num(r.point[0])}, {_num(r.point[1])})")
+    elif r.cycle and r.cycle.get("kind") == "similarity":
+        shrinks = Fraction(r.cycle["scale2"]) < 1
+        lines.append(f"outcome: cycle up to similarity from {unit} {r.cycle['start']} (length {r.cycle['length']}, "
+                     f"scale² {r.cycle['scale2']}): it repeats for ever and never gathers"
+                     + (" (it converges to a point it never reaches)" if shrinks else "")
+                     + "; its certificate passes the certifier (run --certificate FILE writes it)")
     elif r.cycle:
         lines.append(f"outcome: cycle detected ({r.cycle['kind']}, from {unit} {r.cycle['start']}, "
                      f"length {r.cycle['length']}) after {r.instants} {unit}s")
     else:
         lines.append(f"outcome: {r.outcome} ({r.instants} {unit}s, {r.epochs} epochs)")
+    if r.suspected and not r.gathered:
+        sp = r.suspected
+        lines.append(f"loop suspected: the shape at {unit} {sp['at']} is that of {unit} {sp['start']} to "
+                     f"{sp['digits']} digits (scale² ≈ {sp['scale2']:.6g}), every robot active in between; float "
+                     f"arithmetic proves nothing: run it again with --arithmetic exact (and --certificate FILE) to "
+                     f"have the loop recognised and certified")
     if r.cases:
         lines.append("cases: " + " -> ".join(r.cases))
     if p.get("crash"):

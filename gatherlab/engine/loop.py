@@ -489,7 +489,7 @@ class Simulation:
     def __init__(self, initial, *, algorithm, scheduler, movement, frames, kernel, detection: str = "strong",
                  max_instants: int = 100_000, max_bits: int = 4096, record: bool = False,
                  parameters: dict | None = None, spec: dict | None = None, seed=None,
-                 observers: Sequence[Observer] = (), engine: str = "faithful"):
+                 observers: Sequence[Observer] = (), engine: str = "faithful", loops=None):
         self.initial = initial
         self.algorithm, self.scheduler, self.movement, self.frames = algorithm, scheduler, movement, frames
         self.kernel, self.detection = kernel, detection
@@ -499,6 +499,9 @@ class Simulation:
         self.spec = spec
         self.seed = seed
         self.observers = list(observers)
+        #: a recogniser of loops up to similarity (``after(t, positions, active, report)`` -> a cycle record
+        #: or None, :mod:`gatherlab.experiments.loops`), asked after every instant before the robots gather
+        self.loops = loops
         self.backend = make_backend(engine, algorithm=algorithm, kernel=kernel, detection=detection,
                                     frames=frames, movement=movement)
         n = len(initial) if isinstance(initial, np.ndarray) else initial.n
@@ -610,6 +613,11 @@ class Simulation:
                 if cycle:
                     outcome = Outcome.CYCLE
                     break
+            if self.loops is not None and closure.at is None and not rescaler.exponent:
+                cycle = self.loops.after(t, be.positions(state), active, report)
+                if cycle:
+                    outcome = Outcome.CYCLE
+                    break
 
         seen = list(case_instants) + ([be.case(state)] if outcome == Outcome.CYCLE else [])
         for o in self.observers:
@@ -629,7 +637,7 @@ class Simulation:
             # a million positions would swamp the JSON: beyond 100,000 robots only
             # the outcome and the gathering point are reported
             final=[[out(x), out(y)] for x, y in final] if n <= 100_000 else None,
-            spec=self.spec, rescaled=rescaler.events,
+            spec=self.spec, rescaled=rescaler.events, suspected=getattr(self.loops, "suspected", None),
             trajectory=None if trajectory is None else trajectory.finish(
                 rescaler.configuration(be.configuration(state)), t))
 

@@ -81,6 +81,9 @@ class RunResult:
     #: limited visibility: V and the components of the visibility graph, as
     #: ``[event, count]`` at the start and wherever the count changed
     visibility: dict | None = None
+    #: a float run under a deterministic schedule: a loop up to similarity suspected (not proved: the rounding
+    #: may hide a difference), ``{"start", "at", "length", "scale2", "digits"}`` (None when none was seen)
+    suspected: dict | None = None
 
     @property
     def unit(self) -> str:
@@ -90,7 +93,7 @@ class RunResult:
 
     def to_dict(self) -> dict[str, Any]:
         d = {k: v for k, v in self.__dict__.items()
-             if k != "trajectory" and (k not in ("colours", "visibility") or v is not None)}
+             if k != "trajectory" and (k not in ("colours", "visibility", "suspected") or v is not None)}
         d["outcome"] = str(self.outcome)
         if not math.isfinite(self.distance):  # beyond the float range: JSON has no infinity
             d["distance"] = None

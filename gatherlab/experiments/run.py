@@ -23,6 +23,7 @@ from ..policies.movement import expand_sigma, make_stop_policy
 from ..policies.schedulers import SCHEDULERS, make_scheduler
 from ..policies.timing import Timing
 from .generators import generate, generate_array
+from .loops import watch
 from .runspec import RunSpec
 from ..algorithms.base import capabilities
 
@@ -125,10 +126,11 @@ def build(spec: RunSpec, *, record: bool = False,
         "engine": engine,
     }
     spec_dict = spec.to_dict() if n <= LIST_LIMIT or spec.config is None else None
+    loops = watch(spec, alg, n, kernel, sched, move, frames, start) if isinstance(start, Configuration) else None
     return Simulation(start, algorithm=alg, scheduler=sched, movement=move, frames=frames, kernel=kernel,
                       detection=spec.multiplicity, max_instants=spec.value("max_instants"),
                       max_bits=spec.value("max_bits") or 0, record=record, parameters=parameters,
-                      spec=spec_dict, seed=spec.seed, observers=observers, engine=engine)
+                      spec=spec_dict, seed=spec.seed, observers=observers, engine=engine, loops=loops)
 
 
 def _crashes(spec: RunSpec, n: int, rng) -> Crashes:
