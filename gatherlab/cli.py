@@ -41,6 +41,7 @@ from .guard import (PROGRESS_EVERY, OutOfTime, Terminated, TimeLimits, allow_har
                     on_sigterm, set_time_limits, timeout_error)
 from .guard import reset as guard_reset
 from .outputs import write_text
+from .algorithms.template import render as render_template
 from .literature import load_cases, run_case, table
 from .policies.movement import STOP_POLICIES
 from .engine.schedule_check import check_scheduler
@@ -814,6 +815,28 @@ def check_algorithm_cmd(name, seed):
     for line in report.lines():
         click.echo(line)
     sys.exit(0 if report.ok else 1)
+
+
+@cli.command("new-algorithm")
+@click.argument("name")
+@click.option("--dir", "folder", type=click.Path(file_okay=False), default=".", show_default=True,
+              help="The folder to write NAME.py in.")
+def new_algorithm_cmd(name, folder):
+    """Write NAME.py, a plugin to start from: every declaration a plugin may make, a
+    rule that check-algorithm passes, and the commands that run it. An existing
+    file is never overwritten."""
+    file, cls, text = render_template(name)
+    path = Path(folder) / file
+    if not Path(folder).is_dir():
+        raise GatherlabError(f"new-algorithm: --dir {folder} is not a folder")
+    if path.exists():
+        raise GatherlabError(f"new-algorithm: {path} exists (it is never overwritten): choose another NAME or --dir")
+    write_text(path, text, "algorithm template")
+    ref = f"{path}:{cls}"
+    click.echo(f"wrote {path} (class {cls})\n"
+               f"  gatherlab check-algorithm {ref}     # checks what it declares\n"
+               f"  gatherlab run --algorithm {ref} --n 7 --seed 1\n"
+               f"  docs/plugins.md: the view, the kernel, Decision and every declaration")
 
 
 @cli.command("check-scheduler")

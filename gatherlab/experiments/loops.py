@@ -140,12 +140,14 @@ class FloatLoops:
 
     def _shape(self, t: int, positions) -> None:
         P = np.asarray(positions, dtype=float)
-        d2 = ((P[:, None, :] - P[None, :, :]) ** 2).sum(axis=2)[np.triu_indices(self.n, 1)]
+        with np.errstate(all="ignore"):  # (a run near the float range: its rescaler decides, not this)
+            d2 = ((P[:, None, :] - P[None, :, :]) ** 2).sum(axis=2)[np.triu_indices(self.n, 1)]
         top = float(d2.max()) if d2.size else 0.0
         self.d2max.append(top)
         if top <= 0 or not np.isfinite(top):
             return
-        form = tuple(np.round(np.sort(d2) / top, FLOAT_DIGITS).tolist())
+        with np.errstate(all="ignore"):
+            form = tuple(np.round(np.sort(d2) / top, FLOAT_DIGITS).tolist())
         for i in reversed(self.forms.get(form, [])):
             if set().union(*self.actives[i:t]) == set(range(self.n)):
                 self.suspected = {"start": i, "at": t, "length": t - i, "scale2": top / self.d2max[i],

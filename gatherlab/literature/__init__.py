@@ -130,14 +130,23 @@ def _run(case) -> tuple[bool, str, str]:
 def _converges(case) -> tuple[bool, str, str]:
     shrink = case["expect"]["shrink"]
     kept = case["expect"].get("kept", [])  # claims no run may break (e.g. connectivity)
-    ratios, gathered, broken = [], 0, 0
+    ratios, gathered, broken, looped = [], 0, 0, []
     for _, r in _runs(case):
-        ratios.append(math.sqrt(_diameter2(r.final) / _diameter2(r.parameters["initial"])))
+        cycle = r.cycle or {}
+        if cycle.get("kind") == "similarity" and Fraction(cycle["scale2"]) < 1:
+            # a certified loop that shrinks the configuration, repeated for ever: its diameter goes below any
+            # bound and it never gathers (the run stopped where it recognised the loop)
+            looped.append(cycle["scale2"])
+            ratios.append(0.0)
+        else:
+            ratios.append(math.sqrt(_diameter2(r.final) / _diameter2(r.parameters["initial"])))
         gathered += r.gathered
         broken += any(v["claim"] in kept for v in r.violations)
     ok = max(ratios) <= shrink and not (case["expect"].get("not_gathered") and gathered) and not broken
     obs = f"{len(ratios)} runs: final diameter / start's at most {max(ratios):.3g}; {gathered} gathered" + (
-        f"; {', '.join(kept)} broken in {broken}" if kept else "")
+        f"; {', '.join(kept)} broken in {broken}" if kept else "") + (
+        f"; {len(looped)} ended in a certified loop up to similarity that shrinks for ever (scale² "
+        f"{', '.join(sorted(set(looped)))} a pass)" if looped else "")
     exp = f"diameter below {shrink:g} of the start's" + (", none gathered" if case["expect"].get("not_gathered")
                                                          else "") + (f", {', '.join(kept)} kept" if kept else "")
     return ok, obs, exp

@@ -91,3 +91,4 @@ def test_certificate_option_checks_its_file_first(tmp_path):
     p = cli("run", "--config", str(start), "--scheduler", "random", "--movement", "rigid", "--arithmetic", "exact",
             "--seed", "1", "--certificate", str(tmp_path / "none.json"))
     assert p.returncode == 0 and "certificate: none written" in p.stdout and not (tmp_path / "none.json").exists()
+

@@ -49,12 +49,21 @@ def test_fairness_is_checked_on_the_loop_repeated_with_its_relabelling():
 
 def test_the_loop_is_exactly_the_round_robin_scheduler():
     """The same execution from `gatherlab run`: round-robin, rigid, exact. It never
-    gathers; the run stops when the exact numbers outgrow --max-bits."""
+    gathers: the run recognises the committed certificate's loop (the same start,
+    loop start, length and scale), its own certificate passes the certifier, and
+    --check-claims reports the claims the loop refutes."""
     import gatherlab
     cert = json.loads((DOCS / "dieudonne-petit-right-isosceles-n3.json").read_text())
     r = gatherlab.simulate(cert["initial"], scheduler="round-robin", movement="rigid", arithmetic="exact",
                            seed=0, max_bits=256, check_claims=True)
-    assert r.outcome == "exact numbers too large" and r.cases == ["sec-no-inside"] and not r.violations
+    assert r.outcome == "cycle detected" and r.cases == ["sec-no-inside"]
+    # the loop refutes the progress claims it breaks: Lemma der and Theorem 1, as the certificate says
+    assert sorted(v["claim"] for v in r.violations) == sorted(cert["claims"]) == ["der", "theorem"]
+    c = r.cycle
+    assert (c["kind"], c["start"], c["length"], c["scale2"]) == ("similarity", cert["loop_start"],
+                                                                len(cert["steps"]) - cert["loop_start"],
+                                                                cert["scale_squared"])
+    assert check(c["certificate"]).startswith("valid: a fair loop of 3 instants from instant 1")
 
 
 @pytest.mark.parametrize("engine", ["fast", "faithful"])
