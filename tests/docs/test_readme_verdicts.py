@@ -3,7 +3,7 @@
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[2]
-HEADER = "| algorithm | weakest model with a certificate | verdict there | models without one |"
+HEADER = "| algorithm | weakest model with a certificate | verdict there | models without one | its proved model |"
 
 
 def _table(text: str) -> list[str]:
