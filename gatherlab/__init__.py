@@ -12,9 +12,13 @@ from .engine.schedule_check import check_scheduler
 from .engine import Outcome, RunResult, Simulation, transition
 from .experiments import RunSpec
 from .claims.certificate import Certificate
-from .api import simulate, simulate_many, decide_all
+from .api import simulate, simulate_many, decide_all, hunt, read_sweep
+from .viz.notebook import install as _install_displays, player
+
+_install_displays()
 
 __version__ = "0.1.0"
-__all__ = ["simulate", "simulate_many", "decide_all", "RunSpec", "Outcome", "Configuration", "Simulation", "RunResult",
+__all__ = ["simulate", "simulate_many", "decide_all", "hunt", "read_sweep", "player",
+           "RunSpec", "Outcome", "Configuration", "Simulation", "RunResult",
            "transition", "get_algorithm", "algorithm_names", "check_algorithm", "check_scheduler", "Certificate",
            "GatherlabError", "ModelWarning", "__version__"]

@@ -23,6 +23,9 @@ from .geometry.kernel import make_kernel
 from .model.configuration import Configuration
 from .model.frames import FrameSource
 from .viz.trace import run_with_trace
+from .viz.notebook import HuntResult, Results
+from .search.hunt import Hunt, format_report
+from .experiments.sweep import read as _read_sweep
 from .algorithms.base import capabilities
 
 __all__ = ["simulate", "simulate_many", "decide_all", "ModelWarning", "RunSpec"]
@@ -92,10 +95,12 @@ def _typed_signature(fn, before: list[inspect.Parameter]) -> inspect.Signature:
 
 
 def simulate_many(seeds: Sequence[int], *, config: Sequence | None = None, batched: bool = True,
-                  **options: Any) -> list[RunResult]:
+                  **options: Any) -> Results:
     """One run per seed of the same options, one :class:`~gatherlab.engine.RunResult`
     per seed, in seed order: each is the run ``simulate(config, seed=s, **options)``
-    gives (``config``, as for :func:`simulate`, a start shared by every run).
+    gives (``config``, as for :func:`simulate`, a start shared by every run). The
+    list is a :class:`~gatherlab.viz.notebook.Results`: ``.to_pandas()`` gives the
+    sweep's columns, one row per run.
 
     Where the options allow it (the rules of Dieudonné and Petit, float
     arithmetic, the random scheduler, strong multiplicity, at most 64 robots; see
@@ -122,7 +127,7 @@ def simulate_many(seeds: Sequence[int], *, config: Sequence | None = None, batch
     seeds = list(seeds)
     given: Any = config  # any sequence of points: RunSpec checks and converts it
     spec = RunSpec(config=given, seed=seeds[0] if seeds else 0, **options)
-    return run_many(spec, seeds, batch=batched)
+    return Results(run_many(spec, seeds, batch=batched))
 
 
 def _observers(observers) -> list:
@@ -196,3 +201,34 @@ def decide_all(config: Sequence, *, algorithm: Any = DEFAULTS["algorithm"], arit
 _sig = inspect.signature(simulate)
 simulate.__signature__ = _typed_signature(  # type: ignore[attr-defined]
     simulate, [p for p in _sig.parameters.values() if p.kind != inspect.Parameter.VAR_KEYWORD])
+
+
+def hunt(algorithm: Any = "dieudonne-petit", n: Any = "3", **options: Any) -> HuntResult:
+    """The hunt of ``gatherlab hunt`` from Python: ``algorithm`` (a name, a
+    ``file.py:attr`` reference or an algorithm object), ``n`` (``5``, ``"3-9"``,
+    ``"3,5"``) and the hunt's options by their Python names (``episodes``,
+    ``seed``, ``movement``, ``frames``, ``multiplicity``, ``search``, ``box``,
+    ``depth``, ``max_states``, ``scheduler``, ``lattice``, ``out``, ``jobs``, ...;
+    docs/search.md). Returns a :class:`~gatherlab.viz.notebook.HuntResult`: the
+    report, its volume, the claims and every certificate found (a function of the
+    options and the seed, as the command's).
+
+    >>> h = hunt("dieudonne-petit", 3, movement="rigid", search="systematic", seed=0)
+    >>> h.complete, sorted(h.certificates)[0].startswith("non-gathering-n3")
+    (True, True)
+    """
+    names = set(inspect.signature(Hunt.__init__).parameters) - {"self", "algorithm", "ns", "progress"}
+    for k in options:
+        if k not in names:
+            raise GatherlabError(f"hunt() has no option {suggest(str(k), names)}")
+    h = Hunt(algorithm, str(n), **options)
+    rep = h.run()
+    certificates = {f"{claim}-n{k}": cert for (claim, k), cert in sorted(h.found.items())}
+    certificates.update({f"bivalent-n{k}": cert for k, cert in sorted(h.impossibility.items())})
+    return HuntResult(rep, certificates, format_report(rep))
+
+
+def read_sweep(folder) -> Any:
+    """A sweep's dataset (``gatherlab sweep ... --out FOLDER``) as a pandas DataFrame: one row per run, the
+    columns of docs/sweep.md."""
+    return _read_sweep(folder)

@@ -344,8 +344,21 @@ def _as_flag(message: str) -> str:
     return f"--{head.replace('_', '-')}{sep}{rest}" if head in _FIELDS else message
 
 
+#: an exact number longer than this is printed rounded, as ``≈`` and 7 significant digits (``--json`` keeps it)
+EXACT_SHOWN = 16
+ROUNDED_NOTE = "(≈: an exact number rounded for reading; --json has it exactly)"
+
+
 def _num(x) -> str:
-    return f"{x:.6g}" if isinstance(x, float) else str(x)
+    if isinstance(x, float):
+        return f"{x:.6g}"
+    text = str(x)
+    if len(text) > EXACT_SHOWN:
+        try:
+            return f"≈{float(Fraction(text)):.7g}"
+        except (ValueError, ZeroDivisionError, OverflowError):
+            return text
+    return text
 
 
 def summary(r, plot_file=None, held=None) -> str:
@@ -355,7 +368,11 @@ def summary(r, plot_file=None, held=None) -> str:
     move = f"{p['movement']} movement"
     if "sigma" in p:
         sigma = p["sigma"]
-        move += f" (σ = {'per robot' if isinstance(sigma, list) else _num(sigma)})"
+        if isinstance(sigma, list) and sigma and all(x == sigma[0] for x in sigma):
+            sigma = sigma[0]  # one σ for every robot (the event engine lists one per robot)
+        each = "per robot: " + ", ".join(map(_num, sigma[:6])) + (", ..." if len(sigma) > 6 else "") \
+            if isinstance(sigma, list) else _num(sigma)
+        move += f" (σ = {each})"
     lines = [
         f"{p['algorithm']}: n = {r.n} ({p['init']}), {sched}, {move}, {p['arithmetic']} arithmetic, "
         f"{p['frames']} frames, {p['multiplicity']} multiplicity, seed {r.seed}",
@@ -418,6 +435,8 @@ def summary(r, plot_file=None, held=None) -> str:
                          + (f" ({', '.join(held)}: the claims {who} is held to)" if held else ""))
     if plot_file:
         lines.append(f"plot: {plot_file}")
+    if any("≈" in line for line in lines[1:3]):
+        lines.append(ROUNDED_NOTE)
     return "\n".join(lines)
 
 
@@ -496,6 +515,8 @@ def decide(file, timing, colours, visibility, algorithm, arithmetic, tolerance, 
                   if out["timing"] == "async" else ""))
     for row in rows:
         click.echo("  ".join(c.ljust(w) for c, w in zip(row, widths)).rstrip())
+    if any("≈" in c for row in rows for c in row):
+        click.echo(ROUNDED_NOTE)
 
 
 def _pt(p) -> str:
@@ -966,8 +987,8 @@ def algorithms_cmd():
     builtin = set()
     for ident, cls, alias in registered_algorithms():
         builtin |= {ident, alias}
-        click.echo(f"{ident:30} {'(= ' + alias + ')' if alias else '':30} needs {cls.requires + ' multiplicity':17}  "
-                   f"{cls.summary}")
+        needs = "no multiplicity detection" if cls.requires == "none" else f"{cls.requires} multiplicity detection"
+        click.echo(f"{ident:30} {'(= ' + alias + ')' if alias else '':30} needs {needs:26}  {cls.summary}")
         for key in ("source", "proved"):  # declared by the algorithm's own class (a variant inherits neither)
             if isinstance(cls.__dict__.get(key), str):
                 click.echo(f"{'':32}{key}: {cls.__dict__[key]}")

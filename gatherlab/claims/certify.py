@@ -27,7 +27,7 @@ from fractions import Fraction
 from itertools import combinations
 from math import lcm
 
-from ..algorithms.base import capabilities, get_algorithm, named_in_file
+from ..algorithms.base import capabilities, detection_at_least, get_algorithm, named_in_file
 from .certificate import FORMAT_1, FORMAT_2, FORMAT_3, Certificate, form, schema_valid
 from ..errors import GatherlabError
 from ..inputs import check_robots, integral, plain, read_json
@@ -535,6 +535,22 @@ def certify_file(path) -> tuple[bool, str]:
     # the schema before the replay: a malformed file is exit 2
     cert = Certificate.load(path) if raw is None else Certificate.from_dict(raw, source=str(path))
     try:
-        return True, certify(cert)
+        verdict = certify(cert)
     except Invalid as e:
         return False, f"invalid: {e}"
+    return True, verdict + _weaker_model(cert.to_dict())
+
+
+def _weaker_model(cert: dict) -> str:
+    """A note for a valid certificate whose model gives the algorithm less multiplicity detection than it
+    needs: the execution is real, but outside what the algorithm's claims cover."""
+    model = cert.get("model") or {}
+    given = model.get("multiplicity")
+    try:
+        alg = get_algorithm(cert.get("algorithm"))
+    except GatherlabError:
+        return ""
+    if not isinstance(given, str) or given not in ("strong", "weak", "none") or detection_at_least(given, alg.requires):
+        return ""
+    return (f"; note: its model gives {given} multiplicity detection, less than the {alg.requires} that {alg.name} "
+            f"needs, so it is no counterexample to {alg.name}'s claims (they are claimed with {alg.requires} detection)")

@@ -44,7 +44,11 @@ class FairnessError(RuntimeError):
     """A scheduler broke the fairness bound it stated (a bug in the scheduler)."""
 
 
-@dataclass(frozen=True)
+#: HTML displays installed by a higher layer (:mod:`gatherlab.viz.notebook`): ``"run"`` -> f(result) -> HTML
+HTML: dict[str, Any] = {}
+
+
+@dataclass(frozen=True, repr=False)
 class RunResult:
     """What a run reports; ``to_dict`` is the JSON of ``gatherlab run --json``.
 
@@ -84,6 +88,16 @@ class RunResult:
     #: a float run under a deterministic schedule: a loop up to similarity suspected (not proved: the rounding
     #: may hide a difference), ``{"start", "at", "length", "scale2", "digits"}`` (None when none was seen)
     suspected: dict | None = None
+
+    def __repr__(self) -> str:
+        """Short, whatever n (the whole result is ``to_dict()``)."""
+        extra = f", cycle={self.cycle.get('kind')!r}" if self.cycle else ""
+        return (f"RunResult(outcome={str(self.outcome)!r}, n={self.n}, instants={self.instants}, epochs={self.epochs}, "
+                f"seed={self.seed}, engine={self.engine!r}{extra}, violations={len(self.violations)})")
+
+    def _repr_html_(self) -> str:
+        show = HTML.get("run")
+        return show(self) if show is not None else f"<pre>{self!r}</pre>"
 
     @property
     def unit(self) -> str:

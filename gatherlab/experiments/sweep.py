@@ -351,6 +351,23 @@ def run_task_with(state: dict, task: list) -> list[dict]:
     return run_task(task)
 
 
+def results_frame(results):
+    """Run results (e.g. :func:`gatherlab.simulate_many`'s) as a pandas DataFrame
+    with the sweep's Parquet columns and types, one row per run: the model's
+    fields from each run's spec, its outcome and metrics (``key`` is the digest of
+    its spec, as a sweep names a run; ``wall_seconds`` its own wall time)."""
+    import pyarrow as pa
+    rows = []
+    for r in results:
+        spec = dict(r.spec or {})
+        seed = spec.pop("seed", r.seed)
+        row = _row(run_key(spec, seed if isinstance(seed, int) else 0), spec, seed)
+        _fill(row, r)
+        row["wall_seconds"] = float(r.wall_seconds)
+        rows.append(row)
+    return pa.Table.from_pylist(rows, schema=_schema()).to_pandas()
+
+
 def _schema():
     import pyarrow as pa
     cols = []

@@ -87,8 +87,9 @@ class Stats:
     unfinished: int = 0
     too_large: int = 0
     cycles: int = 0
-    bivalent: int = 0
+    bivalent: int = 0  # episodes from a bivalent start (they end in any of the ways below)
     cut: int = 0  # episodes the wall budget ended before their end (counted in episodes too)
+    broken: int = 0  # episodes that ended on a broken safety claim (a certificate)
 
 
 def parse_ns(text) -> list[int]:
@@ -449,6 +450,8 @@ class Hunt:
             stats.gathered += 1
         elif ep.end == "unfinished":
             stats.unfinished += 1
+        elif ep.end == "claim failed":
+            stats.broken += 1
         stats.episodes += 1
         return ep
 
@@ -942,11 +945,14 @@ def hunt_head(rep: dict) -> str:
 
 def format_report(rep: dict) -> str:
     lines = [hunt_head(rep), f"  ({rep['elapsed_seconds']} s)",
-             "", f"{'n':>3} {'episodes':>9} {'instants':>9} {'gathered':>9} {'unfinished':>10} "
-                 f"{'too large':>9} {'loops':>6}"]
+             "", "random episodes, by how each ended (the columns after instants add up to the episodes; "
+                 "bivalent: how many started from a bivalent start):",
+             f"{'n':>3} {'episodes':>9} {'instants':>9} {'gathered':>9} {'loops':>6} {'claim broken':>12} "
+             f"{'too large':>9} {'unfinished':>10} {'cut':>5} {'bivalent':>9}"]
     for n, s in rep["by_n"].items():
-        lines.append(f"{n:>3} {s['episodes']:>9} {s['instants']:>9} {s['gathered']:>9} {s['unfinished']:>10} "
-                     f"{s['too_large']:>9} {s['cycles']:>6}")
+        lines.append(f"{n:>3} {s['episodes']:>9} {s['instants']:>9} {s['gathered']:>9} {s['cycles']:>6} "
+                     f"{s.get('broken', 0):>12} {s['too_large']:>9} {s['unfinished']:>10} {s.get('cut', 0):>5} "
+                     f"{s.get('bivalent', 0):>9}")
     if rep.get("systematic"):
         lines += ["", "systematic search:"]
         lines += [f"  {v['model'] + ': ' if v.get('model') else ''}{v['words']} ({v['seconds']} s)"
@@ -971,7 +977,9 @@ def format_report(rep: dict) -> str:
         else:
             lines.append(f"{c:18} {v['status']}")
     for n, f in rep["impossibility"].items():
-        lines.append(f"even n = {n}: a bivalent start never gathers (certificate {f})")
+        lines.append(f"even n = {n}: a bivalent start never gathers under some fair SSYNC scheduler, whatever the "
+                     f"algorithm (certificate {f}): the impossibility every gathering claim excludes, not a "
+                     f"counterexample to the claims above")
     if rep["artefacts"]:
         lines.append(f"float versus exact: {rep['artefacts']} disagreement(s) written as artefact-*.json")
     else:

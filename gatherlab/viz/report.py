@@ -114,7 +114,9 @@ def summary(df, fields) -> list[dict]:
         for metric in ("instants", "epochs"):
             mean, lo, hi = _ci(gathered[metric].astype(float))
             row[f"{metric} mean"] = round(mean, 3)
-            row[f"{metric} 95% CI"] = f"[{lo:.3f}, {hi:.3f}]" if not math.isnan(mean) else ""
+            # the 95 % interval as two numbers (NaN without gathered runs), so that a CSV reader gets numbers
+            row[f"{metric} ci_low"], row[f"{metric} ci_high"] = (round(lo, 3), round(hi, 3)) if not math.isnan(mean) \
+                else (math.nan, math.nan)
             row[f"{metric} median"] = float(gathered[metric].median()) if len(gathered) else math.nan
         out.append(row)
     return out

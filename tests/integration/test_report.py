@@ -41,7 +41,8 @@ def test_the_summary_holds_the_dataset_figures(swept):
         g = df[(df.scheduler == r["scheduler"]) & (df.n == r["n"]) & (df.outcome == "gathered")]
         assert r["runs"] == 12 and math.isclose(r["instants mean"], round(g.instants.mean(), 3))
         half = stats.t.ppf(0.975, len(g) - 1) * g.instants.std(ddof=1) / math.sqrt(len(g))
-        lo, hi = (float(x) for x in r["instants 95% CI"].strip("[]").split(","))
+        lo, hi = r["instants ci_low"], r["instants ci_high"]
+        assert isinstance(lo, float) and isinstance(hi, float)  # numbers, not a string
         assert math.isclose(lo, g.instants.mean() - half, abs_tol=1e-3)
         assert math.isclose(hi, g.instants.mean() + half, abs_tol=1e-3)
     assert rep["models"] == ["scheduler=fsync", "scheduler=random"]
