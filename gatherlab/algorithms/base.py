@@ -441,6 +441,11 @@ def trusting(trust: bool):
         _TRUST.reset(token)
 
 
+def trusted() -> bool:
+    """Whether code named inside a file may run here (``--trust`` given, or Python)."""
+    return _TRUST.get()
+
+
 def trust_files() -> None:
     """``--trust``: code named inside the files of this command may run."""
     _TRUST.set(True)

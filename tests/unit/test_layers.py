@@ -16,7 +16,7 @@ import pytest
 
 PKG = Path(__file__).resolve().parents[2] / "gatherlab"
 LAYERS = ["errors", "inputs", "outputs", "guard", "_random", "geometry", "model", "algorithms", "policies", "engine", "claims",
-          "experiments", "search", "viz", "api", "literature", "cli", "__main__", "__init__"]
+          "experiments", "search", "viz", "api", "literature", "lab", "cli", "__main__", "__init__"]
 RANK = {name: i for i, name in enumerate(LAYERS)}
 
 

@@ -1,0 +1,1 @@
+"""``gatherlab lab``: the interactive lab in the browser (:mod:`gatherlab.lab.app`)."""
