@@ -16,6 +16,7 @@ Starlette and uvicorn are the extra ``lab`` (``pip install 'gatherlab[lab]'``).
 """
 from __future__ import annotations
 
+import dataclasses
 import json
 import re
 import shlex
@@ -30,7 +31,7 @@ from ..api import decide_all
 from ..api import hunt as run_hunt
 from ..claims.certificate import Certificate
 from ..claims.certify import certify_file
-from ..errors import GatherlabError
+from ..errors import GatherlabError, suggest
 from ..experiments.files import parse_json
 from ..experiments.run import run as run_spec
 from ..experiments.runspec import DEFAULTS, RunSpec
@@ -98,9 +99,36 @@ def _options(req: dict, trust: bool) -> dict:
             except ValueError:
                 raise GatherlabError(f"{k.replace('_', ' ')}: a whole number, got {str(v)[:30]!r}") from None
         opts[k] = v
+    opts.update(_more(req.get("more")))
     if "algorithm" in opts:
         named_in_file(opts["algorithm"], "the lab (started without --trust)")
     return opts
+
+
+#: the RunSpec fields the "more options" line may set (every option of the model beyond the form's)
+MORE = tuple(f.name for f in dataclasses.fields(RunSpec)
+             if f.name not in ("config", "algorithm", "n", "init", "multiplicities", "replay", "events", "engine"))
+
+
+def _more(text: Any) -> dict:
+    """The "more options" line: ``name=value`` pairs separated by commas or semicolons, each a field of a
+    run's spec (``timing=async, k=1``; ``visibility=1``; ``crash=1, fault_model=one-location``)."""
+    if text in (None, ""):
+        return {}
+    if not isinstance(text, str) or len(text) > 2000:
+        raise GatherlabError("more options: a line of name=value pairs")
+    out: dict = {}
+    for part in (p.strip() for p in re.split(r"[;\n]|,(?=\s*[a-z_]+\s*=)", text)):
+        if not part:
+            continue
+        name, eq, value = (x.strip() for x in part.partition("="))
+        key = name.replace("-", "_")
+        if not eq or key not in MORE:
+            raise GatherlabError(f"more options: {part[:40]!r} is not name=value of a model option "
+                                 f"({suggest(key, MORE)})")
+        out[key] = int(value) if re.fullmatch(r"-?[0-9]{1,18}", value) else \
+            {"true": True, "false": False}.get(value.lower(), value)
+    return out
 
 
 def _command(cmd: str, pts: list, opts: dict, extra: str = "") -> str:

@@ -54,6 +54,17 @@ def test_the_command_shown_gives_the_answer_again(client, tmp_path):
     assert code.returncode == 0, code.stderr
 
 
+def test_more_options_reach_every_model_option(client):
+    d = client.post("/api/run", json={"robots": TRIANGLE, "arithmetic": "exact", "seed": 1, "player": False,
+                                      "more": "timing=async, k=1; max_bits=2048"}).json()
+    assert "error" not in d, d
+    assert d["text"].splitlines()[0].split(":")[0] == "dieudonne-petit-v1" and "async" in d["text"].splitlines()[0]
+    assert "--timing async --k 1 --max-bits 2048" in d["command"] and "timing='async', k=1" in d["python"]
+    bad = client.post("/api/run", json={"robots": TRIANGLE, "more": "timeing=async"})
+    assert bad.status_code == 400 and "is not name=value of a model option" in bad.json()["error"] and \
+        "timing" in bad.json()["error"]
+
+
 def test_step_hunt_and_parse(client):
     s = client.post("/api/step", json={"robots": TRIANGLE, "arithmetic": "exact", "seed": 1}).json()
     assert [r["case"] for r in s["robots"]] == ["sec-no-inside"] * 3 and "gatherlab decide start.json" in s["command"]
