@@ -321,13 +321,7 @@ class Compare:
         if sched == "ssync":
             rep = AsyncHunt(alg, ns, episodes=ASYNC_EPISODES, seed=self.seed, movement=model[1], instants=True,
                             frames="fixed", multiplicity=model[3], crash=1, fault_model="one-location").run()
-            searches = [{"words": w, "depth": 1, "short": f"n = {v['n']}: {v['episodes']} SSYNC episodes with a "
-                         f"crash, {v['events']:,} events", "episodes": v["episodes"]}
-                        for w, v in zip(rep["words"], rep["volume"])]
-            found: dict = {}
-            for cert in rep["found"].values():
-                found.setdefault(cert["claim"], cert)
-            return {"searches": searches, "found": found}
+            return _episodes(rep, "SSYNC episodes with a crash")
         searches, found = [], {}
         for n in ns:
             failed: dict = {}
@@ -444,14 +438,8 @@ class Compare:
         rep = AsyncHunt(alg, ns, episodes=SPLIT_EPISODES if split else
                         ASYNC_EPISODES, seed=self.seed, k=k, movement=model[1], instants=model[0] == "ssync",
                         visibility=VISIBILITY if _sees(alg) else None, async_model=split or "lc-atomic").run()
-        kind = "SSYNC episodes (instants as events)" if model[0] == "ssync" else "ASYNC episodes"
-        searches = ex["searches"] + [{"words": w, "depth": 1, "short": f"n = {v['n']}: {v['episodes']} {kind}, "
-                                      f"{v['events']:,} events", "episodes": v["episodes"]}
-                                     for w, v in zip(rep["words"], rep["volume"])]
-        found: dict = {}
-        for cert in rep["found"].values():
-            found.setdefault(cert["claim"], cert)
-        return {"searches": searches, "found": found}
+        hunted = _episodes(rep, "SSYNC episodes (instants as events)" if model[0] == "ssync" else "ASYNC episodes")
+        return {"searches": ex["searches"] + hunted["searches"], "found": hunted["found"]}
 
     # -- one algorithm, one model -----------------------------------------------------
     def systematic(self, alg, model) -> dict:
@@ -614,6 +602,17 @@ class Compare:
                 out.append({"certificate": row["certificate"], "of": row["algorithm"], "model": row["model"],
                             "against": other.name, "outcome": r["outcome"], "instant": r.get("instant")})
         return out
+
+
+def _episodes(rep: dict, kind: str) -> dict:
+    """An ASYNC hunt's report as a cell's searches (one per n, its volume in words) and its first certificate
+    of each claim."""
+    searches = [{"words": w, "depth": 1, "short": f"n = {v['n']}: {v['episodes']} {kind}, {v['events']:,} events",
+                 "episodes": v["episodes"]} for w, v in zip(rep["words"], rep["volume"])]
+    found: dict = {}
+    for cert in rep["found"].values():
+        found.setdefault(cert["claim"], cert)
+    return {"searches": searches, "found": found}
 
 
 def _work(cmp: Compare, alg: str, model) -> tuple:

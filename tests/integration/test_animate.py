@@ -191,21 +191,6 @@ def test_the_html_player_is_self_contained(tmp_path):
 # --- the player in a real browser --------------------------------------------------------------------------
 
 
-@pytest.fixture(scope="module")
-def browser():
-    from selenium import webdriver
-    from selenium.webdriver.chrome.service import Service
-    driver_path = shutil.which("chromedriver")
-    assert driver_path and shutil.which("chromium"), "chromium and chromedriver are missing: scripts/system-deps"
-    options = webdriver.ChromeOptions()
-    options.binary_location = shutil.which("chromium")
-    for a in ("--headless=new", "--no-sandbox", "--disable-gpu", "--window-size=1300,900", "--disable-dev-shm-usage"):
-        options.add_argument(a)
-    d = webdriver.Chrome(service=Service(driver_path), options=options)
-    yield d
-    d.quit()
-
-
 def _text(d, id_):
     return d.find_element("id", id_).text
 

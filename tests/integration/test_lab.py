@@ -3,7 +3,6 @@ headless Chromium (Selenium): place three robots on a right isosceles triangle,
 choose round-robin and rigid moves, run: the page shows the loop and its
 certificate verifies; bad input in the form is one line, and nothing typed is lost."""
 import json
-import shutil
 import socket
 import threading
 import time
@@ -131,22 +130,6 @@ def lab_url():
     yield f"http://127.0.0.1:{port}/"
     server.should_exit = True
     thread.join(timeout=600)
-
-
-@pytest.fixture(scope="module")
-def browser():
-    from selenium import webdriver
-    from selenium.webdriver.chrome.service import Service
-    driver_path = shutil.which("chromedriver")
-    assert driver_path and shutil.which("chromium"), "chromium and chromedriver are missing: scripts/system-deps"
-    options = webdriver.ChromeOptions()
-    options.binary_location = shutil.which("chromium")
-    for a in ("--headless=new", "--no-sandbox", "--disable-gpu", "--window-size=1300,1000", "--disable-dev-shm-usage",
-              "--disable-background-networking", "--disable-component-update", "--disable-sync", "--no-first-run"):
-        options.add_argument(a)
-    d = webdriver.Chrome(service=Service(driver_path), options=options)
-    yield d
-    d.quit()
 
 
 def _wait(d, test, what: str):
