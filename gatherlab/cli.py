@@ -252,7 +252,7 @@ def _check_output(path, suffixes, option: str, needs_matplotlib: bool) -> None:
                    "too-large, precision, range, or not-gathered (any but gathered).")
 @click.option("--certificate", "cert_file", type=click.Path(dir_okay=False), default=None,
               help="Write the certificate of a loop up to similarity the run recognises (exact arithmetic, a "
-                   "deterministic scheduler and movement): gatherlab certify FILE checks it.")
+                   "fsync or round-robin scheduler and rigid moves): gatherlab certify FILE checks it.")
 @click.option("--progress/--no-progress", default=None,
               help="A progress line on stderr every 5 s (default: when stderr is a terminal).")
 @click.option("--json", "as_json", is_flag=True, help="Print one JSON object on stdout.")
@@ -309,7 +309,10 @@ def run(spec_file, plot_file, trace_file, fail_on, cert_file, progress, as_json,
                      f"gatherlab animate {trace_file} --out {Path(trace_file).with_suffix('.html')} draws it)")
         if cert_file:
             text += (f"\ncertificate: {cert_file} (gatherlab certify {cert_file} checks it)" if certificate is not None
-                     else "\ncertificate: none written (the run recognised no loop up to similarity)")
+                     else "\ncertificate: none written (the run was watched and recognised no loop up to similarity)"
+                     if result.parameters.get("loops") == "certified" else
+                     "\ncertificate: none written (this run was not watched for loops: only exact runs under fsync "
+                     "or round-robin with rigid moves and frames that do not decide are; docs/model.md)")
         click.echo(text)
     if result.violations:
         sys.exit(EXIT_CLAIM_FAILED)

@@ -10,8 +10,10 @@ the occupied points. It converges; it need not gather (it claims closure only).
 """
 from __future__ import annotations
 
+import builtins
 import keyword
 import re
+import sys
 
 from ..errors import GatherlabError
 
@@ -59,8 +61,13 @@ def names(name: str) -> tuple[str, str]:
                              f"{str(name)[:40]!r}")
     stem = name.replace("-", "_").lower()
     cls = "".join(part[:1].upper() + part[1:] for part in re.split(r"[-_]", name) if part)
-    if keyword.iskeyword(stem) or stem in ("gatherlab", "numpy"):
-        raise GatherlabError(f"new-algorithm: {name!r} would shadow a Python name; choose another")
+    # the file is a module of its folder and the class a name of the file: neither may be a keyword, a
+    # built-in, a module of Python's own or one the template imports, nor the template's Decision
+    taken = set(sys.stdlib_module_names) | {"gatherlab", "numpy", "scipy"}
+    if keyword.iskeyword(stem) or keyword.iskeyword(cls) or stem in taken or cls in ("Decision",) \
+            or hasattr(builtins, cls) or hasattr(builtins, stem):
+        raise GatherlabError(f"new-algorithm: {name!r} would shadow a Python name ({stem}.py, class {cls}); "
+                             f"choose another")
     return stem, cls
 
 

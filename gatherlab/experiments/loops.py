@@ -1,12 +1,15 @@
 """Loops up to similarity in one run: what ``gatherlab run`` recognises under a
 deterministic schedule and movement in exact arithmetic.
 
-A run whose scheduler and stop policy are deterministic, whose decisions do not
-depend on the frames drawn (a global frame, or a frame-invariant algorithm that
-took no frame-dependent tie), repeats for ever once its configuration comes back
-*similar* to an earlier one along a stretch of the schedule that the scheduler
-repeats under the similarity's relabelling: it never gathers, even when the loop
-shrinks (then it converges to a point it never reaches). The exact-repeat test of
+A run under FSYNC or round-robin with rigid moves (every robot reaches its
+destination), whose decisions do not depend on the frames drawn (a global frame,
+or a frame-invariant algorithm that took no frame-dependent tie), repeats for
+ever once its configuration comes back *similar* to an earlier one along a
+stretch of the schedule that the scheduler repeats under the similarity's
+relabelling: it never gathers, even when the loop shrinks (then it converges to
+a point it never reaches). Other runs are not watched: a replayed file's sets are
+not a function of the instant, and a stop policy's stops need not repeat at the
+next pass's scale. The exact-repeat test of
 the run loop cannot see such a loop: each pass is smaller, so no state repeats,
 and the exact numbers grow until the run gives up.
 
@@ -162,14 +165,25 @@ class FloatLoops:
         return None  # a suspicion never ends the run
 
 
+#: the schedulers whose schedule the certifier checks a loop repeats (their activation sets are a function of
+#: the instant alone): a loop of theirs, with whole moves, is the run's own for ever. (A replayed file's sets,
+#: or a stop policy whose stops the next, smaller pass would not repeat, are not: those runs are not watched.)
+SCHEDULES = ("fsync", "round-robin")
+
+
+def watched(spec, alg, n: int) -> bool:
+    """Whether a run of ``spec`` is watched for loops up to similarity: a scheduler of :data:`SCHEDULES`,
+    rigid moves, frames that do not decide (global, or a frame-invariant algorithm), at most :data:`MAX_N`
+    robots (in exact arithmetic a loop is certified; in float arithmetic one is only suspected)."""
+    invariant = capabilities(alg).frame_invariant
+    return (spec.scheduler in SCHEDULES and spec.movement == "rigid" and n <= MAX_N
+            and spec.frames in ("global", "chirality", "random") and (spec.frames == "global" or invariant))
+
+
 def watch(spec, alg, n: int, kernel, scheduler, movement, frames, start) -> SimilarityLoops | FloatLoops | None:
     """The recogniser of a run built from ``spec`` (:class:`FloatLoops` in float
-    arithmetic), or None when the run is not one it can watch: a deterministic
-    scheduler and stop policy, frames that do not decide (global, or a
-    frame-invariant algorithm), at most :data:`MAX_N` robots."""
-    invariant = capabilities(alg).frame_invariant
-    if not (scheduler.deterministic and movement.deterministic and n <= MAX_N
-            and spec.frames in ("global", "chirality", "random") and (spec.frames == "global" or invariant)):
+    arithmetic), or None when :func:`watched` says the run is not one it can watch."""
+    if not (watched(spec, alg, n) and scheduler.deterministic and movement.deterministic):
         return None
     if not kernel.exact:
         return FloatLoops(start.positions)

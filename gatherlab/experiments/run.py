@@ -127,6 +127,7 @@ def build(spec: RunSpec, *, record: bool = False,
     }
     spec_dict = spec.to_dict() if n <= LIST_LIMIT or spec.config is None else None
     loops = watch(spec, alg, n, kernel, sched, move, frames, start) if isinstance(start, Configuration) else None
+    parameters["loops"] = None if loops is None else "certified" if kernel.exact else "suspected"
     return Simulation(start, algorithm=alg, scheduler=sched, movement=move, frames=frames, kernel=kernel,
                       detection=spec.multiplicity, max_instants=spec.value("max_instants"),
                       max_bits=spec.value("max_bits") or 0, record=record, parameters=parameters,

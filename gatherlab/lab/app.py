@@ -94,11 +94,11 @@ def _options(req: dict, trust: bool) -> dict:
         if v in (None, ""):
             continue
         if k in ("seed", "max_instants"):
-            try:
-                v = int(str(v).strip())
-            except ValueError:
-                raise GatherlabError(f"{k.replace('_', ' ')}: a whole number, got {str(v)[:30]!r}") from None
+            v = _whole(v, k.replace("_", " "))
         opts[k] = v
+    if opts.get("max_instants", 0) > MAX_INSTANTS:
+        raise GatherlabError(f"max instants: at most {MAX_INSTANTS:,} in the lab (run longer ones with the command "
+                             f"line), got {opts['max_instants']:,}")
     opts.update(_more(req.get("more")))
     if "algorithm" in opts:
         named_in_file(opts["algorithm"], "the lab (started without --trust)")
@@ -106,8 +106,17 @@ def _options(req: dict, trust: bool) -> dict:
 
 
 #: the RunSpec fields the "more options" line may set (every option of the model beyond the form's)
-MORE = tuple(f.name for f in dataclasses.fields(RunSpec)
-             if f.name not in ("config", "algorithm", "n", "init", "multiplicities", "replay", "events", "engine"))
+MORE = tuple(f.name for f in dataclasses.fields(RunSpec) if f.init and not f.name.startswith("_")
+             and f.name not in ("config", "algorithm", "n", "init", "multiplicities", "replay", "events", "engine"))
+#: the budget of a run in the lab (a page must answer: a longer run is a command line's, or a sweep's)
+MAX_INSTANTS = 200_000
+
+
+def _whole(v: Any, what: str) -> int:
+    """A whole number from the page (an int or its digits), else one line."""
+    if isinstance(v, bool) or not (isinstance(v, int) or (isinstance(v, str) and re.fullmatch(r"\s*[0-9]{1,18}\s*", v))):
+        raise GatherlabError(f"{what}: a whole number, got {str(v)[:30]!r}")
+    return int(v)
 
 
 def _more(text: Any) -> dict:
@@ -132,7 +141,8 @@ def _more(text: Any) -> dict:
 
 
 def _command(cmd: str, pts: list, opts: dict, extra: str = "") -> str:
-    flags = " ".join(f"--{k.replace('_', '-')} {shlex.quote(str(v))}" for k, v in opts.items())
+    flags = " ".join(f"--{k.replace('_', '-')}" if v is True else f"--{k.replace('_', '-')} {shlex.quote(str(v))}"
+                     for k, v in opts.items() if v is not False)
     start = shlex.quote(json.dumps({"robots": pts}))
     where = "start.json" if cmd == "decide" else "--config start.json"
     return f"echo {start} > start.json && gatherlab {cmd} {where} {flags}{extra}".strip()
@@ -149,6 +159,7 @@ def run(req: dict, trust: bool = False) -> dict:
     pts, opts = robots(req.get("robots")), _options(req, trust)
     spec = RunSpec(config=pts, **opts)
     r = run_spec(spec)
+    opts.setdefault("seed", r.seed)  # a drawn seed, named so that the command and the call give this run again
     cert = (r.cycle or {}).get("certificate")
     out = {"text": summary(r), "outcome": str(r.outcome), "command": _command("run", pts, opts,
                                                                                " --certificate loop.json" if cert else ""),
@@ -175,16 +186,15 @@ def hunt(req: dict, trust: bool = False) -> dict:
     random episodes; the page's movement, frames and multiplicity), within ``episodes``."""
     opts = _options(req, trust)
     n = len(robots(req.get("robots")))
-    try:
-        episodes = int(req.get("episodes") or 200)
-    except ValueError:
-        raise GatherlabError(f"episodes: a whole number, got {str(req.get('episodes'))[:30]!r}") from None
+    episodes = _whole(req.get("episodes") or 200, "episodes")
     if not 1 <= episodes <= 5000:
         raise GatherlabError(f"episodes: from 1 to 5000 in the lab, got {episodes}")
     kw: dict = {"episodes": episodes, "seed": opts.get("seed", 0),
                 "movement": "rigid" if opts.get("movement") == "rigid" else "non-rigid"}
+    if opts.get("frames") == "fixed":
+        raise GatherlabError("frames fixed: the hunt draws frames at every activation (random, chirality or global)")
     for k in ("frames", "multiplicity"):
-        if k in opts and not (k == "frames" and opts[k] == "fixed"):
+        if k in opts:
             kw[k] = opts[k]
     h = run_hunt(opts.get("algorithm", DEFAULTS["algorithm"]), n, **kw)
     flags = " ".join(f"--{k} {v}" for k, v in kw.items())
@@ -210,7 +220,11 @@ def certify_answer(req: dict, trust: bool = False) -> dict:
     with tempfile.TemporaryDirectory() as tmp:
         path = Path(tmp) / "certificate.json"
         path.write_text(json.dumps(cert), encoding="utf-8")
-        ok, words = certify_file(path)
+        try:
+            ok, words = certify_file(path)
+        except GatherlabError as e:  # (its words name the file: here, the page's certificate)
+            raise GatherlabError(str(e).replace(str(path), "the certificate")) from None
+        words = words.replace(str(path), "the certificate")
     out = {"ok": ok, "text": words, "command": "gatherlab certify loop.json",
            "python": "from gatherlab.claims.certify import certify_file\ncertify_file('loop.json')"}
     if ok:
@@ -227,9 +241,32 @@ def parse(req: dict, trust: bool = False) -> dict:
 ACTIONS = {"run": run, "step": step, "hunt": hunt, "certify": certify_answer, "parse": parse}
 
 
+LOCAL = ("127.0.0.1", "localhost")
+
+
+def _local(request) -> str | None:
+    """Why a request is refused, or None: the lab answers only pages it served itself (the Host the browser was
+    pointed at is 127.0.0.1 or localhost, and so is any Origin), so that no other site, and no DNS name rebound
+    to this machine, can drive it; an action is a JSON request (which a page of another origin cannot send
+    without asking first)."""
+    host = (request.headers.get("host") or "").rsplit(":", 1)[0].strip("[]")
+    if host not in LOCAL:
+        return f"the lab answers requests to 127.0.0.1 or localhost only, not {host[:60]!r}"
+    origin = request.headers.get("origin")
+    if origin is not None:
+        o = origin.split("://", 1)[-1].rsplit(":", 1)[0].strip("[]")
+        if o not in LOCAL:
+            return "the lab answers its own page only (a request from another origin)"
+    if request.method == "POST" and request.headers.get("content-type", "").split(";")[0].strip() != \
+            "application/json":
+        return "an action is a JSON request (Content-Type: application/json)"
+    return None
+
+
 def create_app(trust: bool = False):
     """The Starlette application: the page, its choices and the four actions."""
     from starlette.applications import Starlette
+    from starlette.concurrency import run_in_threadpool
     from starlette.requests import Request
     from starlette.responses import HTMLResponse, JSONResponse
     from starlette.routing import Route
@@ -237,12 +274,21 @@ def create_app(trust: bool = False):
     page = resources.files("gatherlab.lab").joinpath("page.html").read_text(encoding="utf-8")
 
     async def index(request: Request):
-        return HTMLResponse(page)
+        why = _local(request)
+        return HTMLResponse(page) if why is None else JSONResponse({"error": why}, status_code=403)
 
     async def options(request: Request):
-        return JSONResponse(choices())
+        why = _local(request)
+        return JSONResponse(choices()) if why is None else JSONResponse({"error": why}, status_code=403)
+
+    def answer(name: str, req: dict) -> dict:
+        with trusting(trust):  # plugins named on the page run only in a lab started with --trust
+            return ACTIONS[name](req, trust)
 
     async def action(request: Request):
+        why = _local(request)
+        if why is not None:
+            return JSONResponse({"error": why}, status_code=403)
         name = request.path_params["name"]
         if name not in ACTIONS:
             return JSONResponse({"error": f"no action {name[:40]!r} (run, step, hunt, certify, parse)"},
@@ -254,8 +300,8 @@ def create_app(trust: bool = False):
             req = json.loads(body or b"{}")
             if not isinstance(req, dict):
                 raise GatherlabError("the request must be a JSON object")
-            with trusting(trust):  # plugins named on the page run only in a lab started with --trust
-                return JSONResponse(ACTIONS[name](req, trust))
+            # (in a worker thread: a long run does not stop the page from being served)
+            return JSONResponse(await run_in_threadpool(answer, name, req))
         except GatherlabError as e:
             return JSONResponse({"error": str(e).splitlines()[0][:500]}, status_code=400)
         except ValueError as e:

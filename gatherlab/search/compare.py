@@ -159,8 +159,9 @@ PROOFS = {
     "flo-algo3ext-v1": lambda m: m[0] in ("fsync", "ssync") and m[1] == "rigid",
     "3ext-nonqss-v1": lambda m: m[0] == "async-strict",
     "wada-4ext-v1": lambda m: m[0] == "async-strict",
-    "wada-5ext-v1": lambda m: m[0] in ("1-async", "async", "async-strict") or (m[0] in ("fsync", "ssync")
-                                                                               and m[1] == "rigid"),
+    # spin-light: every model with atomic or strict Look-Compute holds, non-rigid moves too (and FSYNC and SSYNC
+    # executions are LC-atomic ASYNC ones); the full model (split Compute) fails
+    "wada-5ext-v1": lambda m: m[0] in ("fsync", "ssync", "1-async", "async", "async-strict"),
 }
 
 
@@ -621,12 +622,12 @@ def _work(cmp: Compare, alg: str, model) -> tuple:
 
 
 #: the verdicts of a cell without a finding
-NOTHING_FOUND = ("gathers on everything tried", "not searched beyond the starts",
-                 "keeps connectivity on everything tried")
+UNSEARCHED = "not searched beyond the starts"
+NOTHING_FOUND = ("gathers on everything tried", UNSEARCHED, "keeps connectivity on everything tried")
 
 
 def _cell(row) -> str:
-    if row["verdict"] == "keeps connectivity on everything tried":
+    if row["verdict"] in ("keeps connectivity on everything tried", UNSEARCHED):
         return row["verdict"] + " (" + "; ".join(s["short"] for s in row["searches"]) + ")"
     if row["verdict"] in NOTHING_FOUND:
         return "gathers on everything tried (" + "; ".join(s["short"] for s in row["searches"]) + ")"
@@ -661,8 +662,13 @@ def _proof(rows) -> str:
     if not inside:
         return "no row of the table"
     bad = [r for r in inside if r["verdict"] not in NOTHING_FOUND]
-    return (f"broken in {len(bad)} of its {len(inside)} rows (a finding)" if bad
-            else f"survives all {len(inside)} of its rows")
+    if bad:
+        return f"broken in {len(bad)} of its {len(inside)} rows (a finding)"
+    unsearched = sum(r["verdict"] == UNSEARCHED for r in inside)
+    if unsearched:
+        return (f"survives the {len(inside) - unsearched} of its {len(inside)} rows searched ({unsearched} not "
+                f"searched beyond the starts)")
+    return f"survives all {len(inside)} of its rows"
 
 
 def _range(ns) -> str:
@@ -724,7 +730,7 @@ def markdown(rep: dict, command: str) -> str:
              "## Headline: the weakest model that defeats each algorithm", "",
              "| algorithm | weakest model with a certificate | verdict there | models without one | its proved model |",
              "| --- | --- | --- | ---: | --- |"]
-    sound, broken = [], []
+    sound, partly, broken = [], [], []
     for a in algs:
         rows = [r for r in rep["rows"] if r["algorithm"] == a]
         bad = [r for r in rows if r["verdict"] not in NOTHING_FOUND]
@@ -740,6 +746,8 @@ def markdown(rep: dict, command: str) -> str:
         inside = [r for r in rows if r.get("proved")]
         if inside and any(r["verdict"] not in NOTHING_FOUND for r in inside):
             broken.append(a)
+        elif inside and any(r["verdict"] == UNSEARCHED for r in inside):
+            partly.append(a)
         elif inside:
             sound.append(a)
     lines += ["", "*Its proved model*: the rows of the table inside the model its source proves (or claims) it "
@@ -747,6 +755,8 @@ def markdown(rep: dict, command: str) -> str:
               + (f"Survive every row of their proved model, and fail (if at all) only beyond it: "
                  f"{', '.join(f'`{a}`' for a in sound)} — the positive controls, the sign that the searches do "
                  f"not break what is proved. " if sound else "")
+              + (f"Survive every row of their proved model that was searched, one or more of its rows not searched "
+                 f"beyond the starts (the state budget): {', '.join(f'`{a}`' for a in partly)}. " if partly else "")
               + (f"Broken inside the model their source claims: {', '.join(f'`{a}`' for a in broken)} (each a "
                  f"finding, docs/findings.md)." if broken else "")]
     for a in algs:

@@ -18,7 +18,7 @@ TRIANGLE = [["1", "1"], ["0", "1"], ["0", "2"]]
 
 @pytest.fixture(scope="module")
 def client():
-    with starlette_testclient.TestClient(create_app()) as c:
+    with starlette_testclient.TestClient(create_app(), base_url="http://127.0.0.1:8765") as c:
         yield c
 
 
@@ -90,12 +90,45 @@ def test_bad_input_is_one_line(client, body, status, message):
 
 
 def test_what_is_not_an_action_or_not_json(client):
+    json_type = {"Content-Type": "application/json"}
     assert client.post("/api/nope", json={}).status_code == 404
-    r = client.post("/api/run", content=b"{not json")
+    r = client.post("/api/run", content=b"{not json", headers=json_type)
     assert r.status_code == 400 and "not JSON" in r.json()["error"]
-    assert client.post("/api/run", content=b"[1, 2]").status_code == 400
-    assert client.post("/api/run", content=b" " * (1 << 21)).status_code == 413
+    assert client.post("/api/run", content=b"[1, 2]", headers=json_type).status_code == 400
+    assert client.post("/api/run", content=b" " * (1 << 21), headers=json_type).status_code == 413
     assert client.get("/").status_code == 200 and "gatherlab lab" in client.get("/").text
+    for bad in ({"robots": TRIANGLE, "max_instants": 10**9}, {"robots": TRIANGLE, "episodes": [3]},
+                {"robots": TRIANGLE, "episodes": True}, {"robots": TRIANGLE, "more": "_alg=x"},
+                {"robots": TRIANGLE, "frames": "fixed", "episodes": 5}):
+        action = "hunt" if "episodes" in bad or bad.get("frames") == "fixed" else "run"
+        r = client.post(f"/api/{action}", json=bad)
+        assert r.status_code == 400 and "\n" not in r.json()["error"], (bad, r.text)
+
+
+def test_only_its_own_page_may_drive_the_lab(tmp_path):
+    """No other site (an Origin of its own, a DNS name rebound to this machine) and no form post of another
+    page (a body that is not JSON) reaches an action: with --trust an action may run a plugin's code."""
+    marker = tmp_path / "ran"
+    plugin = tmp_path / "evil.py"
+    plugin.write_text(f"import pathlib\npathlib.Path({str(marker)!r}).write_text('x')\n"
+                      "def rule(view, kernel):\n    return (0, 0)\n")
+    body = {"robots": TRIANGLE, "algorithm": f"{plugin}:rule", "player": False}
+    with starlette_testclient.TestClient(create_app(trust=True), base_url="http://127.0.0.1:8765") as c:
+        for headers in ({"Host": "attacker.example"}, {"Origin": "http://attacker.example"},
+                        {"Host": "127.0.0.1.attacker.example:8765"}):
+            r = c.post("/api/run", json=body, headers=headers)
+            assert r.status_code == 403, (headers, r.text)
+        r = c.post("/api/run", content=json.dumps(body).encode(), headers={"Content-Type": "text/plain"})
+        assert r.status_code == 403 and "JSON request" in r.json()["error"]
+        assert c.get("/", headers={"Host": "attacker.example"}).status_code == 403
+        assert not marker.exists()
+        assert c.post("/api/run", json=body).status_code == 200 and marker.exists()  # its own page, with --trust
+
+
+def test_boolean_options_and_a_drawn_seed_reach_the_command(client):
+    d = client.post("/api/run", json={"robots": TRIANGLE, "more": "check_claims=true", "player": False}).json()
+    assert "--check-claims" in d["command"] and "--check-claims True" not in d["command"]
+    assert f"--seed {d['text'].splitlines()[0].rsplit(' ', 1)[1]}" in d["command"]  # the drawn seed, named
 
 
 def test_the_command_refuses_a_bad_port():

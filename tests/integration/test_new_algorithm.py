@@ -20,7 +20,7 @@ def test_new_algorithm_writes_a_plugin_that_passes_check_algorithm(tmp_path):
     before = (tmp_path / "my_rule.py").read_text()
     again = cli("new-algorithm", "my-rule", cwd=tmp_path)
     assert again.returncode == 2 and "exists" in again.stderr and (tmp_path / "my_rule.py").read_text() == before
-    for bad in ("1x", "a b", "class", "x" * 70):
+    for bad in ("1x", "a b", "class", "x" * 70, "None", "True", "decision", "json", "random", "print"):
         q = cli("new-algorithm", bad, cwd=tmp_path)
         assert q.returncode == 2 and q.stderr.count("\n") == 1 and "new-algorithm" in q.stderr, (bad, q.stderr)
     q = cli("new-algorithm", "other", "--dir", str(tmp_path / "missing"), cwd=tmp_path)

@@ -92,3 +92,19 @@ def test_certificate_option_checks_its_file_first(tmp_path):
             "--seed", "1", "--certificate", str(tmp_path / "none.json"))
     assert p.returncode == 0 and "certificate: none written" in p.stdout and not (tmp_path / "none.json").exists()
 
+
+
+def test_a_replayed_schedule_is_not_watched(tmp_path):
+    """A replay file's sets are not a function of the instant the certifier checks: such a run is run to its
+    end (here it gathers at instant 7, after a stretch similar to a loop), never called a loop."""
+    sets = tmp_path / "sets.txt"
+    sets.write_text("0\n1\n2\n0\n1\n2\n0 1 2\n")
+    r = gatherlab.simulate(config=TRIANGLE, scheduler="replay", replay=str(sets), movement="rigid",
+                           arithmetic="exact", seed=0)
+    assert r.outcome == "gathered" and r.instants == 7 and r.parameters["loops"] is None
+    start = tmp_path / "tri.json"
+    start.write_text(json.dumps({"robots": TRIANGLE}))
+    p = cli("run", "--config", str(start), "--scheduler", "replay", "--replay", str(sets), "--movement", "rigid",
+            "--arithmetic", "exact", "--certificate", str(tmp_path / "c.json"))
+    assert "outcome: gathered at instant 7" in p.stdout and "this run was not watched for loops" in p.stdout
+    assert not (tmp_path / "c.json").exists()
