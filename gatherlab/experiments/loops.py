@@ -183,7 +183,7 @@ def watched(spec, alg, n: int) -> bool:
 def watch(spec, alg, n: int, kernel, scheduler, movement, frames, start) -> SimilarityLoops | FloatLoops | None:
     """The recogniser of a run built from ``spec`` (:class:`FloatLoops` in float
     arithmetic), or None when :func:`watched` says the run is not one it can watch."""
-    if not (watched(spec, alg, n) and scheduler.deterministic and movement.deterministic):
+    if not watched(spec, alg, n):
         return None
     if not kernel.exact:
         return FloatLoops(start.positions)

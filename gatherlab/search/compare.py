@@ -277,11 +277,11 @@ class Compare:
         shapes for every n of the ASYNC range, in the model's scheduler, movement, frames and detection; a run
         that does not gather is reported with its spec (evidence, not a certificate)."""
         sched, movement, frames, mult = model
-        searches: list = []
-        found: dict = {}
         shapes = line_starts(alg)[1] or sorted(SHAPES)
-        for n in self.async_ns:
-            failed: dict = {}
+        kind = SCHEDULERS.get(sched, "random") if sched not in ASYNC_RUNGS else \
+            f"the random {'1-ASYNC' if sched == '1-async' else 'ASYNC'} scheduler"
+
+        def specs(n):
             for k in range(FLOAT_RUNS):
                 rng = np.random.default_rng(np.random.SeedSequence(self.seed, spawn_key=(n, k)))
                 start = hunt_start(shapes[int(rng.integers(len(shapes)))], n, rng)
@@ -293,20 +293,12 @@ class Compare:
                     kw["sigma"] = "1/20"
                 if sched in ASYNC_RUNGS:
                     kw.update(timing="async", k=ASYNC_RUNGS[sched], max_instants=100 * n)
-                r = run_spec(RunSpec(**kw))
-                if not r.gathered:
-                    failed[str(r.outcome)] = failed.get(str(r.outcome), 0) + 1
-                if r.outcome == Outcome.CYCLE:  # stuck or repeating: it never gathers (a budget claims nothing)
-                    found.setdefault("non-gathering", {"float_run": r.spec, "n": n, "detail": str(r.outcome),
-                                                       "claim": "non-gathering"})
-            kind = SCHEDULERS.get(sched, "random") if sched not in ASYNC_RUNGS else \
-                f"the random {'1-ASYNC' if sched == '1-async' else 'ASYNC'} scheduler"
-            words = (f"n = {n}: {FLOAT_RUNS} float runs from the hunt's start shapes, {kind}, {movement} moves, "
-                     f"{frames} frames: " + (", ".join(f"{v} {o}" for o, v in sorted(failed.items())) if failed
-                                             else "every one gathered") + " (nothing is claimed beyond these runs, nor from a budget)")
-            searches.append({"words": words, "depth": 1, "short": f"n = {n}: {FLOAT_RUNS} float runs" + (
-                f" ({sum(failed.values())} not gathered: {', '.join(sorted(failed))})" if failed else ""),
-                "runs": FLOAT_RUNS})
+                yield RunSpec(**kw)
+
+        found: dict = {}
+        searches = [_series(n, specs(n), FLOAT_RUNS, "float runs", f"float runs from the hunt's start shapes, "
+                            f"{kind}, {movement} moves, {frames} frames", "every one gathered", found)
+                    for n in self.async_ns]
         return {"searches": searches, "found": found}
 
     def crash_search(self, alg, model) -> dict:
@@ -323,30 +315,22 @@ class Compare:
             rep = AsyncHunt(alg, ns, episodes=ASYNC_EPISODES, seed=self.seed, movement=model[1], instants=True,
                             frames="fixed", multiplicity=model[3], crash=1, fault_model="one-location").run()
             return _episodes(rep, "SSYNC episodes with a crash")
-        searches, found = [], {}
-        for n in ns:
-            failed: dict = {}
+
+        def specs(n):
             for k in range(CRASH_RUNS):
                 rng = np.random.default_rng(np.random.SeedSequence(self.seed, spawn_key=(n, k, 1)))
                 start = hunt_start(sorted(SHAPES)[int(rng.integers(len(SHAPES)))], n, rng)
                 crash = f"{int(rng.integers(n))}@{int(rng.integers(4))}"
-                r = run_spec(RunSpec(config=[[exact_str(x), exact_str(y)] for x, y in start], algorithm=alg,
-                                     seed=self.seed * 100_003 + 1000 * n + k, scheduler="fsync", movement="random",
-                                     sigma="1/20", frames="fixed", multiplicity=model[3], arithmetic="exact",
-                                     crash=crash, fault_model="one-location", max_instants=self.max_instants))
-                if not r.gathered:
-                    failed[str(r.outcome)] = failed.get(str(r.outcome), 0) + 1
-                if r.outcome == Outcome.CYCLE:  # stuck or repeating: it never gathers (a budget claims nothing)
-                    found.setdefault("non-gathering", {"float_run": r.spec, "n": n, "detail": str(r.outcome),
-                                                       "claim": "non-gathering", "exact": True})
-            words = (f"n = {n}: {CRASH_RUNS} exact FSYNC runs from the hunt's start shapes, one robot crashed at "
-                     f"one of the instants 0..3 (both drawn), non-rigid moves (σ = 1/20), fixed frames: "
-                     + (", ".join(f"{v} {o}" for o, v in sorted(failed.items())) if failed
-                        else "every one gathered on the crashed robot") + " (nothing is claimed beyond these runs, nor "
-                     "from a budget)")
-            searches.append({"words": words, "depth": 1, "short": f"n = {n}: {CRASH_RUNS} runs with a crash" + (
-                f" ({sum(failed.values())} not gathered: {', '.join(sorted(failed))})" if failed else ""),
-                "runs": CRASH_RUNS})
+                yield RunSpec(config=[[exact_str(x), exact_str(y)] for x, y in start], algorithm=alg,
+                              seed=self.seed * 100_003 + 1000 * n + k, scheduler="fsync", movement="random",
+                              sigma="1/20", frames="fixed", multiplicity=model[3], arithmetic="exact", crash=crash,
+                              fault_model="one-location", max_instants=self.max_instants)
+
+        found: dict = {}
+        searches = [_series(n, specs(n), CRASH_RUNS, "runs with a crash", "exact FSYNC runs from the hunt's start "
+                            "shapes, one robot crashed at one of the instants 0..3 (both drawn), non-rigid moves "
+                            "(σ = 1/20), fixed frames", "every one gathered on the crashed robot", found, exact=True)
+                    for n in ns]
         return {"searches": searches, "found": found}
 
     def float_search(self, alg, model) -> dict:
@@ -603,6 +587,23 @@ class Compare:
                 out.append({"certificate": row["certificate"], "of": row["algorithm"], "model": row["model"],
                             "against": other.name, "outcome": r["outcome"], "instant": r.get("instant")})
         return out
+
+
+def _series(n: int, specs, count: int, label: str, what: str, done: str, found: dict, exact: bool = False) -> dict:
+    """Random runs of ``n`` robots as a cell's search: each run played, the ways they ended counted, a run that
+    gets stuck or repeats (it never gathers) kept in ``found`` with its spec; a budget claims nothing."""
+    failed: dict = {}
+    for spec in specs:
+        r = run_spec(spec)
+        if not r.gathered:
+            failed[str(r.outcome)] = failed.get(str(r.outcome), 0) + 1
+        if r.outcome == Outcome.CYCLE:
+            found.setdefault("non-gathering", {"float_run": r.spec, "n": n, "detail": str(r.outcome),
+                                               "claim": "non-gathering", **({"exact": True} if exact else {})})
+    words = (f"n = {n}: {count} {what}: " + (", ".join(f"{v} {o}" for o, v in sorted(failed.items())) if failed
+                                             else done) + " (nothing is claimed beyond these runs, nor from a budget)")
+    return {"words": words, "depth": 1, "short": f"n = {n}: {count} {label}" + (
+        f" ({sum(failed.values())} not gathered: {', '.join(sorted(failed))})" if failed else ""), "runs": count}
 
 
 def _episodes(rep: dict, kind: str) -> dict:

@@ -32,6 +32,7 @@ from ..engine.outcome import RunResult
 from ..errors import GatherlabError
 from ..experiments.runspec import RunSpec
 from ..experiments.sweep import results_frame
+from ..search.compare import NOTHING_FOUND
 from .animate import film_of, html, thin
 from .trace import run_with_trace
 
@@ -195,7 +196,7 @@ class VerdictTable:
         out = []
         for a in self.data.get("algorithms", []):
             rows = [r for r in self.rows if r["algorithm"] == a]
-            bad = [r for r in rows if not r["verdict"].startswith(("gathers", "keeps", "not searched"))]
+            bad = [r for r in rows if r["verdict"] not in NOTHING_FOUND]
             out.append((a, bad[0]["model"] + ": " + bad[0]["verdict"] if bad else "none: survives everything tried",
                         f"{len(rows) - len(bad)} of {len(rows)}"))
         cells = "".join(f"<tr><td><code>{_html.escape(a)}</code></td><td>{_html.escape(w)}</td><td>{k}</td></tr>"
