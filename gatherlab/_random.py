@@ -56,6 +56,22 @@ def draws(key: int, t: int, robots, slot: int) -> np.ndarray:
         return _mix(_mix(x))
 
 
+_MASK = (1 << 64) - 1
+_C1i, _C2i, _C3i, _M1i, _M2i = int(_C1), int(_C2), int(_C3), int(_M1), int(_M2)
+
+
+def draw(key: int, t: int, robot: int, slot: int) -> int:
+    """One word of :func:`draws` (``draws(key, t, [robot], slot)[0]``) in Python's
+    integers: the same splitmix64 without numpy's per-call cost, for the engines
+    that ask for one robot at a time."""
+    x = ((key & _MASK) + (t & _MASK) * _C1i + (robot + 1) * _C2i + int(slot) * _C3i) & _MASK
+    for _ in range(2):
+        x = ((x ^ (x >> 30)) * _M1i) & _MASK
+        x = ((x ^ (x >> 27)) * _M2i) & _MASK
+        x ^= x >> 31
+    return x
+
+
 def draws_many(keys, t: int, robots, slot: int) -> np.ndarray:
     """:func:`draws` for many runs at once: ``keys`` (L,) and robots (n,) give (L, n),
     row i equal to ``draws(keys[i], t, robots, slot)``."""
@@ -70,6 +86,11 @@ def uniform_int(key: int, t: int, robots, slot: int, low: int, high: int) -> np.
     """Integers in [low, high] (both included), one per robot."""
     span = np.uint64(high - low + 1)
     return (draws(key, t, robots, slot) % span).astype(np.int64) + low
+
+
+def uniform_int_one(key: int, t: int, robot: int, slot: int, low: int, high: int) -> int:
+    """One value of :func:`uniform_int`, in Python's integers (:func:`draw`)."""
+    return draw(key, t, robot, slot) % (high - low + 1) + low
 
 
 @dataclass(frozen=True)

@@ -32,6 +32,7 @@ from .runspec import RunSpec
 MAX_ROBOTS = 64
 #: elements of the largest per-instant array of a batch (runs × triples)
 BATCH_ELEMENTS = 400_000
+BATCH_CAP = 2048
 #: the smallest tolerance the batched engine takes: its margins (eps/16 to
 #: 16·eps) must stay far above the rounding of the coordinates
 MIN_TOLERANCE = 1e-12
@@ -66,7 +67,7 @@ def batch_unavailable(spec: RunSpec) -> str | None:
 
 
 def _batch_size(n: int) -> int:
-    return max(16, min(2048, BATCH_ELEMENTS // max(math.comb(n, 3), n * n)))
+    return max(16, min(BATCH_CAP, BATCH_ELEMENTS // max(math.comb(n, 3), n * n)))
 
 
 def run_many(spec: RunSpec, seeds: Sequence[int], *, batch: bool = True) -> list[RunResult]:

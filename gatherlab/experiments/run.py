@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import contextlib
+import re
 import warnings
 from fractions import Fraction
 from typing import Any, Sequence
@@ -40,12 +41,26 @@ class _Sets(tuple):
         return self
 
 
+#: the exact text of an integer or a fraction of integers, as a spec writes coordinates
+_RATIONAL_TEXT = re.compile(r"-?[0-9]+(?:/[0-9]*[1-9][0-9]*)?")
+
+
+def _float_of(v) -> float:
+    """``float(Fraction(v))``: the nearest float of an exact coordinate (Python's
+    division of integers rounds correctly, as ``Fraction.__float__`` does)."""
+    if type(v) is str and _RATIONAL_TEXT.fullmatch(v):
+        num, _, den = v.partition("/")
+        return int(num) / int(den) if den else float(int(num))
+    return float(Fraction(v))
+
+
 def to_configuration(points, kernel) -> Configuration:
     """Exact coordinates (strings or numbers) as a configuration of the kernel's numbers."""
     out = []
+    num = _float_of if not kernel.exact else lambda v: kernel.num(Fraction(v))
     for i, (x, y) in enumerate(points):
         try:
-            out.append((kernel.num(Fraction(x)), kernel.num(Fraction(y))))
+            out.append((num(x), num(y)))
         except OverflowError:
             raise GatherlabError(f"coordinate of robot {i} is too large for float arithmetic") from None
     return Configuration(tuple(out))

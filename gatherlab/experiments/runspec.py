@@ -588,6 +588,14 @@ def _whole(name: str, v, low: int) -> None:
         raise GatherlabError(f"{name} must be a whole number >= {low}, got {v!r}")
 
 
+def _exact_text(v, i: int) -> str:
+    """A coordinate of robot ``i`` as the exact text of its value (:func:`parse_number`, then :func:`exact_str`)."""
+    if isinstance(v, float) and math.isfinite(v):  # the common case (numpy's too), as parse_number and exact_str give it
+        num, den = v.as_integer_ratio()
+        return str(num) if den == 1 else f"{num}/{den}"
+    return exact_str(parse_number(v, where=f"robot {i}"))
+
+
 def _configuration(points) -> tuple[tuple[str, str], ...]:
     out = []
     for i, p in enumerate(points):
@@ -595,7 +603,7 @@ def _configuration(points) -> tuple[tuple[str, str], ...]:
             x, y = p
         except (TypeError, ValueError):
             raise GatherlabError(f"robot {i} must be a pair (x, y), got {p!r}") from None
-        out.append((exact_str(parse_number(x, where=f"robot {i}")), exact_str(parse_number(y, where=f"robot {i}"))))
+        out.append((_exact_text(x, i), _exact_text(y, i)))
     if not out:
         raise GatherlabError("the configuration has no robot")
     return tuple(out)

@@ -12,7 +12,7 @@ from fractions import Fraction
 
 import numpy as np
 
-from .._random import Slot, draws, uniform_int
+from .._random import Slot, draw, draws, uniform_int, uniform_int_one
 from ..errors import GatherlabError, suggest
 from ..geometry.frames import Frame, Point, identity_frame
 
@@ -43,6 +43,22 @@ def frame_parameters(key: int, t: int, robots, *, mirror_allowed: bool = True):
     return a, b, c, scale, mirror
 
 
+def frame_parameters_one(key: int, t: int, robot: int, *, mirror_allowed: bool = True):
+    """:func:`frame_parameters` of one robot, in Python's integers (the same
+    draws, :func:`gatherlab._random.draw`): (a, b, c, scale, mirror)."""
+    u = uniform_int_one(key, t, robot, Slot.FRAME_TRIPLE_U, 2, 24)
+    v = draw(key, t, robot, Slot.FRAME_TRIPLE_V) % (u - 1) + 1
+    bits = draw(key, t, robot, Slot.FRAME_BITS)
+    a, b, c = u * u - v * v, 2 * u * v, u * u + v * v
+    if bits & 1:
+        a, b = b, a
+    if bits & 2:
+        a = -a
+    if bits & 4:
+        b = -b
+    return a, b, c, uniform_int_one(key, t, robot, Slot.FRAME_SCALE, 1, 64), bool(bits & 8) and mirror_allowed
+
+
 class FrameSource:
     """Hands each activated robot its frame under one of :data:`FRAME_POLICIES`.
 
@@ -70,6 +86,7 @@ class FrameSource:
     def frame(self, robot: int, position: Point, t: int = 0) -> Frame:
         if self.policy == "global":
             return identity_frame(position, self.kernel)
-        a, b, c, k, m = (x[0] for x in self.parameters(t, [robot]))
-        f = Frame(position, Fraction(int(a), int(c)), Fraction(int(b), int(c)), Fraction(int(k), 16), bool(m))
+        a, b, c, k, m = frame_parameters_one(self.key, -1 if self.policy == "fixed" else t, int(robot),
+                                             mirror_allowed=self.policy in ("random", "fixed"))
+        f = Frame(position, Fraction(a, c), Fraction(b, c), Fraction(k, 16), m)
         return f.converted(self.kernel).at(position)

@@ -22,7 +22,7 @@ from fractions import Fraction
 
 import numpy as np
 
-from .._random import Slot, draws_many, uniform_int
+from .._random import Slot, draws_many, uniform_int, uniform_int_one
 from ..errors import GatherlabError, suggest
 from .registry import registrar
 from ..geometry.kernel import parse_number
@@ -69,7 +69,12 @@ class StopPolicy:
     def __init__(self, sigma, n: int, kernel, key: int = 0):
         self.kernel = kernel
         self.key = int(key)
-        self.sigma = [_num(kernel, s) for s in expand_sigma(sigma, n)] if "sigma" in self.options else []
+        if "sigma" in self.options:
+            given = expand_sigma(sigma, n)
+            memo: dict[int, object] = {}  # one σ for every robot: one conversion (expand_sigma repeats the object)
+            self.sigma = [memo[id(s)] if id(s) in memo else memo.setdefault(id(s), _num(kernel, s)) for s in given]
+        else:
+            self.sigma = []
         self._sigma_array = np.array([_as_float(s) for s in self.sigma]) if self.sigma else None
         self._unscaled: tuple | None = None
 
@@ -182,7 +187,7 @@ class RandomStop(StopPolicy):
         k = self.kernel
         lam = sigma_lambda(k.sq_dist(q, d), self.sigma[robot], k)
         if lam != 1:
-            u = Fraction(int(self.u(t, [robot])[0]), _U_GRID)
+            u = Fraction(uniform_int_one(self.key, t, int(robot), Slot.STOP_FRACTION, 0, _U_GRID), _U_GRID)
             lam = lam + k.num(u) * (1 - lam)
         return lam
 
@@ -255,11 +260,14 @@ def expand_sigma(sigma, n: int) -> list[Fraction]:
         out = [parse_number(v, where=f"sigma[{i}]") for i, v in enumerate(values)]
     else:
         try:
-            out = [parse_number(values, where="sigma")] * n
+            one = parse_number(values, where="sigma")
         except GatherlabError as e:
             why = str(e).split(": ", 1)[1] if "exponent" in str(e) or "digits" in str(e) else None
             raise GatherlabError(f"--sigma: {why}" if why else
                                  f"--sigma must be a number or one number per robot, got {sigma!r}") from None
+        if one <= 0:
+            raise GatherlabError(f"--sigma must be > 0, got {float(one):g}")
+        return [one] * n
     for i, s in enumerate(out):
         if s <= 0:
             where = "" if len(set(out)) == 1 else f" (robot {i})"

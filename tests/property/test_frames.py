@@ -1,5 +1,8 @@
 """Similarity frames: exact round trips and what they preserve."""
 from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from gatherlab._random import Slot
 
 from gatherlab.geometry.kernel import ExactKernel
 from tests.strategies import point, rational_frames
@@ -42,3 +45,18 @@ def test_random_frames_are_rational_rotations():
     from fractions import Fraction
     assert (f.cos, f.sin, f.scale, f.mirror) == (Fraction(int(a[13]), int(c[13])), Fraction(int(b[13]), int(c[13])),
                                                  Fraction(int(k[13]), 16), bool(m[13]))
+
+
+@settings(max_examples=300, deadline=None)
+@given(st.integers(0, 2**64 - 1), st.one_of(st.just(-1), st.integers(0, 2**63 - 1)), st.integers(0, 10**9),
+       st.sampled_from(list(Slot)), st.booleans())
+def test_one_robot_draws_are_the_vectorized_draws(key, t, robot, slot, mirror):
+    """The single-robot path (Python integers) hands out the very words and frames of the numpy one."""
+    import numpy as np
+    from gatherlab._random import draw, draws, uniform_int, uniform_int_one
+    from gatherlab.model.frames import frame_parameters, frame_parameters_one
+    assert draw(key, t, robot, slot) == int(draws(key, t, np.array([robot]), slot)[0])
+    assert uniform_int_one(key, t, robot, slot, 0, 1 << 16) == int(uniform_int(key, t, [robot], slot, 0, 1 << 16)[0])
+    many = frame_parameters(key, t, [robot], mirror_allowed=mirror)
+    assert frame_parameters_one(key, t, robot, mirror_allowed=mirror) == tuple(
+        bool(x[0]) if x.dtype == bool else int(x[0]) for x in many)
