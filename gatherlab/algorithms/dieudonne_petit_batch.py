@@ -35,6 +35,8 @@ from __future__ import annotations
 
 from functools import lru_cache
 
+from typing import NamedTuple
+
 import numpy as np
 
 #: The cases, in the order of their codes in :func:`decide` (as ``CASES`` of the rules).
@@ -148,6 +150,30 @@ def sec(P: np.ndarray, eps: np.ndarray, ext: np.ndarray):
     return cen, r, unsure
 
 
+class Occupied(NamedTuple):
+    """The occupied points of B runs (:func:`configuration`)."""
+
+    eq: np.ndarray           # (B, n, n) the pairs of robots on one point
+    cnt: np.ndarray | None   # (B, n) each robot's multiplicity (None unless asked)
+    first: np.ndarray        # (B, n) the first robot of each point
+    m: np.ndarray            # (B,) the number of occupied points
+    cen: np.ndarray          # (B, 2) the centroid of the occupied points
+    ext: np.ndarray          # (B,) the extent: the largest distance from cen, the single engine's
+    eps: np.ndarray          # (B,) the tolerance, rel_tol * ext
+
+
+def configuration(P: np.ndarray, rel_tol: float, counts: bool = True) -> Occupied:
+    """The occupied points of each run of ``P`` (B, n, 2) and its tolerance."""
+    n = P.shape[1]
+    x, y = np.ascontiguousarray(P[..., 0]), np.ascontiguousarray(P[..., 1])  # (rows reduce fast)
+    eq = (x[:, :, None] == x[:, None, :]) & (y[:, :, None] == y[:, None, :])
+    first = eq.argmax(axis=2) == np.arange(n)  # no robot before it on its point (eq is reflexive)
+    m = first.sum(axis=1)
+    cen = np.stack([np.where(first, x, 0.0).sum(axis=1), np.where(first, y, 0.0).sum(axis=1)], axis=1) / m[:, None]
+    ext = np.where(first, np.hypot(x - cen[:, None, 0], y - cen[:, None, 1]), 0.0).max(axis=1)
+    return Occupied(eq, eq.sum(axis=2) if counts else None, first, m, cen, ext, rel_tol * ext)
+
+
 def decide(P: np.ndarray, rel_tol: float):
     """One Compute of every robot of B runs (positions ``P`` (B, n, 2), none gathered).
 
@@ -156,14 +182,7 @@ def decide(P: np.ndarray, rel_tol: float):
     instant), so every robot's destination is given; the engine moves the active ones.
     """
     B, n, _ = P.shape
-    x, y = P[..., 0], P[..., 1]
-    eq = (x[:, :, None] == x[:, None, :]) & (y[:, :, None] == y[:, None, :])
-    cnt = eq.sum(axis=2)
-    first = ~np.tril(eq, -1).any(axis=2)  # the first robot of each occupied point
-    m = first.sum(axis=1)
-    cen = (P * first[..., None]).sum(axis=1) / m[:, None]
-    ext = np.where(first, np.hypot(x - cen[:, None, 0], y - cen[:, None, 1]), 0.0).max(axis=1)
-    eps = np.where(m >= 2, rel_tol * ext, 0.0)
+    eq, cnt, first, m, _, ext, eps = configuration(P, rel_tol)
     top = cnt.max(axis=1)
     ismax = cnt == top[:, None]
     kmax = ismax.sum(axis=1) // top

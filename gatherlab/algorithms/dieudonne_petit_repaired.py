@@ -52,7 +52,7 @@ import numpy as np
 
 from . import dieudonne_petit_batch as dp_batch
 from .base import Decision, register
-from .global_batch import configuration
+
 from .dieudonne_petit import CASES as DP_CASES
 from .dieudonne_petit import DieudonnePetit, analyse
 from .dieudonne_petit_fast import DieudonnePetitPath, analyse_float
@@ -133,14 +133,18 @@ class RepairedBatch:
     @staticmethod
     def decide(P: np.ndarray, rel_tol: float):
         dest, case, unsure, eps = dp_batch.decide(P, rel_tol)
-        _, _, first, m, ext, _ = configuration(P, rel_tol)
-        runs = np.flatnonzero((case == dp_batch.NO_INSIDE) & (m == 3))
+        runs = np.flatnonzero(case == dp_batch.NO_INSIDE)
+        if not len(runs):
+            return dest, case, unsure, eps
+        _, _, first, m, _, ext, _ = dp_batch.configuration(P[runs], rel_tol, counts=False)
+        three = m == 3
+        runs, first, ext = runs[three], first[three], ext[three]
         if not len(runs):
             return dest, case, unsure, eps
         Pl, el = P[runs], eps[runs]
-        idx = np.argsort(~first[runs], axis=1, kind="stable")[:, :3]
+        idx = np.argsort(~first, axis=1, kind="stable")[:, :3]
         V = np.take_along_axis(Pl, idx[..., None], axis=1)  # the three points, in robot order
-        c, _, uns = dp_batch.sec(Pl, el, ext[runs])
+        c, _, uns = dp_batch.sec(Pl, el, ext)
         vert = np.full(len(runs), -1)
         for v in (2, 1, 0):  # the first vertex (in the points' order) whose opposite side's midpoint is c
             a, b = (u for u in range(3) if u != v)

@@ -22,20 +22,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from .dieudonne_petit_batch import BAND, sec
+from .dieudonne_petit_batch import BAND, configuration, sec
 
-
-def configuration(P: np.ndarray, rel_tol: float):
-    """Of each run: (eq (B, n, n) the pairs of robots on one point, cnt (B, n) each
-    robot's multiplicity, first (B, n) the first robot of each point, m (B,) the
-    occupied points, ext (B,) the extent, eps (B,) the tolerance)."""
-    x, y = P[..., 0], P[..., 1]
-    eq = (x[:, :, None] == x[:, None, :]) & (y[:, :, None] == y[:, None, :])
-    first = ~np.tril(eq, -1).any(axis=2)
-    m = first.sum(axis=1)
-    cen = (P * first[..., None]).sum(axis=1) / m[:, None]
-    ext = np.where(first, np.hypot(x - cen[:, None, 0], y - cen[:, None, 1]), 0.0).max(axis=1)
-    return eq, eq.sum(axis=2), first, m, ext, rel_tol * ext
 
 
 #: a distance within this fraction of eps of eps makes a centre of gravity's instant unsure
@@ -68,8 +56,8 @@ class CentreOfGravityBatch:
         self.CASES = (case,)
 
     def decide(self, P: np.ndarray, rel_tol: float):
-        _, _, first, m, _, eps = configuration(P, rel_tol)
-        c = P.mean(axis=1) if self.weighted else (P * first[..., None]).sum(axis=1) / m[:, None]
+        _, _, first, m, cen, _, eps = configuration(P, rel_tol, counts=False)
+        c = P.mean(axis=1) if self.weighted else cen
         return _to_point(P, c, first, eps, np.zeros(len(P), dtype=bool))
 
 
@@ -79,7 +67,7 @@ class SecCentreBatch:
     CASES = ("sec-centre",)
 
     def decide(self, P: np.ndarray, rel_tol: float):
-        _, _, first, _, ext, eps = configuration(P, rel_tol)
+        _, _, first, _, _, ext, eps = configuration(P, rel_tol, counts=False)
         if P.shape[1] < 3:  # two robots apart: the SEC is on their segment
             return _to_point(P, P.mean(axis=1), first, eps, np.zeros(len(P), dtype=bool), 1 / BAND, BAND)
         c, _, unsure = sec(P, eps, ext)
@@ -100,7 +88,7 @@ class GatherLineBatch:
         B, n, _ = P.shape
         rows = np.arange(B)
         x, y = P[..., 0], P[..., 1]
-        eq, cnt, first, m, _, eps = configuration(P, rel_tol)
+        eq, cnt, first, m, _, _, eps = configuration(P, rel_tol)
         # the two ends: the lexicographically first and last points (on a line, its ends)
         big = np.inf
         lo_x, hi_x = x.min(axis=1), x.max(axis=1)
@@ -145,7 +133,7 @@ class GatherR2Batch:
 
     def decide(self, P: np.ndarray, rel_tol: float):
         B, n, _ = P.shape
-        _, cnt, first, _, ext, eps = configuration(P, rel_tol)
+        _, cnt, first, _, _, ext, eps = configuration(P, rel_tol)
         top = cnt.max(axis=1)
         towers = ((cnt == top[:, None]) & first).sum(axis=1)
         tower = np.where(cnt == top[:, None], np.arange(n), n).min(axis=1)

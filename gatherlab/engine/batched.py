@@ -49,19 +49,24 @@ class BatchResult:
     why: list                # why a run was handed back ("" for the others)
 
 
-def _float_trouble(P: np.ndarray, rel_tol: float):
-    """Per run: (range exceeded, precision exhausted), as the loop's ``float_verdict``."""
-    lo, hi = P.min(axis=1), P.max(axis=1)
-    top = np.maximum(-lo.min(axis=1), hi.max(axis=1))
+def _float_trouble(X: np.ndarray, Y: np.ndarray, rel_tol: float):
+    """Per run: (range exceeded, precision exhausted), as the loop's ``float_verdict``
+    (``X``, ``Y`` (B, n): the coordinates, each contiguous: reductions along a row are fast)."""
+    x0, x1, y0, y1 = X.min(axis=1), X.max(axis=1), Y.min(axis=1), Y.max(axis=1)
+    top = np.maximum(np.maximum(-x0, -y0), np.maximum(x1, y1))
     with np.errstate(over="ignore", invalid="ignore"):
-        size = (hi - lo).max(axis=1)
+        size = np.maximum(x1 - x0, y1 - y0)
     out = ~(top <= FLOAT_MAX) | ((size > 0) & (size < FLOAT_MIN_SIZE))
     lost = ~out & (rel_tol > 0) & (size > 0) & (size * rel_tol < _ROUNDING * top)
     return out, lost
 
 
-def _gathered(P: np.ndarray) -> np.ndarray:
-    return (P == P[:, :1]).all(axis=(1, 2))
+def _coordinates(P: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    return np.ascontiguousarray(P[..., 0]), np.ascontiguousarray(P[..., 1])
+
+
+def _gathered(X: np.ndarray, Y: np.ndarray) -> np.ndarray:
+    return ((X == X[:, :1]) & (Y == Y[:, :1])).all(axis=1)
 
 
 def run_batch(P0: np.ndarray, *, decide: Callable, scheduler, movement, stop_keys: np.ndarray, rel_tol: float,
@@ -98,7 +103,8 @@ def run_batch(P0: np.ndarray, *, decide: Callable, scheduler, movement, stop_key
             outcome[i] = HANDED_BACK
             why[i] = reason
 
-    out_of_range, _ = _float_trouble(P, rel_tol)
+    X, Y = _coordinates(P)
+    out_of_range, _ = _float_trouble(X, Y, rel_tol)
     hand_back(np.flatnonzero(out_of_range), "float range exceeded at the start (the rescaler decides)")
     x = P[..., 0]
     eq = (x[:, :, None] == x[:, None, :]) & (P[..., 1][:, :, None] == P[..., 1][:, None, :])
@@ -106,12 +112,13 @@ def run_batch(P0: np.ndarray, *, decide: Callable, scheduler, movement, stop_key
     two_points = ((cnt == cnt[:, :1]) & (2 * cnt[:, :1] == n)).all(axis=1) & (n % 2 == 0)
     if random_scheduler:
         outcome[(outcome == RUNNING) & two_points] = BIVALENT
-    now_gathered = _gathered(P)  # per run, of its current configuration (kept up to date below)
+    now_gathered = _gathered(X, Y)  # per run, of its current configuration (kept up to date below)
     start_gathered = (outcome == RUNNING) & now_gathered
     at[start_gathered] = 0
     cl_pending[start_gathered] = True
     cl_left[start_gathered] = n
 
+    pi, pj = np.triu_indices(n, 1)
     t = 0
     live = np.flatnonzero(outcome == RUNNING)
     while len(live):
@@ -159,20 +166,23 @@ def run_batch(P0: np.ndarray, *, decide: Callable, scheduler, movement, stop_key
                 travelled = np.where(mask, np.hypot(*(new - Pl).transpose(2, 0, 1)), 0.0).sum(axis=1)
                 # two robots apart but within 16·eps of each other: the single engine snaps points within eps
                 # together, and a rounding could put them on either side of it
-                gx = new[..., 0][:, :, None] - new[..., 0][:, None, :]
-                gy = new[..., 1][:, :, None] - new[..., 1][:, None, :]
+                X, Y = _coordinates(new)
+                gx = X[:, pi] - X[:, pj]  # every pair once (the squares are symmetric)
+                gy = Y[:, pi] - Y[:, pj]
                 g2 = gx * gx + gy * gy
                 band = (16 * eps) ** 2
-                unsure |= ((g2 > 0) & (g2 <= band[:, None, None])).any(axis=(1, 2))
+                unsure |= ((g2 > 0) & (g2 <= band[:, None])).any(axis=1)
             except FloatingPointError:
                 failed[:] = True
         bad = unsure | failed
         if bad.any():
             hand_back(live[unsure], "an unsure instant (a quantity near the tolerance, a tie or a near-degenerate SEC)")
             hand_back(live[failed & ~unsure], "a float operation failed")
+            if bad.all():  # (the instant's arrays may not all exist: nothing of it is kept)
+                break
             keep = ~bad
             live, mask, Pl, open_, case = live[keep], mask[keep], Pl[keep], open_[keep], case[keep]
-            new, travelled, dist = new[keep], travelled[keep], dist[keep]
+            new, travelled, dist, X, Y = new[keep], travelled[keep], dist[keep], X[keep], Y[keep]
         moved = (mask & (dist > 0)).any(axis=1)
         P[live] = new
         activations[live] += mask.sum(axis=1)
@@ -186,7 +196,7 @@ def run_batch(P0: np.ndarray, *, decide: Callable, scheduler, movement, stop_key
         epoch_moved[live] |= moved
         distance[live] += np.where(moved, travelled, 0.0)
         t += 1
-        out, lost = _float_trouble(new, rel_tol)
+        out, lost = _float_trouble(X, Y, rel_tol)
         out &= ~open_
         lost &= ~open_
         if out.any() or lost.any():
@@ -195,7 +205,7 @@ def run_batch(P0: np.ndarray, *, decide: Callable, scheduler, movement, stop_key
             outcome[exhausted] = PRECISION
             instants[exhausted] = t
             keep = ~(out | lost)
-            live, mask, new, open_ = live[keep], mask[keep], new[keep], open_[keep]
+            live, mask, new, open_, X, Y = live[keep], mask[keep], new[keep], open_[keep], X[keep], Y[keep]
         instants[live] = t
         # the epoch clock
         pend = pending[live] & ~mask
@@ -206,7 +216,7 @@ def run_batch(P0: np.ndarray, *, decide: Callable, scheduler, movement, stop_key
         lft[ended] = n
         pending[live], left[live] = pend, lft
         # the closure window
-        gathered = _gathered(new)
+        gathered = _gathered(X, Y)
         now_gathered[live] = gathered
         broken = open_ & ~gathered
         if broken.any():

@@ -10,7 +10,9 @@ says why), is run by the single-run engine.
 """
 from __future__ import annotations
 
+import contextlib
 import dataclasses
+import gc
 import math
 import time
 from typing import Sequence
@@ -143,13 +145,34 @@ def _run_batch(spec: RunSpec, seeds: list[int]) -> list[RunResult]:
                     max_instants=spec.value("max_instants"),
                     fixed_points=capabilities(spec.algorithm_object).frame_invariant)
     per_run = round((time.perf_counter() - wall) / len(seeds), 6)
-    names = path.CASES
+    with _collector_paused():
+        return _results(spec, seeds, res, P0, template, many.bound, path.CASES, per_run)
+
+
+@contextlib.contextmanager
+def _collector_paused():
+    """Python's cyclic garbage collector off while a batch's results are built: they
+    are thousands of small lists and dicts, none of them garbage, and the collector
+    would otherwise walk every result built so far several times per batch."""
+    was = gc.isenabled()
+    gc.disable()
+    try:
+        yield
+    finally:
+        if was:
+            gc.enable()
+
+
+def _results(spec: RunSpec, seeds: list[int], res, P0: np.ndarray, template: Simulation, bound: int,
+             names: tuple, per_run: float) -> list[RunResult]:
+    """One :class:`RunResult` per seed of a batch (a run handed back is run again alone)."""
+    n = spec.robots
     results = []
     params, spec_dict = template.parameters, template.spec or {}
-    finals, initials = res.final.tolist(), P0.tolist()
+    listed = params.get("initial") is not None
+    finals, initials = res.final.tolist(), P0.tolist() if listed else None
     outcomes, instants, epochs = res.outcome.tolist(), res.instants.tolist(), res.epochs.tolist()
     distances, activations, idles = res.distance.tolist(), res.activations.tolist(), res.max_idle.tolist()
-    listed = params.get("initial") is not None
     for i, s in enumerate(seeds):
         code = outcomes[i]
         if code == HANDED_BACK:
@@ -173,7 +196,7 @@ def _run_batch(spec: RunSpec, seeds: list[int]) -> list[RunResult]:
             point=list(final[0]) if gathered else None, n=n, seed=s, cases=cases, case_instants=case_instants,
             distance=distances[i], activations=activations[i], violations=[],
             cycle={"start": t, "length": 0, "kind": _FIXED_POINT} if outcome == Outcome.CYCLE else None,
-            fairness={"bound": many.bound, "max_idle": idles[i]}, max_bits=None,
-            parameters={**params, "seed": s, "initial": initials[i] if listed else None, "engine": "batched"},
+            fairness={"bound": bound, "max_idle": idles[i]}, max_bits=None,
+            parameters={**params, "seed": s, "initial": initials[i] if initials else None, "engine": "batched"},
             engine="batched", wall_seconds=per_run, final=final, spec={**spec_dict, "seed": s}, rescaled=[]))
     return results
