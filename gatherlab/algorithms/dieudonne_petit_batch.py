@@ -160,6 +160,8 @@ class Occupied(NamedTuple):
     cen: np.ndarray          # (B, 2) the centroid of the occupied points
     ext: np.ndarray          # (B,) the extent: the largest distance from cen, the single engine's
     eps: np.ndarray          # (B,) the tolerance, rel_tol * ext
+    x: np.ndarray            # (B, n) the coordinates, each array contiguous
+    y: np.ndarray
 
 
 def configuration(P: np.ndarray, rel_tol: float, counts: bool = True) -> Occupied:
@@ -170,8 +172,9 @@ def configuration(P: np.ndarray, rel_tol: float, counts: bool = True) -> Occupie
     first = eq.argmax(axis=2) == np.arange(n)  # no robot before it on its point (eq is reflexive)
     m = first.sum(axis=1)
     cen = np.stack([np.where(first, x, 0.0).sum(axis=1), np.where(first, y, 0.0).sum(axis=1)], axis=1) / m[:, None]
-    ext = np.where(first, np.hypot(x - cen[:, None, 0], y - cen[:, None, 1]), 0.0).max(axis=1)
-    return Occupied(eq, eq.sum(axis=2) if counts else None, first, m, cen, ext, rel_tol * ext)
+    dx, dy = x - cen[:, None, 0], y - cen[:, None, 1]
+    ext = np.sqrt(np.where(first, dx * dx + dy * dy, 0.0).max(axis=1))  # (the single engine's formula)
+    return Occupied(eq, eq.sum(axis=2) if counts else None, first, m, cen, ext, rel_tol * ext, x, y)
 
 
 def decide(P: np.ndarray, rel_tol: float):
@@ -182,7 +185,7 @@ def decide(P: np.ndarray, rel_tol: float):
     instant), so every robot's destination is given; the engine moves the active ones.
     """
     B, n, _ = P.shape
-    eq, cnt, first, m, _, ext, eps = configuration(P, rel_tol)
+    eq, cnt, first, m, _, ext, eps, _, _ = configuration(P, rel_tol)
     top = cnt.max(axis=1)
     ismax = cnt == top[:, None]
     kmax = ismax.sum(axis=1) // top

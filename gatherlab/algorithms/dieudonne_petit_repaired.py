@@ -136,7 +136,7 @@ class RepairedBatch:
         runs = np.flatnonzero(case == dp_batch.NO_INSIDE)
         if not len(runs):
             return dest, case, unsure, eps
-        _, _, first, m, _, ext, _ = dp_batch.configuration(P[runs], rel_tol, counts=False)
+        _, _, first, m, _, ext, *_ = dp_batch.configuration(P[runs], rel_tol, counts=False)
         three = m == 3
         runs, first, ext = runs[three], first[three], ext[three]
         if not len(runs):

@@ -22,7 +22,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .dieudonne_petit_batch import BAND, configuration, sec
+from .dieudonne_petit_batch import BAND, Occupied, configuration, sec
 
 
 
@@ -30,20 +30,22 @@ from .dieudonne_petit_batch import BAND, configuration, sec
 NEAR = 1e-4
 
 
-def _to_point(P: np.ndarray, c: np.ndarray, first: np.ndarray, eps: np.ndarray, unsure: np.ndarray,
+def _to_point(P: np.ndarray, occ: Occupied, c: np.ndarray, unsure: np.ndarray,
               lo: float = 1 - NEAR, hi: float = 1 + NEAR):
     """Every robot's destination: the centre ``c`` (B, 2), or the occupied point
     within eps of it; (destinations, case codes, unsure, eps). A distance in
     (lo·eps, hi·eps) is unsure."""
     B = len(P)
-    d = np.hypot(P[..., 0] - c[:, None, 0], P[..., 1] - c[:, None, 1])
+    first, eps = occ.first, occ.eps
+    dx, dy = occ.x - c[:, None, 0], occ.y - c[:, None, 1]
+    d = np.sqrt(dx * dx + dy * dy)  # (hypot's to a rounding or two: far inside the unsure band)
     rows = np.arange(B)
     j = d.argmin(axis=1)
     near = d <= eps[:, None]
     target = np.where(near[rows, j][:, None], P[rows, j], c)
     unsure = unsure | ((d > eps[:, None] * lo) & (d < eps[:, None] * hi)).any(axis=1) | (
         (near & first).sum(axis=1) > 1)
-    dest = np.broadcast_to(target[:, None, :], P.shape).copy()
+    dest = np.broadcast_to(target[:, None, :], P.shape)  # (read-only: one target per run)
     return dest, np.zeros(B, dtype=np.int8), unsure, eps
 
 
@@ -56,9 +58,9 @@ class CentreOfGravityBatch:
         self.CASES = (case,)
 
     def decide(self, P: np.ndarray, rel_tol: float):
-        _, _, first, m, cen, _, eps = configuration(P, rel_tol, counts=False)
-        c = P.mean(axis=1) if self.weighted else cen
-        return _to_point(P, c, first, eps, np.zeros(len(P), dtype=bool))
+        occ = configuration(P, rel_tol, counts=False)
+        c = P.mean(axis=1) if self.weighted else occ.cen
+        return _to_point(P, occ, c, np.zeros(len(P), dtype=bool))
 
 
 class SecCentreBatch:
@@ -67,11 +69,11 @@ class SecCentreBatch:
     CASES = ("sec-centre",)
 
     def decide(self, P: np.ndarray, rel_tol: float):
-        _, _, first, _, _, ext, eps = configuration(P, rel_tol, counts=False)
+        occ = configuration(P, rel_tol, counts=False)
         if P.shape[1] < 3:  # two robots apart: the SEC is on their segment
-            return _to_point(P, P.mean(axis=1), first, eps, np.zeros(len(P), dtype=bool), 1 / BAND, BAND)
-        c, _, unsure = sec(P, eps, ext)
-        return _to_point(P, c, first, eps, unsure, 1 / BAND, BAND)
+            return _to_point(P, occ, P.mean(axis=1), np.zeros(len(P), dtype=bool), 1 / BAND, BAND)
+        c, _, unsure = sec(P, occ.eps, occ.ext)
+        return _to_point(P, occ, c, unsure, 1 / BAND, BAND)
 
 
 class GatherLineBatch:
@@ -88,7 +90,7 @@ class GatherLineBatch:
         B, n, _ = P.shape
         rows = np.arange(B)
         x, y = P[..., 0], P[..., 1]
-        eq, cnt, first, m, _, _, eps = configuration(P, rel_tol)
+        eq, cnt, first, m, _, _, eps, _, _ = configuration(P, rel_tol)
         # the two ends: the lexicographically first and last points (on a line, its ends)
         big = np.inf
         lo_x, hi_x = x.min(axis=1), x.max(axis=1)
@@ -133,7 +135,7 @@ class GatherR2Batch:
 
     def decide(self, P: np.ndarray, rel_tol: float):
         B, n, _ = P.shape
-        _, cnt, first, _, _, ext, eps = configuration(P, rel_tol)
+        _, cnt, first, _, _, ext, eps, _, _ = configuration(P, rel_tol)
         top = cnt.max(axis=1)
         towers = ((cnt == top[:, None]) & first).sum(axis=1)
         tower = np.where(cnt == top[:, None], np.arange(n), n).min(axis=1)

@@ -119,6 +119,7 @@ def run_batch(P0: np.ndarray, *, decide: Callable, scheduler, movement, stop_key
     cl_left[start_gathered] = n
 
     pi, pj = np.triu_indices(n, 1)
+    whole = bool(getattr(movement, "whole", False))  # a stop policy of whole moves: every λ is 1
     t = 0
     live = np.flatnonzero(outcome == RUNNING)
     while len(live):
@@ -135,35 +136,50 @@ def run_batch(P0: np.ndarray, *, decide: Callable, scheduler, movement, stop_key
         mask = scheduler.active(t, live)
         Pl = P[live]
         open_ = at[live] >= 0
-        dest = Pl.copy()
-        case = np.zeros(len(live), dtype=np.int8)  # a gathered configuration: maxp1, nobody moves
-        eps = np.zeros(len(live))
-        unsure = np.zeros(len(live), dtype=bool)
         failed = np.zeros(len(live), dtype=bool)
         go = ~now_gathered[live]
+        everyone = go.all()
         with np.errstate(over="raise", invalid="raise", divide="raise", under="ignore"):
-            if go.any():
+            if everyone:  # (the common case: the algorithm's arrays as they come, nothing copied)
                 try:
-                    d, c, u, e = decide(Pl[go], rel_tol)
+                    dest, case, unsure, eps = decide(Pl, rel_tol)
+                    unsure = unsure.copy()
                 except FloatingPointError:
-                    failed[go] = True
-                else:
-                    dest[go], case[go], unsure[go], eps[go] = d, c, u, e
+                    dest, case = Pl, np.zeros(len(live), dtype=np.int8)
+                    unsure, eps = np.zeros(len(live), dtype=bool), np.zeros(len(live))
+                    failed[:] = True
+            else:
+                dest = Pl.copy()
+                case = np.zeros(len(live), dtype=np.int8)  # a gathered configuration: maxp1, nobody moves
+                eps = np.zeros(len(live))
+                unsure = np.zeros(len(live), dtype=bool)
+                if go.any():
+                    try:
+                        d, c, u, e = decide(Pl[go], rel_tol)
+                    except FloatingPointError:
+                        failed[go] = True
+                    else:
+                        dest[go], case[go], unsure[go], eps[go] = d, c, u, e
             delta = dest - Pl
             try:
                 dist = np.hypot(delta[..., 0], delta[..., 1])
-                lam = movement.lambdas_many(stop_keys[live], t, dist)
-                stop = np.where((lam == 1)[..., None], dest, Pl + lam[..., None] * delta)
-                partial = lam != 1
-                if partial.any():
-                    gap = np.hypot(*(stop - dest).transpose(2, 0, 1))
-                    close = partial & (gap <= eps[:, None])
-                    stop = np.where(close[..., None], dest, stop)
-                    # a stop near eps of its destination: the single engine's eps, equal to rounding, may snap
-                    # otherwise
-                    unsure |= (mask & partial & (gap > eps[:, None] / 16) & (gap < 16 * eps[:, None])).any(axis=1)
+                if whole:  # every robot reaches its destination
+                    stop = dest
+                else:
+                    lam = movement.lambdas_many(stop_keys[live], t, dist)
+                    stop = np.where((lam == 1)[..., None], dest, Pl + lam[..., None] * delta)
+                    partial = lam != 1
+                    if partial.any():
+                        gap = np.hypot(*(stop - dest).transpose(2, 0, 1))
+                        close = partial & (gap <= eps[:, None])
+                        stop = np.where(close[..., None], dest, stop)
+                        # a stop near eps of its destination: the single engine's eps, equal to rounding, may
+                        # snap otherwise
+                        unsure |= (mask & partial & (gap > eps[:, None] / 16) & (gap < 16 * eps[:, None])).any(axis=1)
                 new = np.where(mask[..., None], stop, Pl)
-                travelled = np.where(mask, np.hypot(*(new - Pl).transpose(2, 0, 1)), 0.0).sum(axis=1)
+                # (whole moves: an active robot's way, new - Pl, is delta, and its length dist)
+                way = dist if whole else np.hypot(*(new - Pl).transpose(2, 0, 1))
+                travelled = np.where(mask, way, 0.0).sum(axis=1)
                 # two robots apart but within 16·eps of each other: the single engine snaps points within eps
                 # together, and a rounding could put them on either side of it
                 X, Y = _coordinates(new)
@@ -186,8 +202,7 @@ def run_batch(P0: np.ndarray, *, decide: Callable, scheduler, movement, stop_key
         moved = (mask & (dist > 0)).any(axis=1)
         P[live] = new
         activations[live] += mask.sum(axis=1)
-        idl = idle[live] + 1
-        idl[mask] = 0
+        idl = np.where(mask, 0, idle[live] + 1)
         idle[live] = idl
         max_idle[live] = np.maximum(max_idle[live], idl.max(axis=1))
         if t >= cases.shape[1]:

@@ -45,14 +45,31 @@ def generate_array(name: str, n: int, rng) -> np.ndarray | None:
     :func:`generate` with the same rng state."""
     if name == "disk" and isinstance(n, int) and n >= 1:
         return disk_grid(rng, n) / _STEP
+    if name == "collinear" and isinstance(n, int) and n >= 1:
+        # generate()'s draws (one call of n integers draws what n calls of one do), and each
+        # coordinate's float as the division of its integer numerator by its integer denominator,
+        # both below 2^53: the nearest float of the rational, as converting the rational gives it
+        a, b = _disk_ints(rng), _disk_ints(rng)
+        while a == b:
+            b = _disk_ints(rng)
+        slots = int(rng.integers(max(2, n // 2 + 1), n + 2))
+        j = rng.integers(0, slots + 1, size=n)
+        ends = np.array([a, b], dtype=np.int64)
+        return ((slots - j)[:, None] * ends[0] + j[:, None] * ends[1]) / (_STEP * slots)
     return None
 
 
-def _disk_point(rng) -> tuple[Fraction, Fraction]:
+def _disk_ints(rng) -> tuple[int, int]:
+    """:func:`_disk_point`'s numerators over 1024 (the same draws)."""
     while True:
         x, y = (int(v) for v in rng.integers(-_STEP, _STEP + 1, size=2))
         if x * x + y * y <= _STEP * _STEP:
-            return Fraction(x, _STEP), Fraction(y, _STEP)
+            return x, y
+
+
+def _disk_point(rng) -> tuple[Fraction, Fraction]:
+    x, y = _disk_ints(rng)
+    return Fraction(x, _STEP), Fraction(y, _STEP)
 
 
 def rational_on_circle(theta: float) -> tuple[Fraction, Fraction]:

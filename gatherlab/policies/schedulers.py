@@ -305,9 +305,7 @@ class RandomFairMany:
         mask = (self.lanes.doubles(lanes, self.n) < self.p) | (idle >= self.bound - 1)
         for j in np.flatnonzero(~mask.any(axis=1)):
             mask[j, self.lanes.integer(int(lanes[j]), self.n)] = True
-        idle += 1
-        idle[mask] = 0
-        self.idle[lanes] = idle
+        self.idle[lanes] = np.where(mask, 0, idle + 1)
         return mask
 
 
