@@ -94,13 +94,28 @@ def blocked(P: np.ndarray, T: np.ndarray, at: np.ndarray, eps: np.ndarray, same:
     return out, unsure
 
 
+#: runs per pass of :func:`sec`: its arrays (runs × triples) then stay in the processor's cache
+#: (measured: 2,048 runs of 11 robots take 40 ms in one pass, 13 ms in passes of 256)
+SEC_CHUNK = 256
+
+
 def sec(P: np.ndarray, eps: np.ndarray, ext: np.ndarray):
     """The SEC of each of L runs: (centre (L, 2), radius (L,), unsure (L,));
     ``ext`` the extent of each run (the scale of the tolerance).
 
     The circle of every triple of robots: on its longest side where an angle is
     90° or more (collinear and repeated points included), else its circumcircle;
-    the SEC is the largest."""
+    the SEC is the largest. Each run's answer is its own: the runs are taken
+    :data:`SEC_CHUNK` at a time."""
+    if len(P) <= SEC_CHUNK:
+        return _sec(P, eps, ext)
+    parts = [_sec(P[a:a + SEC_CHUNK], eps[a:a + SEC_CHUNK], ext[a:a + SEC_CHUNK])
+             for a in range(0, len(P), SEC_CHUNK)]
+    cen, r, unsure = zip(*parts)
+    return np.concatenate(cen), np.concatenate(r), np.concatenate(unsure)
+
+
+def _sec(P: np.ndarray, eps: np.ndarray, ext: np.ndarray):
     n = P.shape[1]
     i, j, k = _triples(n)
     X, Y = np.ascontiguousarray(P[..., 0]), np.ascontiguousarray(P[..., 1])

@@ -70,9 +70,18 @@ class SecCentreBatch:
 
     def decide(self, P: np.ndarray, rel_tol: float):
         occ = configuration(P, rel_tol, counts=False)
-        if P.shape[1] < 3:  # two robots apart: the SEC is on their segment
-            return _to_point(P, occ, P.mean(axis=1), np.zeros(len(P), dtype=bool), 1 / BAND, BAND)
-        c, _, unsure = sec(P, occ.eps, occ.ext)
+        B = len(P)
+        c, unsure = np.empty((B, 2)), np.zeros(B, dtype=bool)
+        # the SEC of the occupied points, runs of m points together (m points have C(m, 3) triples,
+        # a robot repeated on a point adds none but the circles on its pairs, which sec() reads besides)
+        order = np.argsort(~occ.first, axis=1, kind="stable")  # each run's points, first robots first
+        for m in np.unique(occ.m).tolist():
+            runs = np.flatnonzero(occ.m == m)
+            Q = np.take_along_axis(P[runs], order[runs, :m, None], axis=1)
+            if m < 3:  # two points: the SEC is on their segment
+                c[runs] = Q.mean(axis=1)
+            else:
+                c[runs], _, unsure[runs] = sec(Q, occ.eps[runs], occ.ext[runs])
         return _to_point(P, occ, c, unsure, 1 / BAND, BAND)
 
 

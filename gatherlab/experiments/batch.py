@@ -33,8 +33,8 @@ from .runspec import RunSpec
 #: the batched engine is for small n: the SEC looks at every triple of robots
 MAX_ROBOTS = 64
 #: elements of the largest per-instant array of a batch (runs × triples)
-BATCH_ELEMENTS = 400_000
-BATCH_CAP = 2048
+BATCH_ELEMENTS = 800_000
+BATCH_CAP = 4096
 #: the smallest tolerance the batched engine takes: its margins (eps/16 to
 #: 16·eps) must stay far above the rounding of the coordinates
 MIN_TOLERANCE = 1e-12
