@@ -32,8 +32,9 @@ from .runspec import RunSpec
 
 #: the batched engine is for small n: the SEC looks at every triple of robots
 MAX_ROBOTS = 64
-#: elements of the largest per-instant array of a batch (runs × triples)
+#: elements of the largest per-instant array of a batch (runs × triples, or runs × pairs of robots)
 BATCH_ELEMENTS = 800_000
+#: runs per batch at most (larger batches spread the per-instant cost of the loop over more runs)
 BATCH_CAP = 4096
 #: the smallest tolerance the batched engine takes: its margins (eps/16 to
 #: 16·eps) must stay far above the rounding of the coordinates
