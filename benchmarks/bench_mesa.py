@@ -19,7 +19,10 @@ process, alternating the contenders.
   ``model.agents`` (what a Mesa user writes), and *cached*, the model computing
   it once per instant for all agents (the fastest Mesa code for this work). The
   idiomatic step is quadratic in n: at n = 10,000 it is measured on one instant,
-  once.
+  once. A third, *array*, lies between: the model gathers the positions into one
+  numpy array once per instant and each agent computes the centre of gravity of
+  that array itself (each robot still computes its own target, as in the rule,
+  without a Python loop over the agents).
 * **gatherlab**: ``gatherlab.simulate(algorithm="weighted-centre-of-gravity",
   scheduler="fsync", movement="random", engine="fast")`` (the vectorized path),
   and at n = 100 the faithful engine too (every robot in its own frame).
@@ -56,6 +59,8 @@ class Robot(mesa.Agent):
         if variant == "idiomatic":
             pts = np.array([a.pos for a in self.model.agents])
             c = pts.mean(axis=0)
+        elif variant == "array":
+            c = self.model.positions.mean(axis=0)
         else:
             c = self.model.centre
         q = np.asarray(self.pos)
@@ -79,6 +84,8 @@ class Swarm(mesa.Model):
     def step(self):
         if variant == "cached":
             self.centre = np.array([a.pos for a in self.agents]).mean(axis=0)
+        elif variant == "array":
+            self.positions = np.array([a.pos for a in self.agents])
         self.agents.do("step")
         self.agents.do("advance")
 
@@ -141,6 +148,8 @@ def main():
         slow = n >= 10_000
         contenders = [("Mesa, idiomatic", mesa_py, MESA_CODE, [n, 1 if slow else instants, "idiomatic", 1], None,
                        1 if slow else a.repeats),
+                      ("Mesa, positions array", mesa_py, MESA_CODE, [n, 1 if slow else instants, "array", 1], None,
+                       1 if slow else a.repeats),
                       ("Mesa, centre cached", mesa_py, MESA_CODE, [n, instants, "cached", 1], None, a.repeats),
                       ("gatherlab, fast engine", sys.executable, GATHERLAB_CODE, [n, instants, "fast", 1], env,
                        a.repeats)]
@@ -161,20 +170,27 @@ def main():
     print(report(out))
 
 
+def cpu_rate(row) -> float:
+    """Activations per CPU second, the median over the repeats (n times the instants, over the CPU time)."""
+    n, instants = row["n"], row["instants"]
+    return statistics.median(n * instants / max(r["cpu"], 1e-9) for r in row["runs"])
+
+
 def report(out) -> str:
     med = lambda rs, k: statistics.median(r[k] for r in rs)  # noqa: E731
     lines = [f"Mesa {out['mesa']}, {out['repeats']} repeats (medians), load average "
              f"{out['load_before'][0]:.2f} before, {out['load_after'][0]:.2f} after", "",
-             "| n | contender | instants | activations / s | wall s | CPU s | × Mesa idiomatic | × Mesa cached |",
-             "| ---: | --- | ---: | ---: | ---: | ---: | ---: | ---: |"]
+             "| n | contender | instants | activations / CPU s | wall s | CPU s | × Mesa idiomatic | × Mesa array "
+             "| × Mesa cached |",
+             "| ---: | --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: |"]
     for n in sorted({r["n"] for r in out["rows"]}):
         rows = [r for r in out["rows"] if r["n"] == n]
-        ref = {r["contender"]: med(r["runs"], "value") for r in rows}
+        ref = {r["contender"]: cpu_rate(r) for r in rows}
         for r in rows:
-            v = med(r["runs"], "value")
+            v = cpu_rate(r)
             lines.append(f"| {n:,} | {r['contender']} | {r['instants']} | {v:,.0f} | {med(r['runs'], 'wall'):.3f} | "
                          f"{med(r['runs'], 'cpu'):.3f} | {v / ref['Mesa, idiomatic']:.1f} | "
-                         f"{v / ref['Mesa, centre cached']:.1f} |")
+                         f"{v / ref['Mesa, positions array']:.1f} | {v / ref['Mesa, centre cached']:.1f} |")
     return "\n".join(lines)
 
 

@@ -135,20 +135,26 @@ def _sec(P: np.ndarray, eps: np.ndarray, ext: np.ndarray):
     rows = np.arange(len(P))
 
     def centres(rs, ts):
-        """The centres of triples ``ts`` of runs ``rs``."""
-        a = np.stack([ax[rs, ts], ay[rs, ts]], axis=-1)
-        b, c = a + np.stack([bx[rs, ts], by[rs, ts]], axis=-1), a + np.stack([cx[rs, ts], cy[rs, ts]], axis=-1)
-        circum = a + np.stack([ux[rs, ts], uy[rs, ts]], axis=-1)
-        return np.where(acute[rs, ts, None], circum, np.where(at_a[rs, ts, None], (b + c) / 2,
-                                                              np.where(at_b[rs, ts, None], (c + a) / 2, (a + b) / 2)))
+        """The centres of triples ``ts`` of runs ``rs`` (each coordinate on its own: the same sums)."""
+        sharp, on_a, on_b = acute[rs, ts], at_a[rs, ts], at_b[rs, ts]
+        out = []
+        for A, V, W, U in ((ax, bx, cx, ux), (ay, by, cy, uy)):
+            a = A[rs, ts]
+            b, c = a + V[rs, ts], a + W[rs, ts]
+            out.append(np.where(sharp, a + U[rs, ts], np.where(on_a, (b + c) / 2, np.where(on_b, (c + a) / 2,
+                                                                                           (a + b) / 2))))
+        return np.stack(out, axis=-1)
 
-    cen, r = centres(rows, best), np.sqrt(r2[rows, best])
+    r = np.sqrt(r2[rows, best])
     # Welzl with a tolerance may stop at any circle through two or three robots that
     # holds every robot within eps: another such circle, of another centre, is unsure
     low = np.maximum(r - BAND * eps, 0.0)
     same = np.maximum(ext * SAME_CENTRE, 0.0)
     rs, ts = np.nonzero(r2 >= (low * low)[:, None])
-    cands = [(rs, centres(rs, ts), np.sqrt(r2[rs, ts]))]
+    around = centres(rs, ts)
+    largest = ts == best[rs]  # each run's largest circle among its candidates (rs ascends: in run order)
+    cen = around[largest] if np.count_nonzero(largest) == len(P) else centres(rows, best)
+    cands = [(rs, around, np.sqrt(r2[rs, ts]))]
     pi, pj = _pairs(n)
     half = ((X[:, pi] - X[:, pj]) ** 2 + (Y[:, pi] - Y[:, pj]) ** 2) / 4
     rs2, ps = np.nonzero(half >= (low * low)[:, None])
