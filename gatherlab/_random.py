@@ -64,7 +64,7 @@ def draw(key: int, t: int, robot: int, slot: int) -> int:
     """One word of :func:`draws` (``draws(key, t, [robot], slot)[0]``) in Python's
     integers: the same splitmix64 without numpy's per-call cost, for the engines
     that ask for one robot at a time."""
-    x = ((key & _MASK) + (t & _MASK) * _C1i + (robot + 1) * _C2i + int(slot) * _C3i) & _MASK
+    x = ((int(key) & _MASK) + (int(t) & _MASK) * _C1i + (int(robot) + 1) * _C2i + int(slot) * _C3i) & _MASK
     for _ in range(2):
         x = ((x ^ (x >> 30)) * _M1i) & _MASK
         x = ((x ^ (x >> 27)) * _M2i) & _MASK

@@ -37,8 +37,8 @@ def _to_point(P: np.ndarray, occ: Occupied, c: np.ndarray, unsure: np.ndarray,
     (lo·eps, hi·eps) is unsure."""
     B = len(P)
     first, eps = occ.first, occ.eps
-    dx, dy = occ.x - c[:, None, 0], occ.y - c[:, None, 1]
-    d = np.sqrt(dx * dx + dy * dy)  # (hypot's to a rounding or two: far inside the unsure band)
+    d = np.hypot(occ.x - c[:, None, 0], occ.y - c[:, None, 1])  # (as the single engine's snapped(): no square
+    # underflows on a tiny configuration)
     rows = np.arange(B)
     j = d.argmin(axis=1)
     near = d <= eps[:, None]

@@ -265,7 +265,7 @@ def expand_sigma(sigma, n: int) -> list[Fraction]:
             why = str(e).split(": ", 1)[1] if "exponent" in str(e) or "digits" in str(e) else None
             raise GatherlabError(f"--sigma: {why}" if why else
                                  f"--sigma must be a number or one number per robot, got {sigma!r}") from None
-        if one <= 0:
+        if n and one <= 0:
             raise GatherlabError(f"--sigma must be > 0, got {float(one):g}")
         return [one] * n
     for i, s in enumerate(out):
