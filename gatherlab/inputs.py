@@ -308,11 +308,17 @@ def parse_number(value, *, where: str = "") -> Fraction:
     raise GatherlabError(f"coordinate{at} is not a number: {_short(value)}")
 
 
+#: Python's own scalars, which python_numbers() returns as they are
+_PLAIN = frozenset({int, float, str, bool, type(None)})
+
+
 def python_numbers(value):
     """numpy's numbers as Python's, as numpy users expect them to be taken
     wherever Python's are: an ``np.integer`` as an int, an ``np.floating`` as a
     float, an ``np.bool_`` as a bool, an array as nested lists; lists and tuples
     element by element (kept lists and tuples); anything else as it is."""
+    if type(value) in _PLAIN:  # (the common case, first)
+        return value
     if isinstance(value, np.ndarray):
         return value.tolist() if value.dtype != object else python_numbers(value.tolist())
     if isinstance(value, np.bool_):

@@ -148,9 +148,14 @@ def options() -> dict[str, Option]:
     return out
 
 
+_PLAIN_JSON = frozenset({int, float, str, bool, type(None)})
+
+
 def _json_numbers(v):
     """An option's value with every exact fraction as its exact text (``"1/10"``), so that a spec given
     ``sigma=Fraction(1, 10)`` is written as JSON and read back the same."""
+    if type(v) in _PLAIN_JSON:  # (the common case, first)
+        return v
     if isinstance(v, Fraction):
         return exact_str(v)
     if isinstance(v, Decimal):  # (as JSON files give numbers: the exact text)
