@@ -237,7 +237,7 @@ def _approx(x) -> str:
         return f"{f:g}"
     q = Fraction(x)
     e = len(str(abs(q.numerator))) - len(str(q.denominator))
-    return f"about 1e{e}"
+    return f"about {'-' if q < 0 else ''}1e{e}"
 
 
 def make_stop_policy(name: str, sigma, n: int, kernel, key: int = 0) -> StopPolicy:
@@ -266,10 +266,10 @@ def expand_sigma(sigma, n: int) -> list[Fraction]:
             raise GatherlabError(f"--sigma: {why}" if why else
                                  f"--sigma must be a number or one number per robot, got {sigma!r}") from None
         if n and one <= 0:
-            raise GatherlabError(f"--sigma must be > 0, got {float(one):g}")
+            raise GatherlabError(f"--sigma must be > 0, got {_approx(one)}")
         return [one] * n
     for i, s in enumerate(out):
         if s <= 0:
             where = "" if len(set(out)) == 1 else f" (robot {i})"
-            raise GatherlabError(f"--sigma must be > 0{where}, got {float(s):g}")
+            raise GatherlabError(f"--sigma must be > 0{where}, got {_approx(s)}")
     return out
