@@ -132,16 +132,19 @@ def test_the_budget_holds_inside_an_episode_and_the_answer_says_it_was_cut():
     from gatherlab.search import Hunt
     from gatherlab.search.hunt import format_report
 
-    rep = Hunt("dieudonne-petit", "201", seed=0, budget=1.0, max_steps=10_000, episodes=3).run()
-    assert rep["by_n"][201]["episodes"] >= 1 and rep["by_n"][201]["cut"] >= 1
-    assert rep["complete"] is False and rep["cut"]["by"] == "the --budget of 1 s ran out"
+    # an episode of 1,001 robots lasts seconds: the half-second budget ends inside the first one (201 robots
+    # made the first episode last about the budget itself, and a budget that ran out between two episodes
+    # cut none)
+    rep = Hunt("dieudonne-petit", "1001", seed=0, budget=0.5, max_steps=10_000, episodes=3).run()
+    assert rep["by_n"][1001]["episodes"] >= 1 and rep["by_n"][1001]["cut"] >= 1
+    assert rep["complete"] is False and rep["cut"]["by"] == "the --budget of 0.5 s ran out"
     assert any(line.startswith("the random episodes: ") and "of 3 run to their end" in line
                for line in rep["cut"]["incomplete"])
     assert all(v["status"] in ("broken", "no counterexample in the part searched (incomplete)")
                for v in rep["claims"].values())
     assert rep["head"] == format_report(rep).splitlines()[0]
     first = format_report(rep).splitlines()[0]
-    assert first.startswith("hunt: dieudonne-petit-v1, seed 0: INCOMPLETE (the --budget of 1 s ran out): ")
+    assert first.startswith("hunt: dieudonne-petit-v1, seed 0: INCOMPLETE (the --budget of 0.5 s ran out): ")
     assert first.endswith("run it again without --budget (or with a larger one)")
 
 
