@@ -308,8 +308,8 @@ def parse_number(value, *, where: str = "") -> Fraction:
     raise GatherlabError(f"coordinate{at} is not a number: {_short(value)}")
 
 
-#: Python's own scalars, which python_numbers() returns as they are
-_PLAIN = frozenset({int, float, str, bool, type(None)})
+#: Python's own scalars (python_numbers() returns them as they are)
+PLAIN_SCALARS = frozenset({int, float, str, bool, type(None)})
 
 
 def python_numbers(value):
@@ -317,7 +317,7 @@ def python_numbers(value):
     wherever Python's are: an ``np.integer`` as an int, an ``np.floating`` as a
     float, an ``np.bool_`` as a bool, an array as nested lists; lists and tuples
     element by element (kept lists and tuples); anything else as it is."""
-    if type(value) in _PLAIN:  # (the common case, first)
+    if type(value) in PLAIN_SCALARS:  # (the common case, first)
         return value
     if isinstance(value, np.ndarray):
         return value.tolist() if value.dtype != object else python_numbers(value.tolist())

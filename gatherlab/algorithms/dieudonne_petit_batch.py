@@ -34,7 +34,6 @@ positions agree with the single engine to rounding, not bit for bit.
 from __future__ import annotations
 
 from functools import lru_cache
-
 from typing import NamedTuple
 
 import numpy as np
@@ -206,7 +205,8 @@ def decide(P: np.ndarray, rel_tol: float):
     instant), so every robot's destination is given; the engine moves the active ones.
     """
     B, n, _ = P.shape
-    eq, cnt, first, m, _, ext, eps, _, _ = configuration(P, rel_tol)
+    occ = configuration(P, rel_tol)
+    eq, cnt, ext, eps = occ.eq, occ.cnt, occ.ext, occ.eps
     top = cnt.max(axis=1)
     ismax = cnt == top[:, None]
     kmax = ismax.sum(axis=1) // top

@@ -52,7 +52,6 @@ import numpy as np
 
 from . import dieudonne_petit_batch as dp_batch
 from .base import Decision, register
-
 from .dieudonne_petit import CASES as DP_CASES
 from .dieudonne_petit import DieudonnePetit, analyse
 from .dieudonne_petit_fast import DieudonnePetitPath, analyse_float
@@ -136,9 +135,9 @@ class RepairedBatch:
         runs = np.flatnonzero(case == dp_batch.NO_INSIDE)
         if not len(runs):
             return dest, case, unsure, eps
-        _, _, first, m, _, ext, *_ = dp_batch.configuration(P[runs], rel_tol, counts=False)
-        three = m == 3
-        runs, first, ext = runs[three], first[three], ext[three]
+        occ = dp_batch.configuration(P[runs], rel_tol, counts=False)
+        three = occ.m == 3
+        runs, first, ext = runs[three], occ.first[three], occ.ext[three]
         if not len(runs):
             return dest, case, unsure, eps
         Pl, el = P[runs], eps[runs]

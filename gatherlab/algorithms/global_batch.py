@@ -24,8 +24,6 @@ import numpy as np
 
 from .dieudonne_petit_batch import BAND, Occupied, configuration, sec
 
-
-
 #: a distance within this fraction of eps of eps makes a centre of gravity's instant unsure
 NEAR = 1e-4
 
@@ -99,7 +97,8 @@ class GatherLineBatch:
         B, n, _ = P.shape
         rows = np.arange(B)
         x, y = P[..., 0], P[..., 1]
-        eq, cnt, first, m, _, _, eps, _, _ = configuration(P, rel_tol)
+        occ = configuration(P, rel_tol)
+        eq, cnt, first, m, eps = occ.eq, occ.cnt, occ.first, occ.m, occ.eps
         # the two ends: the lexicographically first and last points (on a line, its ends)
         big = np.inf
         lo_x, hi_x = x.min(axis=1), x.max(axis=1)
@@ -144,7 +143,8 @@ class GatherR2Batch:
 
     def decide(self, P: np.ndarray, rel_tol: float):
         B, n, _ = P.shape
-        _, cnt, first, _, _, ext, eps, _, _ = configuration(P, rel_tol)
+        occ = configuration(P, rel_tol)
+        cnt, first, ext, eps = occ.cnt, occ.first, occ.ext, occ.eps
         top = cnt.max(axis=1)
         towers = ((cnt == top[:, None]) & first).sum(axis=1)
         tower = np.where(cnt == top[:, None], np.arange(n), n).min(axis=1)

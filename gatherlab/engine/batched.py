@@ -138,27 +138,23 @@ def run_batch(P0: np.ndarray, *, decide: Callable, scheduler, movement, stop_key
         open_ = at[live] >= 0
         failed = np.zeros(len(live), dtype=bool)
         go = ~now_gathered[live]
-        everyone = go.all()
+        dest = Pl  # a gathered configuration: nobody moves (case 0: maxp1)
+        case = np.zeros(len(live), dtype=np.int8)
+        eps = np.zeros(len(live))
+        unsure = np.zeros(len(live), dtype=bool)
         with np.errstate(over="raise", invalid="raise", divide="raise", under="ignore"):
-            if everyone:  # (the common case: the algorithm's arrays as they come, nothing copied)
+            everyone = go.all()
+            if go.any():
                 try:
-                    dest, case, unsure, eps = decide(Pl, rel_tol)
-                    unsure = unsure.copy()
+                    d, c, u, e = decide(Pl if everyone else Pl[go], rel_tol)
                 except FloatingPointError:
-                    dest, case = Pl, np.zeros(len(live), dtype=np.int8)
-                    unsure, eps = np.zeros(len(live), dtype=bool), np.zeros(len(live))
-                    failed[:] = True
-            else:
-                dest = Pl.copy()
-                case = np.zeros(len(live), dtype=np.int8)  # a gathered configuration: maxp1, nobody moves
-                eps = np.zeros(len(live))
-                unsure = np.zeros(len(live), dtype=bool)
-                if go.any():
-                    try:
-                        d, c, u, e = decide(Pl[go], rel_tol)
-                    except FloatingPointError:
-                        failed[go] = True
+                    failed[go] = True
+                else:
+                    if everyone:  # (the common case: the algorithm's arrays as they come, nothing copied)
+                        dest, case, eps = d, c, e
+                        unsure |= u
                     else:
+                        dest = Pl.copy()
                         dest[go], case[go], unsure[go], eps[go] = d, c, u, e
             delta = dest - Pl
             try:

@@ -40,7 +40,8 @@ from ..engine.asynchrony import async_engine
 from ..engine.backends import ENGINES, choose_engine
 from ..errors import GatherlabError, suggest
 from ..geometry.kernel import KERNELS, MAX_TOLERANCE, exact_str
-from ..inputs import check_robots, load_json, parse_number, plain, python_numbers, read_json, read_text
+from ..inputs import (PLAIN_SCALARS, check_robots, load_json, parse_number, plain, python_numbers, read_json,
+                      read_text)
 from ..policies.faults import FAULT_MODELS, get_fault_model
 from ..policies.timing import ASYNC_MODELS, READS, Timing, split_models
 from ..model.frames import FRAME_POLICIES
@@ -148,13 +149,10 @@ def options() -> dict[str, Option]:
     return out
 
 
-_PLAIN_JSON = frozenset({int, float, str, bool, type(None)})
-
-
 def _json_numbers(v):
     """An option's value with every exact fraction as its exact text (``"1/10"``), so that a spec given
     ``sigma=Fraction(1, 10)`` is written as JSON and read back the same."""
-    if type(v) in _PLAIN_JSON:  # (the common case, first)
+    if type(v) in PLAIN_SCALARS:  # (the common case, first)
         return v
     if isinstance(v, Fraction):
         return exact_str(v)
