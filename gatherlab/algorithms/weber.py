@@ -54,8 +54,10 @@ import numpy as np
 
 from ..errors import GatherlabError
 from ..geometry.hull import on_one_line
+from ..geometry.kernel import FloatKernel
 from .base import Decision, register
 from .gather_line import along
+from .global_paths import GlobalPath
 
 CASES = ("gathered", "line", "line-even", "tower", "weiszfeld")
 #: Weiszfeld's iteration stops when the gradient's norm is at most this, times n
@@ -146,6 +148,32 @@ def weber_target(points, counts, k) -> tuple[str, object, float]:
     return "weiszfeld", target, bound
 
 
+class WeberPath(GlobalPath):
+    """The vectorized path: the Weber point is one target for every robot (the
+    rule reads the whole configuration, with multiplicities, and commutes with
+    similarities), so :func:`weber_target` runs once per configuration, in the
+    global frame, instead of once per robot in its own frame. Its cases and its
+    float iteration are the rule's own; a target within eps of an occupied point
+    is that point, as the engine snaps it."""
+
+    requires = "strong"
+
+    @staticmethod
+    def _plan(points, target):
+        if isinstance(target, int):
+            return [target] * len(points), ["stay" if i == target else "to-weber-point" for i in range(len(points))]
+        return [target] * len(points), ["to-weber-point"] * len(points)
+
+    def plan_exact(self, points, counts, k):
+        case, target, _ = weber_target(points, counts, k.scaled(points))
+        return (case, *self._plan(points, target))
+
+    def plan_float(self, pts, cnt, P, eps, rel_tol):
+        case, target, _ = weber_target([tuple(p) for p in pts.tolist()], cnt.tolist(), FloatKernel(rel_tol, eps))
+        c = pts[target] if isinstance(target, int) else self.snapped(pts, np.array(target, dtype=np.float64), eps)
+        return case, np.broadcast_to(c, pts.shape)
+
+
 @register("weber")
 class Weber:
     """Pactole's gathering at the Weber point (``gatherW_pgm``); see the module
@@ -158,6 +186,7 @@ class Weber:
     cases = CASES
     frame_invariant = True
     float_only = True
+    vectorized = WeberPath()
 
     def compute(self, view, kernel) -> Decision:
         k = kernel.scaled(view.points)

@@ -160,3 +160,19 @@ def test_the_reader_finds_what_it_must():
     assert shell[0][1].startswith("gatherlab run --algorithm weighted_cog.py:") and shell[0][2]
     assert in_order(["b", "d"], ["a", "b", "c", "d"]) is None and in_order(["d", "b"], ["b", "d"]) == "b"
     assert norm("fast engine, 0.00411 s") == norm("fast engine, 12 s")
+
+
+def test_the_fast_engine_column_of_the_algorithms_table_is_the_code():
+    """docs/algorithms.md's last column says which algorithms have a vectorized
+    path (the fast engine): each row as the registry has it."""
+    from gatherlab.algorithms.base import get_algorithm
+
+    rows = {}
+    for line in (ROOT / "docs" / "algorithms.md").read_text().splitlines():
+        cells = [c.strip() for c in line.strip().strip("|").split("|")]
+        if line.startswith("| `") and len(cells) == 6:
+            rows[cells[0].strip("`")] = cells[5]
+    assert len(rows) >= 15
+    for name, fast in rows.items():
+        has = getattr(get_algorithm(name), "vectorized", None) is not None
+        assert fast.startswith("yes" if has else "no"), (name, fast)

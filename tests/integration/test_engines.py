@@ -125,3 +125,29 @@ def test_gather_lines_vectorized_path_gives_its_rules_executions(arithmetic):
         b = gatherlab.simulate(start, engine="fast", **kw)
         assert b.engine == "fast" and a.engine == "faithful"
         same(a, b, 0 if arithmetic == "exact" else 1e-9)
+
+
+@pytest.mark.filterwarnings("ignore:n = .* is even")
+def test_webers_vectorized_path_gives_its_rules_executions():
+    """weber (float only): its vectorized path (the Weber point once per
+    configuration, in the global frame) against its per-robot rules (once per
+    robot, in its own frame): starts off a line (Weiszfeld's iteration, an optimal
+    occupied point), on a line (odd and even n: the median, the even median's
+    midpoint), a tower of half the robots, and the hunt's shapes."""
+    rng = np.random.default_rng(3)
+    starts = [hunt_start(shape, [5, 7, 8, 9, 6, 3][i % 6], rng) for i, shape in enumerate(sorted(SHAPES))]
+    starts += [[(0, 0), (1, 0), (-0.9, 0.1)], [(0, 0), (1, 1), (2, 2), (5, 5), (9, 9)],
+               [(0, 0), (1, 0), (3, 0), (7, 0)], [(0, 0), (0, 0), (0, 0), (4, 0), (1, 3), (-2, 5)],
+               [(int(x), int(y)) for x, y in rng.integers(-9, 10, size=(8, 2))]]
+    cases = set()
+    for i, start in enumerate(starts):
+        movement = ["rigid", "sigma", "random"][i % 3]
+        kw = dict(seed=i, scheduler=["round-robin", "fsync", "random"][i % 3], movement=movement,
+                  frames=["random", "chirality"][i % 2], algorithm="weber", max_instants=2000,
+                  **({"sigma": "1/8"} if movement != "rigid" else {}))
+        a = gatherlab.simulate(start, engine="faithful", **kw)
+        b = gatherlab.simulate(start, engine="fast", **kw)
+        assert (a.engine, b.engine) == ("faithful", "fast")
+        same(a, b, 1e-9)
+        cases |= set(a.cases)
+    assert {"weiszfeld", "tower", "line", "line-even"} <= cases

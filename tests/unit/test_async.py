@@ -267,7 +267,7 @@ def test_a_replay_of_events():
 
 
 @pytest.mark.parametrize("algorithm", ["dieudonne-petit", "dieudonne-petit-repaired", "gather-r2",
-                                       "centre-of-gravity", "weighted-centre-of-gravity", "sec-centre"])
+                                       "centre-of-gravity", "weighted-centre-of-gravity", "sec-centre", "weber"])
 @pytest.mark.parametrize("options", [{"init": "disk"}, {"init": "clusters", "movement": "rigid"},
                                      {"init": "disk", "k": 2}, {"init": "grid", "k_fair": 2}])
 def test_the_array_events_give_the_faithful_execution(algorithm, options):
