@@ -31,7 +31,7 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 ALGORITHMS = ("dieudonne-petit", "dieudonne-petit-repaired", "gather-r2", "gather-line", "centre-of-gravity",
-              "weighted-centre-of-gravity", "centroid", "sec-centre")
+              "weighted-centre-of-gravity", "centroid", "sec-centre", "weber")
 
 #: the batched engine; single runs on the vectorized path; single runs on the per-robot rules
 KINDS = ("batched", "single", "faithful")
@@ -43,7 +43,11 @@ kind, alg, runs = json.loads(sys.argv[1])
 opts = dict(algorithm=alg, n=11, scheduler="random", p=0.5, movement="rigid",
             init="collinear" if alg == "gather-line" else "disk")
 import gatherlab
+from gatherlab.algorithms.base import get_algorithm
 assert os.path.dirname(os.path.dirname(os.path.abspath(gatherlab.__file__))) == os.getcwd(), gatherlab.__file__
+if kind == "batched" and getattr(get_algorithm(alg), "batched", None) is None:
+    print(json.dumps(None))  # (an earlier revision without this algorithm's batched path)
+    sys.exit()
 t = os.times()
 t0, c0 = time.perf_counter(), t.user + t.system
 if kind in ("single", "faithful"):
@@ -101,6 +105,9 @@ def main() -> None:
         for kind in kinds:
             ms = got[(alg, kind)]
             runs = count[kind]
+            if None in ms:
+                print(f"| `{alg}` | {label[kind]} | — | — | — | — | — | no batched path |")
+                continue
             wall, cpu = statistics.median(m["wall"] for m in ms), statistics.median(m["cpu"] for m in ms)
             back = ms[0]["handed_back"]
             rows.append({"algorithm": alg, "engine": label[kind], "runs": runs, "wall": wall, "cpu": cpu,

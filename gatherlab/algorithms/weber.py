@@ -174,6 +174,228 @@ class WeberPath(GlobalPath):
         return case, np.broadcast_to(c, pts.shape)
 
 
+# -- the batched path ------------------------------------------------------------------------------------------
+#: A compared quantity within [bound / BAND, bound * BAND] makes the instant unsure.
+BAND = 16.0
+GATHERED, LINE, LINE_EVEN, TOWER, WEISZFELD = range(len(CASES))
+
+
+def _band(x: np.ndarray, bound) -> np.ndarray:
+    return (x > bound / BAND) & (x < bound * BAND)
+
+
+def _sum_in_order(a: np.ndarray) -> np.ndarray:
+    """The sums over the first axis of ``a`` (m, R), term after term: the order of
+    :func:`weiszfeld`'s sums of vectors over the m points. numpy reduces the first
+    axis of a C-contiguous (m, R) array row after row when R > 1 (with one column
+    it sums the m numbers pairwise: an accumulation is then term after term);
+    ``tests/unit/test_weber.py`` holds numpy to both orders."""
+    assert a.flags.c_contiguous
+    return a.sum(axis=0) if a.shape[1] > 1 else np.add.accumulate(a, axis=0)[-1]
+
+
+def _sum_pairwise(a: np.ndarray) -> np.ndarray:
+    """The sums over the first axis of ``a`` (m, R) in numpy's pairwise order for m
+    numbers in a row (the order of ``q.sum()`` in :func:`weiszfeld`): below 8 terms
+    one after the other; up to 128, eight partial sums, combined as a tree, then
+    the rest; beyond, the two halves (cut at a multiple of 8)."""
+    m = len(a)
+    if m < 8:
+        res = a[0]
+        for i in range(1, m):
+            res = res + a[i]
+        return res
+    if m <= 128:
+        r = [a[j] for j in range(8)]
+        i = 8
+        while i < m - m % 8:
+            r = [r[j] + a[i + j] for j in range(8)]
+            i += 8
+        res = ((r[0] + r[1]) + (r[2] + r[3])) + ((r[4] + r[5]) + (r[6] + r[7]))
+        for k in range(i, m):
+            res = res + a[k]
+        return res
+    half = m // 2
+    half -= half % 8
+    return _sum_pairwise(a[:half]) + _sum_pairwise(a[half:])
+
+
+def weiszfeld_many(P: np.ndarray, w: np.ndarray) -> np.ndarray:
+    """:func:`weiszfeld` for R sets of m weighted points at once (``P`` (R, m, 2),
+    ``w`` (R, m)): the same iterates from the same numbers in the same order of
+    sums, each set stopped where :func:`weiszfeld` stops it; returns the points y
+    (R, 2). The coordinates are laid out (m, R), every set a column."""
+    X, Y = np.ascontiguousarray(P[..., 0].T), np.ascontiguousarray(P[..., 1].T)
+    Wt = np.ascontiguousarray(w.T)
+    wsum = w.sum(axis=1)  # (a sum over one set's weights: numpy's order for m numbers, as w.sum())
+    yx, yy = _sum_in_order(Wt * X) / wsum, _sum_in_order(Wt * Y) / wsum
+    out = np.empty((len(P), 2))
+    todo = np.arange(len(P))
+    limit = GRADIENT_TOLERANCE * wsum
+    for _ in range(MAX_ITERATIONS):
+        dx, dy = X - yx, Y - yy
+        r = np.hypot(dx, dy)
+        some = not r.all()  # an iterate on a data point (Vardi and Zhang)
+        if some:
+            at = r == 0.0
+            hit = at.any(axis=0)
+            q = np.where(at, 0.0, Wt / np.where(at, 1.0, r))
+        else:
+            q = Wt / r
+        g = np.hypot(_sum_in_order(q * dx), _sum_in_order(q * dy))  # the gradient's norm
+        # (numpy's pairwise order: one row of m numbers at a time when the sets are few, row by row otherwise)
+        qs = _sum_pairwise(q) if q.shape[1] >= 64 else np.ascontiguousarray(q.T).sum(axis=1)
+        tx, ty = _sum_in_order(q * X) / qs, _sum_in_order(q * Y) / qs
+        same = (tx == yx) & (ty == yy)
+        if some:  # an optimal data point stops (weiszfeld returns it); else the step from it
+            eta = np.where(at, Wt, 0.0).sum(axis=0)
+            with np.errstate(divide="ignore", invalid="ignore"):
+                s = np.where(hit, eta / g, 0.0)
+            stop = np.where(hit, g <= eta, (g <= limit) | same)
+            tx, ty = np.where(hit, (1 - s) * tx + s * yx, tx), np.where(hit, (1 - s) * ty + s * yy, ty)
+        else:
+            stop = (g <= limit) | same
+        if stop.any():
+            done = todo[stop]
+            out[done, 0], out[done, 1] = yx[stop], yy[stop]
+            go = ~stop
+            todo = todo[go]
+            if not len(todo):
+                return out
+            # (C-contiguous, every set a column: an index on the second axis may give another layout, and the
+            # order of the sums is the layout's)
+            X, Y, Wt = (np.ascontiguousarray(A[:, go]) for A in (X, Y, Wt))
+            limit, tx, ty = limit[go], tx[go], ty[go]
+        yx, yy = tx, ty
+    out[todo, 0], out[todo, 1] = yx, yy
+    return out
+
+
+class WeberBatch:
+    """:class:`Weber` for B runs (the batched engine): the runs grouped by their
+    number m of occupied points, each run's points in the lexicographic order of
+    the single engine's ``occupied``, so that every formula of
+    :func:`weber_target` is computed on the same numbers in the same order: the
+    line test, the median along the line, a tower of half the robots, the
+    optimality test at an occupied point, Weiszfeld's iteration
+    (:func:`weiszfeld_many`) and the snap to an occupied point within eps.
+
+    Unsure (handed back): a point's distance to the line, the optimality test's
+    margin ``‖Σ u_j‖ - m - tol``, or the target's distance to an occupied point
+    within a factor 16 of its bound; two occupied points within 16·eps of the
+    target; two occupied points near optimal."""
+
+    CASES = CASES
+
+    def decide(self, P: np.ndarray, rel_tol: float):
+        B, n, _ = P.shape
+        order = np.lexsort((P[..., 1], P[..., 0]), axis=1)
+        S = np.take_along_axis(P, order[..., None], axis=1)
+        new = np.ones((B, n), dtype=bool)
+        new[:, 1:] = (S[:, 1:, 0] != S[:, :-1, 0]) | (S[:, 1:, 1] != S[:, :-1, 1])
+        m = new.sum(axis=1)
+        target, case = np.empty((B, 2)), np.empty(B, dtype=np.int8)
+        unsure, eps = np.zeros(B, dtype=bool), np.empty(B)
+        for k in np.unique(m).tolist():
+            runs = np.flatnonzero(m == k)
+            nw = new[runs]
+            pts = S[runs][nw].reshape(len(runs), k, 2)
+            starts = np.nonzero(nw)[1].reshape(len(runs), k)
+            cnt = np.diff(np.concatenate([starts, np.full((len(runs), 1), n)], axis=1), axis=1)
+            target[runs], case[runs], unsure[runs], eps[runs] = self._decide(pts, cnt, n, rel_tol)
+        return np.broadcast_to(target[:, None, :], P.shape), case, unsure, eps
+
+    @staticmethod
+    def _decide(pts: np.ndarray, cnt: np.ndarray, n: int, rel_tol: float):
+        """One m: ``pts`` (R, m, 2) in lexicographic order, ``cnt`` (R, m)."""
+        R, m, _ = pts.shape
+        rows = np.arange(R)
+        c = pts.mean(axis=1)
+        dc = pts - c[:, None, :]
+        eps = rel_tol * np.sqrt((dc ** 2).sum(axis=2)).max(axis=1)  # (extent(): the kernel's tolerance)
+        e = eps[:, None]
+        target = np.empty((R, 2))
+        case = np.empty(R, dtype=np.int8)
+        # on one line: on_one_line's test, from the first point and the farthest from it
+        a = pts[:, 0]
+        d = pts - a[:, None, :]
+        b = pts[rows, (d[..., 0] * d[..., 0] + d[..., 1] * d[..., 1]).argmax(axis=1)]
+        u = b - a
+        ab = np.hypot(u[:, 0], u[:, 1])
+        v = np.abs(u[:, None, 0] * d[..., 1] - u[:, None, 1] * d[..., 0])
+        line = (ab <= eps) | (v <= e * ab[:, None]).all(axis=1)
+        unsure = (ab > eps) & _band(v, e * ab[:, None]).any(axis=1)
+        if m <= 2:
+            line[:] = True
+            unsure[:] = False
+        li = np.flatnonzero(line)
+        if len(li):  # the median along the line (along(): from the first point towards the last)
+            pl = pts[li]
+            a, u = pl[:, 0], pl[:, -1] - pl[:, 0]
+            key = (pl[..., 0] - a[:, None, 0]) * u[:, None, 0] + (pl[..., 1] - a[:, None, 1]) * u[:, None, 1]
+            srt = np.argsort(key, axis=1, kind="stable")
+            cs = np.take_along_axis(cnt[li], srt, axis=1).cumsum(axis=1)
+            lo = srt[np.arange(len(li)), (cs < (n + 1) // 2).sum(axis=1)]
+            hi = srt[np.arange(len(li)), (cs < n // 2 + 1).sum(axis=1)]
+            ri = np.arange(len(li))
+            mid = (pl[ri, lo] + pl[ri, hi]) * 0.5
+            target[li] = np.where((lo == hi)[:, None], pl[ri, lo], mid)
+            case[li] = np.where(lo == hi, LINE, LINE_EVEN)
+        rest = np.flatnonzero(~line)
+        if len(rest):
+            t, cs, un = WeberBatch._off_line(pts[rest], cnt[rest], n, rel_tol, eps[rest])
+            target[rest], case[rest], unsure[rest] = t, cs, unsure[rest] | un
+        # a target within eps of an occupied point is that point (the engine snaps it; the rule itself for
+        # Weiszfeld's point, to the fullest point within eps)
+        dt = np.hypot(pts[..., 0] - target[:, None, 0], pts[..., 1] - target[:, None, 1])
+        moved = (case == LINE_EVEN) | (case == WEISZFELD)
+        near = dt <= e
+        unsure |= moved & (_band(dt, e).any(axis=1) | ((dt <= e * BAND).sum(axis=1) > 1))
+        snap = moved & near.any(axis=1)
+        j = dt.argmin(axis=1)
+        target = np.where(snap[:, None], pts[rows, j], target)
+        case = np.where(snap & (case == WEISZFELD), TOWER, case).astype(np.int8)
+        return target, case, unsure, eps
+
+    @staticmethod
+    def _off_line(pts, cnt, n: int, rel_tol: float, eps):
+        """Runs not on a line: a tower of half the robots, an optimal occupied
+        point, else Weiszfeld's point."""
+        R, m, _ = pts.shape
+        rows = np.arange(R)
+        target = np.empty((R, 2))
+        case = np.full(R, WEISZFELD, dtype=np.int8)
+        unsure = np.zeros(R, dtype=bool)
+        top = cnt.argmax(axis=1)
+        tower = 2 * cnt[rows, top] >= n
+        target[tower] = pts[rows, top][tower]
+        case[tower] = TOWER
+        rest = np.flatnonzero(~tower)
+        if not len(rest):
+            return target, case, unsure
+        P, w = pts[rest], cnt[rest].astype(np.float64)
+        # the resultant at each point (_resultant): d[r, i, j] = p_j - p_i
+        d = P[:, None, :, :] - P[:, :, None, :]
+        r = np.hypot(d[..., 0], d[..., 1])
+        diag = np.eye(m, dtype=bool)
+        r[:, diag] = 1.0
+        s = w[:, None, :, None] * d / r[..., None]
+        s[:, diag] = 0.0
+        tot = s.sum(axis=2)
+        margin = np.hypot(tot[..., 0], tot[..., 1]) - w  # (R', m): ‖Σ u_j‖ - w_i
+        tol = max(rel_tol, 1e-12) * n
+        best = margin.argmin(axis=1)
+        ri = np.arange(len(rest))
+        optimal = margin[ri, best] <= tol
+        unsure[rest] = _band(margin, tol).any(axis=1) | ((margin <= tol * BAND).sum(axis=1) > 1)
+        target[rest[optimal]] = P[ri, best][optimal]
+        case[rest[optimal]] = TOWER
+        wz = np.flatnonzero(~optimal)
+        if len(wz):
+            target[rest[wz]] = weiszfeld_many(P[wz], w[wz])
+        return target, case, unsure
+
+
 @register("weber")
 class Weber:
     """Pactole's gathering at the Weber point (``gatherW_pgm``); see the module
@@ -187,6 +409,7 @@ class Weber:
     frame_invariant = True
     float_only = True
     vectorized = WeberPath()
+    batched = WeberBatch()
 
     def compute(self, view, kernel) -> Decision:
         k = kernel.scaled(view.points)

@@ -205,7 +205,7 @@ def test_runs_agree_with_single_runs(n, movement, init):
 
 
 @pytest.mark.parametrize("algorithm", ["centre-of-gravity", "weighted-centre-of-gravity", "centroid", "sec-centre",
-                                       "gather-r2", "dieudonne-petit-repaired"])
+                                       "gather-r2", "dieudonne-petit-repaired", "weber"])
 @pytest.mark.parametrize("n,movement,init", [
     (11, "rigid", "disk"), (3, "rigid", "disk"), (2, "random", "disk"), (5, "random", "disk"),
     (7, "sigma", "disk"), (11, "random", "clusters"), (4, "rigid", "bivalent"), (6, "random", "gathered"),
@@ -229,6 +229,24 @@ def test_gather_lines_batched_path_agrees_with_single_runs(n, movement):
                          algorithm="gather-line")
         batched, many = _compare(towers, list(range(20)))
     assert batched >= 15 and {r.outcome for r in many} == {"gathered"}
+
+
+@pytest.mark.parametrize("n,movement,init", [(11, "rigid", "collinear"), (10, "random", "collinear"),
+                                             (8, "sigma", "clusters"), (9, "random", "grid")])
+def test_webers_batched_path_agrees_with_single_runs(n, movement, init):
+    """weber: on a line (odd n: the median; even n: the median segment's midpoint),
+    towers, a grid (an occupied optimal point); the positions to the bit (the
+    batch's Weiszfeld iteration is the single engine's, sum for sum)."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", gatherlab.ModelWarning)
+        spec = RunSpec(n=n, movement=movement, init=init, seed=0, algorithm="weber", max_instants=300)
+        batched, many = _compare(spec, list(range(30)))
+    assert batched >= 25
+    for r in many:
+        single = run(dataclasses.replace(spec, seed=r.seed))
+        assert r.final == single.final and r.cases == single.cases
+    if init == "collinear":
+        assert {"line-even" if n % 2 == 0 else "line"} <= {c for r in many for c in r.cases}
 
 
 def test_robots_a_rounding_apart_are_handed_back():
@@ -302,7 +320,7 @@ def test_the_engine_reports_a_fixed_point_as_the_run_loop_does():
 @pytest.mark.parametrize("options,why", [
     (dict(arithmetic="exact"), "exact arithmetic"), (dict(scheduler="fsync"), "the fsync scheduler"),
     (dict(multiplicity="weak", force=True), "weak multiplicity"), (dict(engine="faithful"), "engine faithful"),
-    (dict(algorithm="weber"), "has no batched path"), (dict(check_claims=True), "check_claims"),
+    (dict(algorithm="dp-restless"), "has no batched path"), (dict(check_claims=True), "check_claims"),
     (dict(timing="async"), "ASYNC"), (dict(n=65), "more than 64 robots"),
     (dict(tolerance=1e-14), "a tolerance below"),
 ])

@@ -13,9 +13,10 @@ from hypothesis import strategies as st
 
 import gatherlab
 from gatherlab.algorithms.base import capabilities, get_algorithm
-from gatherlab.algorithms.weber import weber_target, weiszfeld
+from gatherlab.algorithms.weber import _resultant, _sum_in_order, _sum_pairwise, weber_target, weiszfeld, weiszfeld_many
 from gatherlab.errors import GatherlabError
 from gatherlab.geometry.frames import Frame
+from gatherlab.geometry.hull import on_one_line
 from gatherlab.geometry.kernel import ExactKernel, FloatKernel
 from gatherlab.model.configuration import Configuration
 from gatherlab.model.view import sense
@@ -107,3 +108,63 @@ def test_it_gathers_in_its_proved_model():
         r = gatherlab.simulate(n=7, algorithm="weber", timing="async", movement="random", sigma="1/100", seed=seed,
                                max_instants=3000)
         assert r.gathered, (seed, r.outcome)
+
+
+# -- the batched path: Weiszfeld's iteration for many sets, to the bit --------------------------------------------
+
+
+@pytest.mark.parametrize("m", [1, 2, 3, 7, 8, 9, 11, 16, 17, 64, 129, 200])
+@pytest.mark.parametrize("columns", [1, 2, 3, 5, 63, 64, 200])
+def test_the_batched_sums_are_in_numpys_orders(m, columns):
+    """The batched iteration keeps weiszfeld()'s sums to the bit only if numpy sums
+    in the orders weber._sum_in_order and weber._sum_pairwise state: term after
+    term for the vectors over the points, pairwise for m numbers in a row. A
+    numpy that sums otherwise fails here (and the batch's bitwise tests with it)."""
+    rng = np.random.default_rng(m * 1000 + columns)
+    a = rng.standard_normal((m, columns)) * np.exp(rng.uniform(-8, 8, (m, columns)))
+    seq = a[0].copy()
+    for i in range(1, m):
+        seq = seq + a[i]
+    assert np.array_equal(_sum_in_order(np.ascontiguousarray(a)), seq)
+    rows = np.array([np.ascontiguousarray(a[:, j]).sum() for j in range(columns)])
+    assert np.array_equal(_sum_pairwise(a), rows)
+    vectors = np.stack([a, a[::-1]], axis=2)  # (m, columns, 2): weiszfeld's (m, 2) sums, one column at a time
+    assert np.array_equal(np.array([vectors[:, j].sum(axis=0) for j in range(columns)]).T,
+                          np.stack([seq, _sum_in_order(np.ascontiguousarray(a[::-1]))]))
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.integers(3, 13), st.integers(1, 40), st.integers(0, 2**32 - 1), st.booleans())
+def test_weiszfeld_for_many_sets_is_weiszfeld_to_the_bit(m, sets, seed, lattice):
+    """weiszfeld_many (the batched engine's) gives every set the very point
+    weiszfeld gives it: the same iterates, the same stop (on a lattice, iterates
+    meet data points: Vardi and Zhang's step)."""
+    rng = np.random.default_rng(seed)
+    P = rng.standard_normal((sets, m, 2))
+    if lattice:
+        P = np.round(P * 3) / 3
+    w = rng.integers(1, 4, (sets, m)).astype(float)
+    # the sets weber_target iterates on: distinct points, not on a line, no optimal data point
+    keep = [i for i in range(sets) if len({tuple(p) for p in P[i].tolist()}) == m
+            and not on_one_line([tuple(p) for p in P[i].tolist()], FK.scaled(P[i].tolist()))
+            and min(_resultant(P[i], w[i], j) - w[i, j] for j in range(m)) > 1e-9 * w[i].sum()]
+    if not keep:
+        return
+    P, w = P[keep], w[keep]
+    one = np.array([weiszfeld(P[i], w[i])[0] for i in range(len(P))])
+    assert np.array_equal(weiszfeld_many(P, w), one)
+
+
+def test_the_batched_path_hands_back_a_point_near_the_line():
+    """A point off the line by about the tolerance: the line test could go either
+    way in the single engine's numbers, so the batch does not decide the run."""
+    from gatherlab.experiments.batch import run_many
+    from gatherlab.experiments.runspec import RunSpec
+
+    base = [(0.0, 0.0), (1.0, 0.0), (2.0, 0.0), (4.0, 0.0), (5.0, 0.0)]
+    for off, batched in ((0.0, True), (3e-9, False), (1e-3, True)):
+        spec = RunSpec(config=[*base[:2], (2.0, off), *base[3:]], algorithm="weber", movement="rigid", seed=0)
+        runs = run_many(spec, [0, 1, 2])
+        assert [r.engine == "batched" for r in runs] == [batched] * 3, off
+        assert [r.to_dict()["outcome"] for r in runs] == [gatherlab.simulate(
+            [*base[:2], (2.0, off), *base[3:]], algorithm="weber", movement="rigid", seed=s).outcome for s in range(3)]
