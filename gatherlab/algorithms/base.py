@@ -327,6 +327,8 @@ class BatchedPath(Protocol):
     an index into ``CASES``, whether the instant is one where it cannot be sure
     to decide as the single-run engine would (the run is then handed back), and
     the instant's tolerance. See :mod:`gatherlab.algorithms.dieudonne_petit_batch`.
+    It may say how many runs of n robots a batch holds (``runs_per_batch(n)``;
+    else the engine's default, from the size of its arrays).
     """
 
     CASES: tuple[str, ...]

@@ -286,6 +286,15 @@ class WeberBatch:
     target; two occupied points near optimal."""
 
     CASES = CASES
+    #: rows of the resultant's (rows, m, m, 2) arrays at a time
+    CHUNK = 4096
+
+    @staticmethod
+    def runs_per_batch(n: int) -> int:
+        """Larger batches than the engine's default: an instant of Weiszfeld's
+        iteration lasts as long as its slowest run (up to 10,000 steps), and more
+        runs share that tail."""
+        return max(16, min(16384, 4_000_000 // (2 * n * n)))
 
     def decide(self, P: np.ndarray, rel_tol: float):
         B, n, _ = P.shape
@@ -358,6 +367,20 @@ class WeberBatch:
         return target, case, unsure, eps
 
     @staticmethod
+    def _margins(P: np.ndarray, w: np.ndarray) -> np.ndarray:
+        """``‖Σ_j w_j u_j‖ - w_i`` at every point i (:func:`_resultant`, its formula
+        and order of sums): (R, m)."""
+        m = P.shape[1]
+        d = P[:, None, :, :] - P[:, :, None, :]  # d[r, i, j] = p_j - p_i
+        r = np.hypot(d[..., 0], d[..., 1])
+        diag = np.eye(m, dtype=bool)
+        r[:, diag] = 1.0
+        s = w[:, None, :, None] * d / r[..., None]
+        s[:, diag] = 0.0
+        tot = s.sum(axis=2)
+        return np.hypot(tot[..., 0], tot[..., 1]) - w
+
+    @staticmethod
     def _off_line(pts, cnt, n: int, rel_tol: float, eps):
         """Runs not on a line: a tower of half the robots, an optimal occupied
         point, else Weiszfeld's point."""
@@ -374,15 +397,8 @@ class WeberBatch:
         if not len(rest):
             return target, case, unsure
         P, w = pts[rest], cnt[rest].astype(np.float64)
-        # the resultant at each point (_resultant): d[r, i, j] = p_j - p_i
-        d = P[:, None, :, :] - P[:, :, None, :]
-        r = np.hypot(d[..., 0], d[..., 1])
-        diag = np.eye(m, dtype=bool)
-        r[:, diag] = 1.0
-        s = w[:, None, :, None] * d / r[..., None]
-        s[:, diag] = 0.0
-        tot = s.sum(axis=2)
-        margin = np.hypot(tot[..., 0], tot[..., 1]) - w  # (R', m): ‖Σ u_j‖ - w_i
+        margin = np.concatenate([WeberBatch._margins(P[i:i + WeberBatch.CHUNK], w[i:i + WeberBatch.CHUNK])
+                                 for i in range(0, len(P), WeberBatch.CHUNK)])
         tol = max(rel_tol, 1e-12) * n
         best = margin.argmin(axis=1)
         ri = np.arange(len(rest))

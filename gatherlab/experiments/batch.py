@@ -81,7 +81,8 @@ def run_many(spec: RunSpec, seeds: Sequence[int], *, batch: bool = True) -> list
         return []
     if not batch or batch_unavailable(spec) is not None:
         return [run(dataclasses.replace(spec, seed=s)) for s in seeds]
-    size = _batch_size(spec.robots)
+    path = getattr(spec.algorithm_object, "batched")  # noqa: B009 - not in the Algorithm protocol
+    size = path.runs_per_batch(spec.robots) if hasattr(path, "runs_per_batch") else _batch_size(spec.robots)
     small = [s for s in seeds if s < Lanes.MAX_SEED]
     done: dict[int, RunResult] = {}
     for i in range(0, len(small), size):
@@ -164,6 +165,23 @@ def _collector_paused():
             gc.enable()
 
 
+def _case_sequences(codes: np.ndarray, instants: np.ndarray, k: int) -> tuple[list[list[int]], list[list[int]]]:
+    """Per run: its cases in order, each repetition once, and the instants in each
+    (the run loop's ``cases`` and ``case_instants``), from the batch's case codes
+    (B, T) up to the run's last instant or its first -1 (gathered)."""
+    B = len(codes)
+    codes = codes[:, :int(instants.max(initial=0)) + 1]
+    cols = np.arange(codes.shape[1])
+    valid = np.logical_and.accumulate(codes >= 0, axis=1) & (cols <= instants[:, None])
+    first = np.ones((B, 1), dtype=bool)
+    change = valid & np.concatenate([first, codes[:, 1:] != codes[:, :-1]], axis=1)
+    rows, at = np.nonzero(change)
+    starts = np.searchsorted(rows, np.arange(B + 1)).tolist()
+    seq = codes[rows, at].tolist()
+    counts = np.stack([(valid & (codes == c)).sum(axis=1) for c in range(k)], axis=1).tolist()
+    return [seq[starts[i]:starts[i + 1]] for i in range(B)], counts
+
+
 def _results(spec: RunSpec, seeds: list[int], res, P0: np.ndarray, template: Simulation, bound: int,
              names: tuple, per_run: float) -> list[RunResult]:
     """One :class:`RunResult` per seed of a batch (a run handed back is run again alone)."""
@@ -174,6 +192,7 @@ def _results(spec: RunSpec, seeds: list[int], res, P0: np.ndarray, template: Sim
     finals, initials = res.final.tolist(), P0.tolist() if listed else None
     outcomes, instants, epochs = res.outcome.tolist(), res.instants.tolist(), res.epochs.tolist()
     distances, activations, idles = res.distance.tolist(), res.activations.tolist(), res.max_idle.tolist()
+    sequences, counts = _case_sequences(res.cases, res.instants, len(names))
     for i, s in enumerate(seeds):
         code = outcomes[i]
         if code == HANDED_BACK:
@@ -181,15 +200,8 @@ def _results(spec: RunSpec, seeds: list[int], res, P0: np.ndarray, template: Sim
             continue
         outcome = _OUTCOMES[code]
         gathered = outcome == Outcome.GATHERED
-        cases: list[str] = []
-        case_instants: dict[str, int] = {}
-        for c in res.cases[i, :instants[i] + 1].tolist():
-            if c < 0:
-                break
-            name = names[c]
-            if not cases or cases[-1] != name:
-                cases.append(name)
-            case_instants[name] = case_instants.get(name, 0) + 1
+        cases = [names[c] for c in sequences[i]]
+        case_instants = {names[c]: counts[i][c] for c in dict.fromkeys(sequences[i])}  # (in order of appearance)
         final = finals[i]
         t = instants[i]
         results.append(RunResult(
