@@ -104,8 +104,12 @@ def sec(P: np.ndarray, eps: np.ndarray, ext: np.ndarray):
 
     The circle of every triple of robots: on its longest side where an angle is
     90° or more (collinear and repeated points included), else its circumcircle;
-    the SEC is the largest. Each run's answer is its own: the runs are taken
-    :data:`SEC_CHUNK` at a time."""
+    the SEC is the largest. A triple whose circle cannot be within BAND·eps of the
+    SEC is left out before its circle is computed (an acute triangle's
+    circumradius is at most its longest side over √3, and the SEC's radius at
+    least half the diameter): the same circles win, the same candidates are
+    compared. Each run's answer is its own: the runs are taken :data:`SEC_CHUNK`
+    at a time."""
     if len(P) <= SEC_CHUNK:
         return _sec(P, eps, ext)
     parts = [_sec(P[a:a + SEC_CHUNK], eps[a:a + SEC_CHUNK], ext[a:a + SEC_CHUNK])
@@ -114,15 +118,38 @@ def sec(P: np.ndarray, eps: np.ndarray, ext: np.ndarray):
     return np.concatenate(cen), np.concatenate(r), np.concatenate(unsure)
 
 
+@lru_cache(maxsize=None)
+def _triple_sides(n: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """For every triple (i, j, k) of :func:`_triples`, the indices of its pairs ij,
+    jk and ik among :func:`_pairs`."""
+    i, j, k = _triples(n)
+    pi, pj = _pairs(n)
+    index = np.full((n, n), -1, dtype=np.intp)
+    index[pi, pj] = np.arange(len(pi))
+    return index[i, j], index[j, k], index[i, k]
+
+
 def _sec(P: np.ndarray, eps: np.ndarray, ext: np.ndarray):
-    n = P.shape[1]
+    L, n = P.shape[:2]
     i, j, k = _triples(n)
     X, Y = np.ascontiguousarray(P[..., 0]), np.ascontiguousarray(P[..., 1])
-    ax, ay = X[:, i], Y[:, i]
-    bx, by = X[:, j] - ax, Y[:, j] - ay    # b - a
-    cx, cy = X[:, k] - ax, Y[:, k] - ay    # c - a
+    pi, pj = _pairs(n)
+    gx, gy = X[:, pi] - X[:, pj], Y[:, pi] - Y[:, pj]
+    sq = gx * gx + gy * gy  # (L, pairs): the squared distances
+    half = sq / 4
+    sij, sjk, sik = _triple_sides(n)
+    longest = np.maximum(np.maximum(sq[:, sij], sq[:, sjk]), sq[:, sik])
+    # a triple's circle: on its longest side (radius half of it) or an acute triangle's circumcircle (at most the
+    # longest side over sqrt 3); the SEC's radius is at least half the diameter: a triple whose longest side is
+    # below sqrt(3)/2 times (the diameter less 2 BAND eps) is neither the SEC nor within BAND eps of it
+    low_d = np.maximum(np.sqrt(sq.max(axis=1)) / 2 - BAND * eps, 0.0)
+    rs, ts = np.nonzero(longest >= (3 * (1 - 1e-6)) * (low_d * low_d)[:, None])
+    ti, tj, tk = i[ts], j[ts], k[ts]
+    ax, ay = X[rs, ti], Y[rs, ti]
+    bx, by = X[rs, tj] - ax, Y[rs, tj] - ay
+    cx, cy = X[rs, tk] - ax, Y[rs, tk] - ay
     ab2, ca2 = bx * bx + by * by, cx * cx + cy * cy
-    dx, dy = cx - bx, cy - by              # c - b
+    dx, dy = cx - bx, cy - by
     bc2 = dx * dx + dy * dy
     at_a, at_b, at_c = ab2 + ca2 <= bc2, ab2 + bc2 <= ca2, bc2 + ca2 <= ab2
     acute = ~(at_a | at_b | at_c)
@@ -130,36 +157,32 @@ def _sec(P: np.ndarray, eps: np.ndarray, ext: np.ndarray):
     d = np.where(acute, d, 1.0)
     ux, uy = (cy * ab2 - by * ca2) / d, (bx * ca2 - cx * ab2) / d
     r2 = np.where(acute, ux * ux + uy * uy, np.where(at_a, bc2, np.where(at_b, ca2, ab2)) / 4)
-    best = np.argmax(r2, axis=1)
-    rows = np.arange(len(P))
+    starts = np.searchsorted(rs, np.arange(L))
+    top = np.maximum.reduceat(r2, starts)
+    first_max = np.flatnonzero(r2 == top[rs])
+    best = first_max[np.searchsorted(rs[first_max], np.arange(L))]  # each run's first largest (a flat index)
 
-    def centres(rs, ts):
-        """The centres of triples ``ts`` of runs ``rs`` (each coordinate on its own: the same sums)."""
-        sharp, on_a, on_b = acute[rs, ts], at_a[rs, ts], at_b[rs, ts]
+    def centres(sel):
+        """The centres of the candidate triples ``sel`` (each coordinate on its own: the same sums)."""
         out = []
         for A, V, W, U in ((ax, bx, cx, ux), (ay, by, cy, uy)):
-            a = A[rs, ts]
-            b, c = a + V[rs, ts], a + W[rs, ts]
-            out.append(np.where(sharp, a + U[rs, ts], np.where(on_a, (b + c) / 2, np.where(on_b, (c + a) / 2,
-                                                                                           (a + b) / 2))))
+            a = A[sel]
+            b, c = a + V[sel], a + W[sel]
+            out.append(np.where(acute[sel], a + U[sel],
+                                np.where(at_a[sel], (b + c) / 2, np.where(at_b[sel], (c + a) / 2, (a + b) / 2))))
         return np.stack(out, axis=-1)
 
-    r = np.sqrt(r2[rows, best])
-    # Welzl with a tolerance may stop at any circle through two or three robots that
-    # holds every robot within eps: another such circle, of another centre, is unsure
+    r = np.sqrt(r2[best])
     low = np.maximum(r - BAND * eps, 0.0)
     same = np.maximum(ext * SAME_CENTRE, 0.0)
-    rs, ts = np.nonzero(r2 >= (low * low)[:, None])
-    around = centres(rs, ts)
-    largest = ts == best[rs]  # each run's largest circle among its candidates (rs ascends: in run order)
-    cen = around[largest] if np.count_nonzero(largest) == len(P) else centres(rows, best)
-    cands = [(rs, around, np.sqrt(r2[rs, ts]))]
-    pi, pj = _pairs(n)
-    half = ((X[:, pi] - X[:, pj]) ** 2 + (Y[:, pi] - Y[:, pj]) ** 2) / 4
+    cand = np.flatnonzero(r2 >= (low * low)[rs])
+    around = centres(cand)
+    cen = centres(best)
+    cands = [(rs[cand], around, np.sqrt(r2[cand]))]
     rs2, ps = np.nonzero(half >= (low * low)[:, None])
     mids = np.stack([(X[rs2, pi[ps]] + X[rs2, pj[ps]]) / 2, (Y[rs2, pi[ps]] + Y[rs2, pj[ps]]) / 2], axis=-1)
     cands.append((rs2, mids, np.sqrt(half[rs2, ps])))
-    unsure = np.zeros(len(P), dtype=bool)
+    unsure = np.zeros(L, dtype=bool)
     for rr, cc, rad in cands:
         other = np.hypot(*(cc - cen[rr]).T) > same[rr]
         if not other.any():
