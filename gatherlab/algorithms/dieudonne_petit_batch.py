@@ -46,6 +46,10 @@ BAND = 16.0
 #: Two circles are one circle if their centres are closer than SAME_CENTRE times
 #: the extent (rounding apart; else the SEC is near-degenerate).
 SAME_CENTRE = 1e-12
+#: the SEC of triples is sure only for runs whose extent is within these: its circumcentres are sums of
+#: products of three coordinates' differences, which underflow (quietly) below about 1e-102 and overflow
+#: above about 1e102 (the single engine decides those runs)
+SEC_SCALE = (1e-90, 1e90)
 
 
 @lru_cache(maxsize=None)
@@ -182,7 +186,7 @@ def _sec(P: np.ndarray, eps: np.ndarray, ext: np.ndarray):
     rs2, ps = np.nonzero(half >= (low * low)[:, None])
     mids = np.stack([(X[rs2, pi[ps]] + X[rs2, pj[ps]]) / 2, (Y[rs2, pi[ps]] + Y[rs2, pj[ps]]) / 2], axis=-1)
     cands.append((rs2, mids, np.sqrt(half[rs2, ps])))
-    unsure = np.zeros(L, dtype=bool)
+    unsure = ~((ext >= SEC_SCALE[0]) & (ext <= SEC_SCALE[1]))
     for rr, cc, rad in cands:
         other = np.hypot(*(cc - cen[rr]).T) > same[rr]
         if not other.any():

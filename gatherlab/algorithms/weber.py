@@ -56,6 +56,7 @@ from ..errors import GatherlabError
 from ..geometry.hull import on_one_line
 from ..geometry.kernel import FloatKernel
 from .base import Decision, register
+from .dieudonne_petit_batch import BAND, _band
 from .gather_line import along
 from .global_paths import GlobalPath
 
@@ -170,18 +171,17 @@ class WeberPath(GlobalPath):
 
     def plan_float(self, pts, cnt, P, eps, rel_tol):
         case, target, _ = weber_target([tuple(p) for p in pts.tolist()], cnt.tolist(), FloatKernel(rel_tol, eps))
-        c = pts[target] if isinstance(target, int) else self.snapped(pts, np.array(target, dtype=np.float64), eps)
+        if isinstance(target, int):
+            c = pts[target]
+        elif case == "line-even":  # the midpoint: an occupied point within eps of it is that point (the engine's snap)
+            c = self.snapped(pts, np.array(target, dtype=np.float64), eps)
+        else:  # Weiszfeld's point, which weber_target already took to an occupied point within eps
+            c = np.array(target, dtype=np.float64)
         return case, np.broadcast_to(c, pts.shape)
 
 
 # -- the batched path ------------------------------------------------------------------------------------------
-#: A compared quantity within [bound / BAND, bound * BAND] makes the instant unsure.
-BAND = 16.0
-GATHERED, LINE, LINE_EVEN, TOWER, WEISZFELD = range(len(CASES))
-
-
-def _band(x: np.ndarray, bound) -> np.ndarray:
-    return (x > bound / BAND) & (x < bound * BAND)
+LINE, LINE_EVEN, TOWER, WEISZFELD = range(1, len(CASES))  # (0: gathered, decided by the engine)
 
 
 def _sum_in_order(a: np.ndarray) -> np.ndarray:
@@ -243,15 +243,16 @@ def weiszfeld_many(P: np.ndarray, w: np.ndarray) -> np.ndarray:
         else:
             q = Wt / r
         g = np.hypot(_sum_in_order(q * dx), _sum_in_order(q * dy))  # the gradient's norm
-        # (numpy's pairwise order: one row of m numbers at a time when the sets are few, row by row otherwise)
+        # numpy's pairwise order for each set's m numbers: the two ways give the same sums; the rows of the
+        # (m, R) array at once are faster for many sets, one contiguous row per set for a few
         qs = _sum_pairwise(q) if q.shape[1] >= 64 else np.ascontiguousarray(q.T).sum(axis=1)
         tx, ty = _sum_in_order(q * X) / qs, _sum_in_order(q * Y) / qs
         same = (tx == yx) & (ty == yy)
         if some:  # an optimal data point stops (weiszfeld returns it); else the step from it
             eta = np.where(at, Wt, 0.0).sum(axis=0)
-            with np.errstate(divide="ignore", invalid="ignore"):
-                s = np.where(hit, eta / g, 0.0)
             stop = np.where(hit, g <= eta, (g <= limit) | same)
+            # (a set on a data point that does not stop has g > eta > 0; the others' s is not used)
+            s = eta / np.where(hit & ~stop, g, 1.0)
             tx, ty = np.where(hit, (1 - s) * tx + s * yx, tx), np.where(hit, (1 - s) * ty + s * yy, ty)
         else:
             stop = (g <= limit) | same

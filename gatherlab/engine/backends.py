@@ -22,8 +22,9 @@ import numpy as np
 
 from ..errors import GatherlabError, suggest
 from ..geometry.arrays import occupied
+from ..geometry.kernel import FloatKernel
 from ..model.configuration import Configuration
-from .transition import Step, apply_moves, decide_step
+from .transition import Step, _Snap, apply_moves, decide_step
 
 #: auto, fast and faithful; ``events``: the event core itself (an SSYNC run as its
 #: instants played as events, every robot in its own frame), the reference the
@@ -210,14 +211,42 @@ class VectorBackend:
         lam = self.movement.lambdas(t, active, dist)
         whole = lam == 1
         stop = np.where(whole[:, None], dest, q + lam[:, None] * delta)
-        # a stop within eps of its destination is the destination
-        gap = stop - dest
-        close = ~whole & (np.hypot(gap[:, 0], gap[:, 1]) <= eps)
-        stop[close] = dest[close]
+        if eps > 0 and not whole.all():
+            self._snap_stops(P, active, dest, stop, ~whole, eps)
         new = P.copy()
         new[active] = stop
         way = stop - q
         return new, float(np.hypot(way[:, 0], way[:, 1]).sum()), bool((dist > 0).any())
+
+    #: candidate pairs (stops × points) compared at once; beyond, the faithful engine's spatial hash
+    SNAP_PAIRS = 1 << 16
+
+    @classmethod
+    def _snap_stops(cls, P, active, dest, stop, partial, eps) -> None:
+        """The faithful engine's snap of the stops (``apply_moves``), in place: a
+        stop short of its destination within eps of a destination, of a robot that
+        stays or of an earlier such stop (in robot order) is that point."""
+        idle = np.ones(len(P), dtype=bool)
+        idle[active] = False
+        points = np.concatenate([dest, P[idle]])
+        which = np.flatnonzero(partial)
+        if len(which) * len(points) > cls.SNAP_PAIRS:
+            snap = _Snap(FloatKernel(0.0, eps), [tuple(p) for p in points.tolist()])
+            for i in which.tolist():
+                stop[i] = snap.snap(tuple(stop[i].tolist()))
+            return
+        S = stop[which]
+        g = S[:, None, :] - points[None, :, :]
+        d2 = g[..., 0] * g[..., 0] + g[..., 1] * g[..., 1]  # (the kernel's same(): squares against eps²)
+        near = d2 <= eps * eps
+        hit = near.any(axis=1)
+        stop[which[hit]] = points[near[hit].argmax(axis=1)]
+        rest = which[~hit]
+        for k in range(1, len(rest)):  # a stop near an earlier stop that snapped to nothing
+            g = stop[rest[:k]] - stop[rest[k]]
+            close = np.flatnonzero(g[:, 0] * g[:, 0] + g[:, 1] * g[:, 1] <= eps * eps)
+            if len(close):
+                stop[rest[k]] = stop[rest[close[0]]]
 
     @staticmethod
     def gathered(P) -> bool:

@@ -69,7 +69,13 @@ def batch_unavailable(spec: RunSpec) -> str | None:
     return None
 
 
-def _batch_size(n: int) -> int:
+def _batch_size(spec: RunSpec) -> int:
+    """Runs per batch: the algorithm's batched path's ``runs_per_batch(n)``, else as
+    many as keep its largest arrays (runs × triples, or runs × pairs) within
+    :data:`BATCH_ELEMENTS`, at most :data:`BATCH_CAP`."""
+    n, path = spec.robots, getattr(spec.algorithm_object, "batched")  # noqa: B009 - not in the Algorithm protocol
+    if hasattr(path, "runs_per_batch"):
+        return int(path.runs_per_batch(n))
     return max(16, min(BATCH_CAP, BATCH_ELEMENTS // max(math.comb(n, 3), n * n)))
 
 
@@ -81,8 +87,7 @@ def run_many(spec: RunSpec, seeds: Sequence[int], *, batch: bool = True) -> list
         return []
     if not batch or batch_unavailable(spec) is not None:
         return [run(dataclasses.replace(spec, seed=s)) for s in seeds]
-    path = getattr(spec.algorithm_object, "batched")  # noqa: B009 - not in the Algorithm protocol
-    size = path.runs_per_batch(spec.robots) if hasattr(path, "runs_per_batch") else _batch_size(spec.robots)
+    size = _batch_size(spec)
     small = [s for s in seeds if s < Lanes.MAX_SEED]
     done: dict[int, RunResult] = {}
     for i in range(0, len(small), size):

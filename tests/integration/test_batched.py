@@ -249,6 +249,22 @@ def test_webers_batched_path_agrees_with_single_runs(n, movement, init):
         assert {"line-even" if n % 2 == 0 else "line"} <= {c for r in many for c in r.cases}
 
 
+@pytest.mark.parametrize("algorithm", ["sec-centre", "gather-r2", "dieudonne-petit"])
+def test_a_sec_at_the_ends_of_the_float_range_is_handed_back(algorithm):
+    # the SEC of triples sums products of three coordinates' differences: at 1e-121 they underflow quietly
+    # (a review found the batch gathering in 3 instants where the single engine takes 19), at 1e95 they are
+    # near overflow; those runs go to the single engine, a start of size 1e-80 stays in the batch
+    start = [(-4.030177131717534, 6.284514811885606), (-8.161681157298063, 2.00201051931308),
+             (4.571210536235892, -6.241978532667931), (-8.897067453338637, -4.500612641879238),
+             (3.1486602975118517, 1.2453132556085599), (-6.998754733893277, -1.3473841839042565),
+             (3.385945971490405, -1.5443065345974439)]
+    for scale, engine in ((1e-121, "fast"), (1e-80, "batched"), (1e95, "fast")):
+        spec = RunSpec(config=[(x * scale, y * scale) for x, y in start], algorithm=algorithm, movement="rigid",
+                       seed=0)
+        batched, many = _compare(spec, [0, 1])
+        assert {r.engine for r in many} == {engine}, scale
+
+
 def test_robots_a_rounding_apart_are_handed_back():
     # seeds where two robots' stops end one rounding apart in one engine and on one point in the other (the
     # single engine snaps points within eps together): the centre of the occupied points then differs, so the

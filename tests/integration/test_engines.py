@@ -151,3 +151,26 @@ def test_webers_vectorized_path_gives_its_rules_executions():
         same(a, b, 1e-9)
         cases |= set(a.cases)
     assert {"weiszfeld", "tower", "line", "line-even"} <= cases
+
+
+@pytest.mark.parametrize("pairs", [None, 0])
+def test_a_stop_near_another_robot_is_snapped_as_the_faithful_engine_snaps_it(pairs, monkeypatch):
+    """A stop short of its destination within eps of another robot's destination,
+    of a robot that stays or of an earlier stop is that point, in the fast engine
+    as in the faithful one (a review found seed 388910 below: the fast engine left
+    robots 1 and 4 a rounding apart at instant 21, ran 39 instants where the
+    faithful engine runs 48). ``pairs=0``: the spatial hash the fast engine uses
+    for many robots."""
+    from gatherlab.engine.backends import VectorBackend
+
+    if pairs is not None:
+        monkeypatch.setattr(VectorBackend, "SNAP_PAIRS", pairs)
+    o = dict(algorithm="gather-r2", n=5, init="clusters", movement="sigma", sigma="1/8", tolerance=1e-12,
+             max_instants=50)
+    a = gatherlab.simulate(seed=388910, engine="faithful", **o)
+    b = gatherlab.simulate(seed=388910, engine="fast", **o)
+    same(a, b, 1e-12)
+    assert a.instants == 48
+    for seed in range(6):
+        kw = dict(n=9, init="clusters", movement="random", seed=seed, max_instants=300)
+        same(gatherlab.simulate(engine="faithful", **kw), gatherlab.simulate(engine="fast", **kw), 1e-9)
