@@ -112,8 +112,9 @@ def sec(P: np.ndarray, eps: np.ndarray, ext: np.ndarray):
     SEC is left out before its circle is computed (an acute triangle's
     circumradius is at most its longest side over √3, and the SEC's radius at
     least half the diameter): the same circles win, the same candidates are
-    compared. Each run's answer is its own: the runs are taken :data:`SEC_CHUNK`
-    at a time."""
+    compared. A run whose extent is outside :data:`SEC_SCALE` is unsure (its
+    sums of degree three underflow or overflow). Each run's answer is its own: the
+    runs are taken :data:`SEC_CHUNK` at a time."""
     if len(P) <= SEC_CHUNK:
         return _sec(P, eps, ext)
     parts = [_sec(P[a:a + SEC_CHUNK], eps[a:a + SEC_CHUNK], ext[a:a + SEC_CHUNK])
