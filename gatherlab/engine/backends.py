@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from functools import lru_cache
 from typing import Any, Protocol
 
 import numpy as np
@@ -169,6 +170,12 @@ class ExactBatchBackend(FaithfulBackend):
         return self.algorithm.vectorized.exact_decide(config, t, active, self.frames, self.kernel)
 
 
+@lru_cache(maxsize=None)
+def _earlier(k: int) -> np.ndarray:
+    """(k, k): True where column j < row i."""
+    return np.tri(k, k, -1, dtype=bool)
+
+
 class VectorBackend:
     """Float arrays: the algorithm's vectorized decisions, the stop policy's
     vectorized stops."""
@@ -235,18 +242,25 @@ class VectorBackend:
             for i in which.tolist():
                 stop[i] = snap.snap(tuple(stop[i].tolist()))
             return
+        e2 = eps * eps
         S = stop[which]
-        g = S[:, None, :] - points[None, :, :]
-        d2 = g[..., 0] * g[..., 0] + g[..., 1] * g[..., 1]  # (the kernel's same(): squares against eps²)
-        near = d2 <= eps * eps
-        hit = near.any(axis=1)
-        stop[which[hit]] = points[near[hit].argmax(axis=1)]
-        rest = which[~hit]
-        for k in range(1, len(rest)):  # a stop near an earlier stop that snapped to nothing
-            g = stop[rest[:k]] - stop[rest[k]]
-            close = np.flatnonzero(g[:, 0] * g[:, 0] + g[:, 1] * g[:, 1] <= eps * eps)
-            if len(close):
-                stop[rest[k]] = stop[rest[close[0]]]
+        k, m = len(S), len(points)
+        every = np.concatenate([points, S])  # the destinations and the robots that stay, then the stops
+        gx, gy = S[:, :1] - every[:, 0], S[:, 1:] - every[:, 1]
+        near = gx * gx + gy * gy <= e2  # (the kernel's same(): squares against eps²)
+        near[:, m:] &= _earlier(k)  # a stop is snapped to an earlier stop only
+        if not near.any():
+            return
+        for i in range(k):  # in robot order: the first point within eps, else an earlier stop left as it is
+            j = np.flatnonzero(near[i, :m])
+            if len(j):
+                stop[which[i]] = points[j[0]]
+                near[:, m + i] = False  # (a snapped stop is not a point others snap to)
+                continue
+            j = np.flatnonzero(near[i, m:])
+            if len(j):
+                stop[which[i]] = stop[which[j[0]]]
+                near[:, m + i] = False
 
     @staticmethod
     def gathered(P) -> bool:
