@@ -238,9 +238,7 @@ class VectorBackend:
         points = np.concatenate([dest, P[idle]])
         which = np.flatnonzero(partial)
         if len(which) * len(points) > cls.SNAP_PAIRS:
-            snap = _Snap(FloatKernel(0.0, eps), [tuple(p) for p in points.tolist()])
-            for i in which.tolist():
-                stop[i] = snap.snap(tuple(stop[i].tolist()))
+            cls._snap_many(points, stop, which, eps)
             return
         e2 = eps * eps
         S = stop[which]
@@ -261,6 +259,46 @@ class VectorBackend:
             if len(j):
                 stop[which[i]] = stop[which[j[0]]]
                 near[:, m + i] = False
+
+    @staticmethod
+    def _within(S: np.ndarray, Q: np.ndarray, eps: float):
+        """The pairs (i, j) with S[i] within eps of Q[j] (squares against eps²), from
+        the points of Q sorted by x: each stop reads only the points whose x is
+        within eps of its own; None if those are many (points on one vertical)."""
+        order = np.argsort(Q[:, 0], kind="stable")
+        xs = Q[order, 0]
+        lo = np.searchsorted(xs, S[:, 0] - eps, "left")
+        hi = np.searchsorted(xs, S[:, 0] + eps, "right")
+        size = hi - lo
+        if int(size.sum()) > 8 * (len(S) + len(Q)):
+            return None
+        i = np.repeat(np.arange(len(S)), size)
+        j = order[np.arange(len(i)) - np.repeat(np.cumsum(size) - size, size) + np.repeat(lo, size)]
+        g = S[i] - Q[j]
+        close = g[:, 0] * g[:, 0] + g[:, 1] * g[:, 1] <= eps * eps
+        return i[close], j[close]
+
+    @classmethod
+    def _snap_many(cls, points, stop, which, eps) -> None:
+        """:meth:`_snap_stops` for many robots, without a (stops × points) table."""
+        pairs = cls._within(stop[which], points, eps)
+        if pairs is None:  # the faithful engine's spatial hash, stop after stop
+            snap = _Snap(FloatKernel(0.0, eps), [tuple(p) for p in points.tolist()])
+            for r in which.tolist():
+                stop[r] = snap.snap(tuple(stop[r].tolist()))
+            return
+        i, j = pairs
+        first = np.full(len(which), len(points))
+        np.minimum.at(first, i, j)  # each stop's first point within eps (as the table's argmax)
+        hit = first < len(points)
+        stop[which[hit]] = points[first[hit]]
+        rest = which[~hit]
+        if len(rest) > 1:
+            near = cls._within(stop[rest], stop[rest], eps)
+            if near is None or (near[0] != near[1]).any():  # stops near each other: one after the other
+                snap = _Snap(FloatKernel(0.0, eps), [])
+                for r in rest.tolist():
+                    stop[r] = snap.snap(tuple(stop[r].tolist()))
 
     @staticmethod
     def gathered(P) -> bool:

@@ -174,3 +174,32 @@ def test_a_stop_near_another_robot_is_snapped_as_the_faithful_engine_snaps_it(pa
     for seed in range(6):
         kw = dict(n=9, init="clusters", movement="random", seed=seed, max_instants=300)
         same(gatherlab.simulate(engine="faithful", **kw), gatherlab.simulate(engine="fast", **kw), 1e-9)
+
+
+def test_the_snap_of_many_stops_is_the_snap_of_few(monkeypatch):
+    """The fast engine's two ways of snapping stops (a table of stops × points for
+    few robots; points sorted by x, or the faithful engine's spatial hash, for
+    many) give the same stops, on lattices where stops fall within eps of
+    destinations, of robots that stay and of each other."""
+    from gatherlab.engine.backends import VectorBackend
+
+    rng = np.random.default_rng(0)
+    snapped = 0
+    for _ in range(300):
+        n = int(rng.integers(2, 40))
+        P = np.round(rng.random((n, 2)) * 8) / 8
+        k = int(rng.integers(1, n + 1))
+        active = np.sort(rng.choice(n, k, replace=False))
+        dest = np.round(rng.random((k, 2)) * 8) / 8
+        lam = rng.choice([1.0, 0.5, 0.25], k)
+        stop = np.where((lam == 1)[:, None], dest, P[active] + lam[:, None] * (dest - P[active]))
+        stop += rng.choice([0.0, 1e-12, 3e-10], (k, 1))
+        few = stop.copy()
+        VectorBackend._snap_stops(P, active, dest, few, lam != 1, 1e-9)
+        monkeypatch.setattr(VectorBackend, "SNAP_PAIRS", 0)
+        many = stop.copy()
+        VectorBackend._snap_stops(P, active, dest, many, lam != 1, 1e-9)
+        monkeypatch.undo()
+        assert np.array_equal(few, many)
+        snapped += int((few != stop).any())
+    assert snapped > 50
