@@ -151,10 +151,10 @@ def _sec(P: np.ndarray, eps: np.ndarray, ext: np.ndarray):
     rs, ts = np.nonzero(longest >= (3 * (1 - 1e-6)) * (low_d * low_d)[:, None])
     ti, tj, tk = i[ts], j[ts], k[ts]
     ax, ay = X[rs, ti], Y[rs, ti]
-    bx, by = X[rs, tj] - ax, Y[rs, tj] - ay
-    cx, cy = X[rs, tk] - ax, Y[rs, tk] - ay
+    bx, by = X[rs, tj] - ax, Y[rs, tj] - ay  # b - a
+    cx, cy = X[rs, tk] - ax, Y[rs, tk] - ay  # c - a
     ab2, ca2 = bx * bx + by * by, cx * cx + cy * cy
-    dx, dy = cx - bx, cy - by
+    dx, dy = cx - bx, cy - by  # c - b
     bc2 = dx * dx + dy * dy
     at_a, at_b, at_c = ab2 + ca2 <= bc2, ab2 + bc2 <= ca2, bc2 + ca2 <= ab2
     acute = ~(at_a | at_b | at_c)
@@ -178,11 +178,13 @@ def _sec(P: np.ndarray, eps: np.ndarray, ext: np.ndarray):
         return np.stack(out, axis=-1)
 
     r = np.sqrt(r2[best])
+    # Welzl with a tolerance may stop at any circle through two or three robots that
+    # holds every robot within eps: another such circle, of another centre, is unsure
     low = np.maximum(r - BAND * eps, 0.0)
     same = np.maximum(ext * SAME_CENTRE, 0.0)
-    cand = np.flatnonzero(r2 >= (low * low)[rs])
+    cand = np.flatnonzero(r2 >= (low * low)[rs])  # (every run's largest among them: best is in cand)
     around = centres(cand)
-    cen = centres(best)
+    cen = around[np.searchsorted(cand, best)]
     cands = [(rs[cand], around, np.sqrt(r2[cand]))]
     rs2, ps = np.nonzero(half >= (low * low)[:, None])
     mids = np.stack([(X[rs2, pi[ps]] + X[rs2, pj[ps]]) / 2, (Y[rs2, pi[ps]] + Y[rs2, pj[ps]]) / 2], axis=-1)
