@@ -411,6 +411,24 @@ def worker_init(state: dict | None = None) -> None:
                          daemon=True).start()
 
 
+def stop_pool(ex, interrupted: bool) -> None:
+    """Shut a ``ProcessPoolExecutor`` down; interrupted, at once: its workers are
+    stopped and their tasks in flight given up. The pool's own thread is then
+    joined (it ends as soon as it has seen its workers stop): left running, it
+    closes its wake-up pipe while the interpreter's exit writes to it, and
+    Python prints "Exception ignored ... Bad file descriptor" after a clean
+    interrupt."""
+    if not interrupted:
+        ex.shutdown(cancel_futures=True)
+        return
+    thread = getattr(ex, "_executor_manager_thread", None)
+    for proc in list((getattr(ex, "_processes", None) or {}).values()):
+        proc.terminate()
+    ex.shutdown(wait=False, cancel_futures=True)
+    if thread is not None and thread is not threading.current_thread():
+        thread.join(timeout=60)  # (a hang guard: the workers are already stopped)
+
+
 _watching: list[int] = []
 _worker_state: list[str] = []
 

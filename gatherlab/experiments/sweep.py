@@ -51,7 +51,7 @@ from typing import Any, Callable
 from ..algorithms.base import named_in_file
 from ..errors import GatherlabError, suggest
 from ..inputs import plain, python_numbers, read_json, read_text
-from ..guard import Terminated, time_limits, worker_init, worker_state
+from ..guard import Terminated, stop_pool, time_limits, worker_init, worker_state
 from ..outputs import atomic, folder_lock, write_error, write_text
 from .batch import batch_unavailable, run_many
 from .run import run as run_spec
@@ -570,12 +570,8 @@ def _sweep(spec, out, store, executor, jobs, address, quiet, stream, on_chunk, c
         if ex is not None:
             if executor == "dask":
                 ex.close()
-            elif stopped:  # interrupted: the runs in flight are given up at once (their rows were not taken)
-                for proc in list(getattr(ex, "_processes", {}).values()):
-                    proc.terminate()
-                ex.shutdown(wait=False, cancel_futures=True)
-            else:
-                ex.shutdown(cancel_futures=True)
+            else:  # interrupted: the runs in flight are given up at once (their rows were not taken)
+                stop_pool(ex, stopped)
     wall = time.monotonic() - t0
     if not quiet and progress.bar is None and todo:
         progress.line()

@@ -5,7 +5,7 @@ is the same with any pool."""
 from __future__ import annotations
 
 from ..errors import GatherlabError
-from ..guard import worker_init, worker_state
+from ..guard import stop_pool, worker_init, worker_state
 
 EXECUTORS = ("process", "dask")
 MAX_JOBS = 256
@@ -48,10 +48,7 @@ class ProcessPool:
         """Shut the pool down; interrupted, at once: the workers' tasks in flight
         are given up (their results were not yet the hunt's) and the workers
         stopped, so Ctrl-C or SIGTERM never waits for a long chunk."""
-        if interrupted:
-            for proc in list(getattr(self.ex, "_processes", {}).values()):
-                proc.terminate()
-        self.ex.shutdown(wait=not interrupted, cancel_futures=True)
+        stop_pool(self.ex, interrupted)
 
 
 class DaskPool:

@@ -187,3 +187,29 @@ def test_a_command_leaves_no_signal_and_no_limit_behind(capsys):
         main(["run", "--n", "3", "--seed", "1", "--decision-time-limit", "7", "--time-limit", "9"])
     assert not guard.signalled() and guard.time_limits().decision == 60.0 and guard.time_limits().run is None
     assert not guard._stack and signal.getitimer(signal.ITIMER_REAL) == (0.0, 0.0)
+
+
+def _sleep(seconds: float) -> float:
+    time.sleep(seconds)
+    return seconds
+
+
+@pytest.mark.parametrize("interrupted", [True, False])
+def test_a_stopped_pool_leaves_no_thread_of_its_own(interrupted):
+    """Interrupted, the pool's workers are stopped at once, and its own thread has
+    ended when stop_pool returns: a thread left running closes its wake-up pipe
+    while the interpreter's exit writes to it ("Exception ignored ... Bad file
+    descriptor" after a clean Ctrl-C, as a loaded machine showed)."""
+    ex = cf.ProcessPoolExecutor(2, mp_context=mp.get_context("spawn"), initializer=guard.worker_init)
+    futures = [ex.submit(_sleep, 0.01 if not interrupted else 600) for _ in range(4)]
+    thread = None
+    while thread is None:  # (the pool starts its thread with its first task)
+        thread = ex._executor_manager_thread
+    if not interrupted:
+        assert [f.result() for f in futures] == [0.01] * 4
+    processes = list(ex._processes.values())
+    guard.stop_pool(ex, interrupted)
+    assert not thread.is_alive()
+    assert not any(p.is_alive() for p in processes)
+    if interrupted:
+        assert all(f.done() for f in futures)  # given up, never waited for
