@@ -4,7 +4,8 @@ right-isosceles loop the README opens with (docs/loop.gif).
 
     .venv/bin/python scripts/make_players.py
 
-tests/docs/test_players.py checks that every player is what this writes.
+tests/docs/test_players.py checks that every player is what this writes, and that
+no player is left of a certificate that is gone.
 """
 from __future__ import annotations
 
@@ -31,6 +32,9 @@ def player(cert: Path) -> Path:
 
 def main() -> None:
     (ROOT / "docs" / "players").mkdir(exist_ok=True)
+    for page in sorted(set((ROOT / "docs" / "players").glob("*.html")) - {player(c) for c in certificates()}):
+        page.unlink()  # (the player of a certificate no longer in docs/)
+        print(f"{page.relative_to(ROOT)}: removed")
     for cert in certificates():
         rep = animate(cert, player(cert), passes=PASSES, frames=FRAMES)
         print(f"{player(cert).relative_to(ROOT)}: {rep['frames']} frames")

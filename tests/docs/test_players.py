@@ -28,6 +28,12 @@ def test_every_certificate_has_its_player_up_to_date(cert, tmp_path):
         f"{page.relative_to(ROOT)} is out of date: run scripts/make_players.py"
 
 
+def test_no_player_is_left_of_a_certificate_that_is_gone():
+    pages = set((ROOT / "docs" / "players").glob("*.html"))
+    assert pages == {make_players.player(c) for c in CERTS}, \
+        "players without their certificate: run scripts/make_players.py"
+
+
 def test_findings_link_the_player_of_every_certificate_they_cite():
     text = (ROOT / "docs" / "findings.md").read_text()
     cited = set(re.findall(r"certificates/((?:async/)?[\w.-]+)\.json", text))
