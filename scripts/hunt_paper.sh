@@ -9,6 +9,7 @@ G=${GATHERLAB:-.venv/bin/gatherlab}
 OUT=${OUT:-hunt-results}
 JOBS=${JOBS:-$(nproc)}
 EPISODES=${EPISODES:-4000}
+HALF_EPISODES=${HALF_EPISODES:-2000}
 VARIANT_EPISODES=${VARIANT_EPISODES:-1500}
 # e.g. "--max-states 50" for a quick run: every systematic answer then says how far it got
 SYSTEMATIC_OPTIONS=${SYSTEMATIC_OPTIONS:-}
@@ -35,6 +36,14 @@ $G hunt --algorithm dieudonne-petit --n 3 --lattice --budget 86400 --jobs "$JOBS
 # Random episodes, n = 3 to 11 (odd and even), non-rigid moves, every frame (mirrors too).
 $G hunt --algorithm dieudonne-petit --n 3-11 --search random --seed 2026 --episodes "$EPISODES" --budget 86400 \
   --jobs "$JOBS" --out "$OUT/dieudonne-petit" --json > "$OUT/dieudonne-petit.json"
+# The same search in other models: rigid moves, sigma = 1/2, common chirality (n = 3 to 9).
+$G hunt --algorithm dieudonne-petit --n 3-9 --search random --movement rigid --seed 2027 --episodes "$EPISODES" \
+  --budget 86400 --jobs "$JOBS" --out "$OUT/dieudonne-petit-rigid" --json > "$OUT/dieudonne-petit-rigid.json"
+$G hunt --algorithm dieudonne-petit --n 3-9 --search random --sigma 1/2 --seed 2028 --episodes "$HALF_EPISODES" \
+  --budget 86400 --jobs "$JOBS" --out "$OUT/dieudonne-petit-sigma-half" --json > "$OUT/dieudonne-petit-sigma-half.json"
+$G hunt --algorithm dieudonne-petit --n 3-9 --search random --frames chirality --seed 2029 \
+  --episodes "$HALF_EPISODES" --budget 86400 --jobs "$JOBS" --out "$OUT/dieudonne-petit-chirality" --json \
+  > "$OUT/dieudonne-petit-chirality.json"
 # Every broken variant, to show what the same random search finds when a rule is changed.
 for a in dp-careless-maxp1 dp-careless-maxp2 dp-ignore-closest dp-restless dp-all-boundary dp-halfway; do
   $G hunt --algorithm "$a" --n 3-9 --search random --seed 7 --episodes "$VARIANT_EPISODES" --budget 86400 \
@@ -50,4 +59,4 @@ ALGORITHM=$R sys $R-n5-7 --n 5,7
 ALGORITHM=$R sys $R-circle --n 3,5 --starts circle
 $G hunt --algorithm $R --n 3-11 --search random --seed 7 --episodes "$VARIANT_EPISODES" --budget 86400 \
   --jobs "$JOBS" --out "$OUT/$R" --json > "$OUT/$R.json"
-echo "results in $OUT/"
+echo "results in $OUT/ (scripts/make_finding_certificates.py --from $OUT copies the certificates to docs/)"

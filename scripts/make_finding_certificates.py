@@ -1,23 +1,36 @@
-"""Build, check and draw the certificates that docs/findings.md cites.
+"""Build, check and draw the certificates that docs/findings.md cites: every one
+is written again by the command that made it.
 
-    .venv/bin/python scripts/make_finding_certificates.py [hunt-results]
-    .venv/bin/python scripts/make_finding_certificates.py --upgrade
+    .venv/bin/python scripts/make_finding_certificates.py [--jobs N] [SEARCH ...]
+    .venv/bin/python scripts/make_finding_certificates.py --from hunt-results
     .venv/bin/python scripts/make_finding_certificates.py --async
+    .venv/bin/python scripts/make_finding_certificates.py --upgrade
 
-With ``--upgrade``, every certificate already in ``docs/certificates``,
-``docs/certificates/async`` and ``docs/verdicts`` (and the certificate inside each
-artefact) is read through :class:`Certificate` and written again in the current
-format, unchanged otherwise (the searches that made them take hours; reading a
-file upgrades it, and ``certify`` checks the result). With ``--async``, every
-certificate of ``docs/certificates/async`` is written again by the hunt that
-found it (:data:`ASYNC_HUNTS`: seconds each).
+With no option, every search of :data:`SEARCHES` (or the ones named) runs again
+(exact, random episodes with a seed: its answer is the same on any machine and
+with any ``--jobs``; minutes each, the paper's algorithm's about half an hour),
+its output kept in ``hunt-results/SEARCH``, and the certificates docs/ keeps of
+it replace the old ones (``SEARCH--FILE.json``: for every claim the certificate
+with the smallest n; for the paper's algorithm every bivalent one and every
+artefact too); each is checked and drawn. The constructed loops are written
+again as well: the right-isosceles loop of the paper's algorithm for n = 3 (as
+the hunt found it), 9 and 15 (three co-located groups of 3 and 5), by replaying
+the round-robin schedule of the groups with full moves through the engine and
+closing the loop with the exact similarity search; and the round-robin loop of
+common chirality unrolled over its eight passes under one global frame.
+``--from`` takes the searches' output from an earlier run of those commands
+(``scripts/hunt_paper.sh`` writes the same folders) instead of running them.
 
-The right-isosceles loop of the paper's algorithm is written for n = 3 (as the
-hunt found it) and for n = 9 and n = 15 (three co-located groups of 3 and 5),
-by replaying the round-robin schedule of the groups with full moves through the
-engine and closing the loop with the exact similarity search.
+With ``--async``, every certificate of ``docs/certificates/async`` is written
+again by the hunt that found it (:data:`ASYNC_HUNTS`: seconds each). With
+``--upgrade``, every certificate already in ``docs/certificates``,
+``docs/certificates/async`` and ``docs/verdicts`` (and the certificate inside
+each artefact) is read through :class:`Certificate` and written again in the
+current format, unchanged otherwise. ``scripts/make_players.py`` then draws
+their players.
 """
 import json
+import os
 import re
 import sys
 from fractions import Fraction
@@ -30,11 +43,13 @@ from gatherlab.engine.transition import transition
 from gatherlab.geometry.frames import identity_frame
 from gatherlab.geometry.kernel import ExactKernel
 from gatherlab.model.configuration import Configuration
+from gatherlab.geometry.canonical import labelled_similarity
 from gatherlab.geometry.similarity import find_similarity
 from gatherlab.viz.plot import plot_certificate
 
 K = ExactKernel()
-DOCS = Path("docs/certificates")
+ROOT = Path(__file__).resolve().parents[1]
+DOCS = ROOT / "docs" / "certificates"
 
 
 def right_isosceles(m: int) -> Certificate:
@@ -71,40 +86,118 @@ def right_isosceles(m: int) -> Certificate:
                "isosceles triangle again, smaller by 1/sqrt(2) at every move")
 
 
-def main(results: Path):
-    DOCS.mkdir(parents=True, exist_ok=True)
-    written = {}
-    for m in (1, 3, 5):
-        written[f"dieudonne-petit-right-isosceles-n{3 * m}"] = right_isosceles(m).to_dict()
-    # what the hunts found: for every search and claim, the certificate with the
-    # smallest n (and, for the paper's algorithm, every bivalent one and artefact)
+def global_turning_loop() -> Certificate:
+    """The round-robin loop of common chirality that ``hunt --n 3 --lattice`` finds
+    (robots 1, 2, 0 in turn, rigid moves, from the right isosceles triangle (−2, −2),
+    (−2, −1), (−1, −2)) played with every robot in the one global frame: a pass
+    turns it by 45°, so eight passes (24 instants) come back to a homothety of the
+    start, scale 1/4096, a loop under global frames."""
+    alg = get_algorithm("dieudonne-petit")
+    start = Configuration(((Fraction(-2), Fraction(-2)), (Fraction(-2), Fraction(-1)), (Fraction(-1), Fraction(-2))))
+    configs, steps = [start], []
+    one = {"cos": "1", "sin": "0", "scale": "1", "mirror": False}
+    for t in range(24):
+        r = (1, 2, 0)[t % 3]
+        config = configs[-1]
+        s = transition(config, {r}, frames={r: identity_frame(config.positions[r], K)}, algorithm=alg, kernel=K,
+                       detection="strong", stop=lambda r, q, d: Fraction(1))
+        steps.append({"active": [r], "stops": {str(r): "1"}, "frames": {str(r): one}})
+        configs.append(s.after)
+    (z, reflect, w), perm = labelled_similarity(configs[0].positions, [0] * 3, configs[-1].positions, [0] * 3,
+                                               "homothety")
+    return Certificate.non_gathering(
+        algorithm=alg.name, n=3,
+        model={"timing": "ssync", "scheduler": "round-robin", "fairness_bound": 3, "movement": "rigid",
+               "sigma": ["1/64"] * 3, "multiplicity": "strong", "frames": "global"},
+        start_shape="grid [-2, 2]^2, class 4", initial=start.positions, steps=steps, loop_start=0,
+        permutation=perm, similarity=(z, reflect, w), claims=["der", "theorem"], seed=0,
+        detail="configuration 24 is similar to configuration 0")
+
+
+#: The searches behind docs/certificates, each with its command as docs/findings.md and
+#: scripts/hunt_paper.sh give it (aside from the options that change no answer: --jobs, --budget,
+#: --out, --json). Every certificate ``SEARCH--FILE.json`` of docs/certificates is the FILE that search
+#: wrote.
+SEARCHES = {
+    "dieudonne-petit": "--algorithm dieudonne-petit --n 3-11 --search random --seed 2026 --episodes 4000",
+    "dieudonne-petit-rigid": "--algorithm dieudonne-petit --n 3-9 --search random --movement rigid --seed 2027 "
+                             "--episodes 4000",
+    "dieudonne-petit-sigma-half": "--algorithm dieudonne-petit --n 3-9 --search random --sigma 1/2 --seed 2028 "
+                                  "--episodes 2000",
+    "dieudonne-petit-chirality": "--algorithm dieudonne-petit --n 3-9 --search random --frames chirality "
+                                 "--seed 2029 --episodes 2000",
+    **{v: f"--algorithm {v} --n 3-9 --search random --seed 7 --episodes 1500"
+       for v in ("dp-careless-maxp1", "dp-careless-maxp2", "dp-ignore-closest", "dp-restless", "dp-all-boundary",
+                 "dp-halfway")},
+}
+#: the certificates built here, not found by a search
+CONSTRUCTED = {**{f"dieudonne-petit-right-isosceles-n{3 * m}": (lambda m=m: right_isosceles(m)) for m in (1, 3, 5)},
+               "dieudonne-petit-global--non-gathering-n3": global_turning_loop}
+
+
+def kept(folder: Path) -> dict[str, Path]:
+    """What docs/ keeps of a search's output folder: for every claim the
+    certificate with the smallest n; for the paper's algorithm every bivalent one
+    and every artefact too (the impossibility is shown once, for the paper's
+    algorithm)."""
     best: dict = {}
-    for path in sorted(results.glob("*/*.json")) if results.exists() else []:
+    for path in sorted(folder.glob("*.json")):
+        if path.name == "index.json":
+            continue
         m = re.fullmatch(r"(.*)-n(\d+)", path.stem)
         claim, n = (m.group(1), int(m.group(2))) if m else (path.stem, 0)
-        keep_all = path.parent.name.startswith("dieudonne-petit") and (claim == "bivalent" or not m)
-        key = (path.parent.name, claim, n if keep_all else None)
+        if claim == "bivalent" and folder.name != "dieudonne-petit":
+            continue
+        keep_all = folder.name.startswith("dieudonne-petit") and (claim == "bivalent" or not m)
+        key = (claim, n if keep_all else None)
         if key not in best or n < best[key][0]:
             best[key] = (n, path)
-    for _, path in best.values():
-        if path.stem.startswith("bivalent") and path.parent.name != "dieudonne-petit":
-            continue  # the impossibility is shown once, for the paper's algorithm
-        if "artefact" in path.stem:
-            written[f"{path.parent.name}--{path.stem}"] = json.loads(path.read_text())
-        else:
-            written[f"{path.parent.name}--{path.stem}"] = Certificate.load(path).to_dict()
-    for name, cert in written.items():
-        if "artefact" in name:  # not a certificate: both traces of a float/exact disagreement
-            (DOCS / f"{name}.json").write_text(json.dumps(cert, indent=1) + "\n")
-            continue
-        verdict = check(cert)
-        (DOCS / f"{name}.json").write_text(json.dumps(cert, indent=1) + "\n")
-        plot_certificate(cert, DOCS / f"{name}.png")
-        print(f"{name}: {verdict}")
+    return {f"{folder.name}--{path.stem}": path for _, path in best.values()}
+
+
+def run_search(name: str, results: Path, jobs: int) -> Path:
+    """``gatherlab hunt`` with the search's command, into ``results/name`` (replaced)."""
+    import shutil
+    import subprocess
+
+    out = results / name
+    if out.exists():
+        shutil.rmtree(out)
+    results.mkdir(parents=True, exist_ok=True)
+    command = ["hunt", *SEARCHES[name].split(), "--jobs", str(jobs), "--budget", "86400", "--out", str(out),
+               "--json"]
+    with open(results / f"{name}.json", "w") as report:
+        subprocess.run([sys.executable, "-m", "gatherlab", *command], check=True, stdout=report)
+    print(f"gatherlab {' '.join(command)}", flush=True)
+    return out
+
+
+def write(name: str, cert: dict) -> None:
+    (DOCS / f"{name}.json").write_text(json.dumps(cert, indent=1) + "\n")
+    if "float_trace" in cert:  # an artefact, not a certificate: both traces of a float/exact disagreement
+        return
+    verdict = check(cert)
+    plot_certificate(cert, DOCS / f"{name}.png")
+    print(f"{name}: {verdict}", flush=True)
+
+
+def main(names: list[str], results: Path, jobs: int, run: bool) -> None:
+    DOCS.mkdir(parents=True, exist_ok=True)
+    for name, build in CONSTRUCTED.items():
+        write(name, build().to_dict())
+    for name in names:
+        folder = run_search(name, results, jobs) if run else results / name
+        if not folder.is_dir():
+            raise SystemExit(f"make_finding_certificates: no {folder}: run the search first (scripts/hunt_paper.sh)")
+        for old in [*DOCS.glob(f"{name}--*.json"), *DOCS.glob(f"{name}--*.png")]:
+            old.unlink()  # (a certificate the search no longer keeps is not left behind)
+        for cert_name, path in kept(folder).items():
+            data = json.loads(path.read_text())
+            write(cert_name, data if "float_trace" in data else Certificate.load(path).to_dict())
 
 
 def upgrade() -> None:
-    for path in sorted([*DOCS.glob("*.json"), *DOCS.glob("async/*.json"), *Path("docs/verdicts").glob("*.json")]):
+    for path in sorted([*DOCS.glob("*.json"), *DOCS.glob("async/*.json"), *(ROOT / "docs" / "verdicts").glob("*.json")]):
         data = json.loads(path.read_text())
         if "float_trace" in data:  # an artefact: its certificate is upgraded
             data["certificate"] = Certificate.from_dict(data["certificate"], f"{path}: certificate").to_dict()
@@ -130,19 +223,18 @@ ASYNC_HUNTS = {
 }
 
 
-def async_certificates() -> None:
-    """Every certificate of docs/certificates/async, written again by the command
-    that found it (seconds each: their searches are random ASYNC episodes with a
-    seed), and checked."""
+def async_certificates(target: Path = DOCS / "async") -> None:
+    """Every certificate of docs/certificates/async, written again (into ``target``)
+    by the command that found it (seconds each: their searches are random ASYNC
+    episodes with a seed), and checked."""
     import shutil
     import subprocess
     import tempfile
 
-    target = DOCS / "async"
     for name, (command, found) in ASYNC_HUNTS.items():
         with tempfile.TemporaryDirectory() as tmp:
             subprocess.run([sys.executable, "-m", "gatherlab", *command.split(), "--out", tmp], check=True,
-                           capture_output=True)
+                           capture_output=True, cwd=ROOT)
             shutil.copyfile(Path(tmp) / f"{found}.json", target / f"{name}.json")
         ok, words = certify_file(target / f"{name}.json")
         assert ok, (name, words)
@@ -150,9 +242,21 @@ def async_certificates() -> None:
 
 
 if __name__ == "__main__":
-    if sys.argv[1:] == ["--upgrade"]:
+    import argparse
+
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("searches", nargs="*", metavar="SEARCH", help=f"of: {', '.join(SEARCHES)} (default: all)")
+    ap.add_argument("--jobs", type=int, default=os.cpu_count() or 1)
+    ap.add_argument("--from", dest="results", type=Path, help="the searches' output folders, already written")
+    ap.add_argument("--async", dest="asynchronous", action="store_true", help="docs/certificates/async only")
+    ap.add_argument("--upgrade", action="store_true", help="every certificate read and written again")
+    args = ap.parse_args()
+    unknown = [s for s in args.searches if s not in SEARCHES]
+    if unknown:
+        ap.error(f"no search {unknown[0]!r}: one of {', '.join(SEARCHES)}")
+    if args.upgrade:
         upgrade()
-    elif sys.argv[1:] == ["--async"]:
+    elif args.asynchronous:
         async_certificates()
     else:
-        main(Path(sys.argv[1] if len(sys.argv) > 1 else "hunt-results"))
+        main(args.searches or list(SEARCHES), args.results or Path("hunt-results"), args.jobs, args.results is None)

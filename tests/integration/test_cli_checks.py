@@ -72,7 +72,7 @@ def test_artefacts_have_their_own_command(capsys, tmp_path):
     code, _, err = run(capsys, "certify", str(path))
     assert code == 2 and "check it with `gatherlab artefact" in err
     code, out, _ = run(capsys, "artefact", str(path))
-    assert code == 0 and "float at instant 54" in out
+    assert code == 0 and "float at instant 55" in out
     # a changed claim is not reproduced
     d = json.loads(path.read_text())
     d["differences"]["gathered"]["float"] = "at instant 7"

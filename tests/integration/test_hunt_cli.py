@@ -59,7 +59,7 @@ def test_hunt_paper_script_runs_on_a_fresh_clone(tmp_path):
 
     root = Path(__file__).resolve().parents[2]
     env = {**os.environ, "GATHERLAB": str(Path(sys.executable).parent / "gatherlab"),
-           "OUT": str(tmp_path / "fresh" / "results"), "EPISODES": "2", "VARIANT_EPISODES": "2",
+           "OUT": str(tmp_path / "fresh" / "results"), "EPISODES": "2", "HALF_EPISODES": "2", "VARIANT_EPISODES": "2",
            "SYSTEMATIC_OPTIONS": "--max-states 30", "JOBS": "1"}
     proc = subprocess.run(["bash", str(root / "scripts" / "hunt_paper.sh")], env=env, capture_output=True,
                           text=True, timeout=600)

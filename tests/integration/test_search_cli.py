@@ -1,6 +1,7 @@
 """The search's commands as a user types them: the default hunt finds the n = 3
 loop from any seed, non-rigid and rigid alike; certify --against; hunt --from."""
 import json
+import re
 from pathlib import Path
 
 import pytest
@@ -85,7 +86,9 @@ def test_hunt_from_a_folder_of_certificates(capsys, tmp_path):
     code, out, _ = run(capsys, "hunt", "--algorithm", "dp-halfway", "--n", "3", "--from", str(DOCS), "--systematic",
                        "--box", "1", "--depth", "2", "--jobs", "1", "--out", str(tmp_path / "h"), "--json")
     rep = json.loads(out)
-    assert code == 0 and "the starts of 3 certificate(s) first" in rep["systematic"][0]["words"]
+    # (the n = 3 certificates of docs/, one start per class up to similarity: the right isosceles triangle,
+    # dp-halfway's own loop ...)
+    assert code == 0 and re.search(r"the starts of ([2-9]|\d\d+) certificate\(s\) first", rep["systematic"][0]["words"])
     cert = json.loads((tmp_path / "h" / "non-gathering-n3.json").read_text())
     assert cert["start_shape"].startswith("the start of ")
     code, _, err = run(capsys, "hunt", "--n", "3", "--from", str(tmp_path / "nowhere"), "--episodes", "1")

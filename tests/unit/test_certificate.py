@@ -215,9 +215,10 @@ def test_not_utf8(tmp_path):
 def test_5000_digit_integer_coordinate(tmp_path):
     text = (DOCS / "dp-restless--cas1-n3.json").read_text()
     path = tmp_path / "cert.json"
-    assert '"4"' in text
+    first = json.dumps(json.loads(text)["initial"][0][0])  # (a coordinate of the start, as the file writes it)
+    assert first in text
     for big in ["1" * 5000, '"' + "1" * 5000 + '"', '"1/' + "3" * 5000 + '"']:
-        path.write_text(text.replace('"4"', big, 1))
+        path.write_text(text.replace(first, big, 1))
         with pytest.raises(CertificateFormatError) as e:
             Certificate.load(path)
         msg = one_line(e)

@@ -145,7 +145,7 @@ def test_replay_file_indices_are_ascii_digits(tmp_path):
 
 def test_a_certificate_number_literal_is_not_rounded(tmp_path):
     """A JSON 1e-5000 once became 0.0 and the certificate was 'valid'."""
-    text = (DOCS / "dieudonne-petit--non-gathering-n4.json").read_text()
+    text = (DOCS / "dieudonne-petit--bivalent-n4.json").read_text()
     d = json.loads(text)
     first = json.dumps(d["initial"][0][0])
     (tmp_path / "c.json").write_text(text.replace(first, "1e-5000", 1))
