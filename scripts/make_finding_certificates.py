@@ -187,8 +187,6 @@ def main(names: list[str], results: Path, jobs: int, run: bool) -> None:
         write(name, build().to_dict())
     for name in names:
         folder = run_search(name, results, jobs) if run else results / name
-        if not folder.is_dir():
-            raise SystemExit(f"make_finding_certificates: no {folder}: run the search first (scripts/hunt_paper.sh)")
         for old in [*DOCS.glob(f"{name}--*.json"), *DOCS.glob(f"{name}--*.png")]:
             old.unlink()  # (a certificate the search no longer keeps is not left behind)
         for cert_name, path in kept(folder).items():
@@ -254,9 +252,13 @@ if __name__ == "__main__":
     unknown = [s for s in args.searches if s not in SEARCHES]
     if unknown:
         ap.error(f"no search {unknown[0]!r}: one of {', '.join(SEARCHES)}")
+    names = args.searches or list(SEARCHES)
+    missing = [n for n in names if args.results is not None and not (args.results / n).is_dir()]
+    if missing:
+        ap.error(f"--from {args.results}: no folder {missing[0]!r} in it (scripts/hunt_paper.sh writes them)")
     if args.upgrade:
         upgrade()
     elif args.asynchronous:
         async_certificates()
     else:
-        main(args.searches or list(SEARCHES), args.results or Path("hunt-results"), args.jobs, args.results is None)
+        main(names, args.results or ROOT / "hunt-results", args.jobs, args.results is None)

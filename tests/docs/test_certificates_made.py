@@ -81,7 +81,11 @@ def test_the_async_certificates_are_what_their_hunts_write(tmp_path):
         assert (tmp_path / f"{name}.json").read_text() == (DOCS / "async" / f"{name}.json").read_text(), name
 
 
-def test_an_unknown_search_is_one_line_and_status_2():
-    proc = subprocess.run([sys.executable, str(ROOT / "scripts" / "make_finding_certificates.py"), "no-such"],
-                          capture_output=True, text=True, cwd=ROOT)
-    assert proc.returncode == 2 and "no search 'no-such'" in proc.stderr
+@pytest.mark.parametrize("args, words", [(["no-such"], "no search 'no-such'"),
+                                         (["dp-restless", "--from", "nowhere"], "--from nowhere: no folder 'dp-restless'")])
+def test_bad_arguments_are_one_line_and_status_2(args, words, tmp_path):
+    before = {p: p.stat().st_mtime_ns for p in DOCS.glob("*.json")}
+    proc = subprocess.run([sys.executable, str(ROOT / "scripts" / "make_finding_certificates.py"), *args],
+                          capture_output=True, text=True, cwd=tmp_path)
+    assert proc.returncode == 2 and words in proc.stderr.splitlines()[-1], proc.stderr
+    assert {p: p.stat().st_mtime_ns for p in DOCS.glob("*.json")} == before  # (nothing written)
