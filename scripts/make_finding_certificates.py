@@ -8,11 +8,10 @@ is written again by the command that made it.
 
 With no option, every search of :data:`SEARCHES` (or the ones named) runs again
 (exact, random episodes with a seed: its answer is the same on any machine and
-with any ``--jobs``; minutes each, the paper's algorithm's about half an hour),
-its output kept in ``hunt-results/SEARCH``, and the certificates docs/ keeps of
-it replace the old ones (``SEARCH--FILE.json``: for every claim the certificate
-with the smallest n; for the paper's algorithm every bivalent one and every
-artefact too); each is checked and drawn. The constructed loops are written
+with any ``--jobs``; 12.5 minutes for all of them with ``--jobs 2`` here), its
+output kept in ``hunt-results/SEARCH`` (replaced only when the search ends
+well), and the certificates docs/ keeps of it replace the old ones
+(``SEARCH--FILE.json``, :func:`kept`); each is checked and drawn. The constructed loops are written
 again as well: the right-isosceles loop of the paper's algorithm for n = 3 (as
 the hunt found it), 9 and 15 (three co-located groups of 3 and 5), by replaying
 the round-robin schedule of the groups with full moves through the engine and
@@ -23,12 +22,13 @@ common chirality unrolled over its eight passes under one global frame.
 
 With ``--async``, every certificate of ``docs/certificates/async`` is written
 again by the hunt that found it (:data:`ASYNC_HUNTS`: seconds each). With
-``--upgrade``, every certificate already in ``docs/certificates``,
+``--upgrade``, every certificate of an older format in ``docs/certificates``,
 ``docs/certificates/async`` and ``docs/verdicts`` (and the certificate inside
 each artefact) is read through :class:`Certificate` and written again in the
-current format, unchanged otherwise. ``scripts/make_players.py`` then draws
+current format, unchanged otherwise (a file already current is left alone). ``scripts/make_players.py`` then draws
 their players.
 """
+import argparse
 import json
 import os
 import re
@@ -37,7 +37,7 @@ from fractions import Fraction
 from pathlib import Path
 
 from gatherlab.algorithms import get_algorithm
-from gatherlab.claims.certificate import Certificate
+from gatherlab.claims.certificate import FORMAT_3, Certificate
 from gatherlab.claims.certify import certify_file, check
 from gatherlab.engine.transition import transition
 from gatherlab.geometry.frames import identity_frame
@@ -136,10 +136,10 @@ CONSTRUCTED = {**{f"dieudonne-petit-right-isosceles-n{3 * m}": (lambda m=m: righ
 
 
 def kept(folder: Path) -> dict[str, Path]:
-    """What docs/ keeps of a search's output folder: for every claim the
-    certificate with the smallest n; for the paper's algorithm every bivalent one
-    and every artefact too (the impossibility is shown once, for the paper's
-    algorithm)."""
+    """What docs/ keeps of a search's output folder: every artefact, and for every
+    claim the certificate with the smallest n; of the search ``dieudonne-petit``
+    every bivalent one too (the impossibility is shown once: the other searches'
+    bivalent certificates are left out)."""
     best: dict = {}
     for path in sorted(folder.glob("*.json")):
         if path.name == "index.json":
@@ -160,15 +160,24 @@ def run_search(name: str, results: Path, jobs: int) -> Path:
     import shutil
     import subprocess
 
-    out = results / name
+    out, new = results / name, results / f".{name}.running"
+    results.mkdir(parents=True, exist_ok=True)
+    if new.exists():
+        shutil.rmtree(new)
+    command = ["hunt", *SEARCHES[name].split(), "--jobs", str(jobs), "--budget", "86400", "--json"]
+    proc = subprocess.run([sys.executable, "-m", "gatherlab", *command, "--out", str(new)], capture_output=True,
+                          text=True)
+    if proc.returncode != 0:  # the search's earlier output, if any, is kept as it was
+        shutil.rmtree(new, ignore_errors=True)
+        last = (proc.stderr.strip().splitlines() or ["(no message)"])[-1]
+        print(f"make_finding_certificates: gatherlab {' '.join(command)} failed (status {proc.returncode}): {last}",
+              file=sys.stderr)
+        sys.exit(1)
     if out.exists():
         shutil.rmtree(out)
-    results.mkdir(parents=True, exist_ok=True)
-    command = ["hunt", *SEARCHES[name].split(), "--jobs", str(jobs), "--budget", "86400", "--out", str(out),
-               "--json"]
-    with open(results / f"{name}.json", "w") as report:
-        subprocess.run([sys.executable, "-m", "gatherlab", *command], check=True, stdout=report)
-    print(f"gatherlab {' '.join(command)}", flush=True)
+    new.rename(out)
+    (results / f"{name}.json").write_text(proc.stdout.replace(str(new), str(out)))
+    print(f"gatherlab {' '.join(command)} --out {out}", flush=True)
     return out
 
 
@@ -195,13 +204,17 @@ def main(names: list[str], results: Path, jobs: int, run: bool) -> None:
 
 
 def upgrade() -> None:
+    """Every certificate of an older format, read and written in the current one
+    (a file already current is left as its command wrote it)."""
     for path in sorted([*DOCS.glob("*.json"), *DOCS.glob("async/*.json"), *(ROOT / "docs" / "verdicts").glob("*.json")]):
         data = json.loads(path.read_text())
+        if data.get("format", data.get("certificate", {}).get("format")) == FORMAT_3:
+            continue
         if "float_trace" in data:  # an artefact: its certificate is upgraded
             data["certificate"] = Certificate.from_dict(data["certificate"], f"{path}: certificate").to_dict()
         else:
             data = Certificate.load(path).to_dict()
-        path.write_text(json.dumps(data, indent=1, ensure_ascii=False) + "\n")
+        path.write_text(json.dumps(data, indent=1) + "\n")  # (as the hunts and compare write them)
         print(f"{path}: {data.get('format', data.get('certificate', {}).get('format'))}")
 
 
@@ -239,23 +252,35 @@ def async_certificates(target: Path = DOCS / "async") -> None:
         print(f"{name}: gatherlab {command}: {words}")
 
 
-if __name__ == "__main__":
-    import argparse
+class _Parser(argparse.ArgumentParser):
+    def error(self, message):  # one line, status 2 (argparse prints its usage block first)
+        refuse(message)
 
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+
+def refuse(message: str) -> None:
+    print(f"make_finding_certificates: {message}", file=sys.stderr)
+    sys.exit(2)
+
+
+if __name__ == "__main__":
+    ap = _Parser(description=__doc__.splitlines()[0])
     ap.add_argument("searches", nargs="*", metavar="SEARCH", help=f"of: {', '.join(SEARCHES)} (default: all)")
     ap.add_argument("--jobs", type=int, default=os.cpu_count() or 1)
     ap.add_argument("--from", dest="results", type=Path, help="the searches' output folders, already written")
     ap.add_argument("--async", dest="asynchronous", action="store_true", help="docs/certificates/async only")
     ap.add_argument("--upgrade", action="store_true", help="every certificate read and written again")
     args = ap.parse_args()
+    if (args.upgrade or args.asynchronous) and (args.searches or args.results is not None):
+        refuse(f"{'--upgrade' if args.upgrade else '--async'} takes no SEARCH and no --from")
     unknown = [s for s in args.searches if s not in SEARCHES]
     if unknown:
-        ap.error(f"no search {unknown[0]!r}: one of {', '.join(SEARCHES)}")
+        refuse(f"no search {unknown[0]!r}: one of {', '.join(SEARCHES)}")
+    if not 1 <= args.jobs <= 256:
+        refuse(f"--jobs is 1 to 256, got {args.jobs}")
     names = args.searches or list(SEARCHES)
     missing = [n for n in names if args.results is not None and not (args.results / n).is_dir()]
     if missing:
-        ap.error(f"--from {args.results}: no folder {missing[0]!r} in it (scripts/hunt_paper.sh writes them)")
+        refuse(f"--from {args.results}: no folder {missing[0]!r} in it (scripts/hunt_paper.sh writes them)")
     if args.upgrade:
         upgrade()
     elif args.asynchronous:

@@ -570,7 +570,7 @@ def _sweep(spec, out, store, executor, jobs, address, quiet, stream, on_chunk, c
         if ex is not None:
             if executor == "dask":
                 ex.close()
-            else:  # interrupted: the runs in flight are given up at once (their rows were not taken)
+            else:  # (interrupted, the runs in flight are given up at once: their rows were not taken)
                 stop_pool(ex, stopped)
     wall = time.monotonic() - t0
     if not quiet and progress.bar is None and todo:

@@ -58,7 +58,14 @@ def test_the_paper_script_runs_the_searches_of_the_certificates():
             options[name.replace("$R", "dieudonne-petit-repaired")] = " ".join(
                 w.replace("$R", "dieudonne-petit-repaired") for w in words)
     for name, command in made.SEARCHES.items():
-        assert sorted(options[name].split()) == sorted(command.split()), name
+        assert _pairs(options[name]) == _pairs(command), name
+
+
+def _pairs(command: str) -> dict:
+    """A command's options and their values (every option here takes one)."""
+    words = command.split()
+    assert len(words) % 2 == 0 and all(w.startswith("--") for w in words[::2]), command
+    return dict(zip(words[::2], words[1::2]))
 
 
 @pytest.mark.slow
@@ -81,11 +88,17 @@ def test_the_async_certificates_are_what_their_hunts_write(tmp_path):
         assert (tmp_path / f"{name}.json").read_text() == (DOCS / "async" / f"{name}.json").read_text(), name
 
 
-@pytest.mark.parametrize("args, words", [(["no-such"], "no search 'no-such'"),
-                                         (["dp-restless", "--from", "nowhere"], "--from nowhere: no folder 'dp-restless'")])
+@pytest.mark.parametrize("args, words", [
+    (["no-such"], "no search 'no-such'"),
+    (["dp-restless", "--from", "nowhere"], "--from nowhere: no folder 'dp-restless'"),
+    (["--jobs", "0"], "--jobs is 1 to 256, got 0"),
+    (["--jobs", "x"], "argument --jobs: invalid int value: 'x'"),
+    (["--async", "dp-restless"], "--async takes no SEARCH and no --from"),
+])
 def test_bad_arguments_are_one_line_and_status_2(args, words, tmp_path):
     before = {p: p.stat().st_mtime_ns for p in DOCS.glob("*.json")}
     proc = subprocess.run([sys.executable, str(ROOT / "scripts" / "make_finding_certificates.py"), *args],
                           capture_output=True, text=True, cwd=tmp_path)
-    assert proc.returncode == 2 and words in proc.stderr.splitlines()[-1], proc.stderr
+    assert proc.returncode == 2 and len(proc.stderr.splitlines()) == 1, proc.stderr
+    assert proc.stderr.startswith(f"make_finding_certificates: {words}"), proc.stderr
     assert {p: p.stat().st_mtime_ns for p in DOCS.glob("*.json")} == before  # (nothing written)

@@ -1,12 +1,13 @@
 """The search's commands as a user types them: the default hunt finds the n = 3
 loop from any seed, non-rigid and rigid alike; certify --against; hunt --from."""
 import json
-import re
 from pathlib import Path
 
 import pytest
 
 from gatherlab.cli import main
+from gatherlab.search.hunt import certificate_starts
+from gatherlab.search.systematic import identity_key
 
 DOCS = Path(__file__).resolve().parents[2] / "docs" / "certificates"
 
@@ -86,9 +87,9 @@ def test_hunt_from_a_folder_of_certificates(capsys, tmp_path):
     code, out, _ = run(capsys, "hunt", "--algorithm", "dp-halfway", "--n", "3", "--from", str(DOCS), "--systematic",
                        "--box", "1", "--depth", "2", "--jobs", "1", "--out", str(tmp_path / "h"), "--json")
     rep = json.loads(out)
-    # (the n = 3 certificates of docs/, one start per class up to similarity: the right isosceles triangle,
-    # dp-halfway's own loop ...)
-    assert code == 0 and re.search(r"the starts of ([2-9]|\d\d+) certificate\(s\) first", rep["systematic"][0]["words"])
+    # (the n = 3 certificates of docs/, one start per class up to similarity)
+    classes = {identity_key(pos, None, "similarity") for _, pos in certificate_starts(DOCS)[3] if len(set(pos)) > 1}
+    assert code == 0 and f"the starts of {len(classes)} certificate(s) first" in rep["systematic"][0]["words"]
     cert = json.loads((tmp_path / "h" / "non-gathering-n3.json").read_text())
     assert cert["start_shape"].startswith("the start of ")
     code, _, err = run(capsys, "hunt", "--n", "3", "--from", str(tmp_path / "nowhere"), "--episodes", "1")
