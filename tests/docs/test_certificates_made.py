@@ -70,8 +70,10 @@ def _pairs(command: str) -> dict:
 
 @pytest.mark.slow
 def test_a_search_writes_again_the_certificates_docs_keeps_of_it(tmp_path):
-    """The quickest of the searches, run again by its command: docs/ keeps what it writes."""
-    name = "dp-restless"
+    """The quickest of the searches (32 s with 2 jobs here; its certificates include
+    a loop, a broken claim and an artefact), run again by its command: docs/ keeps
+    what it writes."""
+    name = "dp-careless-maxp1"
     out = made.run_search(name, tmp_path, jobs=2)
     kept = made.kept(out)
     assert sorted(kept) == sorted(p.stem for p in DOCS.glob(f"{name}--*.json"))
