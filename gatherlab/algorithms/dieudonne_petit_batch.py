@@ -65,7 +65,8 @@ def _pairs(n: int) -> tuple[np.ndarray, np.ndarray]:
     return i.astype(np.intp), j.astype(np.intp)
 
 
-def _band(x: np.ndarray, eps: np.ndarray) -> np.ndarray:
+def in_band(x: np.ndarray, eps: np.ndarray) -> np.ndarray:
+    """Where ``x`` lies within a factor :data:`BAND` of its bound ``eps`` (an unsure comparison)."""
     return (x > eps / BAND) & (x < eps * BAND)
 
 
@@ -297,7 +298,7 @@ def decide(P: np.ndarray, rel_tol: float):
                         np.where((code == AT_CENTRE)[:, None], on & ismax[many], inside))
         dest[many] = np.where(move[..., None], c[:, None, :], Pl)
         case[many] = code
-        unsure[many] |= uns | _band(gap, e).any(axis=1) | _band(dc, e).any(axis=1)
+        unsure[many] |= uns | in_band(gap, e).any(axis=1) | in_band(dc, e).any(axis=1)
     return dest, case, unsure, eps
 
 

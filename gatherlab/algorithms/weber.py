@@ -56,7 +56,7 @@ from ..errors import GatherlabError
 from ..geometry.hull import on_one_line
 from ..geometry.kernel import FloatKernel
 from .base import Decision, register
-from .dieudonne_petit_batch import BAND, _band
+from .dieudonne_petit_batch import BAND, in_band
 from .gather_line import along
 from .global_paths import GlobalPath
 
@@ -334,7 +334,7 @@ class WeberBatch:
         ab = np.hypot(u[:, 0], u[:, 1])
         v = np.abs(u[:, None, 0] * d[..., 1] - u[:, None, 1] * d[..., 0])
         line = (ab <= eps) | (v <= e * ab[:, None]).all(axis=1)
-        unsure = (ab > eps) & _band(v, e * ab[:, None]).any(axis=1)
+        unsure = (ab > eps) & in_band(v, e * ab[:, None]).any(axis=1)
         if m <= 2:
             line[:] = True
             unsure[:] = False
@@ -360,7 +360,7 @@ class WeberBatch:
         dt = np.hypot(pts[..., 0] - target[:, None, 0], pts[..., 1] - target[:, None, 1])
         moved = (case == LINE_EVEN) | (case == WEISZFELD)
         near = dt <= e
-        unsure |= moved & (_band(dt, e).any(axis=1) | ((dt <= e * BAND).sum(axis=1) > 1))
+        unsure |= moved & (in_band(dt, e).any(axis=1) | ((dt <= e * BAND).sum(axis=1) > 1))
         snap = moved & near.any(axis=1)
         j = dt.argmin(axis=1)
         target = np.where(snap[:, None], pts[rows, j], target)
@@ -404,7 +404,7 @@ class WeberBatch:
         best = margin.argmin(axis=1)
         ri = np.arange(len(rest))
         optimal = margin[ri, best] <= tol
-        unsure[rest] = _band(margin, tol).any(axis=1) | ((margin <= tol * BAND).sum(axis=1) > 1)
+        unsure[rest] = in_band(margin, tol).any(axis=1) | ((margin <= tol * BAND).sum(axis=1) > 1)
         target[rest[optimal]] = P[ri, best][optimal]
         case[rest[optimal]] = TOWER
         wz = np.flatnonzero(~optimal)

@@ -49,7 +49,7 @@ from .backends import fast_unavailable
 from .loop import (ClosureWindow, CycleDetector, EpochClock, FairnessCheck, Observer, Trajectory, check_record,
                    float_verdict)
 from .outcome import Outcome, RunResult
-from .transition import RobotStep, Step, _Snap, decide
+from .transition import RobotStep, Step, Snap, decide
 
 Point = tuple
 
@@ -146,7 +146,7 @@ def _snap(state: AsyncState, kernel, point):
     multiplicities form as in the model; the SSYNC engine snaps alike)."""
     if kernel.exact:
         return point
-    sn = _Snap(kernel.scaled(state.config.points), state.config.points)
+    sn = Snap(kernel.scaled(state.config.points), state.config.points)
     for p in state.robots:
         if p.moving:
             sn.add(p.target)

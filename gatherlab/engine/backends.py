@@ -25,7 +25,7 @@ from ..errors import GatherlabError, suggest
 from ..geometry.arrays import occupied
 from ..geometry.kernel import FloatKernel
 from ..model.configuration import Configuration
-from .transition import Step, _Snap, apply_moves, decide_step
+from .transition import Step, Snap, apply_moves, decide_step
 
 #: auto, fast and faithful; ``events``: the event core itself (an SSYNC run as its
 #: instants played as events, every robot in its own frame), the reference the
@@ -283,7 +283,7 @@ class VectorBackend:
         """:meth:`_snap_stops` for many robots, without a (stops × points) table."""
         pairs = cls._within(stop[which], points, eps)
         if pairs is None:  # the faithful engine's spatial hash, stop after stop
-            snap = _Snap(FloatKernel(0.0, eps), [tuple(p) for p in points.tolist()])
+            snap = Snap(FloatKernel(0.0, eps), [tuple(p) for p in points.tolist()])
             for r in which.tolist():
                 stop[r] = snap.snap(tuple(stop[r].tolist()))
             return
@@ -296,7 +296,7 @@ class VectorBackend:
         if len(rest) > 1:
             near = cls._within(stop[rest], stop[rest], eps)
             if near is None or (near[0] != near[1]).any():  # stops near each other: one after the other
-                snap = _Snap(FloatKernel(0.0, eps), [])
+                snap = Snap(FloatKernel(0.0, eps), [])
                 for r in rest.tolist():
                     stop[r] = snap.snap(tuple(stop[r].tolist()))
 

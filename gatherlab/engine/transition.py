@@ -59,7 +59,7 @@ def decide(config: Configuration, robot: int, frame, algorithm, kernel, detectio
     return decision, destination
 
 
-class _Snap:
+class Snap:
     """Float mode: points within eps become the very same coordinates.
 
     The model's multiplicities need robots that meet to share coordinates; float
@@ -113,7 +113,7 @@ def decide_step(config: Configuration, active, *, frames: Mapping[int, object], 
     In float mode destinations within eps of an occupied point or of each other
     are given the very same coordinates.
     """
-    snap = _Snap(kernel.scaled(config.points), config.points) if not kernel.exact else None
+    snap = Snap(kernel.scaled(config.points), config.points) if not kernel.exact else None
     decided = []
     for r in sorted(active):
         decision, d = decide(config, r, frames[r], algorithm, kernel, detection)
@@ -129,7 +129,7 @@ def apply_moves(config: Configuration, decided, *, kernel, stop: Callable[[int, 
     snap = None
     if not kernel.exact:
         # Stops are snapped against the destinations and the robots that stay.
-        snap = _Snap(kernel.scaled(config.points), [d for _, _, d in decided] + [
+        snap = Snap(kernel.scaled(config.points), [d for _, _, d in decided] + [
             config.positions[i] for i in range(config.n) if i not in active])
     positions = list(config.positions)
     out = []
