@@ -143,9 +143,10 @@ def test_a_long_decision_is_reported_while_it_is_waited_for(here):
 def test_a_run_past_its_time_limit_is_a_timeout(here):
     refused(cli("run", "--n", "3", "--algorithm", "plug.py:Sleepy", "--time-limit", "1", cwd=here),
             "timeout: algorithm plug.py:Sleepy: the run took more than 1 s", "--time-limit")
-    # and a built-in algorithm's long run too (exact arithmetic, 2,001 robots: far longer than a second)
-    refused(cli("run", "--n", "2001", "--arithmetic", "exact", "--time-limit", "1", cwd=here),
-            "timeout: the run of n = 2001 robots: the run took more than 1 s")
+    # and a built-in algorithm's long run too (exact arithmetic, 20,001 robots: some 15 s here, where the
+    # 2,001 robots this test once ran took 0.9 s on an idle machine, under the limit)
+    refused(cli("run", "--n", "20001", "--arithmetic", "exact", "--time-limit", "1", cwd=here),
+            "timeout: the run of n = 20001 robots: the run took more than 1 s")
 
 
 @pytest.mark.parametrize("bad", ["0", "-1", "nan", "inf", "1e9"])
