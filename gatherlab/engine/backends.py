@@ -227,6 +227,9 @@ class VectorBackend:
 
     #: candidate pairs (stops × points) compared at once; beyond, the faithful engine's spatial hash
     SNAP_PAIRS = 1 << 16
+    #: from this many pairs on, a table is built only when a screen on sorted abscissae finds a stop near
+    #: something: a table of 100 × 200 pairs cost 0.25 ms an instant, five times the rest of the move
+    SNAP_SCREEN = 1 << 10
 
     @classmethod
     def _snap_stops(cls, P, active, dest, stop, partial, eps) -> None:
@@ -237,7 +240,10 @@ class VectorBackend:
         idle[active] = False
         points = np.concatenate([dest, P[idle]])
         which = np.flatnonzero(partial)
-        if len(which) * len(points) > cls.SNAP_PAIRS:
+        pairs = len(which) * len(points)
+        if pairs >= cls.SNAP_SCREEN and cls._apart(stop[which], points, eps):
+            return
+        if pairs > cls.SNAP_PAIRS:
             cls._snap_many(points, stop, which, eps)
             return
         e2 = eps * eps
@@ -259,6 +265,17 @@ class VectorBackend:
             if len(j):
                 stop[which[i]] = stop[which[j[0]]]
                 near[:, m + i] = False
+
+    @staticmethod
+    def _apart(S: np.ndarray, Q: np.ndarray, eps: float) -> bool:
+        """True only if no stop of S is within eps of a point of Q or of another
+        stop: their abscissae differ by more than 2·eps (a margin over the
+        squares' rounding). False says only that the table must look."""
+        xs = np.sort(Q[:, 0])
+        sx = S[:, 0]
+        if (np.searchsorted(xs, sx - 2 * eps, "left") != np.searchsorted(xs, sx + 2 * eps, "right")).any():
+            return False
+        return len(sx) < 2 or bool(np.diff(np.sort(sx)).min() > 2 * eps)
 
     @staticmethod
     def _within(S: np.ndarray, Q: np.ndarray, eps: float):

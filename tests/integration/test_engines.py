@@ -176,13 +176,17 @@ def test_a_stop_near_another_robot_is_snapped_as_the_faithful_engine_snaps_it(pa
         same(gatherlab.simulate(engine="faithful", **kw), gatherlab.simulate(engine="fast", **kw), 1e-9)
 
 
-def test_the_snap_of_many_stops_is_the_snap_of_few(monkeypatch):
+@pytest.mark.parametrize("screen", ["always", "never"])
+def test_the_snap_of_many_stops_is_the_snap_of_few(screen, monkeypatch):
     """The fast engine's two ways of snapping stops (a table of stops × points for
     few robots; points sorted by x, or the faithful engine's spatial hash, for
     many) give the same stops, on lattices where stops fall within eps of
-    destinations, of robots that stay and of each other."""
+    destinations, of robots that stay and of each other; with the screen that
+    skips the table when no stop is near anything, and without it."""
     from gatherlab.engine.backends import VectorBackend
 
+    monkeypatch.setattr(VectorBackend, "SNAP_SCREEN", 0 if screen == "always" else 1 << 62)
+    table = VectorBackend.SNAP_PAIRS
     rng = np.random.default_rng(0)
     snapped = 0
     for _ in range(300):
@@ -199,7 +203,7 @@ def test_the_snap_of_many_stops_is_the_snap_of_few(monkeypatch):
         monkeypatch.setattr(VectorBackend, "SNAP_PAIRS", 0)
         many = stop.copy()
         VectorBackend._snap_stops(P, active, dest, many, lam != 1, 1e-9)
-        monkeypatch.undo()
+        monkeypatch.setattr(VectorBackend, "SNAP_PAIRS", table)
         assert np.array_equal(few, many)
         snapped += int((few != stop).any())
     assert snapped > 50
