@@ -36,7 +36,8 @@ class GlobalPath:
 
     Subclasses give ``requires`` (the detection their float path reads) and
     ``plan_exact(points, counts, kernel)`` / ``plan_float(pts, cnt, P, eps,
-    rel_tol)``; a plan is ``(case, destination per point, action per point)``.
+    rel_tol)``; a plan is ``(case, destination per point, action per point)``;
+    a float plan's destinations may be one point ``(2,)``, every point's.
     """
 
     requires = "none"
@@ -75,12 +76,17 @@ class GlobalPath:
         case, D = self.plan_float(pts, cnt, P, eps, rel_tol)[:2]
         if len(pts) == 1:
             return None, case, False, eps
-        return D[inv[active]].copy(), case, False, eps
+        if D.ndim == 1:  # one target for every robot
+            dest = np.empty((len(active), 2))
+            dest[:] = D
+            return dest, case, False, eps
+        return D[inv[active]], case, False, eps
 
     @staticmethod
     def snapped(pts: np.ndarray, c: np.ndarray, eps: float) -> np.ndarray:
         """``c``, or the occupied point within eps of it."""
-        d = np.hypot(pts[:, 0] - c[0], pts[:, 1] - c[1])
+        g = pts - c
+        d = np.hypot(g[:, 0], g[:, 1])
         j = int(np.argmin(d))
         return pts[j].copy() if d[j] <= eps else np.asarray(c, dtype=np.float64)
 
@@ -117,8 +123,9 @@ class CentreOfGravityPath(GlobalPath):
     def plan_float(self, pts, cnt, P, eps, rel_tol):
         if len(pts) == 1:
             return self.case, pts
-        c = P.mean(axis=0) if self.weighted else pts.mean(axis=0)
-        return self.case, np.broadcast_to(self.snapped(pts, c, eps), pts.shape)
+        on = P if self.weighted else pts
+        c = on.sum(axis=0) / len(on)  # (np.mean's own sum and division)
+        return self.case, self.snapped(pts, c, eps)
 
 
 class SecCentrePath(GlobalPath):
@@ -134,7 +141,7 @@ class SecCentrePath(GlobalPath):
         if len(pts) == 1:
             return "sec-centre", pts
         c = self.sec(pts, eps, rel_tol)[0]
-        return "sec-centre", np.broadcast_to(self.snapped(pts, c, eps), pts.shape)
+        return "sec-centre", self.snapped(pts, c, eps)
 
 
 class GatherR2Path(GlobalPath):
@@ -158,7 +165,7 @@ class GatherR2Path(GlobalPath):
     def plan_float(self, pts, cnt, P, eps, rel_tol):
         top = np.flatnonzero(cnt == cnt.max())
         if len(top) == 1:
-            return "majority", np.broadcast_to(pts[top[0]], pts.shape)
+            return "majority", pts[top[0]]
         c, on, _, k = self.sec(pts, eps, rel_tol)
         idx = np.flatnonzero(on)
         if len(idx) == 3:

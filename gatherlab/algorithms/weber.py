@@ -177,7 +177,7 @@ class WeberPath(GlobalPath):
             c = self.snapped(pts, np.array(target, dtype=np.float64), eps)
         else:  # Weiszfeld's point, which weber_target already took to an occupied point within eps
             c = np.array(target, dtype=np.float64)
-        return case, np.broadcast_to(c, pts.shape)
+        return case, c
 
 
 # -- the batched path ------------------------------------------------------------------------------------------

@@ -236,9 +236,12 @@ class VectorBackend:
         """The faithful engine's snap of the stops (``apply_moves``), in place: a
         stop short of its destination within eps of a destination, of a robot that
         stays or of an earlier such stop (in robot order) is that point."""
-        idle = np.ones(len(P), dtype=bool)
-        idle[active] = False
-        points = np.concatenate([dest, P[idle]])
+        if len(active) == len(P):  # no robot stays
+            points = dest
+        else:
+            idle = np.ones(len(P), dtype=bool)
+            idle[active] = False
+            points = np.concatenate([dest, P[idle]])
         which = np.flatnonzero(partial)
         pairs = len(which) * len(points)
         if pairs >= cls.SNAP_SCREEN and cls._apart(stop[which], points, eps):
@@ -271,9 +274,10 @@ class VectorBackend:
         """True only if no stop of S is within eps of a point of Q or of another
         stop: their abscissae differ by more than 2·eps (a margin over the
         squares' rounding). False says only that the table must look."""
-        xs = np.sort(Q[:, 0])
         sx = S[:, 0]
-        if (np.searchsorted(xs, sx - 2 * eps, "left") != np.searchsorted(xs, sx + 2 * eps, "right")).any():
+        # the points in each stop's window [x - 2·eps, x + 2·eps): none (a point within eps is well inside)
+        lo, hi = np.searchsorted(np.sort(Q[:, 0]), np.add.outer((-2 * eps, 2 * eps), sx))
+        if (lo != hi).any():
             return False
         return len(sx) < 2 or bool(np.diff(np.sort(sx)).min() > 2 * eps)
 

@@ -104,7 +104,9 @@ def build(spec: RunSpec, *, record: bool = False,
                                      needs_steps=any(o.needs_steps for o in observers))
     start = None
     if spec.config is not None:
-        start = to_configuration(spec.config, kernel)
+        floats = spec._floats
+        start = Configuration(floats) if floats is not None and not kernel.exact else to_configuration(spec.config,
+                                                                                                         kernel)
     else:
         init = spec.value("init")
         if engine == "fast" and not kernel.exact and spec.multiplicities is None and not record and not events:

@@ -207,6 +207,9 @@ class RunSpec:
     _alg: Any = field(default=None, repr=False, compare=False)
     _replay_source: str = field(default="<list>", repr=False, compare=False)
     _applicable: frozenset | None = field(default=None, repr=False, compare=False, init=False)
+    #: the config's coordinates as the floats they were given as (None: not all were floats): the nearest
+    #: float of each exact text, without reading the texts again
+    _floats: tuple | None = field(default=None, repr=False, compare=False, init=False)
 
     # -- validation ---------------------------------------------------------
     def __post_init__(self):
@@ -400,11 +403,12 @@ class RunSpec:
                     raise GatherlabError(f"{name} does not apply with a config: give one start")
             if isinstance(self.config, (str, bytes, dict)) or not hasattr(self.config, "__iter__"):
                 raise GatherlabError(f"config must be a list of (x, y) points, got {type(self.config).__name__}")
-            config = _configuration(self.config)
+            config, floats = _configuration(self.config)
             check_robots(len(config), "the config has n")
             if self.n is not None and self.n != len(config):
                 raise GatherlabError(f"the config holds {len(config)} robots, but n = {self.n}")
             set_("config", config)
+            set_("_floats", floats)
             return
         _whole("n", self.n, 1)
         check_robots(self.value("n"))
@@ -486,11 +490,14 @@ class RunSpec:
 
     def resolved(self) -> "RunSpec":
         """The same spec with a seed (drawn if none was given)."""
-        return self if self.seed is not None else dataclasses.replace(self, seed=draw_seed())
+        return self if self.seed is not None else self.evolve(seed=draw_seed())
 
     def evolve(self, **changes) -> "RunSpec":
         """A changed copy, validated again (``attrs.evolve``)."""
-        return dataclasses.replace(self, **changes)
+        new = dataclasses.replace(self, **changes)
+        if new.config == self.config and new._floats is None:  # (the same start: its floats as given)
+            object.__setattr__(new, "_floats", self._floats)
+        return new
 
     def __eq__(self, other) -> bool:
         """Two specs are equal when they run the same (defaults made explicit)."""
@@ -514,6 +521,9 @@ class RunSpec:
             if f.name == "timing" and v == "ssync" or f.name in ("async_model", "reads", "fault_model") and \
                     v == DEFAULTS[f.name]:
                 continue  # the default model: specs written before read the same
+            if f.name == "config":  # (pairs of exact texts already: JSON as they are)
+                out[f.name] = [list(x) for x in v]
+                continue
             if isinstance(v, tuple):
                 v = [list(x) if isinstance(x, tuple) else x for x in v]
             out[f.name] = _json_numbers(v)
@@ -591,25 +601,39 @@ def _whole(name: str, v, low: int) -> None:
         raise GatherlabError(f"{name} must be a whole number >= {low}, got {v!r}")
 
 
+def _float_text(v: float) -> str:
+    """A finite float's exact text, as :func:`parse_number` then :func:`exact_str` give it."""
+    num, den = v.as_integer_ratio()
+    return str(num) if den == 1 else f"{num}/{den}"
+
+
 def _exact_text(v, i: int) -> str:
     """A coordinate of robot ``i`` as the exact text of its value (:func:`parse_number`, then :func:`exact_str`)."""
-    if isinstance(v, float) and math.isfinite(v):  # the common case (numpy's too), as parse_number and exact_str give it
-        num, den = v.as_integer_ratio()
-        return str(num) if den == 1 else f"{num}/{den}"
+    if isinstance(v, float) and math.isfinite(v):  # the common case (numpy's too)
+        return _float_text(v)
     return exact_str(parse_number(v, where=f"robot {i}"))
 
 
-def _configuration(points) -> tuple[tuple[str, str], ...]:
+def _configuration(points) -> tuple[tuple[tuple[str, str], ...], tuple | None]:
+    """(each robot's coordinates as exact texts, the same as floats when every one was a finite float, else None)."""
     out = []
+    floats: list | None = []
+    finite = math.isfinite
     for i, p in enumerate(points):
         try:
             x, y = p
         except (TypeError, ValueError):
             raise GatherlabError(f"robot {i} must be a pair (x, y), got {p!r}") from None
+        if isinstance(x, float) and isinstance(y, float) and finite(x) and finite(y):  # (the common case, inline)
+            out.append((_float_text(x), _float_text(y)))
+            if floats is not None:
+                floats.append((float(x) + 0.0, float(y) + 0.0))  # (-0.0 is 0, as its text "0" reads)
+            continue
         out.append((_exact_text(x, i), _exact_text(y, i)))
+        floats = None
     if not out:
         raise GatherlabError("the configuration has no robot")
-    return tuple(out)
+    return tuple(out), None if floats is None else tuple(floats)
 
 
 def _activation_sets(replay) -> tuple[tuple[int, ...], ...]:

@@ -1,6 +1,8 @@
 """Geometry on numpy arrays of float positions, for the vectorized paths."""
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 
@@ -20,13 +22,15 @@ def occupied(P: np.ndarray):
     inv = np.empty(n, dtype=np.int64)
     inv[order] = gid
     starts = new.nonzero()[0]
-    ends = np.append(starts, n)
-    return S[starts], inv, ends[1:] - ends[:-1]
+    counts = np.empty(len(starts), dtype=np.int64)
+    np.subtract(starts[1:], starts[:-1], out=counts[:-1])
+    counts[-1] = n - starts[-1]
+    return S[starts], inv, counts
 
 
 def extent(pts: np.ndarray) -> float:
     """The largest distance from the centroid (the float kernel's scale)."""
     if len(pts) < 2:
         return 0.0
-    c = pts.mean(axis=0)
-    return float(np.sqrt(((pts - c) ** 2).sum(axis=1)).max())
+    g = pts - pts.sum(axis=0) / len(pts)  # (np.mean's own sum and division)
+    return math.sqrt((g[:, 0] * g[:, 0] + g[:, 1] * g[:, 1]).max())  # (the root of the largest square: the same)

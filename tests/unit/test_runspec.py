@@ -8,6 +8,7 @@ from hypothesis import strategies as st
 import gatherlab
 from gatherlab import GatherlabError, RunSpec
 from gatherlab.cli import main
+from gatherlab.experiments.run import run
 from gatherlab.experiments.runspec import DEFAULTS
 
 NOT_APPLICABLE = [
@@ -219,3 +220,26 @@ def test_the_flags_of_run_decide_and_hunt_are_built_from_runspec_metadata(monkey
     # the help lists the registries it names
     assert all(g in meta["init"].help for g in ("disk", "clusters", "grid"))
     assert "round-robin" in meta["scheduler"].help and "lc-strict" in meta["async_model"].help
+
+
+def test_a_start_given_as_floats_runs_as_the_same_start_given_as_its_exact_texts():
+    """A config of floats keeps them (the build reads no text back); the run is the
+    one of the same points written as exact texts, -0.0 included (its text is "0"),
+    and a changed copy keeps floats only for its own start."""
+    import numpy as np
+
+    P = np.random.default_rng(3).uniform(-5, 5, size=(23, 2))
+    P[0, 0] = -0.0
+    floats = [tuple(p) for p in P]
+    spec = RunSpec(config=floats, algorithm="weighted-centre-of-gravity", scheduler="random",
+                   movement="random", sigma="1/8", seed=4, max_instants=300)
+    texts = RunSpec.from_dict(json.loads(json.dumps(spec.to_dict())))
+    assert spec._floats is not None and texts._floats is None and spec.config == texts.config
+    assert str(spec._floats[0][0]) == "0.0"
+    a, b = run(spec), run(texts)
+    assert (a.outcome, a.instants, a.final, a.distance, a.spec) == (b.outcome, b.instants, b.final, b.distance, b.spec)
+    assert a.instants > 1
+    assert spec.evolve(seed=5)._floats == spec._floats
+    moved = spec.evolve(config=[(1.0, 2.0), (3.0, 4.5)])
+    assert moved._floats == ((1.0, 2.0), (3.0, 4.5)) and moved.robots == 2
+    assert spec.evolve(config=[(1, 2), (3.0, 4.5)])._floats is None
