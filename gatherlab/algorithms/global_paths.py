@@ -80,7 +80,7 @@ class GlobalPath:
             dest = np.empty((len(active), 2))
             dest[:] = D
             return dest, case, False, eps
-        return D[inv[active]], case, False, eps
+        return D.take(inv.take(active), axis=0), case, False, eps
 
     @staticmethod
     def snapped(pts: np.ndarray, c: np.ndarray, eps: float) -> np.ndarray:

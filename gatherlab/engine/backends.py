@@ -208,7 +208,8 @@ class VectorBackend:
         return new, InstantReport(active, moved, distance, case, tie, destinations=dest)
 
     def move(self, P, t, active, dest, eps):
-        q = P[active]
+        every = len(active) == len(P)  # (the active set is sorted: every robot, in order)
+        q = P if every else P.take(active, axis=0)
         delta = dest - q
         dist = np.hypot(delta[:, 0], delta[:, 1])
         if self.whole:
@@ -220,8 +221,11 @@ class VectorBackend:
         stop = np.where(whole[:, None], dest, q + lam[:, None] * delta)
         if eps > 0 and not whole.all():
             self._snap_stops(P, active, dest, stop, ~whole, eps)
-        new = P.copy()
-        new[active] = stop
+        if every:
+            new = stop
+        else:
+            new = P.copy()
+            new[active] = stop
         way = stop - q
         return new, float(np.hypot(way[:, 0], way[:, 1]).sum()), bool((dist > 0).any())
 

@@ -13,7 +13,7 @@ def occupied(P: np.ndarray):
     work as ``np.unique(P, axis=0, return_inverse=True, return_counts=True)``."""
     n = len(P)
     order = np.lexsort((P[:, 1], P[:, 0]))
-    S = P[order]
+    S = P.take(order, axis=0)  # (take: a fifth of fancy indexing's time on small arrays)
     new = np.empty(n, dtype=bool)
     new[0] = True
     np.not_equal(S[1:, 0], S[:-1, 0], out=new[1:])
@@ -25,7 +25,7 @@ def occupied(P: np.ndarray):
     counts = np.empty(len(starts), dtype=np.int64)
     np.subtract(starts[1:], starts[:-1], out=counts[:-1])
     counts[-1] = n - starts[-1]
-    return S[starts], inv, counts
+    return S.take(starts, axis=0), inv, counts
 
 
 def extent(pts: np.ndarray) -> float:
