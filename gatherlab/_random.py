@@ -50,10 +50,10 @@ def _mix(x):
 def draws(key: int, t: int, robots, slot: int) -> np.ndarray:
     """Uniform 64-bit words, one per robot (``robots`` an int array)."""
     r = np.asarray(robots, dtype=np.uint64)
-    with np.errstate(over="ignore"):
-        x = (np.uint64(key & 0xFFFFFFFFFFFFFFFF) + np.uint64(t & 0xFFFFFFFFFFFFFFFF) * _C1
-             + (r + np.uint64(1)) * _C2 + np.uint64(int(slot)) * _C3)
-        return _mix(_mix(x))
+    # key + t·C1 + (r + 1)·C2 + slot·C3 mod 2^64, its robot-free part in Python's integers: array
+    # arithmetic on uint64 wraps silently, where numpy's scalars would warn of the overflow
+    base = np.uint64(((int(key) & _MASK) + (int(t) & _MASK) * _C1i + _C2i + int(slot) * _C3i) & _MASK)
+    return _mix(_mix(r * _C2 + base))
 
 
 _MASK = (1 << 64) - 1

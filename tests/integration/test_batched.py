@@ -19,7 +19,7 @@ from hypothesis import given, settings, strategies as st
 
 import gatherlab
 from gatherlab import GatherlabError
-from gatherlab._random import Lanes, draws, draws_many, seed_states
+from gatherlab._random import Lanes, draw, draws, draws_many, seed_states
 from gatherlab.algorithms.dieudonne_petit import DieudonnePetit
 from gatherlab.algorithms.dieudonne_petit_batch import CASES, decide
 from gatherlab.algorithms.dieudonne_petit_fast import analyse_float
@@ -75,6 +75,18 @@ def test_draws_many_is_draws(keys, t, slot):
     many = draws_many(np.array(keys, dtype=np.uint64), t, robots, slot)
     for i, key in enumerate(keys):
         assert np.array_equal(many[i], draws(key, t, robots, slot))
+
+
+@settings(max_examples=200, deadline=None)
+@given(st.integers(0, 2**64 - 1), st.integers(0, 2**63 - 1), st.lists(st.integers(0, 10**6), max_size=12),
+       st.integers(0, 7))
+def test_draws_is_the_scalar_draw_and_warns_of_no_overflow(key, t, robots, slot):
+    """The array draws are the scalar splitmix64 in Python's integers, word for word, for any key and
+    instant (their sums wrap past 2^64 silently: no overflow warning)."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        words = draws(key, t, np.array(robots, dtype=np.int64), slot)
+    assert words.dtype == np.uint64 and words.tolist() == [draw(key, t, r, slot) for r in robots]
 
 
 @pytest.mark.parametrize("n,p", [(1, 0.5), (2, 0.5), (3, 0.2), (5, 0.05), (11, 0.5)])
