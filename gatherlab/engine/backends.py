@@ -246,7 +246,7 @@ class VectorBackend:
             idle = np.ones(len(P), dtype=bool)
             idle[active] = False
             points = np.concatenate([dest, P.compress(idle, axis=0)])
-        which = np.flatnonzero(partial)
+        which = partial.nonzero()[0]
         S = stop.take(which, axis=0)
         pairs = len(which) * len(points)
         if pairs >= cls.SNAP_SCREEN and cls._apart(S, points, eps):
@@ -257,8 +257,8 @@ class VectorBackend:
         e2 = eps * eps
         k, m = len(S), len(points)
         every = np.concatenate([points, S])  # the destinations and the robots that stay, then the stops
-        gx, gy = S[:, :1] - every[:, 0], S[:, 1:] - every[:, 1]
-        near = gx * gx + gy * gy <= e2  # (the kernel's same(): squares against eps²)
+        g = S[:, None, :] - every
+        near = (g * g).sum(axis=2) <= e2  # (the kernel's same(): squares against eps², x² + y²)
         if np.count_nonzero(near) == k:  # only each stop against itself (a distance of 0): nothing to snap
             return
         near[:, m:] &= _earlier(k)  # a stop is snapped to an earlier stop only

@@ -126,8 +126,8 @@ class StopPolicy:
         """The σ floor, vectorized: (λ_σ, partial mask)."""
         sig = self._sigma_array[active]
         partial = (dist > 0) & (dist > sig)
-        # (no division by zero: the denominators of the robots at their destination are 1)
-        lam = np.where(partial, sig / np.where(dist > 0, dist, 1), 1.0)
+        lam = np.ones(dist.shape)
+        np.divide(sig, dist, out=lam, where=partial)  # (only where dist > 0: no division by zero)
         return lam, partial
 
     def describe(self) -> dict:
@@ -193,9 +193,11 @@ class RandomStop(StopPolicy):
 
     def lambdas(self, t, active, dist):
         lam, partial = self._floor(active, dist)
-        if partial.any():
-            u = self.u(t, active[partial]) / _U_GRID
-            lam[partial] = lam[partial] + u * (1 - lam[partial])
+        idx = partial.nonzero()[0]
+        if len(idx):
+            u = self.u(t, active.take(idx)) / _U_GRID
+            floor = lam.take(idx)
+            lam[idx] = floor + u * (1 - floor)
         return lam
 
     batched = True
