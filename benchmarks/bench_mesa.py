@@ -1,6 +1,6 @@
 """Centre of gravity: gatherlab against Mesa, side by side in one run.
 
-    .venv/bin/python benchmarks/bench_mesa.py [--repeats 3] [--instants 50]
+    .venv/bin/python benchmarks/bench_mesa.py [--repeats 3] [--instants 50] [--base REV]
 
 The work: n robots uniform in [0, 100]²; at every instant every robot looks at
 the same snapshot, moves towards the centre of gravity of all robots (each
@@ -25,7 +25,9 @@ process, alternating the contenders.
   without a Python loop over the agents).
 * **gatherlab**: ``gatherlab.simulate(algorithm="weighted-centre-of-gravity",
   scheduler="fsync", movement="random", engine="fast")`` (the vectorized path),
-  and at n = 100 the faithful engine too (every robot in its own frame).
+  and at n = 100 the faithful engine too (every robot in its own frame);
+  ``--base REV``: the fast engine of an earlier revision too (a temporary git
+  worktree), in the same alternation.
 
 Writes ``benchmarks/mesa.json`` and prints the markdown table recorded in
 ``benchmarks/RESULTS.md``.
@@ -38,6 +40,7 @@ import os
 import statistics
 import subprocess
 import sys
+import tempfile
 import time
 import venv
 from pathlib import Path
@@ -127,8 +130,10 @@ def ensure_mesa() -> Path:
 
 
 def probe(python, code, args, env=None) -> dict:
+    # (run from the tree it imports: with -c, the working directory comes first on the path)
+    cwd = (env or {}).get("PYTHONPATH", ROOT)
     out = subprocess.run([str(python), "-c", code, json.dumps(args)], capture_output=True, text=True, check=True,
-                         env=env, cwd=ROOT)
+                         env=env, cwd=cwd)
     return json.loads(out.stdout.strip().splitlines()[-1])
 
 
@@ -137,9 +142,26 @@ def main():
     ap.add_argument("--repeats", type=int, default=3)
     ap.add_argument("--instants", type=int, default=50)
     ap.add_argument("--out", default=str(ROOT / "benchmarks" / "mesa.json"))
+    ap.add_argument("--base", help="an earlier revision whose fast engine is measured beside (a temporary worktree)")
     a = ap.parse_args()
     mesa_py = ensure_mesa()
     env = {**os.environ, "PYTHONPATH": str(ROOT)}
+    base = None
+    if a.base:
+        base = Path(tempfile.mkdtemp(prefix="gatherlab-base-"))
+        subprocess.run(["git", "-C", str(ROOT), "worktree", "add", "--detach", str(base), a.base], check=True,
+                       capture_output=True)
+    try:
+        out = measure(a, mesa_py, env, base)
+    finally:
+        if base is not None:
+            subprocess.run(["git", "-C", str(ROOT), "worktree", "remove", "--force", str(base)], capture_output=True)
+    Path(a.out).write_text(json.dumps(out, indent=1) + "\n")
+    print(report(out))
+
+
+def measure(a, mesa_py, env, base) -> dict:
+    """Every contender's runs, alternating, at n = 100 and 10,000."""
     load0 = os.getloadavg()
     rows = []
     for n, instants in ((100, a.instants), (10_000, max(2, a.instants // 2))):
@@ -153,6 +175,9 @@ def main():
                       ("Mesa, centre cached", mesa_py, MESA_CODE, [n, instants, "cached", 1], None, a.repeats),
                       ("gatherlab, fast engine", sys.executable, GATHERLAB_CODE, [n, instants, "fast", 1], env,
                        a.repeats)]
+        if base is not None:
+            contenders.append((f"gatherlab at {a.base}, fast engine", sys.executable, GATHERLAB_CODE,
+                               [n, instants, "fast", 1], {**os.environ, "PYTHONPATH": str(base)}, a.repeats))
         if n == 100:
             contenders.append(("gatherlab, faithful engine", sys.executable, GATHERLAB_CODE,
                                [n, instants, "faithful", 1], env, a.repeats))
@@ -164,10 +189,8 @@ def main():
         for label, *_, args, _e, _reps in contenders:
             rows.append({"n": n, "contender": label, "instants": args[1], "runs": runs[label]})
             print(n, label, round(statistics.median(r["value"] for r in runs[label])), file=sys.stderr, flush=True)
-    out = {"repeats": a.repeats, "load_before": load0, "load_after": os.getloadavg(),
-           "date": time.strftime("%Y-%m-%d %H:%M"), "mesa": MESA_VERSION, "rows": rows}
-    Path(a.out).write_text(json.dumps(out, indent=1) + "\n")
-    print(report(out))
+    return {"repeats": a.repeats, "load_before": load0, "load_after": os.getloadavg(),
+            "date": time.strftime("%Y-%m-%d %H:%M"), "mesa": MESA_VERSION, "base": a.base, "rows": rows}
 
 
 def cpu_rate(row) -> float:
