@@ -1105,7 +1105,7 @@ class AsyncSimulation:
             state_before = state
             group = ev[1] if ev[0] == "looks" else (ev[1],)
             r = group[0]
-            fairness.tick(list(group) + sorted(self.crashed))  # a crashed robot is not owed a turn
+            fairness.tick(sorted(set(group) | set(self.crashed)))  # a crashed robot is not owed a turn
             ended = False
             moved = 0.0
             if ev[0] == "compute":  # split models: the end of a Compute (its new light shown)
@@ -1234,7 +1234,7 @@ class AsyncSimulation:
             cases=cases, case_instants=case_counts, distance=distance, activations=looks, violations=violations,
             cycle=cycle, fairness={"bound": fairness.bound, "max_idle": fairness.max_idle},
             max_bits=biggest if k.exact else None, parameters=self.parameters, engine=ev_.name,
-            wall_seconds=round(time.perf_counter() - wall, 6), final=[[out(x), out(y)] for x, y in final],
+            wall_seconds=round(time.perf_counter() - wall, 6), final=k.to_outputs(final),
             spec=self.spec, colours=colours,
             visibility=None if graph is None else {"V": out(self.visibility), "components": graph},
             # (with SSYNC as instants, a run cut inside an instant ends its trajectory where that instant began)

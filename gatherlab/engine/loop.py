@@ -77,8 +77,11 @@ class EpochClock:
 
     def tick(self, active: np.ndarray) -> bool:
         """Count the activations of one instant; True when an epoch ends now."""
-        self.left -= int(np.count_nonzero(self.pending[active]))
-        self.pending[active] = False
+        if len(active) < self.n:  # (every robot active: the epoch ends, whatever was pending)
+            self.left -= int(np.count_nonzero(self.pending[active]))
+            self.pending[active] = False
+        else:
+            self.left = 0
         if self.left:
             self.begun = True
             return False
@@ -132,9 +135,13 @@ class FairnessCheck:
         return self.t - 1 - self.last
 
     def tick(self, active) -> None:
-        """One instant (or event) in which the robots ``active`` acted."""
-        self.last[active] = self.t
-        worst = self.t - int(self.last.min())
+        """One instant (or event) in which the robots ``active`` (distinct) acted."""
+        if len(active) < len(self.last):
+            self.last[active] = self.t
+            worst = self.t - int(self.last.min())
+        else:  # every robot
+            self.last.fill(self.t)
+            worst = 0
         self.t += 1
         if worst > self.max_idle:
             self.max_idle = worst
@@ -637,7 +644,7 @@ class Simulation:
             parameters=self.parameters, engine=be.name, wall_seconds=round(time.perf_counter() - wall, 6),
             # a million positions would swamp the JSON: beyond 100,000 robots only
             # the outcome and the gathering point are reported
-            final=[[out(x), out(y)] for x, y in final] if n <= 100_000 else None,
+            final=self.kernel.to_outputs(final) if n <= 100_000 else None,
             spec=self.spec, rescaled=rescaler.events, suspected=getattr(self.loops, "suspected", None),
             trajectory=None if trajectory is None else trajectory.finish(
                 rescaler.configuration(be.configuration(state)), t))

@@ -129,7 +129,6 @@ def build(spec: RunSpec, *, record: bool = False,
     move = make_stop_policy(spec.movement, spec.value("sigma"), n, kernel, st.stops_key)
     frames = FrameSource(spec.frames, kernel, st.frames_key)
     positions = start.positions if isinstance(start, Configuration) else start
-    out = kernel.to_output
     parameters = {
         "algorithm": alg.name, "n": n, "init": spec.value("init") if spec.config is None else "file",
         **({"multiplicities": list(spec.multiplicities)} if spec.multiplicities else {}),
@@ -139,7 +138,7 @@ def build(spec: RunSpec, *, record: bool = False,
         "check_claims": spec.check_claims, **({"max_bits": spec.value("max_bits")} if kernel.exact else {}),
         "seed": spec.seed,
         # the seed and the generator replay a large start; listing it would swamp the output
-        "initial": [[out(x), out(y)] for x, y in positions] if n <= LIST_LIMIT else None,
+        "initial": kernel.to_outputs(positions) if n <= LIST_LIMIT else None,
         "engine": engine,
     }
     spec_dict = spec.to_dict() if n <= LIST_LIMIT or spec.config is None else None
@@ -214,7 +213,7 @@ def _build_async(spec: RunSpec, st, alg, kernel, start, observers, record, engin
                                                      *(["connectivity"] if spec.visibility is not None and
                                                        capabilities(alg).keeps_connectivity else [])]}
            if spec.check_claims else {}),
-        "initial": [[out(x), out(y)] for x, y in start.positions],
+        "initial": kernel.to_outputs(start.positions),
         "engine": "async-fast" if engine == "fast" else "events" if spec.engine == "events" else "async",
     }
     return AsyncSimulation(start, algorithm=alg, scheduler=sched, frames=frames, kernel=kernel,

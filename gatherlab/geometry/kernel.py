@@ -29,6 +29,8 @@ import sys
 from fractions import Fraction
 from typing import Iterable, Sequence
 
+import numpy as np
+
 from ..errors import GatherlabError, suggest
 from ..inputs import MAX_DIGITS, parse_number  # noqa: F401  (re-exported: the one number parser)
 
@@ -201,6 +203,11 @@ class ExactKernel(_Common):
         """A coordinate as the exact string users read and files carry."""
         return exact_str(x)
 
+    def to_outputs(self, points) -> list:
+        """``[[to_output(x), to_output(y)], ...]`` of points."""
+        out = self.to_output
+        return [[out(x), out(y)] for x, y in points]
+
 
 class PlainExactKernel(ExactKernel):
     """The exact kernel without its float filters: every predicate computed on
@@ -329,6 +336,10 @@ class FloatKernel(_Common):
 
     def to_output(self, x) -> float:
         return float(x)
+
+    def to_outputs(self, points) -> list:
+        """``[[to_output(x), to_output(y)], ...]`` of points, in one conversion."""
+        return np.asarray(points, dtype=np.float64).reshape(-1, 2).tolist()
 
 
 def exact_str(x: Fraction) -> str:

@@ -75,7 +75,9 @@ class StopPolicy:
             self.sigma = [memo[id(s)] if id(s) in memo else memo.setdefault(id(s), _num(kernel, s)) for s in given]
         else:
             self.sigma = []
-        self._sigma_array = np.array([_as_float(s) for s in self.sigma]) if self.sigma else None
+        s0 = self.sigma[0] if self.sigma else None
+        self._sigma_array = (None if s0 is None else np.full(len(self.sigma), _as_float(s0)) if all(s is s0 for s in self.sigma)
+                             else np.array([_as_float(s) for s in self.sigma]))
         self._unscaled: tuple | None = None
 
     def rescale(self, e: int) -> bool:
