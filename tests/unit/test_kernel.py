@@ -1,7 +1,9 @@
 """Predicates on named degenerate fixtures, under both kernels."""
+import math
 from fractions import Fraction
 
 import pytest
+from hypothesis import given, settings, strategies as st
 
 from gatherlab.errors import GatherlabError
 from gatherlab.geometry.kernel import ExactKernel, FloatKernel, make_kernel, parse_number
@@ -83,3 +85,19 @@ def test_parse_number_rejects(bad):
 def test_make_kernel_suggests():
     with pytest.raises(GatherlabError, match="did you mean 'exact'"):
         make_kernel("exakt")
+
+
+@settings(max_examples=200, deadline=None)
+@given(st.lists(st.tuples(st.floats(allow_nan=False, allow_infinity=False), st.floats(allow_nan=False,
+                                                                                      allow_infinity=False)),
+                min_size=1, max_size=20))
+def test_to_outputs_is_to_output_of_each_coordinate(points):
+    """A run's positions written in one conversion are each coordinate's output, as Python's numbers
+    (-0.0 and the largest floats included); the exact kernel writes each coordinate's exact text."""
+    fk, ek = FloatKernel(1e-9), ExactKernel()
+    out = fk.to_outputs(points)
+    assert out == [[fk.to_output(x), fk.to_output(y)] for x, y in points]
+    assert all(type(v) is float and math.copysign(1, v) == math.copysign(1, w)
+               for row, p in zip(out, points) for v, w in zip(row, p))
+    exact = [(Fraction(x), Fraction(y)) for x, y in points]
+    assert ek.to_outputs(exact) == [[ek.to_output(x), ek.to_output(y)] for x, y in exact]
