@@ -71,13 +71,15 @@ class StopPolicy:
         self.key = int(key)
         if "sigma" in self.options:
             given = expand_sigma(sigma, n)
-            memo: dict[int, object] = {}  # one σ for every robot: one conversion (expand_sigma repeats the object)
-            self.sigma = [memo[id(s)] if id(s) in memo else memo.setdefault(id(s), _num(kernel, s)) for s in given]
+            if given and given.count(given[0]) == len(given):  # one σ for every robot: one conversion
+                self.sigma = [_num(kernel, given[0])] * len(given)
+            else:
+                self.sigma = [_num(kernel, s) for s in given]
         else:
             self.sigma = []
-        s0 = self.sigma[0] if self.sigma else None
-        self._sigma_array = (None if s0 is None else np.full(len(self.sigma), _as_float(s0)) if all(s is s0 for s in self.sigma)
-                             else np.array([_as_float(s) for s in self.sigma]))
+        s = self.sigma
+        self._sigma_array = (None if not s else np.full(len(s), _as_float(s[0])) if s.count(s[0]) == len(s)
+                             else np.array([_as_float(x) for x in s]))
         self._unscaled: tuple | None = None
 
     def rescale(self, e: int) -> bool:
@@ -136,7 +138,7 @@ class StopPolicy:
         if not self.sigma:
             return {"movement": self.name}
         s = self.sigma
-        out = s[0] if all(x == s[0] for x in s) else s
+        out = s[0] if s.count(s[0]) == len(s) else s
         conv = self.kernel.to_output
         return {"movement": self.name,
                 "sigma": conv(out) if not isinstance(out, list) else [conv(x) for x in out]}
