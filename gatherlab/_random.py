@@ -51,9 +51,10 @@ def draws(key: int, t: int, robots, slot: int) -> np.ndarray:
     """Uniform 64-bit words, one per robot (``robots`` an int array)."""
     r = np.asarray(robots, dtype=np.uint64)
     # key + t·C1 + (r + 1)·C2 + slot·C3 mod 2^64, its robot-free part in Python's integers: array
-    # arithmetic on uint64 wraps silently, where numpy's scalars would warn of the overflow
+    # arithmetic on uint64 wraps silently, where numpy's scalars would warn of the overflow (so one
+    # robot given as a scalar is an array of one, and its word comes back in the shape it came in)
     base = np.uint64(((int(key) & _MASK) + (int(t) & _MASK) * _C1i + _C2i + int(slot) * _C3i) & _MASK)
-    return _mix(_mix(r * _C2 + base))
+    return _mix(_mix(np.atleast_1d(r) * _C2 + base)).reshape(r.shape)
 
 
 _MASK = (1 << 64) - 1

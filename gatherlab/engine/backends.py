@@ -278,14 +278,20 @@ class VectorBackend:
     @staticmethod
     def _apart(S: np.ndarray, Q: np.ndarray, eps: float) -> bool:
         """True only if no stop of S is within eps of a point of Q or of another
-        stop: their abscissae differ by more than 2·eps (a margin over the
-        squares' rounding). False says only that the table must look."""
-        sx = S[:, 0]
-        # the points in each stop's window [x - 2·eps, x + 2·eps): none (a point within eps is well inside)
-        lo, hi = np.searchsorted(np.sort(Q[:, 0]), np.add.outer((-2 * eps, 2 * eps), sx))
-        if (lo != hi).any():
+        stop (by the table's test, squares against eps²): their abscissae differ
+        by more than w = 2·eps plus a few units in the last place of the largest
+        abscissa, a margin over every rounding of the squares and of the window's
+        ends. False says only that the table must look; so does an eps whose
+        square is not a normal float (the table's squares then meet it at other
+        distances than eps)."""
+        if not eps * eps >= 2.0 ** -1022:
             return False
-        return len(sx) < 2 or bool(np.diff(np.sort(sx)).min() > 2 * eps)
+        xs, sx = np.sort(Q[:, 0]), np.sort(S[:, 0])
+        w = 2 * eps + max(-xs[0], xs[-1], -sx[0], sx[-1]) * 2.0 ** -50
+        # the points in each stop's window [x - w, x + w]: none
+        if (np.searchsorted(xs, sx - w, "left") != np.searchsorted(xs, sx + w, "right")).any():
+            return False
+        return len(sx) < 2 or bool(np.diff(sx).min() > w)
 
     @staticmethod
     def _within(S: np.ndarray, Q: np.ndarray, eps: float):

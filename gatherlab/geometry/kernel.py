@@ -48,6 +48,11 @@ class _Common:
     name: str
     exact: bool
 
+    def to_outputs(self, points) -> list:
+        """``[[to_output(x), to_output(y)], ...]`` of points."""
+        out = self.to_output
+        return [[out(x), out(y)] for x, y in points]
+
     def num(self, x):  # pragma: no cover - overridden
         raise NotImplementedError
 
@@ -203,10 +208,6 @@ class ExactKernel(_Common):
         """A coordinate as the exact string users read and files carry."""
         return exact_str(x)
 
-    def to_outputs(self, points) -> list:
-        """``[[to_output(x), to_output(y)], ...]`` of points."""
-        out = self.to_output
-        return [[out(x), out(y)] for x, y in points]
 
 
 class PlainExactKernel(ExactKernel):
@@ -338,8 +339,15 @@ class FloatKernel(_Common):
         return float(x)
 
     def to_outputs(self, points) -> list:
-        """``[[to_output(x), to_output(y)], ...]`` of points, in one conversion."""
-        return np.asarray(points, dtype=np.float64).reshape(-1, 2).tolist()
+        """``[[to_output(x), to_output(y)], ...]`` of points, in one conversion (anything but
+        an (n, 2) array of numbers: each coordinate, as the base class converts it)."""
+        try:
+            a = np.asarray(points, dtype=np.float64)
+        except (TypeError, ValueError, OverflowError):
+            a = None
+        if a is None or a.ndim != 2 or a.shape[1] != 2:
+            return super().to_outputs(points)
+        return a.tolist()
 
 
 def exact_str(x: Fraction) -> str:

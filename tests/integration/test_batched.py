@@ -86,7 +86,9 @@ def test_draws_is_the_scalar_draw_and_warns_of_no_overflow(key, t, robots, slot)
     with warnings.catch_warnings():
         warnings.simplefilter("error")
         words = draws(key, t, np.array(robots, dtype=np.int64), slot)
+        one = draws(key, t, 3, slot)  # (one robot as a scalar: its word, in the shape it came in)
     assert words.dtype == np.uint64 and words.tolist() == [draw(key, t, r, slot) for r in robots]
+    assert one.shape == () and int(one) == draw(key, t, 3, slot)
 
 
 @pytest.mark.parametrize("n,p", [(1, 0.5), (2, 0.5), (3, 0.2), (5, 0.05), (11, 0.5)])

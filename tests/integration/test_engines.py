@@ -207,3 +207,15 @@ def test_the_snap_of_many_stops_is_the_snap_of_few(screen, monkeypatch):
         assert np.array_equal(few, many)
         snapped += int((few != stop).any())
     assert snapped > 50
+
+
+def test_a_robot_within_a_huge_sigma_of_its_destination_reaches_it_on_the_fast_engine_too():
+    """σ = 1e300 and a robot 3.75e-9 from its destination: it is not short, so it arrives. The fast
+    engine once divided σ by that distance for every robot (1e300 / 3.75e-9 overflows) and ended the run
+    'float range exceeded' at instant 0; it divides only for the robots that stop short, and the run is
+    the faithful engine's (found by a review)."""
+    start = [[-1, 0], [1, 0], [0, -1], [0, 1], [3.75e-9, 0]]
+    kw = dict(algorithm="centre-of-gravity", scheduler="fsync", movement="sigma", sigma="1e300", seed=1)
+    a, b = gatherlab.simulate(start, engine="faithful", **kw), gatherlab.simulate(start, engine="fast", **kw)
+    assert (b.engine, b.outcome.value, b.instants) == ("fast", a.outcome.value, a.instants) == ("fast", "gathered", 1)
+    assert max(abs(x - y) for x, y in zip(a.point, b.point)) < 1e-12  # (each engine's own rounding of the centre)

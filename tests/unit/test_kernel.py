@@ -101,3 +101,5 @@ def test_to_outputs_is_to_output_of_each_coordinate(points):
                for row, p in zip(out, points) for v, w in zip(row, p))
     exact = [(Fraction(x), Fraction(y)) for x, y in points]
     assert ek.to_outputs(exact) == [[ek.to_output(x), ek.to_output(y)] for x, y in exact]
+    with pytest.raises(ValueError):  # a row that is not a pair is refused, as each coordinate's conversion refuses it
+        fk.to_outputs([(1.0, 2.0, 3.0), (4.0, 5.0, 6.0)])
