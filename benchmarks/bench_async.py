@@ -23,9 +23,10 @@ import os
 import statistics
 import subprocess
 import sys
-import tempfile
 import time
 from pathlib import Path
+
+from _worktree import worktree  # (benchmarks/, the script's own folder)
 
 ROOT = Path(__file__).resolve().parents[1]
 BASE = "b60687b^"  # the revision before ASYNC
@@ -76,19 +77,13 @@ def main():
                               check=True).stdout.strip()
     load0 = os.getloadavg()
     runs: dict = {}
-    with tempfile.TemporaryDirectory() as tmp:
-        base = Path(tmp) / "base"
-        subprocess.run(["git", "worktree", "add", "--detach", str(base), base_rev], cwd=ROOT, check=True,
-                       capture_output=True)
-        try:
-            for _ in range(a.repeats):
-                for label, n, budget, kind, on_base in PROBES:
-                    runs.setdefault(label, []).append(probe([n, budget, kind], ROOT))
-                    if on_base:
-                        runs.setdefault(f"{label}, base {base_rev}", []).append(probe([n, budget, kind], base))
-        finally:
-            subprocess.run(["git", "worktree", "remove", "--force", str(base)], cwd=ROOT, check=False,
-                           capture_output=True)
+    with worktree(base_rev) as base:
+        assert base is not None
+        for _ in range(a.repeats):
+            for label, n, budget, kind, on_base in PROBES:
+                runs.setdefault(label, []).append(probe([n, budget, kind], ROOT))
+                if on_base:
+                    runs.setdefault(f"{label}, base {base_rev}", []).append(probe([n, budget, kind], base))
     out = {"repeats": a.repeats, "base": base_rev, "load_before": load0, "load_after": os.getloadavg(),
            "date": time.strftime("%Y-%m-%d %H:%M"), "runs": runs}
     Path(a.out).write_text(json.dumps(out, indent=1) + "\n")

@@ -26,8 +26,9 @@ import json
 import statistics
 import subprocess
 import sys
-import tempfile
 from pathlib import Path
+
+from _worktree import worktree  # (benchmarks/, the script's own folder)
 
 ROOT = Path(__file__).resolve().parents[1]
 ALGORITHMS = ("dieudonne-petit", "dieudonne-petit-repaired", "gather-r2", "gather-line", "centre-of-gravity",
@@ -81,20 +82,12 @@ def main() -> None:
     count = {"batched": args.runs, "single": args.single, "faithful": args.faithful, "base": args.runs}
     kinds = (("base",) if args.base else ()) + KINDS
     got: dict = {(a, k): [] for a in ALGORITHMS for k in kinds}
-    base = None
-    if args.base:
-        base = Path(tempfile.mkdtemp(prefix="gatherlab-base-"))
-        subprocess.run(["git", "-C", str(ROOT), "worktree", "add", "--detach", str(base), args.base], check=True,
-                       capture_output=True)
-    try:
+    with worktree(args.base) as base:
         for _ in range(args.repeats):
             for alg in ALGORITHMS:
                 for kind in kinds:
                     got[(alg, kind)].append(measure("batched" if kind == "base" else kind, alg, count[kind],
-                                                    base if kind == "base" else ROOT))
-    finally:
-        if base is not None:
-            subprocess.run(["git", "-C", str(ROOT), "worktree", "remove", "--force", str(base)], capture_output=True)
+                                                    base if kind == "base" and base is not None else ROOT))
     label = {"base": f"batched at {args.base}", "batched": "batched", "single": "single, vectorized path",
              "faithful": "single, per-robot rules"}
     rows = []

@@ -19,9 +19,10 @@ import os
 import statistics
 import subprocess
 import sys
-import tempfile
 import time
 from pathlib import Path
+
+from _worktree import worktree  # (benchmarks/, the script's own folder)
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -129,10 +130,8 @@ def main():
     ap.add_argument("--only", default=None, help="only the measurements whose name contains this text")
     args = ap.parse_args()
     repeats, seconds = (1, 0.5) if args.quick else (args.repeats, args.seconds)
-    base = Path(tempfile.mkdtemp(prefix="gatherlab-base-"))
-    subprocess.run(["git", "-C", str(ROOT), "worktree", "add", "--detach", str(base), args.base], check=True,
-                   capture_output=True)
-    try:
+    with worktree(args.base) as base:
+        assert base is not None
         trees = {"base": base, "current": ROOT}
         load = {"before": os.getloadavg()}
         rows = {}
@@ -154,8 +153,6 @@ def main():
                "date": time.strftime("%Y-%m-%d %H:%M"), "repeats": repeats, "load": load, "rows": rows}
         Path(args.out).write_text(json.dumps(res, indent=1) + "\n")
         print(report(res))
-    finally:
-        subprocess.run(["git", "-C", str(ROOT), "worktree", "remove", "--force", str(base)], capture_output=True)
 
 
 def report(res) -> str:

@@ -23,9 +23,10 @@ import os
 import statistics
 import subprocess
 import sys
-import tempfile
 import time
 from pathlib import Path
+
+from _worktree import worktree  # (benchmarks/, the script's own folder)
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -73,14 +74,12 @@ def main():
     ap.add_argument("--movement", action="append", default=None, help="rigid, random (repeatable)")
     ap.add_argument("--out", default=str(ROOT / "benchmarks" / "interleaved.json"))
     args = ap.parse_args()
-    base = Path(tempfile.mkdtemp(prefix="gatherlab-base-"))
-    subprocess.run(["git", "-C", str(ROOT), "worktree", "add", "--detach", str(base), args.base], check=True,
-                   capture_output=True)
     head = subprocess.run(["git", "-C", str(ROOT), "rev-parse", "--short", "HEAD"], capture_output=True,
                           text=True).stdout.strip()
     report = {"base": args.base, "current": head, "date": time.strftime("%Y-%m-%d %H:%M"), "rounds": args.rounds,
               "slice": args.slice, "load_before": os.getloadavg(), "rows": {}}
-    try:
+    with worktree(args.base) as base:
+        assert base is not None
         for movement in args.movement or ["rigid", "random"]:
             a, b = worker(base, movement), worker(ROOT, movement)
             rates: dict[str, list] = {"base": [], "current": []}
@@ -98,8 +97,6 @@ def main():
                                         "median_base": statistics.median(rates["base"]),
                                         "median_current": statistics.median(rates["current"]),
                                         "median_ratio": statistics.median(ratios), "ratio_quartiles": [q[0], q[2]]}
-    finally:
-        subprocess.run(["git", "-C", str(ROOT), "worktree", "remove", "--force", str(base)], capture_output=True)
     report["load_after"] = os.getloadavg()
     Path(args.out).write_text(json.dumps(report, indent=1) + "\n")
     print(f"Base {args.base} against {head}, {report['date']}; {args.rounds} interleaved slices of {args.slice} CPU s "

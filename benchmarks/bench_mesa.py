@@ -40,10 +40,11 @@ import os
 import statistics
 import subprocess
 import sys
-import tempfile
 import time
 import venv
 from pathlib import Path
+
+from _worktree import worktree  # (benchmarks/, the script's own folder)
 
 ROOT = Path(__file__).resolve().parents[1]
 MESA_VENV = ROOT / "benchmarks" / ".venv-mesa"
@@ -146,16 +147,8 @@ def main():
     a = ap.parse_args()
     mesa_py = ensure_mesa()
     env = {**os.environ, "PYTHONPATH": str(ROOT)}
-    base = None
-    if a.base:
-        base = Path(tempfile.mkdtemp(prefix="gatherlab-base-"))
-        subprocess.run(["git", "-C", str(ROOT), "worktree", "add", "--detach", str(base), a.base], check=True,
-                       capture_output=True)
-    try:
+    with worktree(a.base) as base:
         out = measure(a, mesa_py, env, base)
-    finally:
-        if base is not None:
-            subprocess.run(["git", "-C", str(ROOT), "worktree", "remove", "--force", str(base)], capture_output=True)
     Path(a.out).write_text(json.dumps(out, indent=1) + "\n")
     print(report(out))
 
