@@ -284,6 +284,8 @@ class VectorBackend:
         ends. False says only that the table must look; so does an eps whose
         square is not a normal float (the table's squares then meet it at other
         distances than eps)."""
+        if len(S) == 0:  # no stop short of its destination: nothing to snap
+            return True
         if not eps * eps >= 2.0 ** -1022:
             return False
         xs, sx = np.sort(Q[:, 0]), np.sort(S[:, 0])

@@ -88,3 +88,4 @@ def test_the_screen_leaves_to_the_table_what_its_roundings_hide():
     assert not VectorBackend._apart(np.array([[1 - 2 ** -53, 0.0]]), np.array([[1.0, 0.0]]), 2.0 ** -53)
     tiny = 2.0 ** -498
     assert not VectorBackend._apart(np.array([[0.0, 0.0]]), np.array([[tiny, tiny]]), 1e-14 * tiny)
+    assert VectorBackend._apart(np.zeros((0, 2)), np.array([[0.0, 0.0]]), 1e-9)  # (no stop: nothing to snap)
