@@ -104,9 +104,10 @@ def build(spec: RunSpec, *, record: bool = False,
                                      needs_steps=any(o.needs_steps for o in observers))
     start = None
     if spec.config is not None:
-        floats = spec._floats
-        start = Configuration(floats) if floats is not None and not kernel.exact else to_configuration(spec.config,
-                                                                                                         kernel)
+        if spec._floats is not None and not kernel.exact:  # (a start given as floats: the floats themselves)
+            start = Configuration(spec._floats)
+        else:
+            start = to_configuration(spec.config, kernel)
     else:
         init = spec.value("init")
         if engine == "fast" and not kernel.exact and spec.multiplicities is None and not record and not events:

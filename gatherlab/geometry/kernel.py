@@ -209,7 +209,6 @@ class ExactKernel(_Common):
         return exact_str(x)
 
 
-
 class PlainExactKernel(ExactKernel):
     """The exact kernel without its float filters: every predicate computed on
     the rationals. The reference the filtered predicates are tested against."""

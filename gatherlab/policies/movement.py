@@ -69,17 +69,14 @@ class StopPolicy:
     def __init__(self, sigma, n: int, kernel, key: int = 0):
         self.kernel = kernel
         self.key = int(key)
-        if "sigma" in self.options:
-            given = expand_sigma(sigma, n)
-            if given and given.count(given[0]) == len(given):  # one σ for every robot: one conversion
-                self.sigma = [_num(kernel, given[0])] * len(given)
-            else:
-                self.sigma = [_num(kernel, s) for s in given]
+        given = expand_sigma(sigma, n) if "sigma" in self.options else []
+        if given:
+            one = given.count(given[0]) == len(given)  # one σ for every robot: one conversion
+            self.sigma = [_num(kernel, given[0])] * len(given) if one else [_num(kernel, s) for s in given]
+            self._sigma_array = (np.full(len(given), _as_float(self.sigma[0])) if one
+                                 else np.array([_as_float(s) for s in self.sigma]))
         else:
-            self.sigma = []
-        s = self.sigma
-        self._sigma_array = (None if not s else np.full(len(s), _as_float(s[0])) if s.count(s[0]) == len(s)
-                             else np.array([_as_float(x) for x in s]))
+            self.sigma, self._sigma_array = [], None
         self._unscaled: tuple | None = None
 
     def rescale(self, e: int) -> bool:
